@@ -1,0 +1,127 @@
+//! The validated contour model: what every later stage reads.
+
+use crate::geom::{Aabb3, CurveId, LengthUnit, Point3};
+
+use super::Location;
+use crate::geom::BSpline;
+
+/// One contour curve: a polyline of 3D points in millimetres, open or closed.
+///
+/// **Invariant** (checked by [`ContourSet::check_invariants`]): every point is finite; no two
+/// consecutive points coincide; an open curve has at least 2 points, a closed one at least 3
+/// and does not repeat its first point at the end.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// The curve's name (from the file, or generated: `C0`, `C1`, …).
+    pub name: String,
+    /// Closed curves join their last point back to their first.
+    pub closed: bool,
+    /// The points, millimetres, in order along the curve.
+    pub points: Vec<Point3>,
+    /// The exact curve definition when the file carried one (a DXF SPLINE with control points),
+    /// in millimetres; `points` then holds its samples, including the knot points.
+    pub spline: Option<BSpline>,
+    /// Where in the file the curve came from.
+    pub origin: Location,
+}
+
+impl Curve {
+    /// Number of segments (closed curves count the closing segment).
+    pub fn segment_count(&self) -> usize {
+        match (self.closed, self.points.len()) {
+            (_, 0) => 0,
+            (true, n) => n,
+            (false, n) => n - 1,
+        }
+    }
+
+    /// Segment `i` as its two end points.
+    pub fn segment(&self, i: usize) -> (Point3, Point3) {
+        let n = self.points.len();
+        (self.points[i], self.points[(i + 1) % n])
+    }
+
+    /// Polyline length in millimetres.
+    pub fn length(&self) -> f64 {
+        (0..self.segment_count())
+            .map(|i| {
+                let (a, b) = self.segment(i);
+                a.distance(b)
+            })
+            .sum()
+    }
+
+    /// Bounding box of the points.
+    pub fn bbox(&self) -> Aabb3 {
+        Aabb3::from_points(&self.points)
+    }
+}
+
+/// An ordered set of contour curves: the order is the skinning order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContourSet {
+    /// The job's name (from the file, or the file's stem).
+    pub name: String,
+    /// The unit the file was written in; every coordinate here is already in millimetres.
+    pub unit: LengthUnit,
+    /// The curves, in skinning order.
+    pub curves: Vec<Curve>,
+}
+
+impl ContourSet {
+    /// The curve with id `id`.
+    pub fn curve(&self, id: CurveId) -> &Curve {
+        &self.curves[id.index()]
+    }
+
+    /// Ids of all curves in skinning order.
+    pub fn ids(&self) -> impl Iterator<Item = CurveId> + '_ {
+        (0..self.curves.len()).map(|i| CurveId(i as u32))
+    }
+
+    /// Bounding box of all curves.
+    pub fn bbox(&self) -> Aabb3 {
+        let mut b = Aabb3::EMPTY;
+        for c in &self.curves {
+            b.union(&c.bbox());
+        }
+        b
+    }
+
+    /// Total number of points.
+    pub fn point_count(&self) -> usize {
+        self.curves.iter().map(|c| c.points.len()).sum()
+    }
+
+    /// True when the curves are closed (all curves agree, by the model's invariant).
+    pub fn closed(&self) -> bool {
+        self.curves.first().is_some_and(|c| c.closed)
+    }
+
+    /// Check the model's invariants; returns a description of the first violation.
+    pub fn check_invariants(&self) -> Result<(), String> {
+        if self.curves.len() < 2 {
+            return Err(format!("{} curves, need at least 2", self.curves.len()));
+        }
+        let closed = self.curves[0].closed;
+        for (i, c) in self.curves.iter().enumerate() {
+            if c.closed != closed {
+                return Err(format!("curve {i} '{}' mixes open and closed", c.name));
+            }
+            let need = if c.closed { 3 } else { 2 };
+            if c.points.len() < need {
+                return Err(format!("curve {i} '{}' has {} points", c.name, c.points.len()));
+            }
+            if let Some(p) = c.points.iter().position(|p| !p.is_finite()) {
+                return Err(format!("curve {i} '{}' point {p} is not finite", c.name));
+            }
+            for s in 0..c.segment_count() {
+                let (a, b) = c.segment(s);
+                if a == b {
+                    return Err(format!("curve {i} '{}' segment {s} has zero length", c.name));
+                }
+            }
+        }
+        Ok(())
+    }
+}

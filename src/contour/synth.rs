@@ -1,0 +1,78 @@
+//! Contour sets made from formulas: the bundled examples and the analytic test cases.
+//! Every function returns curves in millimetres, already in skinning order.
+
+use std::f64::consts::{PI, TAU};
+
+use super::{ContourSet, Curve, Location};
+use crate::geom::{LengthUnit, Point3};
+
+fn curve(name: String, closed: bool, points: Vec<Point3>) -> Curve {
+    Curve { name, closed, points, spline: None, origin: Location::File }
+}
+
+/// The ITTC Wigley hull `y = (B/2)(1 − (2x/L)²)(1 − (z/T)²)`, `|x| ≤ L/2`, `−T ≤ z ≤ 0`
+/// (Wigley 1934; research/data.md §2), as `stations` port half-sections of `points` points
+/// each, keel to waterline. Lengths in millimetres. The end stations degenerate to the
+/// centreline (y = 0).
+pub fn wigley(length: f64, beam: f64, draft: f64, stations: usize, points: usize) -> ContourSet {
+    let curves = (0..stations)
+        .map(|s| {
+            let x = -length / 2.0 + length * s as f64 / (stations - 1) as f64;
+            let xi = 2.0 * x / length;
+            let pts = (0..points)
+                .map(|k| {
+                    let z = -draft + draft * k as f64 / (points - 1) as f64;
+                    let zeta = z / draft;
+                    Point3::new(x, beam / 2.0 * (1.0 - xi * xi) * (1.0 - zeta * zeta), z)
+                })
+                .collect();
+            curve(format!("station {s}"), false, pts)
+        })
+        .collect();
+    ContourSet { name: "wigley".into(), unit: LengthUnit::M, curves }
+}
+
+/// An elliptic cone cut by `levels` horizontal planes: ellipse semi-axes `(a, b)` at `z = 0`,
+/// shrinking linearly to `taper·(a, b)` at `z = height`. Each level is closed with `points`
+/// points at equal parameter steps, the start rotated by `rotate` radians per level (so that
+/// equal-index pairing twists the rulings). Developable: K ≡ 0.
+pub fn elliptic_cone(a: f64, b: f64, height: f64, taper: f64, levels: usize, points: &[usize], rotate: f64) -> ContourSet {
+    let curves = (0..levels)
+        .map(|l| {
+            let t = l as f64 / (levels - 1) as f64;
+            let s = 1.0 - (1.0 - taper) * t;
+            let n = points[l % points.len()];
+            let pts = (0..n)
+                .map(|k| {
+                    let th = TAU * k as f64 / n as f64 + rotate * l as f64;
+                    Point3::new(a * s * th.cos(), b * s * th.sin(), height * t)
+                })
+                .collect();
+            curve(format!("level {l}"), true, pts)
+        })
+        .collect();
+    ContourSet { name: "cone".into(), unit: LengthUnit::Mm, curves }
+}
+
+/// A hard-chine plywood skiff's longitudinal lines (sheer, chine, keel) at `stations`
+/// stations: half-breadths and heights in millimetres, x from transom to bow. The lines are
+/// smooth closed-form curves chosen to look like a small flat-bottomed boat.
+pub fn skiff_lines(length: f64, stations: usize) -> Vec<(String, Vec<Point3>)> {
+    let xs: Vec<f64> = (0..stations).map(|s| length * s as f64 / (stations - 1) as f64).collect();
+    let line = |f: &dyn Fn(f64) -> (f64, f64)| -> Vec<Point3> {
+        xs.iter()
+            .map(|&x| {
+                let u = x / length;
+                let (y, z) = f(u);
+                Point3::new(x, y, z)
+            })
+            .collect()
+    };
+    // beam profile: widest a little aft of midships, pinched to a stem at the bow
+    let beam = |u: f64, half: f64, transom: f64| transom + (half - transom) * (PI * u.powf(0.8)).sin().max(0.0) * (1.0 - u.powi(6));
+    vec![
+        ("sheer".into(), line(&|u| (beam(u, 650.0, 480.0) + 2.0 * (1.0 - u), 620.0 + 260.0 * (u - 0.45).powi(2) * 2.0))),
+        ("chine".into(), line(&|u| (beam(u, 520.0, 400.0) + 1.0 * (1.0 - u), 160.0 + 500.0 * (u - 0.5).powi(4) * 4.0 + 240.0 * u.powi(4)))),
+        ("keel".into(), line(&|u| (1.0 + 2.0 * (1.0 - u), 40.0 + 260.0 * (u - 0.45).powi(2) + 320.0 * u.powi(5)))),
+    ]
+}

@@ -1,0 +1,333 @@
+//! Point tables: one row per point, grouped by curve, in skinning order.
+//!
+//! - **CSV point lists** (`--format csv`): header `curve,x,y,z`, optionally a `closed` column
+//!   (the same value on every row of a curve) and a `point` column (increasing within a curve).
+//! - **Station tables** (`--format stations`): a `station` (or `level`, `section`, `frame`)
+//!   column instead of `curve`, optionally `contour` for stations with several contours; with
+//!   no `closed` column the closure is decided from the geometry (see `validate`).
+//!
+//! Coordinate columns may carry their unit as a suffix: `x_mm`, `y_cm`, `z (m)`, `x[in]`. A
+//! `# flatloft: units=m` comment, or `--units`, gives the unit when the header does not.
+//! Lines starting with `#` are comments.
+
+use std::collections::HashMap;
+
+use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
+use crate::geom::{LengthUnit, Point3};
+
+/// Which flavour of point table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// `curve,x,y,z`.
+    Points,
+    /// `station,x,y,z` and named columns.
+    Stations,
+}
+
+const POINTS_EXPECTED: &str = "curve,x,y,z (optional: closed, point; units as x_mm or x (mm))";
+const STATIONS_EXPECTED: &str =
+    "station (or level, section, frame),x,y,z (optional: contour, point, closed; units as x_mm)";
+
+/// Split a coordinate column name into axis and unit: `x`, `x_mm`, `x (mm)`, `x[mm]`.
+fn coord_column(name: &str) -> Option<(usize, Option<Result<LengthUnit, String>>)> {
+    let n = name.trim().to_ascii_lowercase();
+    let mut chars = n.chars();
+    let axis = match chars.next()? {
+        'x' => 0,
+        'y' => 1,
+        'z' => 2,
+        _ => return None,
+    };
+    let rest = chars.as_str().trim();
+    if rest.is_empty() {
+        return Some((axis, None));
+    }
+    let unit = rest
+        .strip_prefix('_')
+        .or_else(|| rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')))
+        .or_else(|| rest.strip_prefix('[').and_then(|r| r.strip_suffix(']')))?;
+    Some((axis, Some(unit.parse::<LengthUnit>().map_err(|_| unit.to_string()))))
+}
+
+struct Columns {
+    key: usize,
+    key_name: String,
+    contour: Option<usize>,
+    point: Option<usize>,
+    closed: Option<usize>,
+    xyz: [usize; 3],
+    unit: Option<LengthUnit>,
+}
+
+fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
+    let (keys, expected): (&[&str], _) = match kind {
+        Kind::Points => (&["curve", "name", "contour_name"], POINTS_EXPECTED),
+        Kind::Stations => (&["station", "level", "section", "frame"], STATIONS_EXPECTED),
+    };
+    let lower: Vec<String> = cells.iter().map(|c| c.trim().to_ascii_lowercase()).collect();
+    let find = |names: &[&str]| lower.iter().position(|c| names.contains(&c.as_str()));
+    let key = find(keys).ok_or_else(|| {
+        Located::new(
+            Location::Line(line),
+            ErrorKind::MissingColumn {
+                name: keys[0].to_string(),
+                expected,
+            },
+        )
+    })?;
+    let mut xyz = [usize::MAX; 3];
+    let mut unit: Option<LengthUnit> = None;
+    for (i, c) in cells.iter().enumerate() {
+        let Some((axis, u)) = coord_column(c) else {
+            continue;
+        };
+        if xyz[axis] != usize::MAX {
+            continue; // first matching column wins (e.g. `x` before `x_raw`)
+        }
+        xyz[axis] = i;
+        match u {
+            None => {}
+            Some(Err(bad)) => {
+                return Err(Located::new(Location::Line(line), ErrorKind::UnknownUnit(bad)));
+            }
+            Some(Ok(u)) => match unit {
+                Some(first) if first != u => {
+                    return Err(Located::new(
+                        Location::Line(line),
+                        ErrorKind::MixedUnits { first, second: u },
+                    ));
+                }
+                _ => unit = Some(u),
+            },
+        }
+    }
+    for (axis, name) in ["x", "y", "z"].iter().enumerate() {
+        if xyz[axis] == usize::MAX {
+            return Err(Located::new(
+                Location::Line(line),
+                ErrorKind::MissingColumn {
+                    name: name.to_string(),
+                    expected,
+                },
+            ));
+        }
+    }
+    Ok(Columns {
+        key,
+        key_name: lower[key].clone(),
+        contour: if kind == Kind::Stations { find(&["contour"]) } else { None },
+        point: find(&["point", "index", "i"]),
+        closed: find(&["closed"]),
+        xyz,
+        unit,
+    })
+}
+
+/// Read a point table.
+pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
+    let src = text::utf8(bytes)?;
+    let mut warnings = Vec::new();
+    let mut directive_unit = None;
+    for (line, k, v) in text::directives(src) {
+        match k.as_str() {
+            "units" | "unit" => {
+                directive_unit = Some(v.parse::<LengthUnit>().map_err(|_| {
+                    Located::new(Location::Line(line), ErrorKind::UnknownUnit(v.clone()))
+                })?)
+            }
+            other => warnings.push(Warning {
+                at: Location::Line(line),
+                message: format!("ignored directive '{other}' (point tables accept: units)"),
+            }),
+        }
+    }
+    let delimiter = if src.lines().find(|l| !l.trim_start().starts_with('#')).is_some_and(|l| {
+        l.contains('\t') && !l.contains(',')
+    }) {
+        b'\t'
+    } else if src
+        .lines()
+        .find(|l| !l.trim_start().starts_with('#'))
+        .is_some_and(|l| l.contains(';') && !l.contains(','))
+    {
+        b';'
+    } else {
+        b','
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .delimiter(delimiter)
+        .trim(csv::Trim::All)
+        .from_reader(src.as_bytes());
+    let mut cols: Option<Columns> = None;
+    let mut curves: Vec<RawCurve> = Vec::new();
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    let mut closed_cell: Vec<Option<(bool, usize)>> = Vec::new();
+    let mut last_point: Option<f64> = None;
+    let mut budget = text::PointBudget::new(opts.limits.max_points);
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = rdr.read_record(&mut record).map_err(|e| {
+            let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
+            Located::new(Location::Line(line), ErrorKind::Syntax(format!("CSV: {e}")))
+        })?;
+        if !more {
+            break;
+        }
+        let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        let cells: Vec<String> = record.iter().map(|s| s.to_string()).collect();
+        let Some(c) = &cols else {
+            cols = Some(header(&cells, kind, line)?);
+            continue;
+        };
+        let cell = |i: usize| cells.get(i).map(String::as_str).unwrap_or("");
+        let need = [c.key, c.xyz[0], c.xyz[1], c.xyz[2]]
+            .into_iter()
+            .chain(c.contour)
+            .max()
+            .unwrap_or(0);
+        if cells.len() <= need {
+            return Err(Located::syntax(
+                line,
+                format!(
+                    "{} cells, the header has at least {}; every row needs a value in each column",
+                    cells.len(),
+                    need + 1
+                ),
+            ));
+        }
+        let mut key = cell(c.key).to_string();
+        if key.is_empty() {
+            return Err(Located::syntax(line, format!("empty '{}' cell", c.key_name)));
+        }
+        if let Some(ci) = c.contour {
+            key = format!("{key}/{}", cell(ci));
+        }
+        let mut xyz = [0.0; 3];
+        for (axis, v) in xyz.iter_mut().enumerate() {
+            let col = c.xyz[axis];
+            *v = text::number(cell(col), Location::LineCol(line, col + 1))?;
+        }
+        let idx = match seen.get(&key) {
+            Some(&i) if i + 1 == curves.len() => i,
+            Some(&i) => {
+                return Err(Located::syntax(
+                    line,
+                    format!(
+                        "rows of {} '{key}' are not contiguous (it started at {}); group the rows by curve, in skinning order",
+                        c.key_name, curves[i].origin
+                    ),
+                ));
+            }
+            None => {
+                let name = match kind {
+                    Kind::Points => key.clone(),
+                    Kind::Stations => format!("{} {key}", c.key_name),
+                };
+                let mut rc = RawCurve::new(name, Location::Line(line));
+                rc.closed = match kind {
+                    Kind::Points => Some(false),
+                    Kind::Stations => None,
+                };
+                seen.insert(key.clone(), curves.len());
+                curves.push(rc);
+                closed_cell.push(None);
+                last_point = None;
+                curves.len() - 1
+            }
+        };
+        if let Some(ci) = c.closed {
+            let v = text::boolean(cell(ci)).ok_or_else(|| {
+                Located::new(
+                    Location::LineCol(line, ci + 1),
+                    ErrorKind::Syntax(format!(
+                        "'closed' is '{}'; accepted: true/false, yes/no, 1/0",
+                        text::truncate(cell(ci), 20)
+                    )),
+                )
+            })?;
+            match closed_cell[idx] {
+                Some((prev, first_line)) if prev != v => {
+                    return Err(Located::syntax(
+                        line,
+                        format!(
+                            "'closed' changes within curve '{key}' (it was {prev} on line {first_line}); it must be the same on every row of a curve"
+                        ),
+                    ));
+                }
+                Some(_) => {}
+                None => {
+                    closed_cell[idx] = Some((v, line));
+                    curves[idx].closed = Some(v);
+                }
+            }
+        }
+        if let Some(pi) = c.point {
+            let p = text::number(cell(pi), Location::LineCol(line, pi + 1))?;
+            if last_point.is_some_and(|q| p <= q) {
+                return Err(Located::syntax(
+                    line,
+                    format!("'point' {p} does not increase within '{key}'; list the points in order along the curve"),
+                ));
+            }
+            last_point = Some(p);
+        }
+        budget.take(1, || Location::Line(line))?;
+        curves[idx].points.push(Point3::new(xyz[0], xyz[1], xyz[2]));
+        curves[idx].lines.push(line);
+    }
+    let Some(c) = cols else {
+        return Err(Located::new(Location::File, ErrorKind::Empty));
+    };
+    let unit = match (c.unit, directive_unit) {
+        (Some(a), Some(b)) if a != b => {
+            return Err(Located::new(
+                Location::File,
+                ErrorKind::MixedUnits { first: a, second: b },
+            ));
+        }
+        (a, b) => a.or(b),
+    };
+    Ok(RawSet {
+        name: None,
+        unit,
+        curves,
+        warnings,
+        order: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_points_with_units_and_closed() {
+        let csv = "# demo\ncurve,x_cm,y_cm,z_cm,closed\nA,0,0,0,1\nA,1,0,0,1\nA,0,1,0,1\nB,0,0,1,yes\nB,1,0,1,yes\nB,0,1,1,yes\n";
+        let r = read(csv.as_bytes(), &ReadOptions::default(), Kind::Points).unwrap();
+        assert_eq!(r.unit, Some(LengthUnit::Cm));
+        assert_eq!(r.curves.len(), 2);
+        assert_eq!(r.curves[1].closed, Some(true));
+        assert_eq!(r.curves[1].lines, vec![6, 7, 8]);
+    }
+
+    #[test]
+    fn station_contours_become_curves() {
+        let csv = "station,contour,x_m,y_m,z_m\n0,0,0,0,0\n0,0,0,1,1\n1,0,1,0,0\n1,0,1,1,1\n1,1,1,3,3\n1,1,1,4,4\n";
+        let r = read(csv.as_bytes(), &ReadOptions::default(), Kind::Stations).unwrap();
+        let names: Vec<_> = r.curves.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["station 0/0", "station 1/0", "station 1/1"]);
+        assert_eq!(r.unit, Some(LengthUnit::M));
+    }
+
+    #[test]
+    fn mixed_units_in_header() {
+        let e = read(b"curve,x_mm,y_cm,z_mm\n", &ReadOptions::default(), Kind::Points).unwrap_err();
+        assert!(matches!(e.kind, ErrorKind::MixedUnits { .. }));
+    }
+}

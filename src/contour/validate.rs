@@ -1,0 +1,337 @@
+//! Validation: from a reader's [`RawSet`] to the model's invariants, or a located error.
+//!
+//! In order: curve count; closure (from the file, the options, or the geometry); finite
+//! coordinates; conversion to millimetres; repeated points dropped (warned); distinct-point
+//! count and zero length; self-intersection; consistent direction of neighbouring curves
+//! (reversed with a warning, as VTK does not); the point limit.
+
+use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
+use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Tolerance, Vec3};
+
+/// Tolerances of validation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct ValidateOptions {
+    /// Points closer than this (relative to the model size) are the same point.
+    pub tolerance: Tolerance,
+    /// A station-table curve whose gap from last to first point is at most this many times
+    /// its largest segment is taken as closed (when the file does not say).
+    pub closure_gap_factor: f64,
+}
+
+impl ValidateOptions {
+    /// Default factor for closure detection.
+    pub const DEFAULT_CLOSURE_GAP_FACTOR: f64 = 2.0;
+}
+
+impl Default for ValidateOptions {
+    fn default() -> Self {
+        ValidateOptions { tolerance: Tolerance::DEFAULT, closure_gap_factor: Self::DEFAULT_CLOSURE_GAP_FACTOR }
+    }
+}
+
+fn curve_at(i: usize, c: &RawCurve, point: Option<usize>) -> Location {
+    let line = point.and_then(|p| c.lines.get(p).copied()).or_else(|| match c.origin {
+        Location::Line(l) | Location::LineCol(l, _) => Some(l),
+        _ => None,
+    });
+    match (&c.origin, point) {
+        (Location::Entity { .. }, None) => c.origin.clone(),
+        _ => Location::Curve { index: i, name: c.name.clone(), point, line },
+    }
+}
+
+/// Validate and convert to millimetres.
+pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(ContourSet, Vec<Warning>), Located> {
+    let vopts = &opts.validate;
+    let mut warnings = raw.warnings;
+    if raw.curves.len() < 2 {
+        return Err(Located::new(Location::File, ErrorKind::TooFewCurves { count: raw.curves.len() }));
+    }
+    let total: usize = raw.curves.iter().map(|c| c.points.len()).sum();
+    if total > opts.limits.max_points {
+        return Err(Located::new(Location::File, ErrorKind::TooManyPoints { count: total, limit: opts.limits.max_points }));
+    }
+    let unit = match (opts.unit, raw.unit) {
+        (Some(u), Some(f)) if u != f => {
+            warnings.push(Warning { at: Location::File, message: format!("the file says {f}; read as {u} as asked") });
+            u
+        }
+        (Some(u), _) => u,
+        (None, Some(f)) => f,
+        (None, None) => {
+            warnings.push(Warning {
+                at: Location::File,
+                message: "the file gives no unit; assuming mm (pass --units or write the unit in the file)".into(),
+            });
+            LengthUnit::Mm
+        }
+    };
+    // finite coordinates, before anything measures them
+    for (i, c) in raw.curves.iter().enumerate() {
+        if let Some(p) = c.points.iter().position(|p| !p.is_finite()) {
+            return Err(Located::new(curve_at(i, c, Some(p)), ErrorKind::NonFinite(format!("{:?}", c.points[p].to_array()))));
+        }
+    }
+    let scale = unit.mm_per_unit();
+    let mut bb = Aabb3::EMPTY;
+    for c in &raw.curves {
+        for p in &c.points {
+            bb.add(p.scaled(scale));
+        }
+    }
+    let tol = vopts.tolerance.at_size(bb.diagonal());
+    let closure = decide_closure(&raw.curves, opts, vopts, &mut warnings)?;
+
+    let mut curves = Vec::with_capacity(raw.curves.len());
+    for (i, rc) in raw.curves.iter().enumerate() {
+        let closed = closure[i];
+        let name = if rc.name.is_empty() { format!("C{i}") } else { rc.name.clone() };
+        let rc_named = RawCurve { name: name.clone(), ..rc.clone() };
+        let mut pts: Vec<Point3> = Vec::with_capacity(rc.points.len());
+        let mut kept_idx: Vec<usize> = Vec::with_capacity(rc.points.len());
+        let mut dropped = 0usize;
+        for (k, p) in rc.points.iter().enumerate() {
+            let q = p.scaled(scale);
+            if pts.last().is_some_and(|l| l.distance(q) <= tol) {
+                dropped += 1;
+                continue;
+            }
+            pts.push(q);
+            kept_idx.push(k);
+        }
+        if dropped > 0 {
+            warnings.push(Warning {
+                at: curve_at(i, &rc_named, None),
+                message: format!("dropped {dropped} repeated consecutive point(s)"),
+            });
+        }
+        if closed && pts.len() > 1 && pts[0].distance(*pts.last().expect("len > 1")) <= tol {
+            pts.pop();
+            kept_idx.pop();
+            warnings.push(Warning {
+                at: curve_at(i, &rc_named, None),
+                message: "closed curve repeated its first point at the end; dropped the repeat".into(),
+            });
+        }
+        let need = if closed { 3 } else { 2 };
+        if pts.len() == 1 && rc.points.len() > 1 {
+            return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::ZeroLength));
+        }
+        if pts.len() < need {
+            return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::TooFewPoints { distinct: pts.len() }));
+        }
+        let mut curve = Curve { name, closed, points: pts, spline: rc.spline.clone(), origin: curve_at(i, &rc_named, None) };
+        if let Some(sp) = &mut curve.spline {
+            sp.map_points(|p| p.scaled(scale));
+        }
+        if let Some((a, b)) = self_intersection(&curve, tol) {
+            let n = curve.points.len();
+            return Err(Located::new(
+                curve_at(i, &rc_named, Some(kept_idx[a])),
+                ErrorKind::SelfIntersection { a, a_end: (a + 1) % n, b, b_end: (b + 1) % n },
+            ));
+        }
+        curves.push(curve);
+    }
+    orient(&mut curves, &mut warnings);
+    let name = raw.name.filter(|n| !n.trim().is_empty()).unwrap_or_else(|| source.stem().to_string());
+    let set = ContourSet { name, unit, curves };
+    debug_assert_eq!(set.check_invariants(), Ok(()));
+    Ok((set, warnings))
+}
+
+/// Closure of every curve: the option, then the file, then the geometry (for station tables).
+fn decide_closure(
+    curves: &[RawCurve],
+    opts: &ReadOptions,
+    vopts: &ValidateOptions,
+    warnings: &mut Vec<Warning>,
+) -> Result<Vec<bool>, Located> {
+    if let Some(c) = opts.closed {
+        return Ok(vec![c; curves.len()]);
+    }
+    let looks_closed = |c: &RawCurve| {
+        let n = c.points.len();
+        if n < 4 {
+            return false;
+        }
+        let max_seg = c.points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, f64::max);
+        c.points[0].distance(c.points[n - 1]) <= vopts.closure_gap_factor * max_seg
+    };
+    let undecided: Vec<usize> = (0..curves.len()).filter(|&i| curves[i].closed.is_none()).collect();
+    let guess = !undecided.is_empty() && undecided.iter().all(|&i| looks_closed(&curves[i]));
+    if !undecided.is_empty() {
+        warnings.push(Warning {
+            at: Location::File,
+            message: if guess {
+                format!("the file does not say whether curves are closed; each curve's end is within {}x its largest spacing of its start, so all are read as closed (--open overrides)", vopts.closure_gap_factor)
+            } else {
+                "the file does not say whether curves are closed; read as open curves (--closed overrides)".into()
+            },
+        });
+    }
+    let closure: Vec<bool> = curves.iter().map(|c| c.closed.unwrap_or(guess)).collect();
+    let n_closed = closure.iter().filter(|c| **c).count();
+    if n_closed != 0 && n_closed != closure.len() {
+        return Err(Located::new(
+            Location::File,
+            ErrorKind::MixedClosure { open: closure.len() - n_closed, closed: n_closed },
+        ));
+    }
+    Ok(closure)
+}
+
+/// Distance between segments `p0p1` and `q0q1` (Ericson, *Real-Time Collision Detection*, §5.1.9).
+pub fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
+    let d1 = p1 - p0;
+    let d2 = q1 - q0;
+    let r = p0 - q0;
+    let a = d1.length_squared();
+    let e = d2.length_squared();
+    let f = d2.dot(r);
+    let (s, t);
+    if a <= f64::MIN_POSITIVE && e <= f64::MIN_POSITIVE {
+        return p0.distance(q0);
+    }
+    if a <= f64::MIN_POSITIVE {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(r);
+        if e <= f64::MIN_POSITIVE {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > 0.0 { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    (p0 + d1 * s).distance(q0 + d2 * t)
+}
+
+/// The first pair of non-adjacent segments closer than `tol`, by sweep and prune along the
+/// axis of greatest extent: O(n log n + k) for k overlapping extents.
+fn self_intersection(c: &Curve, tol: f64) -> Option<(usize, usize)> {
+    let n = c.points.len();
+    let m = c.segment_count();
+    if m < 3 {
+        return None;
+    }
+    let axis = c.bbox().longest_axis();
+    let mut segs: Vec<(f64, f64, usize)> = (0..m)
+        .map(|i| {
+            let (a, b) = c.segment(i);
+            let (x0, x1) = (a.coord(axis), b.coord(axis));
+            (x0.min(x1) - tol, x0.max(x1) + tol, i)
+        })
+        .collect();
+    segs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    let adjacent = |i: usize, j: usize| {
+        let d = i.abs_diff(j);
+        d <= 1 || (c.closed && d == n - 1)
+    };
+    let mut best: Option<(usize, usize)> = None;
+    let mut active: Vec<(f64, usize)> = Vec::new();
+    for &(lo, hi, i) in &segs {
+        active.retain(|&(h, _)| h >= lo);
+        for &(_, j) in &active {
+            if adjacent(i, j) {
+                continue;
+            }
+            let (a0, a1) = c.segment(i);
+            let (b0, b1) = c.segment(j);
+            if segment_distance(a0, a1, b0, b1) <= tol {
+                let pair = (i.min(j), i.max(j));
+                if best.is_none_or(|b| pair < b) {
+                    best = Some(pair);
+                }
+            }
+        }
+        active.push((hi, i));
+    }
+    if best.is_some() {
+        return best;
+    }
+    // Adjacent segments folding back onto each other (a spike) also self-overlap.
+    for i in 0..m {
+        let j = i + 1;
+        if j >= m && !c.closed {
+            break;
+        }
+        let (a0, a1) = c.segment(i);
+        let (_, b1) = c.segment(j % m);
+        let (u, v) = (a0 - a1, b1 - a1);
+        if u.cross(v).length() <= tol * (u.length() + v.length()) && u.dot(v) > 0.0 {
+            return Some((i.min(j % m), i.max(j % m)));
+        }
+    }
+    None
+}
+
+/// Newell's normal of a closed polygon (area-weighted; zero for a degenerate one).
+pub fn newell_normal(points: &[Point3]) -> Vec3 {
+    let n = points.len();
+    let mut v = Vec3::ZERO;
+    for i in 0..n {
+        let (a, b) = (points[i].0, points[(i + 1) % n].0);
+        v += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    v * 0.5
+}
+
+/// Make every curve run the same way as the one before it: open curves by their end points,
+/// closed curves by the sense of rotation (Newell normal).
+fn orient(curves: &mut [Curve], warnings: &mut Vec<Warning>) {
+    for i in 1..curves.len() {
+        let (prev, cur) = curves.split_at_mut(i);
+        let (a, b) = (&prev[i - 1], &mut cur[0]);
+        let reverse = if b.closed {
+            newell_normal(&a.points).dot(newell_normal(&b.points)) < 0.0
+        } else {
+            let (a0, a1) = (a.points[0], *a.points.last().expect("validated"));
+            let (b0, b1) = (b.points[0], *b.points.last().expect("validated"));
+            a0.distance(b1) + a1.distance(b0) < a0.distance(b0) + a1.distance(b1)
+        };
+        if reverse {
+            b.points.reverse();
+            if b.closed {
+                // keep the start point where it was
+                b.points.rotate_right(1);
+            }
+            warnings.push(Warning {
+                at: b.origin.clone(),
+                message: format!(
+                    "curve runs against its neighbour '{}' ({}); reversed it",
+                    a.name,
+                    if b.closed { "opposite sense of rotation" } else { "its ends match the neighbour's ends swapped" }
+                ),
+            });
+            b.spline = b.spline.as_ref().map(BSpline::reversed);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segment_distance_cases() {
+        let p = |x, y, z| Point3::new(x, y, z);
+        assert_eq!(segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(0.5, -1., 1.), p(0.5, 1., 1.)), 1.0);
+        assert_eq!(segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(2., 0., 0.), p(3., 0., 0.)), 1.0);
+        assert!(segment_distance(p(0., 0., 0.), p(1., 1., 0.), p(0., 1., 0.), p(1., 0., 0.)) < 1e-15);
+    }
+}

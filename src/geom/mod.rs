@@ -1,0 +1,34 @@
+//! Shared geometric vocabulary: points and vectors, units, tolerances, ids and boxes.
+//!
+//! Points and vectors are distinct types (after kurbo's `Point`/`Vec2`): a [`Point3`] is a
+//! position, a [`Vec3`] (glam's `DVec3`) is a displacement. `Point3 - Point3 = Vec3`,
+//! `Point3 + Vec3 = Point3`; there is no `Point3 + Point3`.
+
+mod aabb;
+mod bspline;
+mod point;
+mod tolerance;
+mod units;
+
+pub use aabb::Aabb3;
+pub use bspline::{BSpline, BSplineError};
+pub use point::{Point3, Vec3};
+pub use tolerance::Tolerance;
+pub use units::LengthUnit;
+
+/// Index of a curve in a [`crate::contour::ContourSet`] (its skinning order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CurveId(pub u32);
+
+impl CurveId {
+    /// The index as a `usize`, for slicing.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl std::fmt::Display for CurveId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "#{}", self.0)
+    }
+}
