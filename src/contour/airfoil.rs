@@ -48,12 +48,18 @@ pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
         if t.is_empty() || t.starts_with('#') {
             continue;
         }
-        let cells: Vec<&str> = t.split([' ', '\t', ',']).filter(|s| !s.is_empty()).collect();
+        let cells: Vec<&str> = t
+            .split([' ', '\t', ','])
+            .filter(|s| !s.is_empty())
+            .collect();
         let nums: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
         match nums {
             Some(v) if v.len() == 2 => {
                 if !(v[0].is_finite() && v[1].is_finite()) {
-                    return Err(Located::new(Location::Line(n), ErrorKind::NonFinite(t.to_string())));
+                    return Err(Located::new(
+                        Location::Line(n),
+                        ErrorKind::NonFinite(t.to_string()),
+                    ));
                 }
                 rows.push((n, [v[0], v[1]]));
             }
@@ -61,7 +67,10 @@ pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
             _ => {
                 return Err(Located::syntax(
                     n,
-                    format!("'{}': expected two numbers 'x y' per line after the name line", text::truncate(t, 40)),
+                    format!(
+                        "'{}': expected two numbers 'x y' per line after the name line",
+                        text::truncate(t, 40)
+                    ),
                 ));
             }
         }
@@ -71,25 +80,34 @@ pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
     }
     // Lednicer: a count line "NU. NL." with values far above 1, then upper and lower LE→TE.
     let (first_line, first) = rows[0];
-    let points = if first[0] > 1.5 && first[1] > 1.5 && first[0].fract() == 0.0 && first[1].fract() == 0.0 {
-        let (nu, nl) = (first[0] as usize, first[1] as usize);
-        let body: Vec<[f64; 2]> = rows[1..].iter().map(|r| r.1).collect();
-        if body.len() != nu + nl {
-            return Err(Located::syntax(
-                first_line,
-                format!("Lednicer counts say {nu} upper + {nl} lower points, the file has {}", body.len()),
-            ));
-        }
-        let mut pts: Vec<[f64; 2]> = body[..nu].iter().rev().copied().collect();
-        let lower = &body[nu..];
-        let skip = usize::from(lower.first() == pts.last());
-        pts.extend_from_slice(&lower[skip..]);
-        pts
-    } else {
-        rows.iter().map(|r| r.1).collect()
-    };
+    let points =
+        if first[0] > 1.5 && first[1] > 1.5 && first[0].fract() == 0.0 && first[1].fract() == 0.0 {
+            let (nu, nl) = (first[0] as usize, first[1] as usize);
+            let body: Vec<[f64; 2]> = rows[1..].iter().map(|r| r.1).collect();
+            if body.len() != nu + nl {
+                return Err(Located::syntax(
+                    first_line,
+                    format!(
+                        "Lednicer counts say {nu} upper + {nl} lower points, the file has {}",
+                        body.len()
+                    ),
+                ));
+            }
+            let mut pts: Vec<[f64; 2]> = body[..nu].iter().rev().copied().collect();
+            let lower = &body[nu..];
+            let skip = usize::from(lower.first() == pts.last());
+            pts.extend_from_slice(&lower[skip..]);
+            pts
+        } else {
+            rows.iter().map(|r| r.1).collect()
+        };
     if points.len() < 3 {
-        return Err(Located::new(Location::File, ErrorKind::TooFewPoints { distinct: points.len() }));
+        return Err(Located::new(
+            Location::File,
+            ErrorKind::TooFewPoints {
+                distinct: points.len(),
+            },
+        ));
     }
     Ok(Airfoil { name, points })
 }
@@ -97,23 +115,38 @@ pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
 /// A NACA 4-digit airfoil (`digits` like "2412") with `n` points per surface (cosine spacing),
 /// in Selig order. The closed trailing edge uses −0.1036x⁴.
 pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, String> {
-    let d: Vec<u32> = digits.chars().map(|c| c.to_digit(10)).collect::<Option<_>>().ok_or("digits only")?;
+    let d: Vec<u32> = digits
+        .chars()
+        .map(|c| c.to_digit(10))
+        .collect::<Option<_>>()
+        .ok_or("digits only")?;
     if d.len() != 4 || !(3..=2000).contains(&n) {
-        return Err(format!("'{digits}' with {n} points: need 4 digits and 3..2000 points"));
+        return Err(format!(
+            "'{digits}' with {n} points: need 4 digits and 3..2000 points"
+        ));
     }
     let m = d[0] as f64 / 100.0;
     let p = d[1] as f64 / 10.0;
     let t = (d[2] * 10 + d[3]) as f64 / 100.0;
     if t <= 0.0 || (m > 0.0 && p == 0.0) {
-        return Err(format!("'{digits}': thickness must be positive, and camber needs a camber position"));
+        return Err(format!(
+            "'{digits}': thickness must be positive, and camber needs a camber position"
+        ));
     }
     let a4 = if closed_te { -0.1036 } else { -0.1015 };
     let surf = |x: f64| -> ([f64; 2], [f64; 2]) {
-        let yt = 5.0 * t * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3) + a4 * x.powi(4));
+        let yt = 5.0
+            * t
+            * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x
+                + 0.2843 * x.powi(3)
+                + a4 * x.powi(4));
         let (yc, dyc) = if m == 0.0 {
             (0.0, 0.0)
         } else if x < p {
-            (m / (p * p) * (2.0 * p * x - x * x), 2.0 * m / (p * p) * (p - x))
+            (
+                m / (p * p) * (2.0 * p * x - x * x),
+                2.0 * m / (p * p) * (p - x),
+            )
         } else {
             (
                 m / ((1.0 - p) * (1.0 - p)) * ((1.0 - 2.0 * p) + 2.0 * p * x - x * x),
@@ -121,7 +154,10 @@ pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, String>
             )
         };
         let th = dyc.atan();
-        ([x - yt * th.sin(), yc + yt * th.cos()], [x + yt * th.sin(), yc - yt * th.cos()])
+        (
+            [x - yt * th.sin(), yc + yt * th.cos()],
+            [x + yt * th.sin(), yc - yt * th.cos()],
+        )
     };
     let xs: Vec<f64> = (0..n)
         .map(|i| 0.5 * (1.0 - (std::f64::consts::PI * i as f64 / (n - 1) as f64).cos()))
@@ -131,7 +167,10 @@ pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, String>
     if closed_te {
         pts.pop(); // the lower TE equals the upper TE
     }
-    Ok(Airfoil { name: format!("NACA {digits}"), points: pts })
+    Ok(Airfoil {
+        name: format!("NACA {digits}"),
+        points: pts,
+    })
 }
 
 #[derive(Deserialize)]
@@ -162,7 +201,11 @@ struct SectionDoc {
 }
 
 /// Read a wing JSON and the airfoil files it names.
-pub fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) -> ReadResult<RawSet> {
+pub fn read_wing(
+    bytes: &[u8],
+    opts: &ReadOptions,
+    includes: &mut dyn Includes,
+) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let doc: WingDoc = serde_json::from_str(src).map_err(|e| {
         Located::new(
@@ -175,40 +218,73 @@ pub fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) 
     if let Some(k) = doc.extra.keys().find(|k| !k.starts_with('_')) {
         return Err(Located::new(
             Location::File,
-            ErrorKind::Syntax(format!("unknown key '{}'; accepted: name, units, sections", text::truncate(k, 30))),
+            ErrorKind::Syntax(format!(
+                "unknown key '{}'; accepted: name, units, sections",
+                text::truncate(k, 30)
+            )),
         ));
     }
     let unit = doc
         .units
         .as_deref()
-        .map(|u| u.parse::<LengthUnit>().map_err(|_| Located::new(Location::File, ErrorKind::UnknownUnit(u.to_string()))))
+        .map(|u| {
+            u.parse::<LengthUnit>()
+                .map_err(|_| Located::new(Location::File, ErrorKind::UnknownUnit(u.to_string())))
+        })
         .transpose()?;
     let mut budget = text::PointBudget::new(opts.limits.max_points);
     let mut curves = Vec::new();
     for (i, s) in doc.sections.iter().enumerate() {
         let label = s.name.clone().unwrap_or_else(|| format!("section {i}"));
-        let at = Location::Curve { index: i, name: label.clone(), point: None, line: None };
+        let at = Location::Curve {
+            index: i,
+            name: label.clone(),
+            point: None,
+            line: None,
+        };
         let bad = |msg: String| Located::new(at.clone(), ErrorKind::Syntax(msg));
         if !(s.chord.is_finite() && s.chord > 0.0) {
             return Err(bad(format!("chord {} must be a positive number", s.chord)));
         }
-        if ![s.twist_deg, s.twist_axis, s.dihedral_deg].iter().chain(&s.le).all(|v| v.is_finite()) {
-            return Err(Located::new(at.clone(), ErrorKind::NonFinite("a placement value".into())));
+        if ![s.twist_deg, s.twist_axis, s.dihedral_deg]
+            .iter()
+            .chain(&s.le)
+            .all(|v| v.is_finite())
+        {
+            return Err(Located::new(
+                at.clone(),
+                ErrorKind::NonFinite("a placement value".into()),
+            ));
         }
         let foil = match (&s.airfoil, &s.naca) {
             (Some(file), None) => {
-                let data = includes
-                    .load(file)
-                    .map_err(|m| Located::new(at.clone(), ErrorKind::Include { name: file.clone(), message: m }))?;
+                let data = includes.load(file).map_err(|m| {
+                    Located::new(
+                        at.clone(),
+                        ErrorKind::Include {
+                            name: file.clone(),
+                            message: m,
+                        },
+                    )
+                })?;
                 parse_dat(&data).map_err(|e| {
                     Located::new(
                         at.clone(),
-                        ErrorKind::Include { name: file.clone(), message: format!("{}: {}", e.at, e.kind) },
+                        ErrorKind::Include {
+                            name: file.clone(),
+                            message: format!("{}: {}", e.at, e.kind),
+                        },
                     )
                 })?
             }
-            (None, Some(d)) => naca4(d, s.points.unwrap_or(61), s.closed_te.unwrap_or(false)).map_err(bad)?,
-            _ => return Err(bad("give exactly one of \"airfoil\" (a .dat file) or \"naca\" (4 digits)".into())),
+            (None, Some(d)) => {
+                naca4(d, s.points.unwrap_or(61), s.closed_te.unwrap_or(false)).map_err(bad)?
+            }
+            _ => {
+                return Err(bad(
+                    "give exactly one of \"airfoil\" (a .dat file) or \"naca\" (4 digits)".into(),
+                ));
+            }
         };
         budget.take(foil.points.len(), || at.clone())?;
         let mut pts: Vec<[f64; 2]> = foil.points.clone();
@@ -225,7 +301,10 @@ pub fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) 
             .map(|&[x, z]| {
                 // chord-scaled, about the twist pivot
                 let (px, pz) = ((x - s.twist_axis) * s.chord, z * s.chord);
-                let (tx, tz) = (px * tw.cos() + pz * tw.sin(), -px * tw.sin() + pz * tw.cos());
+                let (tx, tz) = (
+                    px * tw.cos() + pz * tw.sin(),
+                    -px * tw.sin() + pz * tw.cos(),
+                );
                 let tx = tx + s.twist_axis * s.chord;
                 // roll about the chord line (x axis) by the dihedral
                 let local = Vec3::new(tx, -tz * dh.sin(), tz * dh.cos());
@@ -234,7 +313,13 @@ pub fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) 
             .collect();
         curves.push(rc);
     }
-    Ok(RawSet { name: doc.name, unit, curves, warnings: Vec::new(), order: Some("order of the sections in the wing file".into()) })
+    Ok(RawSet {
+        name: doc.name,
+        unit,
+        curves,
+        warnings: Vec::new(),
+        order: Some("order of the sections in the wing file".into()),
+    })
 }
 
 #[cfg(test)]
@@ -257,6 +342,9 @@ mod tests {
     fn lednicer_is_converted_to_selig_order() {
         let led = "TEST\n3. 3.\n\n0 0\n0.5 0.05\n1 0\n\n0 0\n0.5 -0.05\n1 0\n";
         let a = parse_dat(led.as_bytes()).unwrap();
-        assert_eq!(a.points, vec![[1., 0.], [0.5, 0.05], [0., 0.], [0.5, -0.05], [1., 0.]]);
+        assert_eq!(
+            a.points,
+            vec![[1., 0.], [0.5, 0.05], [0., 0.], [0.5, -0.05], [1., 0.]]
+        );
     }
 }

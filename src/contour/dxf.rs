@@ -18,14 +18,20 @@ use std::collections::BTreeMap;
 
 use dxf::entities::{Entity, EntityType};
 
-use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
+use super::{
+    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
+};
 use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Vec3};
 
 /// Most samples per bulge arc or spline span refinement depth (2^12 pieces).
 const MAX_DEPTH: u32 = 12;
 
 fn entity_at(e: &Entity, kind: &str, index: usize) -> Location {
-    Location::Entity { kind: kind.into(), handle: e.common.handle.0, index }
+    Location::Entity {
+        kind: kind.into(),
+        handle: e.common.handle.0,
+        index,
+    }
 }
 
 /// World axes of an object coordinate system with normal `n` (arbitrary-axis algorithm).
@@ -64,8 +70,13 @@ fn bulged(verts: &[(f64, f64, f64)], closed: bool, tol: f64) -> Vec<(f64, f64)> 
                 let (nx, ny) = (-cy / c, cx / c);
                 let (ox, oy) = (mx + nx * d, my + ny * d);
                 let a0 = (y0 - oy).atan2(x0 - ox);
-                let phi_max = if tol < r { 2.0 * (1.0 - tol / r).acos() } else { std::f64::consts::PI / 2.0 };
-                let k = ((theta.abs() / phi_max.max(1e-6)).ceil() as usize).clamp(1, 1 << MAX_DEPTH);
+                let phi_max = if tol < r {
+                    2.0 * (1.0 - tol / r).acos()
+                } else {
+                    std::f64::consts::PI / 2.0
+                };
+                let k =
+                    ((theta.abs() / phi_max.max(1e-6)).ceil() as usize).clamp(1, 1 << MAX_DEPTH);
                 for s in 1..k {
                     let a = a0 + theta * s as f64 / k as f64;
                     out.push((ox + r * a.cos(), oy + r * a.sin()));
@@ -87,11 +98,24 @@ struct Found {
 /// Read a DXF drawing.
 pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let mut cursor = std::io::Cursor::new(bytes);
-    let drawing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dxf::Drawing::load(&mut cursor)))
-        .map_err(|_| {
-            Located::new(Location::File, ErrorKind::Syntax("the DXF parser failed on this file; it is not a readable ASCII or binary DXF".into()))
-        })?
-        .map_err(|e| Located::new(Location::File, ErrorKind::Syntax(format!("not a readable DXF: {e}"))))?;
+    let drawing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        dxf::Drawing::load(&mut cursor)
+    }))
+    .map_err(|_| {
+        Located::new(
+            Location::File,
+            ErrorKind::Syntax(
+                "the DXF parser failed on this file; it is not a readable ASCII or binary DXF"
+                    .into(),
+            ),
+        )
+    })?
+    .map_err(|e| {
+        Located::new(
+            Location::File,
+            ErrorKind::Syntax(format!("not a readable DXF: {e}")),
+        )
+    })?;
     let unit = match drawing.header.default_drawing_units {
         dxf::enums::Units::Millimeters => Some(LengthUnit::Mm),
         dxf::enums::Units::Centimeters => Some(LengthUnit::Cm),
@@ -100,7 +124,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         dxf::enums::Units::Feet => Some(LengthUnit::Ft),
         _ => None,
     };
-    let wanted = |layer: &str| opts.layers.is_empty() || opts.layers.iter().any(|l| l.eq_ignore_ascii_case(layer));
+    let wanted = |layer: &str| {
+        opts.layers.is_empty() || opts.layers.iter().any(|l| l.eq_ignore_ascii_case(layer))
+    };
     let tol = opts.curve_tolerance;
     let mut found: Vec<Found> = Vec::new();
     let mut lines: BTreeMap<String, Vec<(usize, u64, Point3, Point3)>> = BTreeMap::new();
@@ -117,11 +143,18 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             continue;
         }
         let p3 = |p: &dxf::Point| Point3::new(p.x, p.y, p.z);
-        let mut push = |kind: &str, pts: Vec<Point3>, closed: bool, spline: Option<BSpline>| -> ReadResult<()> {
+        let mut push = |kind: &str,
+                        pts: Vec<Point3>,
+                        closed: bool,
+                        spline: Option<BSpline>|
+         -> ReadResult<()> {
             let at = entity_at(e, kind, index);
             budget.take(pts.len(), || at.clone())?;
             if let Some(i) = pts.iter().position(|p| !p.is_finite()) {
-                return Err(Located::new(at, ErrorKind::NonFinite(format!("{:?} (vertex {i})", pts[i].to_array()))));
+                return Err(Located::new(
+                    at,
+                    ErrorKind::NonFinite(format!("{:?} (vertex {i})", pts[i].to_array())),
+                ));
             }
             let name = if e.common.handle.0 != 0 {
                 format!("{layer} {kind} {:X}", e.common.handle.0)
@@ -132,7 +165,10 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             rc.closed = Some(closed);
             rc.points = pts;
             rc.spline = spline;
-            found.push(Found { layer: layer.clone(), curve: rc });
+            found.push(Found {
+                layer: layer.clone(),
+                curve: rc,
+            });
             Ok(())
         };
         match &e.specific {
@@ -143,13 +179,23 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 }
                 let closed = p.is_closed();
                 if p.is_3d_polyline() {
-                    push("POLYLINE", p.vertices().map(|v| p3(&v.location)).collect(), closed, None)?;
+                    push(
+                        "POLYLINE",
+                        p.vertices().map(|v| p3(&v.location)).collect(),
+                        closed,
+                        None,
+                    )?;
                 } else {
                     let at = entity_at(e, "POLYLINE", index);
                     let (ax, ay, az) = ocs_axes(Vec3::new(p.normal.x, p.normal.y, p.normal.z))
-                        .ok_or_else(|| Located::new(at, ErrorKind::Syntax("zero extrusion direction".into())))?;
+                        .ok_or_else(|| {
+                            Located::new(at, ErrorKind::Syntax("zero extrusion direction".into()))
+                        })?;
                     let elev = p.location.z;
-                    let v: Vec<(f64, f64, f64)> = p.vertices().map(|v| (v.location.x, v.location.y, v.bulge)).collect();
+                    let v: Vec<(f64, f64, f64)> = p
+                        .vertices()
+                        .map(|v| (v.location.x, v.location.y, v.bulge))
+                        .collect();
                     let pts = bulged(&v, closed, tol)
                         .into_iter()
                         .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
@@ -160,23 +206,50 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             EntityType::LwPolyline(p) => {
                 let at = entity_at(e, "LWPOLYLINE", index);
                 let n = &p.extrusion_direction;
-                let (ax, ay, az) = ocs_axes(Vec3::new(n.x, n.y, n.z))
-                    .ok_or_else(|| Located::new(at, ErrorKind::Syntax("zero extrusion direction".into())))?;
+                let (ax, ay, az) = ocs_axes(Vec3::new(n.x, n.y, n.z)).ok_or_else(|| {
+                    Located::new(at, ErrorKind::Syntax("zero extrusion direction".into()))
+                })?;
                 let elev = e.common.elevation;
                 let closed = p.is_closed();
-                let v: Vec<(f64, f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
-                let pts = bulged(&v, closed, tol).into_iter().map(|(x, y)| Point3(ax * x + ay * y + az * elev)).collect();
+                let v: Vec<(f64, f64, f64)> =
+                    p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
+                let pts = bulged(&v, closed, tol)
+                    .into_iter()
+                    .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
+                    .collect();
                 push("LWPOLYLINE", pts, closed, None)?;
             }
             EntityType::Spline(s) => {
                 let at = entity_at(e, "SPLINE", index);
                 if !s.control_points.is_empty() {
                     let degree = usize::try_from(s.degree_of_curve).unwrap_or(0);
-                    let weights = if s.weight_values.is_empty() { vec![] } else { s.weight_values.clone() };
-                    let sp = BSpline::new(degree, s.knot_values.clone(), s.control_points.iter().map(p3).collect(), weights)
-                        .map_err(|err| Located::new(at.clone(), ErrorKind::Syntax(format!("invalid spline: {err}"))))?;
-                    let mut pts: Vec<Point3> = sp.sample(tol, MAX_DEPTH).into_iter().map(|(_, p)| p).collect();
-                    let closed = pts.len() > 3 && pts.first().zip(pts.last()).is_some_and(|(a, b)| a.distance(*b) <= tol * 1e-3);
+                    let weights = if s.weight_values.is_empty() {
+                        vec![]
+                    } else {
+                        s.weight_values.clone()
+                    };
+                    let sp = BSpline::new(
+                        degree,
+                        s.knot_values.clone(),
+                        s.control_points.iter().map(p3).collect(),
+                        weights,
+                    )
+                    .map_err(|err| {
+                        Located::new(
+                            at.clone(),
+                            ErrorKind::Syntax(format!("invalid spline: {err}")),
+                        )
+                    })?;
+                    let mut pts: Vec<Point3> = sp
+                        .sample(tol, MAX_DEPTH)
+                        .into_iter()
+                        .map(|(_, p)| p)
+                        .collect();
+                    let closed = pts.len() > 3
+                        && pts
+                            .first()
+                            .zip(pts.last())
+                            .is_some_and(|(a, b)| a.distance(*b) <= tol * 1e-3);
                     if closed {
                         pts.pop();
                     }
@@ -189,15 +262,29 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                     }
                     push("SPLINE", pts, closed, None)?;
                 } else {
-                    return Err(Located::new(at, ErrorKind::Syntax("a SPLINE with neither control points nor fit points".into())));
+                    return Err(Located::new(
+                        at,
+                        ErrorKind::Syntax(
+                            "a SPLINE with neither control points nor fit points".into(),
+                        ),
+                    ));
                 }
             }
             EntityType::Line(l) => {
-                lines.entry(layer.clone()).or_default().push((index, e.common.handle.0, p3(&l.p1), p3(&l.p2)));
+                lines.entry(layer.clone()).or_default().push((
+                    index,
+                    e.common.handle.0,
+                    p3(&l.p1),
+                    p3(&l.p2),
+                ));
             }
             other => {
                 let name = format!("{other:?}");
-                let kind = name.split('(').next().unwrap_or("entity").to_ascii_uppercase();
+                let kind = name
+                    .split('(')
+                    .next()
+                    .unwrap_or("entity")
+                    .to_ascii_uppercase();
                 *skipped.entry(kind).or_default() += 1;
             }
         }
@@ -205,31 +292,62 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     for (layer, segs) in lines {
         for chain in chain_lines(&segs)? {
             let first = segs[chain.first_seg];
-            let at = Location::Entity { kind: "LINE".into(), handle: first.1, index: first.0 };
+            let at = Location::Entity {
+                kind: "LINE".into(),
+                handle: first.1,
+                index: first.0,
+            };
             budget.take(chain.points.len(), || at.clone())?;
             let mut rc = RawCurve::new(format!("{layer} LINE chain from entity {}", first.0), at);
             rc.closed = Some(chain.closed);
             rc.points = chain.points;
-            found.push(Found { layer: layer.clone(), curve: rc });
+            found.push(Found {
+                layer: layer.clone(),
+                curve: rc,
+            });
         }
     }
+    let skipped_list = skipped
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect::<Vec<_>>()
+        .join(", ");
     if !skipped.is_empty() {
-        let list: Vec<String> = skipped.iter().map(|(k, n)| format!("{n} {k}")).collect();
         warnings.push(Warning {
             at: Location::File,
-            message: format!("ignored entities that are not curves flatloft reads: {}", list.join(", ")),
+            message: format!("ignored entities that are not curves flatloft reads: {skipped_list}"),
         });
     }
     if found.is_empty() {
         let msg = if !opts.layers.is_empty() {
-            format!("no curves on layer(s) {}; the drawing has layers: {}", opts.layers.join(", "), layers_seen.join(", "))
+            format!(
+                "no curves on layer(s) {}; the drawing has layers: {}",
+                opts.layers.join(", "),
+                layers_seen.join(", ")
+            )
         } else {
-            "no POLYLINE, LWPOLYLINE, SPLINE or LINE entities in the drawing's entities section (curves inside blocks are not read; explode them)".into()
+            format!(
+                "no POLYLINE, LWPOLYLINE, SPLINE or LINE entities in the drawing's entities section (found: {}; curves inside blocks are not read, explode them)",
+                if skipped_list.is_empty() {
+                    "nothing"
+                } else {
+                    &skipped_list
+                }
+            )
         };
-        return Err(Located::new(Location::File, ErrorKind::NothingSelected(msg)));
+        return Err(Located::new(
+            Location::File,
+            ErrorKind::NothingSelected(msg),
+        ));
     }
     let order = order_curves(&mut found);
-    Ok(RawSet { name: None, unit, curves: found.into_iter().map(|f| f.curve).collect(), warnings, order: Some(order) })
+    Ok(RawSet {
+        name: None,
+        unit,
+        curves: found.into_iter().map(|f| f.curve).collect(),
+        warnings,
+        order: Some(order),
+    })
 }
 
 /// The trailing number of a name (`STATION_07` → 7).
@@ -252,7 +370,11 @@ fn order_curves(found: &mut [Found]) -> String {
         sorted.sort_by(f64::total_cmp);
         sorted.dedup();
         if sorted.len() == s.len() && found.len() > 1 {
-            found.sort_by(|a, b| numeric_suffix(&a.layer).unwrap_or(0.0).total_cmp(&numeric_suffix(&b.layer).unwrap_or(0.0)));
+            found.sort_by(|a, b| {
+                numeric_suffix(&a.layer)
+                    .unwrap_or(0.0)
+                    .total_cmp(&numeric_suffix(&b.layer).unwrap_or(0.0))
+            });
             return "by the numeric suffix of the layer name".into();
         }
     }
@@ -266,7 +388,10 @@ fn order_curves(found: &mut [Found]) -> String {
     }
     let axis = bb.longest_axis();
     found.sort_by(|a, b| centroid(a).coord(axis).total_cmp(&centroid(b).coord(axis)));
-    format!("by the position of each curve's centroid along {} (the axis of greatest spread)", ["x", "y", "z"][axis])
+    format!(
+        "by the position of each curve's centroid along {} (the axis of greatest spread)",
+        ["x", "y", "z"][axis]
+    )
 }
 
 struct Chain {
@@ -318,8 +443,15 @@ fn chain_lines(segs: &[(usize, u64, Point3, Point3)]) -> ReadResult<Vec<Chain>> 
     if let Some(node) = adj.iter().position(|a| a.len() > 2) {
         let s = segs[adj[node][2]];
         return Err(Located::new(
-            Location::Entity { kind: "LINE".into(), handle: s.1, index: s.0 },
-            ErrorKind::Syntax(format!("{} LINEs meet at one point; LINE chains must not branch", adj[node].len())),
+            Location::Entity {
+                kind: "LINE".into(),
+                handle: s.1,
+                index: s.0,
+            },
+            ErrorKind::Syntax(format!(
+                "{} LINEs meet at one point; LINE chains must not branch",
+                adj[node].len()
+            )),
         ));
     }
     let mut used = vec![false; segs.len()];
@@ -331,12 +463,29 @@ fn chain_lines(segs: &[(usize, u64, Point3, Point3)]) -> ReadResult<Vec<Chain>> 
         let Some(&first) = adj[start].iter().find(|&&s| !used[s]) else {
             continue;
         };
-        let mut pts = vec![if ends[first].0 == start { segs[first].2 } else { segs[first].3 }];
+        let mut pts = vec![if ends[first].0 == start {
+            segs[first].2
+        } else {
+            segs[first].3
+        }];
         let (mut node, mut seg) = (start, first);
+        // the earliest LINE of the chain and whether the walk runs along it
+        let mut earliest = (usize::MAX, true);
         loop {
             used[seg] = true;
-            let next = if ends[seg].0 == node { ends[seg].1 } else { ends[seg].0 };
-            let p = if ends[seg].0 == node { segs[seg].3 } else { segs[seg].2 };
+            if segs[seg].0 < earliest.0 {
+                earliest = (segs[seg].0, ends[seg].0 == node);
+            }
+            let next = if ends[seg].0 == node {
+                ends[seg].1
+            } else {
+                ends[seg].0
+            };
+            let p = if ends[seg].0 == node {
+                segs[seg].3
+            } else {
+                segs[seg].2
+            };
             node = next;
             if node == start {
                 break;
@@ -348,7 +497,18 @@ fn chain_lines(segs: &[(usize, u64, Point3, Point3)]) -> ReadResult<Vec<Chain>> 
             }
         }
         let closed = node == start;
-        chains.push(Chain { first_seg: first, points: pts, closed });
+        if !earliest.1 {
+            // run the way the file's first LINE of this chain runs
+            pts.reverse();
+            if closed {
+                pts.rotate_right(1);
+            }
+        }
+        chains.push(Chain {
+            first_seg: first,
+            points: pts,
+            closed,
+        });
     }
     chains.sort_by_key(|c| segs[c.first_seg].0);
     Ok(chains)

@@ -16,7 +16,7 @@
 //! assert_eq!(parsed.set.curves[0].points[1].coord(0), 100.0); // millimetres
 //! ```
 
-mod airfoil;
+pub mod airfoil;
 mod detect;
 mod dxf;
 mod error;

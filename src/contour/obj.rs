@@ -4,7 +4,9 @@
 //! curve is named after the latest `o` or `g` statement. Faces and other statements are
 //! ignored (counted in a warning).
 
-use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
+use super::{
+    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
+};
 use crate::geom::Point3;
 
 /// Read OBJ `l` polylines.
@@ -51,19 +53,29 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                     if k < 0 || k >= verts.len() as i64 {
                         return Err(Located::syntax(
                             n,
-                            format!("vertex index {i} is out of range: {} vertices are defined before this line", verts.len()),
+                            format!(
+                                "vertex index {i} is out of range: {} vertices are defined before this line",
+                                verts.len()
+                            ),
                         ));
                     }
                     idx.push(k as usize);
                 }
                 if idx.len() < 2 {
-                    return Err(Located::syntax(n, "an 'l' element needs at least 2 vertex indices"));
+                    return Err(Located::syntax(
+                        n,
+                        "an 'l' element needs at least 2 vertex indices",
+                    ));
                 }
                 let closed = idx.len() > 3 && idx.first() == idx.last();
                 if closed {
                     idx.pop();
                 }
-                let cname = if name.is_empty() { String::new() } else { name.clone() };
+                let cname = if name.is_empty() {
+                    String::new()
+                } else {
+                    name.clone()
+                };
                 let mut rc = RawCurve::new(cname, Location::Line(n));
                 rc.closed = Some(closed);
                 rc.points = idx.iter().map(|&k| verts[k]).collect();
@@ -89,7 +101,13 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             )),
         ));
     }
-    Ok(RawSet { name: None, unit: None, curves, warnings, order: None })
+    Ok(RawSet {
+        name: None,
+        unit: None,
+        curves,
+        warnings,
+        order: None,
+    })
 }
 
 #[cfg(test)]

@@ -24,7 +24,9 @@
 //! Without a directive, a comment saying "measured down" or "1/N scale" sets `heights=down`
 //! or `scale=N`, with a warning saying so.
 
-use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
+use super::{
+    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
+};
 use crate::geom::{LengthUnit, Point3};
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -56,15 +58,20 @@ fn value(cell: &str, at: Location) -> ReadResult<Value> {
     if parts.len() == 3 {
         let mut v = [0.0; 3];
         for (i, p) in parts.iter().enumerate() {
-            v[i] = p.trim().parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| {
-                Located::new(
-                    at.clone(),
-                    ErrorKind::NotANumber {
-                        text: text::truncate(c, 30),
-                        accepted: ACCEPTED,
-                    },
-                )
-            })?;
+            v[i] = p
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| {
+                    Located::new(
+                        at.clone(),
+                        ErrorKind::NotANumber {
+                            text: text::truncate(c, 30),
+                            accepted: ACCEPTED,
+                        },
+                    )
+                })?;
         }
         if v[1] >= 12.0 || v[2] >= 8.0 {
             return Err(Located::new(
@@ -124,12 +131,18 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         let at = Location::Line(line);
         match k.as_str() {
             "units" | "unit" => {
-                unit = Some(v.parse().map_err(|_| Located::new(at, ErrorKind::UnknownUnit(v.clone())))?)
+                unit = Some(
+                    v.parse()
+                        .map_err(|_| Located::new(at, ErrorKind::UnknownUnit(v.clone())))?,
+                )
             }
             "scale" if !scale_set => {
                 let s = text::number(&v, at.clone())?;
                 if s <= 0.0 {
-                    return Err(Located::new(at, ErrorKind::Syntax(format!("scale {s} must be positive"))));
+                    return Err(Located::new(
+                        at,
+                        ErrorKind::Syntax(format!("scale {s} must be positive")),
+                    ));
                 }
                 scale = Some(s);
                 scale_set = true;
@@ -138,14 +151,21 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 down = Some(match v.to_ascii_lowercase().as_str() {
                     "down" => true,
                     "up" => false,
-                    _ => return Err(Located::new(at, ErrorKind::Syntax(format!("heights='{v}'; accepted: up, down")))),
+                    _ => {
+                        return Err(Located::new(
+                            at,
+                            ErrorKind::Syntax(format!("heights='{v}'; accepted: up, down")),
+                        ));
+                    }
                 });
                 down_set = true;
             }
             "scale" | "heights" => {}
             other => warnings.push(Warning {
                 at,
-                message: format!("ignored directive '{other}' (offsets tables accept: units, scale, heights)"),
+                message: format!(
+                    "ignored directive '{other}' (offsets tables accept: units, scale, heights)"
+                ),
             }),
         }
     }
@@ -212,20 +232,23 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         match first.as_str() {
             "length" | "station" | "stations" | "position" => {
                 if stations.is_some() {
-                    return Err(Located::syntax(n, "a second station-position row; the table has exactly one 'length' row"));
+                    return Err(Located::syntax(
+                        n,
+                        "a second station-position row; the table has exactly one 'length' row",
+                    ));
                 }
                 stations = Some((n, vals));
                 block = None;
                 continue;
             }
             "height" | "heights" => block = Some(Block::Heights),
-            "width" | "widths" | "breadth" | "breadths" | "half-breadth" | "half-breadths" | "halfbreadth" => {
-                block = Some(Block::Widths)
-            }
+            "width" | "widths" | "breadth" | "breadths" | "half-breadth" | "half-breadths"
+            | "halfbreadth" => block = Some(Block::Widths),
             "angle" | "angles" => {
                 warnings.push(Warning {
                     at: Location::Line(n),
-                    message: "ignored the 'angle' row (rake angles are not used for contours)".into(),
+                    message: "ignored the 'angle' row (rake angles are not used for contours)"
+                        .into(),
                 });
                 block = None;
                 continue;
@@ -242,16 +265,27 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             }
         }
         let Some(b) = block else {
-            return Err(Located::syntax(n, "a line row outside a heights or widths block; start the block with 'heights' or 'widths' in the first column"));
+            return Err(Located::syntax(
+                n,
+                "a line row outside a heights or widths block; start the block with 'heights' or 'widths' in the first column",
+            ));
         };
         if label.is_empty() {
             return Err(Located::syntax(n, "empty line name in the second column"));
         }
         let key = label.to_ascii_lowercase();
-        let idx = match lines.iter().position(|l| l.name.to_ascii_lowercase() == key) {
+        let idx = match lines
+            .iter()
+            .position(|l| l.name.to_ascii_lowercase() == key)
+        {
             Some(i) => i,
             None => {
-                lines.push(Line { name: label.clone(), first_line: n, heights: None, widths: None });
+                lines.push(Line {
+                    name: label.clone(),
+                    first_line: n,
+                    heights: None,
+                    widths: None,
+                });
                 lines.len() - 1
             }
         };
@@ -260,7 +294,11 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             Block::Widths => &mut lines[idx].widths,
         };
         if let Some((prev, _)) = slot {
-            return Err(Located::syntax(n, format!("line '{label}' appears twice in the {b:?} block (first on line {prev})").to_lowercase()));
+            return Err(Located::syntax(
+                n,
+                format!("line '{label}' appears twice in the {b:?} block (first on line {prev})")
+                    .to_lowercase(),
+            ));
         }
         *slot = Some((n, vals));
     }
@@ -278,13 +316,21 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             None => unit = Some(LengthUnit::In),
             Some(LengthUnit::In) => {}
             Some(u) => {
-                return Err(Located::new(Location::File, ErrorKind::MixedUnits { first: u, second: LengthUnit::In }));
+                return Err(Located::new(
+                    Location::File,
+                    ErrorKind::MixedUnits {
+                        first: u,
+                        second: LengthUnit::In,
+                    },
+                ));
             }
         }
         if any_decimal {
             warnings.push(Warning {
                 at: Location::File,
-                message: "decimal values read as inches, the unit of the feet-inches-eighths values".into(),
+                message:
+                    "decimal values read as inches, the unit of the feet-inches-eighths values"
+                        .into(),
             });
         }
     }
@@ -295,18 +341,29 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let mut budget = text::PointBudget::new(opts.limits.max_points);
     let mut curves = Vec::new();
     // Lines in the order of the heights block; widths-only lines are an error.
-    lines.sort_by_key(|l| (l.heights.is_none(), l.heights.as_ref().map(|h| h.0).unwrap_or(l.first_line)));
+    lines.sort_by_key(|l| {
+        (
+            l.heights.is_none(),
+            l.heights.as_ref().map(|h| h.0).unwrap_or(l.first_line),
+        )
+    });
     for (ci, l) in lines.iter().enumerate() {
         let Some((h_line, h)) = &l.heights else {
             return Err(Located::syntax(
                 l.first_line,
-                format!("line '{}' has widths but no heights; add its row to the heights block", l.name),
+                format!(
+                    "line '{}' has widths but no heights; add its row to the heights block",
+                    l.name
+                ),
             ));
         };
         if l.widths.is_none() {
             warnings.push(Warning {
                 at: Location::Line(*h_line),
-                message: format!("line '{}' has no widths: it is taken to lie on the centreline (y = 0)", l.name),
+                message: format!(
+                    "line '{}' has no widths: it is taken to lie on the centreline (y = 0)",
+                    l.name
+                ),
             });
         }
         let mut rc = RawCurve::new(l.name.clone(), Location::Line(*h_line));
@@ -331,28 +388,48 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         }
         if rc.points.is_empty() {
             return Err(Located::new(
-                Location::Curve { index: ci, name: l.name.clone(), point: None, line: Some(*h_line) },
+                Location::Curve {
+                    index: ci,
+                    name: l.name.clone(),
+                    point: None,
+                    line: Some(*h_line),
+                },
                 ErrorKind::TooFewPoints { distinct: 0 },
             ));
         }
         curves.push(rc);
     }
     if st.iter().all(|v| *v == Value::Missing) {
-        return Err(Located::syntax(st_line, "the station-position row has no values"));
+        return Err(Located::syntax(
+            st_line,
+            "the station-position row has no values",
+        ));
     }
-    Ok(RawSet { name: None, unit, curves, warnings, order: Some("order of the lines in the heights block".into()) })
+    Ok(RawSet {
+        name: None,
+        unit,
+        curves,
+        warnings,
+        order: Some("order of the lines in the heights block".into()),
+    })
 }
 
 /// `1/N scale` in a comment gives `N`.
 fn scale_phrase(lower: &str) -> Option<f64> {
     let i = lower.find("1/")?;
     let rest = &lower[i + 2..];
-    let digits: String = rest.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+    let digits: String = rest
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
     let after = rest[digits.len()..].trim_start();
     if !after.starts_with("scale") {
         return None;
     }
-    digits.parse::<f64>().ok().filter(|s| *s > 0.0 && s.is_finite())
+    digits
+        .parse::<f64>()
+        .ok()
+        .filter(|s| *s > 0.0 && s.is_finite())
 }
 
 #[cfg(test)]
@@ -383,7 +460,10 @@ mod tests {
     #[test]
     fn scale_phrases() {
         assert_eq!(scale_phrase("# measurements taken at 1/8 scale"), Some(8.0));
-        assert_eq!(scale_phrase("# mm measured at 1/16 scale (250 mm = 4 m)"), Some(16.0));
+        assert_eq!(
+            scale_phrase("# mm measured at 1/16 scale (250 mm = 4 m)"),
+            Some(16.0)
+        );
         assert_eq!(scale_phrase("# 1/2 inch"), None);
     }
 }

@@ -1,13 +1,20 @@
 //! Contour sets made from formulas: the bundled examples and the analytic test cases.
 //! Every function returns curves in millimetres, already in skinning order.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
+pub use super::airfoil::naca4;
 use super::{ContourSet, Curve, Location};
 use crate::geom::{LengthUnit, Point3};
 
 fn curve(name: String, closed: bool, points: Vec<Point3>) -> Curve {
-    Curve { name, closed, points, spline: None, origin: Location::File }
+    Curve {
+        name,
+        closed,
+        points,
+        spline: None,
+        origin: Location::File,
+    }
 }
 
 /// The ITTC Wigley hull `y = (B/2)(1 − (2x/L)²)(1 − (z/T)²)`, `|x| ≤ L/2`, `−T ≤ z ≤ 0`
@@ -29,14 +36,26 @@ pub fn wigley(length: f64, beam: f64, draft: f64, stations: usize, points: usize
             curve(format!("station {s}"), false, pts)
         })
         .collect();
-    ContourSet { name: "wigley".into(), unit: LengthUnit::M, curves }
+    ContourSet {
+        name: "wigley".into(),
+        unit: LengthUnit::M,
+        curves,
+    }
 }
 
 /// An elliptic cone cut by `levels` horizontal planes: ellipse semi-axes `(a, b)` at `z = 0`,
 /// shrinking linearly to `taper·(a, b)` at `z = height`. Each level is closed with `points`
 /// points at equal parameter steps, the start rotated by `rotate` radians per level (so that
 /// equal-index pairing twists the rulings). Developable: K ≡ 0.
-pub fn elliptic_cone(a: f64, b: f64, height: f64, taper: f64, levels: usize, points: &[usize], rotate: f64) -> ContourSet {
+pub fn elliptic_cone(
+    a: f64,
+    b: f64,
+    height: f64,
+    taper: f64,
+    levels: usize,
+    points: &[usize],
+    rotate: f64,
+) -> ContourSet {
     let curves = (0..levels)
         .map(|l| {
             let t = l as f64 / (levels - 1) as f64;
@@ -51,14 +70,20 @@ pub fn elliptic_cone(a: f64, b: f64, height: f64, taper: f64, levels: usize, poi
             curve(format!("level {l}"), true, pts)
         })
         .collect();
-    ContourSet { name: "cone".into(), unit: LengthUnit::Mm, curves }
+    ContourSet {
+        name: "cone".into(),
+        unit: LengthUnit::Mm,
+        curves,
+    }
 }
 
 /// A hard-chine plywood skiff's longitudinal lines (sheer, chine, keel) at `stations`
 /// stations: half-breadths and heights in millimetres, x from transom to bow. The lines are
 /// smooth closed-form curves chosen to look like a small flat-bottomed boat.
 pub fn skiff_lines(length: f64, stations: usize) -> Vec<(String, Vec<Point3>)> {
-    let xs: Vec<f64> = (0..stations).map(|s| length * s as f64 / (stations - 1) as f64).collect();
+    let xs: Vec<f64> = (0..stations)
+        .map(|s| length * s as f64 / (stations - 1) as f64)
+        .collect();
     let line = |f: &dyn Fn(f64) -> (f64, f64)| -> Vec<Point3> {
         xs.iter()
             .map(|&x| {
@@ -68,11 +93,95 @@ pub fn skiff_lines(length: f64, stations: usize) -> Vec<(String, Vec<Point3>)> {
             })
             .collect()
     };
-    // beam profile: widest a little aft of midships, pinched to a stem at the bow
-    let beam = |u: f64, half: f64, transom: f64| transom + (half - transom) * (PI * u.powf(0.8)).sin().max(0.0) * (1.0 - u.powi(6));
+    // beam profile: full at 45 % of the length, a narrower transom aft, a stem forward
+    let beam = |u: f64, half: f64, transom: f64| {
+        if u < 0.45 {
+            transom + (half - transom) * (1.0 - ((0.45 - u) / 0.45).powi(2))
+        } else {
+            half * (1.0 - ((u - 0.45) / 0.55).powf(2.2))
+        }
+    };
     vec![
-        ("sheer".into(), line(&|u| (beam(u, 650.0, 480.0) + 2.0 * (1.0 - u), 620.0 + 260.0 * (u - 0.45).powi(2) * 2.0))),
-        ("chine".into(), line(&|u| (beam(u, 520.0, 400.0) + 1.0 * (1.0 - u), 160.0 + 500.0 * (u - 0.5).powi(4) * 4.0 + 240.0 * u.powi(4)))),
-        ("keel".into(), line(&|u| (1.0 + 2.0 * (1.0 - u), 40.0 + 260.0 * (u - 0.45).powi(2) + 320.0 * u.powi(5)))),
+        (
+            "sheer".into(),
+            line(&|u| {
+                (
+                    beam(u, 650.0, 480.0) + 2.0 * (1.0 - u),
+                    620.0 + 260.0 * (u - 0.45).powi(2) * 2.0,
+                )
+            }),
+        ),
+        (
+            "chine".into(),
+            line(&|u| {
+                (
+                    beam(u, 520.0, 400.0) + 1.0 * (1.0 - u),
+                    160.0 + 500.0 * (u - 0.5).powi(4) * 4.0 + 240.0 * u.powi(4),
+                )
+            }),
+        ),
+        (
+            "keel".into(),
+            line(&|u| {
+                (
+                    1.0 + 2.0 * (1.0 - u),
+                    40.0 + 260.0 * (u - 0.45).powi(2) + 320.0 * u.powi(5),
+                )
+            }),
+        ),
     ]
+}
+
+/// A circular cylinder of `radius` about the z axis cut by `levels` planes that tilt more
+/// with height (`z = h·l + tilt·l·x`): closed, non-parallel sections of a developable surface.
+pub fn oblique_cylinder(
+    radius: f64,
+    spacing: f64,
+    tilt: f64,
+    levels: usize,
+    points: usize,
+) -> ContourSet {
+    let curves = (0..levels)
+        .map(|l| {
+            let lf = l as f64;
+            let pts = (0..points)
+                .map(|k| {
+                    let th = TAU * k as f64 / points as f64;
+                    let (x, y) = (radius * th.cos(), radius * th.sin());
+                    Point3::new(x, y, spacing * lf + tilt * lf * x)
+                })
+                .collect();
+            curve(format!("cut {l}"), true, pts)
+        })
+        .collect();
+    ContourSet {
+        name: "oblique_cylinder".into(),
+        unit: LengthUnit::Mm,
+        curves,
+    }
+}
+
+/// A duct from a circle of `radius` to a rounded square of half-width `radius` (superellipse
+/// exponent rising from 2 to `square_exp`), over `levels` levels `length` apart.
+pub fn duct(radius: f64, length: f64, square_exp: f64, levels: usize, points: usize) -> ContourSet {
+    let curves = (0..levels)
+        .map(|l| {
+            let t = l as f64 / (levels - 1) as f64;
+            let e = 2.0 + (square_exp - 2.0) * t;
+            let pts = (0..points)
+                .map(|k| {
+                    let th = TAU * k as f64 / points as f64;
+                    let (c, s) = (th.cos(), th.sin());
+                    let r = radius / (c.abs().powf(e) + s.abs().powf(e)).powf(1.0 / e);
+                    Point3::new(r * c, r * s, length * t)
+                })
+                .collect();
+            curve(format!("level {l}"), true, pts)
+        })
+        .collect();
+    ContourSet {
+        name: "duct".into(),
+        unit: LengthUnit::Mm,
+        curves,
+    }
 }

@@ -12,7 +12,9 @@
 
 use std::collections::HashMap;
 
-use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
+use super::{
+    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
+};
 use crate::geom::{LengthUnit, Point3};
 
 /// Which flavour of point table.
@@ -46,7 +48,10 @@ fn coord_column(name: &str) -> Option<(usize, Option<Result<LengthUnit, String>>
         .strip_prefix('_')
         .or_else(|| rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')))
         .or_else(|| rest.strip_prefix('[').and_then(|r| r.strip_suffix(']')))?;
-    Some((axis, Some(unit.parse::<LengthUnit>().map_err(|_| unit.to_string()))))
+    Some((
+        axis,
+        Some(unit.parse::<LengthUnit>().map_err(|_| unit.to_string())),
+    ))
 }
 
 struct Columns {
@@ -64,7 +69,10 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
         Kind::Points => (&["curve", "name", "contour_name"], POINTS_EXPECTED),
         Kind::Stations => (&["station", "level", "section", "frame"], STATIONS_EXPECTED),
     };
-    let lower: Vec<String> = cells.iter().map(|c| c.trim().to_ascii_lowercase()).collect();
+    let lower: Vec<String> = cells
+        .iter()
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
     let find = |names: &[&str]| lower.iter().position(|c| names.contains(&c.as_str()));
     let key = find(keys).ok_or_else(|| {
         Located::new(
@@ -88,7 +96,10 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
         match u {
             None => {}
             Some(Err(bad)) => {
-                return Err(Located::new(Location::Line(line), ErrorKind::UnknownUnit(bad)));
+                return Err(Located::new(
+                    Location::Line(line),
+                    ErrorKind::UnknownUnit(bad),
+                ));
             }
             Some(Ok(u)) => match unit {
                 Some(first) if first != u => {
@@ -115,7 +126,11 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
     Ok(Columns {
         key,
         key_name: lower[key].clone(),
-        contour: if kind == Kind::Stations { find(&["contour"]) } else { None },
+        contour: if kind == Kind::Stations {
+            find(&["contour"])
+        } else {
+            None
+        },
         point: find(&["point", "index", "i"]),
         closed: find(&["closed"]),
         xyz,
@@ -141,9 +156,11 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
             }),
         }
     }
-    let delimiter = if src.lines().find(|l| !l.trim_start().starts_with('#')).is_some_and(|l| {
-        l.contains('\t') && !l.contains(',')
-    }) {
+    let delimiter = if src
+        .lines()
+        .find(|l| !l.trim_start().starts_with('#'))
+        .is_some_and(|l| l.contains('\t') && !l.contains(','))
+    {
         b'\t'
     } else if src
         .lines()
@@ -203,7 +220,10 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
         }
         let mut key = cell(c.key).to_string();
         if key.is_empty() {
-            return Err(Located::syntax(line, format!("empty '{}' cell", c.key_name)));
+            return Err(Located::syntax(
+                line,
+                format!("empty '{}' cell", c.key_name),
+            ));
         }
         if let Some(ci) = c.contour {
             key = format!("{key}/{}", cell(ci));
@@ -272,7 +292,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
             if last_point.is_some_and(|q| p <= q) {
                 return Err(Located::syntax(
                     line,
-                    format!("'point' {p} does not increase within '{key}'; list the points in order along the curve"),
+                    format!(
+                        "'point' {p} does not increase within '{key}'; list the points in order along the curve"
+                    ),
                 ));
             }
             last_point = Some(p);
@@ -288,7 +310,10 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
         (Some(a), Some(b)) if a != b => {
             return Err(Located::new(
                 Location::File,
-                ErrorKind::MixedUnits { first: a, second: b },
+                ErrorKind::MixedUnits {
+                    first: a,
+                    second: b,
+                },
             ));
         }
         (a, b) => a.or(b),
@@ -327,7 +352,12 @@ mod tests {
 
     #[test]
     fn mixed_units_in_header() {
-        let e = read(b"curve,x_mm,y_cm,z_mm\n", &ReadOptions::default(), Kind::Points).unwrap_err();
+        let e = read(
+            b"curve,x_mm,y_cm,z_mm\n",
+            &ReadOptions::default(),
+            Kind::Points,
+        )
+        .unwrap_err();
         assert!(matches!(e.kind, ErrorKind::MixedUnits { .. }));
     }
 }

@@ -5,7 +5,9 @@
 //! count and zero length; self-intersection; consistent direction of neighbouring curves
 //! (reversed with a warning, as VTK does not); the point limit.
 
-use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
+use super::{
+    ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning,
+};
 use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Tolerance, Vec3};
 
 /// Tolerances of validation.
@@ -26,35 +28,63 @@ impl ValidateOptions {
 
 impl Default for ValidateOptions {
     fn default() -> Self {
-        ValidateOptions { tolerance: Tolerance::DEFAULT, closure_gap_factor: Self::DEFAULT_CLOSURE_GAP_FACTOR }
+        ValidateOptions {
+            tolerance: Tolerance::DEFAULT,
+            closure_gap_factor: Self::DEFAULT_CLOSURE_GAP_FACTOR,
+        }
     }
 }
 
 fn curve_at(i: usize, c: &RawCurve, point: Option<usize>) -> Location {
-    let line = point.and_then(|p| c.lines.get(p).copied()).or_else(|| match c.origin {
-        Location::Line(l) | Location::LineCol(l, _) => Some(l),
-        _ => None,
-    });
+    let line = point
+        .and_then(|p| c.lines.get(p).copied())
+        .or(match c.origin {
+            Location::Line(l) | Location::LineCol(l, _) => Some(l),
+            _ => None,
+        });
     match (&c.origin, point) {
         (Location::Entity { .. }, None) => c.origin.clone(),
-        _ => Location::Curve { index: i, name: c.name.clone(), point, line },
+        _ => Location::Curve {
+            index: i,
+            name: c.name.clone(),
+            point,
+            line,
+        },
     }
 }
 
 /// Validate and convert to millimetres.
-pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(ContourSet, Vec<Warning>), Located> {
+pub fn validate(
+    raw: RawSet,
+    source: &Source,
+    opts: &ReadOptions,
+) -> Result<(ContourSet, Vec<Warning>), Located> {
     let vopts = &opts.validate;
     let mut warnings = raw.warnings;
     if raw.curves.len() < 2 {
-        return Err(Located::new(Location::File, ErrorKind::TooFewCurves { count: raw.curves.len() }));
+        return Err(Located::new(
+            Location::File,
+            ErrorKind::TooFewCurves {
+                count: raw.curves.len(),
+            },
+        ));
     }
     let total: usize = raw.curves.iter().map(|c| c.points.len()).sum();
     if total > opts.limits.max_points {
-        return Err(Located::new(Location::File, ErrorKind::TooManyPoints { count: total, limit: opts.limits.max_points }));
+        return Err(Located::new(
+            Location::File,
+            ErrorKind::TooManyPoints {
+                count: total,
+                limit: opts.limits.max_points,
+            },
+        ));
     }
     let unit = match (opts.unit, raw.unit) {
         (Some(u), Some(f)) if u != f => {
-            warnings.push(Warning { at: Location::File, message: format!("the file says {f}; read as {u} as asked") });
+            warnings.push(Warning {
+                at: Location::File,
+                message: format!("the file says {f}; read as {u} as asked"),
+            });
             u
         }
         (Some(u), _) => u,
@@ -70,7 +100,10 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
     // finite coordinates, before anything measures them
     for (i, c) in raw.curves.iter().enumerate() {
         if let Some(p) = c.points.iter().position(|p| !p.is_finite()) {
-            return Err(Located::new(curve_at(i, c, Some(p)), ErrorKind::NonFinite(format!("{:?}", c.points[p].to_array()))));
+            return Err(Located::new(
+                curve_at(i, c, Some(p)),
+                ErrorKind::NonFinite(format!("{:?}", c.points[p].to_array())),
+            ));
         }
     }
     let scale = unit.mm_per_unit();
@@ -86,8 +119,15 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
     let mut curves = Vec::with_capacity(raw.curves.len());
     for (i, rc) in raw.curves.iter().enumerate() {
         let closed = closure[i];
-        let name = if rc.name.is_empty() { format!("C{i}") } else { rc.name.clone() };
-        let rc_named = RawCurve { name: name.clone(), ..rc.clone() };
+        let name = if rc.name.is_empty() {
+            format!("C{i}")
+        } else {
+            rc.name.clone()
+        };
+        let rc_named = RawCurve {
+            name: name.clone(),
+            ..rc.clone()
+        };
         let mut pts: Vec<Point3> = Vec::with_capacity(rc.points.len());
         let mut kept_idx: Vec<usize> = Vec::with_capacity(rc.points.len());
         let mut dropped = 0usize;
@@ -111,17 +151,32 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
             kept_idx.pop();
             warnings.push(Warning {
                 at: curve_at(i, &rc_named, None),
-                message: "closed curve repeated its first point at the end; dropped the repeat".into(),
+                message: "closed curve repeated its first point at the end; dropped the repeat"
+                    .into(),
             });
         }
         let need = if closed { 3 } else { 2 };
         if pts.len() == 1 && rc.points.len() > 1 {
-            return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::ZeroLength));
+            return Err(Located::new(
+                curve_at(i, &rc_named, None),
+                ErrorKind::ZeroLength,
+            ));
         }
         if pts.len() < need {
-            return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::TooFewPoints { distinct: pts.len() }));
+            return Err(Located::new(
+                curve_at(i, &rc_named, None),
+                ErrorKind::TooFewPoints {
+                    distinct: pts.len(),
+                },
+            ));
         }
-        let mut curve = Curve { name, closed, points: pts, spline: rc.spline.clone(), origin: curve_at(i, &rc_named, None) };
+        let mut curve = Curve {
+            name,
+            closed,
+            points: pts,
+            spline: rc.spline.clone(),
+            origin: curve_at(i, &rc_named, None),
+        };
         if let Some(sp) = &mut curve.spline {
             sp.map_points(|p| p.scaled(scale));
         }
@@ -129,13 +184,21 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
             let n = curve.points.len();
             return Err(Located::new(
                 curve_at(i, &rc_named, Some(kept_idx[a])),
-                ErrorKind::SelfIntersection { a, a_end: (a + 1) % n, b, b_end: (b + 1) % n },
+                ErrorKind::SelfIntersection {
+                    a,
+                    a_end: (a + 1) % n,
+                    b,
+                    b_end: (b + 1) % n,
+                },
             ));
         }
         curves.push(curve);
     }
     orient(&mut curves, &mut warnings);
-    let name = raw.name.filter(|n| !n.trim().is_empty()).unwrap_or_else(|| source.stem().to_string());
+    let name = raw
+        .name
+        .filter(|n| !n.trim().is_empty())
+        .unwrap_or_else(|| source.stem().to_string());
     let set = ContourSet { name, unit, curves };
     debug_assert_eq!(set.check_invariants(), Ok(()));
     Ok((set, warnings))
@@ -156,10 +219,16 @@ fn decide_closure(
         if n < 4 {
             return false;
         }
-        let max_seg = c.points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, f64::max);
+        let max_seg = c
+            .points
+            .windows(2)
+            .map(|w| w[0].distance(w[1]))
+            .fold(0.0, f64::max);
         c.points[0].distance(c.points[n - 1]) <= vopts.closure_gap_factor * max_seg
     };
-    let undecided: Vec<usize> = (0..curves.len()).filter(|&i| curves[i].closed.is_none()).collect();
+    let undecided: Vec<usize> = (0..curves.len())
+        .filter(|&i| curves[i].closed.is_none())
+        .collect();
     let guess = !undecided.is_empty() && undecided.iter().all(|&i| looks_closed(&curves[i]));
     if !undecided.is_empty() {
         warnings.push(Warning {
@@ -176,7 +245,10 @@ fn decide_closure(
     if n_closed != 0 && n_closed != closure.len() {
         return Err(Located::new(
             Location::File,
-            ErrorKind::MixedClosure { open: closure.len() - n_closed, closed: n_closed },
+            ErrorKind::MixedClosure {
+                open: closure.len() - n_closed,
+                closed: n_closed,
+            },
         ));
     }
     Ok(closure)
@@ -205,7 +277,11 @@ pub fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
         } else {
             let b = d1.dot(d2);
             let denom = a * e - b * b;
-            let mut s0 = if denom > 0.0 { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
+            let mut s0 = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let mut t0 = (b * s0 + f) / e;
             if t0 < 0.0 {
                 t0 = 0.0;
@@ -226,9 +302,6 @@ pub fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
 fn self_intersection(c: &Curve, tol: f64) -> Option<(usize, usize)> {
     let n = c.points.len();
     let m = c.segment_count();
-    if m < 3 {
-        return None;
-    }
     let axis = c.bbox().longest_axis();
     let mut segs: Vec<(f64, f64, usize)> = (0..m)
         .map(|i| {
@@ -286,9 +359,41 @@ pub fn newell_normal(points: &[Point3]) -> Vec3 {
     let mut v = Vec3::ZERO;
     for i in 0..n {
         let (a, b) = (points[i].0, points[(i + 1) % n].0);
-        v += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+        v += Vec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
     }
     v * 0.5
+}
+
+/// Samples per curve for the orientation test.
+const ORIENT_SAMPLES: usize = 33;
+
+/// `n` points at equal arc-length fractions along an open polyline (ends included).
+fn resample(c: &Curve, n: usize) -> Vec<Point3> {
+    let mut cum = vec![0.0];
+    for w in c.points.windows(2) {
+        cum.push(cum.last().expect("non-empty") + w[0].distance(w[1]));
+    }
+    let total = *cum.last().expect("non-empty");
+    let mut out = Vec::with_capacity(n);
+    let mut seg = 0;
+    for k in 0..n {
+        let s = total * k as f64 / (n - 1) as f64;
+        while seg + 2 < cum.len() && cum[seg + 1] < s {
+            seg += 1;
+        }
+        let len = cum[seg + 1] - cum[seg];
+        let t = if len > 0.0 {
+            ((s - cum[seg]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        out.push(c.points[seg].lerp(c.points[seg + 1], t));
+    }
+    out
 }
 
 /// Make every curve run the same way as the one before it: open curves by their end points,
@@ -300,9 +405,16 @@ fn orient(curves: &mut [Curve], warnings: &mut Vec<Warning>) {
         let reverse = if b.closed {
             newell_normal(&a.points).dot(newell_normal(&b.points)) < 0.0
         } else {
-            let (a0, a1) = (a.points[0], *a.points.last().expect("validated"));
-            let (b0, b1) = (b.points[0], *b.points.last().expect("validated"));
-            a0.distance(b1) + a1.distance(b0) < a0.distance(b0) + a1.distance(b1)
+            // Compare the curves at equal arc-length fractions, both ways round: robust for
+            // C-shaped curves (airfoils) whose two ends are close together.
+            let (pa, pb) = (resample(a, ORIENT_SAMPLES), resample(b, ORIENT_SAMPLES));
+            let same: f64 = pa.iter().zip(&pb).map(|(p, q)| p.distance(*q)).sum();
+            let swapped: f64 = pa
+                .iter()
+                .zip(pb.iter().rev())
+                .map(|(p, q)| p.distance(*q))
+                .sum();
+            swapped < same
         };
         if reverse {
             b.points.reverse();
@@ -315,7 +427,11 @@ fn orient(curves: &mut [Curve], warnings: &mut Vec<Warning>) {
                 message: format!(
                     "curve runs against its neighbour '{}' ({}); reversed it",
                     a.name,
-                    if b.closed { "opposite sense of rotation" } else { "its ends match the neighbour's ends swapped" }
+                    if b.closed {
+                        "opposite sense of rotation"
+                    } else {
+                        "its ends match the neighbour's ends swapped"
+                    }
                 ),
             });
             b.spline = b.spline.as_ref().map(BSpline::reversed);
@@ -330,8 +446,21 @@ mod tests {
     #[test]
     fn segment_distance_cases() {
         let p = |x, y, z| Point3::new(x, y, z);
-        assert_eq!(segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(0.5, -1., 1.), p(0.5, 1., 1.)), 1.0);
-        assert_eq!(segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(2., 0., 0.), p(3., 0., 0.)), 1.0);
-        assert!(segment_distance(p(0., 0., 0.), p(1., 1., 0.), p(0., 1., 0.), p(1., 0., 0.)) < 1e-15);
+        assert_eq!(
+            segment_distance(
+                p(0., 0., 0.),
+                p(1., 0., 0.),
+                p(0.5, -1., 1.),
+                p(0.5, 1., 1.)
+            ),
+            1.0
+        );
+        assert_eq!(
+            segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(2., 0., 0.), p(3., 0., 0.)),
+            1.0
+        );
+        assert!(
+            segment_distance(p(0., 0., 0.), p(1., 1., 0.), p(0., 1., 0.), p(1., 0., 0.)) < 1e-15
+        );
     }
 }

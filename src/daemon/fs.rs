@@ -56,7 +56,8 @@ impl Includes for FsIncludes {
             );
         }
         let path = self.base.join(rel);
-        let bytes = read_limited(&path, self.limit).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes =
+            read_limited(&path, self.limit).map_err(|e| format!("{}: {e}", path.display()))?;
         if bytes.len() > self.limit {
             return Err(format!("over the size limit of {} bytes", self.limit));
         }

@@ -31,7 +31,9 @@ pub enum BSplineError {
         degree: usize,
     },
     /// Knot count does not match.
-    #[error("{knots} knots for {points} control points of degree {degree}; need points + degree + 1")]
+    #[error(
+        "{knots} knots for {points} control points of degree {degree}; need points + degree + 1"
+    )]
     KnotCount {
         /// Knots given.
         knots: usize,
@@ -88,7 +90,8 @@ impl BSpline {
         let weights = if weights.iter().all(|w| *w == 1.0) {
             Vec::new()
         } else {
-            if weights.len() != control.len() || weights.iter().any(|w| !(w.is_finite() && *w > 0.0))
+            if weights.len() != control.len()
+                || weights.iter().any(|w| !(w.is_finite() && *w > 0.0))
             {
                 return Err(BSplineError::Weights);
             }

@@ -11,7 +11,7 @@ mod tolerance;
 mod units;
 
 pub use aabb::Aabb3;
-pub use bspline::{BSpline, BSplineError};
+pub use bspline::{BSpline, BSplineError, distance_to_segment};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;

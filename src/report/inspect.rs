@@ -146,8 +146,22 @@ impl FileSummary {
                 lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
             );
         }
-        let w = self.curves.iter().map(|c| c.name.chars().count()).max().unwrap_or(4).max(4);
-        let _ = writeln!(s, "  {:>4}  {:<w$}  {:>7}  {:<6}  {:>14}", "#", "name", "points", "kind", format!("length [{units}]"));
+        let w = self
+            .curves
+            .iter()
+            .map(|c| c.name.chars().count())
+            .max()
+            .unwrap_or(4)
+            .max(4);
+        let _ = writeln!(
+            s,
+            "  {:>4}  {:<w$}  {:>7}  {:<6}  {:>14}",
+            "#",
+            "name",
+            "points",
+            "kind",
+            format!("length [{units}]")
+        );
         for c in &self.curves {
             let _ = writeln!(
                 s,
@@ -157,7 +171,11 @@ impl FileSummary {
                 c.points,
                 if c.closed { "closed" } else { "open" },
                 c.length,
-                if c.exact_spline { "  (exact spline)" } else { "" }
+                if c.exact_spline {
+                    "  (exact spline)"
+                } else {
+                    ""
+                }
             );
         }
         for wmsg in &self.warnings {

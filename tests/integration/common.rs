@@ -1,0 +1,49 @@
+//! Helpers shared by the integration tests.
+
+use std::path::PathBuf;
+
+use flatloft::contour::{self, ContourError, Format, Parsed, ReadOptions, Source};
+use flatloft::daemon::fs::FsIncludes;
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// ../shared/data beside the repository, when it exists; prints a notice when it does not.
+pub fn shared_data(test: &str) -> Option<PathBuf> {
+    let d = root().join("../shared/data");
+    if d.is_dir() {
+        Some(d)
+    } else {
+        eprintln!("SKIPPED {test}: ../shared/data is not present beside the repository");
+        None
+    }
+}
+
+/// Read bytes as a file called `name`.
+pub fn read_str(name: &str, body: &str) -> Result<Parsed, ContourError> {
+    read_bytes(name, body.as_bytes(), &ReadOptions::default())
+}
+
+/// Read bytes as a file called `name` with options.
+pub fn read_bytes(name: &str, body: &[u8], opts: &ReadOptions) -> Result<Parsed, ContourError> {
+    contour::read(body, &Source::new(name), opts, &mut contour::NoIncludes)
+}
+
+/// Read a file from disk the way the CLI does.
+pub fn read_path(path: &std::path::Path, opts: &ReadOptions) -> Result<Parsed, ContourError> {
+    let bytes = std::fs::read(path).expect("test file readable");
+    let mut inc = FsIncludes::beside(path, 1 << 26);
+    contour::read(
+        &bytes,
+        &Source::new(path.display().to_string()),
+        opts,
+        &mut inc,
+    )
+}
+
+/// Options forcing a format.
+pub fn fmt(f: Format) -> ReadOptions {
+    ReadOptions::default().with_format(f)
+}

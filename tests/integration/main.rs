@@ -1,0 +1,11 @@
+//! Integration tests, one binary (faster to link): readers against files with known answers,
+//! the malformed-input catalogue, the shared real data sets, the bundled examples, the CLI,
+//! and fuzzing of every reader.
+
+mod common;
+mod examples;
+mod fuzz;
+mod inspect_cli;
+mod malformed;
+mod readers;
+mod shared_data;
