@@ -8,4 +8,5 @@ mod fuzz;
 mod inspect_cli;
 mod malformed;
 mod readers;
+mod schema;
 mod shared_data;
