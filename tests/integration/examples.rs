@@ -27,9 +27,6 @@ fn every_bundled_example_reads_with_its_format() {
             continue;
         }
         let name = path.file_name().unwrap().to_str().unwrap().to_string();
-        if name == "README.md" {
-            continue;
-        }
         let (format, curves, closed) = expect
             .get(name.as_str())
             .unwrap_or_else(|| panic!("{name} is not in the expected list"));

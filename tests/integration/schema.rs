@@ -7,11 +7,19 @@ use serde_json::Value;
 use crate::common::{read_str, root};
 
 fn schema() -> Value {
-    serde_json::from_str(&std::fs::read_to_string(root().join("schema/contours.schema.json")).unwrap()).unwrap()
+    serde_json::from_str(
+        &std::fs::read_to_string(root().join("schema/contours.schema.json")).unwrap(),
+    )
+    .unwrap()
 }
 
 fn keys(v: &Value) -> Vec<String> {
-    let mut k: Vec<String> = v["properties"].as_object().unwrap().keys().cloned().collect();
+    let mut k: Vec<String> = v["properties"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .cloned()
+        .collect();
     k.sort();
     k
 }
@@ -21,7 +29,12 @@ fn schema_matches_the_reader() {
     let s = schema();
     assert_eq!(keys(&s), ["curves", "name", "units"]);
     assert_eq!(keys(&s["$defs"]["curve"]), ["closed", "name", "points"]);
-    let units: Vec<&str> = s["properties"]["units"]["enum"].as_array().unwrap().iter().map(|u| u.as_str().unwrap()).collect();
+    let units: Vec<&str> = s["properties"]["units"]["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|u| u.as_str().unwrap())
+        .collect();
     let ours: Vec<&str> = LengthUnit::ALL.iter().map(|u| u.name()).collect();
     assert_eq!(units, ours);
     // every key the schema lists is accepted by the reader
@@ -38,15 +51,20 @@ fn conforms(doc: &Value, schema: &Value, root: &Value) -> Result<(), String> {
         let name = r.trim_start_matches("#/$defs/");
         return conforms(doc, &root["$defs"][name], root);
     }
-    if let Some(e) = schema.get("enum") {
-        if !e.as_array().unwrap().contains(doc) {
-            return Err(format!("{doc} not in {e}"));
-        }
+    if let Some(e) = schema.get("enum")
+        && !e.as_array().unwrap().contains(doc)
+    {
+        return Err(format!("{doc} not in {e}"));
     }
     match schema.get("type").and_then(Value::as_str) {
         Some("object") => {
             let o = doc.as_object().ok_or("not an object")?;
-            for r in schema.get("required").and_then(Value::as_array).into_iter().flatten() {
+            for r in schema
+                .get("required")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+            {
                 if !o.contains_key(r.as_str().unwrap()) {
                     return Err(format!("missing {r}"));
                 }
@@ -61,15 +79,20 @@ fn conforms(doc: &Value, schema: &Value, root: &Value) -> Result<(), String> {
         }
         Some("array") => {
             let a = doc.as_array().ok_or("not an array")?;
-            if let Some(n) = schema.get("minItems").and_then(Value::as_u64) {
-                if (a.len() as u64) < n {
-                    return Err("too short".into());
-                }
+            let len = a.len() as u64;
+            if schema
+                .get("minItems")
+                .and_then(Value::as_u64)
+                .is_some_and(|n| len < n)
+            {
+                return Err("too short".into());
             }
-            if let Some(n) = schema.get("maxItems").and_then(Value::as_u64) {
-                if (a.len() as u64) > n {
-                    return Err("too long".into());
-                }
+            if schema
+                .get("maxItems")
+                .and_then(Value::as_u64)
+                .is_some_and(|n| len > n)
+            {
+                return Err("too long".into());
             }
             for v in a {
                 conforms(v, &schema["items"], root)?;
@@ -86,7 +109,10 @@ fn conforms(doc: &Value, schema: &Value, root: &Value) -> Result<(), String> {
 #[test]
 fn bundled_json_example_conforms_to_the_schema() {
     let s = schema();
-    let doc: Value = serde_json::from_str(&std::fs::read_to_string(root().join("watch/examples/cone_ellipses.json")).unwrap()).unwrap();
+    let doc: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("watch/examples/cone_ellipses.json")).unwrap(),
+    )
+    .unwrap();
     conforms(&doc, &s, &s).unwrap();
     let bad: Value = serde_json::json!({"curves": [{"points": [[0, 0]]}]});
     assert!(conforms(&bad, &s, &s).is_err());
