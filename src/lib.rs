@@ -20,3 +20,4 @@ pub mod contour;
 pub mod daemon;
 pub mod geom;
 pub mod report;
+pub mod skin;

@@ -6,12 +6,14 @@
 
 mod aabb;
 mod bspline;
+mod jet;
 mod point;
 mod tolerance;
 mod units;
 
 pub use aabb::Aabb3;
 pub use bspline::{BSpline, BSplineError, distance_to_segment};
+pub use jet::{Jet, Scalar, V3};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;

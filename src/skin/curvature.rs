@@ -1,0 +1,176 @@
+//! Integral Gaussian curvature of a patch (method.md §5).
+//!
+//! 1. **Gauss–Bonnet, boundary only** — the DP edge cost. For a patch T bounded by curves
+//!    with interior corner angles θ_c and geodesic curvature κ_g (traversed counter-clockwise
+//!    about the normal), `∫∫_T K dA = Σ_c θ_c − π − Σ_edges ∫ κ_g ds`, with
+//!    `κ_g ds = ((C' × C'')·N / |C'|²) dt` and N the edge's normal fence. An edge shared by
+//!    two patches is traversed both ways with the same fence, so its term cancels in sums;
+//!    the cost is therefore the absolute value per patch, `|∫∫_T K dA|`.
+//! 2. **Gauss image** — the true figure `∫∫|K| dA` for reporting: unit normals on a
+//!    barycentric grid, summed solid angles `Ω(a,b,c) = 2·atan2(a·(b×c), 1 + a·b + b·c + c·a)`
+//!    (Van Oosterom & Strackee 1983).
+
+use crate::geom::Vec3;
+
+use super::patch::{Edge, Patch};
+
+/// Gauss–Legendre nodes and weights on [0, 1], 8 points.
+const GL8: [(f64, f64); 8] = {
+    const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
+    const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+    [
+        (0.5 - 0.5 * X[3], 0.5 * W[3]),
+        (0.5 - 0.5 * X[2], 0.5 * W[2]),
+        (0.5 - 0.5 * X[1], 0.5 * W[1]),
+        (0.5 - 0.5 * X[0], 0.5 * W[0]),
+        (0.5 + 0.5 * X[0], 0.5 * W[0]),
+        (0.5 + 0.5 * X[1], 0.5 * W[1]),
+        (0.5 + 0.5 * X[2], 0.5 * W[2]),
+        (0.5 + 0.5 * X[3], 0.5 * W[3]),
+    ]
+};
+
+/// `∫ κ_g ds` along an edge in its direction, against its fence.
+pub fn edge_geodesic_curvature(e: &Edge) -> f64 {
+    // contour edges: integrate piece by piece between the spline's knots (C'' jumps there)
+    let mut breaks = vec![0.0, 1.0];
+    if let Edge::Contour { u0, u1, .. } = *e {
+        let (lo, hi) = (u0.min(u1), u0.max(u1));
+        let mut k = lo.floor() + 1.0;
+        while k < hi {
+            breaks.push((k - u0) / (u1 - u0));
+            k += 1.0;
+        }
+        breaks.sort_by(f64::total_cmp);
+    }
+    let mut sum = 0.0;
+    for w in breaks.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if b - a <= 0.0 {
+            continue;
+        }
+        for (x, wt) in GL8 {
+            let t = a + (b - a) * x;
+            let (_, d1, d2) = e.derivs(t);
+            let n = e.fence(t, crate::geom::V3::<f64>::cst(d1)).val();
+            let l2 = d1.length_squared();
+            if l2 > 0.0 {
+                sum += wt * (b - a) * d1.cross(d2).dot(n) / l2;
+            }
+        }
+    }
+    sum
+}
+
+/// Interior angle at a corner between the outgoing edge direction `out` and the direction of
+/// the other edge leaving the corner `back`, measured counter-clockwise about `n`.
+pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
+    out.cross(back).dot(n).atan2(out.dot(back))
+}
+
+/// Tangent directions of an edge at its start (leaving) and at its end (arriving).
+pub fn edge_end_tangents(e: &Edge) -> (Vec3, Vec3) {
+    (e.eval(0.0).1.val(), e.eval(1.0).1.val())
+}
+
+/// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
+pub fn gauss_bonnet(p: &Patch) -> f64 {
+    // boundary V0 → V1 (E2), V1 → V2 (E0), V2 → V0 (E1)
+    let order = [2usize, 0, 1];
+    let mut kg = 0.0;
+    let mut tangents = [(Vec3::ZERO, Vec3::ZERO); 3];
+    for (slot, &e) in order.iter().enumerate() {
+        kg += edge_geodesic_curvature(&p.edges[e]);
+        tangents[slot] = edge_end_tangents(&p.edges[e]);
+    }
+    // corner V_c: leaving along boundary edge c, arriving from boundary edge c − 1
+    let mut theta = 0.0;
+    for c in 0..3 {
+        let out = tangents[c].0;
+        let back = -tangents[(c + 2) % 3].1;
+        theta += corner_angle(out, back, p.corners[c].n);
+    }
+    theta - std::f64::consts::PI - kg
+}
+
+/// Solid angle of the spherical triangle of unit vectors a, b, c (signed).
+pub fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> f64 {
+    2.0 * a.dot(b.cross(c)).atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
+}
+
+/// (∫∫K dA, ∫∫|K| dA) of a patch from its Gauss image on a barycentric grid of `r` steps.
+pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
+    let r = r.max(1);
+    let idx = |i: usize, j: usize| -> usize { i * (r + 1) + j };
+    let mut normals = vec![Vec3::ZERO; (r + 1) * (r + 1)];
+    for i in 0..=r {
+        for j in 0..=r - i {
+            let (u, v) = (i as f64 / r as f64, j as f64 / r as f64);
+            normals[idx(i, j)] = p.frame(u, v).1;
+        }
+    }
+    let (mut signed, mut abs) = (0.0, 0.0);
+    for i in 0..r {
+        for j in 0..r - i {
+            let (a, b, c) = (normals[idx(i, j)], normals[idx(i + 1, j)], normals[idx(i, j + 1)]);
+            let o = solid_angle(a, b, c);
+            signed += o;
+            abs += o.abs();
+            if j + 1 < r - i {
+                let d = normals[idx(i + 1, j + 1)];
+                let o = solid_angle(b, d, c);
+                signed += o;
+                abs += o.abs();
+            }
+        }
+    }
+    (signed, abs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Point3;
+    use crate::skin::patch::Corner;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn corner(p: Vec3) -> Corner {
+        Corner { p: Point3(p), n: p.normalize() }
+    }
+
+    #[test]
+    fn sphere_octant_gives_half_pi() {
+        let (a, b, c) = (corner(Vec3::X), corner(Vec3::Y), corner(Vec3::Z));
+        let patch = Patch { corners: [a, b, c], edges: [Edge::Bridge { a: b, b: c }, Edge::Bridge { a: c, b: a }, Edge::Bridge { a, b }] };
+        let gb = gauss_bonnet(&patch);
+        assert!((gb - FRAC_PI_2).abs() < 1e-6, "{gb}");
+        let (signed, abs) = gauss_image(&patch, 24);
+        assert!((signed - FRAC_PI_2).abs() < 5e-3, "{signed}");
+        assert!((abs - FRAC_PI_2).abs() < 5e-3, "{abs}");
+    }
+
+    #[test]
+    fn cylinder_patch_is_flat_in_gauss_measure() {
+        // corners on a cylinder of radius 1 about z with its true normals
+        let cyl = |th: f64, z: f64| Corner { p: Point3::new(th.cos(), th.sin(), z), n: Vec3::new(th.cos(), th.sin(), 0.0) };
+        let (a, b, c) = (cyl(0.0, 0.0), cyl(0.3, 0.0), cyl(0.0, 1.0));
+        let patch = Patch { corners: [a, b, c], edges: [Edge::Bridge { a: b, b: c }, Edge::Bridge { a: c, b: a }, Edge::Bridge { a, b }] };
+        let gb = gauss_bonnet(&patch);
+        assert!(gb.abs() < 1e-3, "{gb}");
+    }
+
+    #[test]
+    fn patch_normal_on_an_edge_is_the_fence() {
+        let (a, b, c) = (corner(Vec3::new(1.0, 0.1, 0.0)), corner(Vec3::new(0.1, 1.0, 0.2)), corner(Vec3::new(0.0, 0.3, 1.0)));
+        let patch = Patch { corners: [a, b, c], edges: [Edge::Bridge { a: b, b: c }, Edge::Bridge { a: c, b: a }, Edge::Bridge { a, b }] };
+        for k in 1..10 {
+            let t = k as f64 / 10.0;
+            // edge E2 = V0 → V1 is v = 0, u = t
+            let (_, n, _) = patch.frame(t, 0.0);
+            let e = patch.edges[2];
+            let d = e.eval(t).1;
+            let f = e.fence(t, d).val();
+            assert!(n.angle_between(f) < 1e-9, "{}", n.angle_between(f));
+        }
+    }
+}

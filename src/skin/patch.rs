@@ -1,0 +1,241 @@
+//! The curved triangular patch (TP): Nielson's side-vertex G1 interpolant (G.M. Nielson, "A
+//! transfinite, visually continuous, triangular interpolant", in *Geometric Modeling:
+//! Algorithms and New Trends*, SIAM 1987, pp. 235–246; formulas as in salvipeter/nielson and
+//! ../shared/paper/method.md §3).
+//!
+//! A patch is fixed by its three corners (point + unit normal) and its three boundary edges.
+//! Edges on a contour are the contour's smooth curve itself (so the surface interpolates the
+//! contours exactly); bridge edges between two contours are cubic Hermite curves
+//! `C(t) = p0·H0 + p1·H1 + d·T0·H2 + d·T1·H3` with `T_a` the chord projected into the tangent
+//! plane at `p_a`. Each edge carries the normal fence
+//! `N(t) = normalize(C'(t) × [(n0 × C'(0))(1−t) + (n1 × C'(1))t])`, which depends only on
+//! the edge and its two end records, so two patches sharing an edge share its curve and its
+//! fence: G1 across every edge. The interior is the side-vertex blend
+//! `S(b) = Σ_i w_i S_i(b)`, `w_i = (b_j b_k)² / Σ_l (b_{l+1} b_{l+2})²`, where `S_i` is the
+//! Hermite curve from `(V_i, n_i)` to the point of the opposite edge hit by the ray from `V_i`.
+
+use crate::geom::{Jet, Point3, Scalar, V3, Vec3};
+
+use super::curve::SmoothCurve;
+
+/// Tension of the Hermite curves ("fullness" in salvipeter/nielson); 1 is Nielson's choice.
+const FULLNESS: f64 = 1.0;
+
+/// A corner of a patch: a sample point and the unit normal of its tangent plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corner {
+    /// Position.
+    pub p: Point3,
+    /// Unit normal.
+    pub n: Vec3,
+}
+
+/// A boundary edge of a patch, parametrised by `t ∈ [0, 1]` from `a` to `b`.
+#[derive(Clone, Copy, Debug)]
+pub enum Edge<'a> {
+    /// A piece of a contour: parameter `u = u0 + t (u1 − u0)` (u1 < u0 runs backwards; on a
+    /// closed curve u may exceed the domain and wraps).
+    Contour {
+        /// The curve.
+        curve: &'a SmoothCurve,
+        /// Parameter at t = 0.
+        u0: f64,
+        /// Parameter at t = 1.
+        u1: f64,
+        /// Start record.
+        a: Corner,
+        /// End record.
+        b: Corner,
+    },
+    /// A bridge between two contours: the Hermite cubic of the two records.
+    Bridge {
+        /// Start record.
+        a: Corner,
+        /// End record.
+        b: Corner,
+    },
+}
+
+/// Hermite tangent direction at `p0` towards `p1`: the chord projected into the tangent plane.
+fn hermite_dir<S: Scalar>(n: V3<S>, chord: V3<S>) -> V3<S> {
+    n.cross(chord).cross(n).normalize()
+}
+
+/// Hermite curve from (p0, n0) to (p1, n1) at parameter `t`, and its derivative.
+fn hermite<S: Scalar>(p0: V3<S>, n0: V3<S>, p1: V3<S>, n1: V3<S>, t: S) -> (V3<S>, V3<S>) {
+    let chord = p1 - p0;
+    let d = chord.length() * FULLNESS;
+    let t0 = hermite_dir(n0, chord).scale(d);
+    let t1 = hermite_dir(n1, chord).scale(d);
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let h0 = t3 * 2.0 - t2 * 3.0 + 1.0;
+    let h1 = t2 * 3.0 - t3 * 2.0;
+    let h2 = t3 - t2 * 2.0 + t;
+    let h3 = t3 - t2;
+    let pos = p0.scale(h0) + p1.scale(h1) + t0.scale(h2) + t1.scale(h3);
+    let dh0 = t2 * 6.0 - t * 6.0;
+    let dh2 = t2 * 3.0 - t * 4.0 + 1.0;
+    let dh3 = t2 * 3.0 - t * 2.0;
+    let der = (p1 - p0).scale(-dh0) + t0.scale(dh2) + t1.scale(dh3);
+    (pos, der)
+}
+
+impl<'a> Edge<'a> {
+    /// Start and end records.
+    pub fn ends(&self) -> (Corner, Corner) {
+        match *self {
+            Edge::Contour { a, b, .. } | Edge::Bridge { a, b } => (a, b),
+        }
+    }
+
+    /// The same edge traversed the other way.
+    pub fn reversed(&self) -> Edge<'a> {
+        match *self {
+            Edge::Contour { curve, u0, u1, a, b } => Edge::Contour { curve, u0: u1, u1: u0, a: b, b: a },
+            Edge::Bridge { a, b } => Edge::Bridge { a: b, b: a },
+        }
+    }
+
+    /// Position and derivative `dC/dt` at `t`.
+    pub fn eval<S: Scalar>(&self, t: S) -> (V3<S>, V3<S>) {
+        match *self {
+            Edge::Contour { curve, u0, u1, .. } => {
+                let du = u1 - u0;
+                let u = t * du + u0;
+                let (seg, s) = contour_locate(curve, u);
+                let pos = curve.eval_in(seg, s);
+                // dC/dt = dC/ds · du/dt
+                let der = contour_derivative(curve, seg, s).scale(S::cst(du));
+                (pos, der)
+            }
+            Edge::Bridge { a, b } => hermite(V3::cst(a.p.0), V3::cst(a.n), V3::cst(b.p.0), V3::cst(b.n), t),
+        }
+    }
+
+    /// Position, first and second derivative at `t` (plain numbers).
+    pub fn derivs(&self, t: f64) -> (Vec3, Vec3, Vec3) {
+        let j = self.eval(Jet::var_u(t));
+        let (p, d) = (j.0, j.1);
+        (p.val(), d.val(), Vec3::new(d.0.u, d.1.u, d.2.u))
+    }
+
+    /// The normal fence at `t`.
+    pub fn fence<S: Scalar>(&self, t: S, d: V3<S>) -> V3<S> {
+        let (a, b) = self.ends();
+        let d0 = self.eval(0.0).1.val();
+        let d1 = self.eval(1.0).1.val();
+        let c0 = V3::cst(a.n.cross(d0));
+        let c1 = V3::cst(b.n.cross(d1));
+        let blend = c0.scale(S::cst(1.0) - t) + c1.scale(t);
+        d.cross(blend).normalize()
+    }
+}
+
+/// Segment and local parameter of global contour parameter `u` (wrapping on closed curves).
+fn contour_locate<S: Scalar>(curve: &SmoothCurve, u: S) -> (usize, S) {
+    let n = curve.segments() as f64;
+    let mut uu = u;
+    if curve.is_closed() {
+        if uu.val() >= n {
+            uu = uu - n;
+        } else if uu.val() < 0.0 {
+            uu = uu + n;
+        }
+    }
+    let i = (uu.val().floor().max(0.0) as usize).min(curve.segments() - 1);
+    (i, uu - i as f64)
+}
+
+/// dC/ds of a contour segment at local parameter `s`, generic over the scalar.
+fn contour_derivative<S: Scalar>(curve: &SmoothCurve, seg: usize, s: S) -> V3<S> {
+    // Differentiate the Hermite form through eval_in at a jet would nest jets; instead use
+    // the cubic's derivative basis directly via two evaluations of the plain derivative at
+    // s and its polynomial structure: dC/ds is quadratic in s, so it is determined by its
+    // values at s = 0, 1/2, 1 (exact Lagrange interpolation).
+    let (d0, _) = curve.derivs_in(seg, 0.0);
+    let (dh, _) = curve.derivs_in(seg, 0.5);
+    let (d1, _) = curve.derivs_in(seg, 1.0);
+    let l0 = (s - 0.5) * (s - 1.0) * 2.0;
+    let lh = s * (s - 1.0) * -4.0;
+    let l1 = s * (s - 0.5) * 2.0;
+    V3::cst(d0).scale(l0) + V3::cst(dh).scale(lh) + V3::cst(d1).scale(l1)
+}
+
+/// A Nielson side-vertex patch. Vertex `i`'s opposite edge `edges[i]` runs from vertex
+/// `i + 1` to vertex `i + 2` (mod 3); the vertices are counter-clockwise about the normals.
+#[derive(Clone, Copy, Debug)]
+pub struct Patch<'a> {
+    /// Corners V0, V1, V2.
+    pub corners: [Corner; 3],
+    /// Edge opposite each corner: E0 = V1→V2, E1 = V2→V0, E2 = V0→V1.
+    pub edges: [Edge<'a>; 3],
+}
+
+impl<'a> Patch<'a> {
+    /// The patch point at barycentric coordinates given through parameters (u, v):
+    /// b = (1 − u − v, u, v). Singular exactly at the corners (call [`Patch::point`] there).
+    pub fn eval<S: Scalar>(&self, u: S, v: S) -> V3<S> {
+        let b = [S::cst(1.0) - u - v, u, v];
+        let mut num = V3(S::cst(0.0), S::cst(0.0), S::cst(0.0));
+        let mut den = S::cst(0.0);
+        for i in 0..3 {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let wjk = b[j] * b[k];
+            let w = wjk * wjk;
+            if (b[j] + b[k]).val() <= 0.0 {
+                continue; // at vertex i; its weight is zero
+            }
+            let ti = b[k] / (b[j] + b[k]);
+            let e = &self.edges[i];
+            let (q, dq) = e.eval(ti);
+            let nq = e.fence(ti, dq);
+            let c = self.corners[i];
+            let (s, _) = hermite(V3::cst(c.p.0), V3::cst(c.n), q, nq, S::cst(1.0) - b[i]);
+            num = num + s.scale(w);
+            den = den + w;
+        }
+        V3(num.0 / den, num.1 / den, num.2 / den)
+    }
+
+    /// The point at (u, v), exact at the corners.
+    pub fn point(&self, u: f64, v: f64) -> Point3 {
+        if let Some(c) = self.corner_at(u, v) {
+            return c.p;
+        }
+        Point3(self.eval(u, v).val())
+    }
+
+    fn corner_at(&self, u: f64, v: f64) -> Option<Corner> {
+        match (u, v) {
+            (0.0, 0.0) => Some(self.corners[0]),
+            (1.0, 0.0) => Some(self.corners[1]),
+            (0.0, 1.0) => Some(self.corners[2]),
+            _ => None,
+        }
+    }
+
+    /// Point, unit normal and the derivatives (S_u, S_v, S_uu, S_uv, S_vv) at (u, v), by
+    /// automatic differentiation. At a corner the normal is the corner's and the
+    /// derivatives are `None`.
+    pub fn frame(&self, u: f64, v: f64) -> (Point3, Vec3, Option<[Vec3; 5]>) {
+        if let Some(c) = self.corner_at(u, v) {
+            return (c.p, c.n, None);
+        }
+        let s = self.eval(Jet::var_u(u), Jet::var_v(v));
+        let (su, sv) = (s.du(), s.dv());
+        let n = su.cross(sv).normalize_or_zero();
+        let [suu, suv, svv] = s.second();
+        (Point3(s.val()), n, Some([su, sv, suu, suv, svv]))
+    }
+}
+
+/// Gaussian curvature K = (LN − M²) / (EG − F²), where E, F, G come from the first
+/// fundamental form (S_u, S_v) and L, M, N from the second (S_uu·n, S_uv·n, S_vv·n).
+pub fn gaussian_curvature(d: &[Vec3; 5]) -> f64 {
+    let [su, sv, suu, suv, svv] = *d;
+    let n = su.cross(sv).normalize_or_zero();
+    let (e, f, g) = (su.dot(su), su.dot(sv), sv.dot(sv));
+    let (l, m, nn) = (suu.dot(n), suv.dot(n), svv.dot(n));
+    (l * nn - m * m) / (e * g - f * f)
+}
