@@ -34,3 +34,9 @@ impl std::fmt::Display for CurveId {
         write!(f, "#{}", self.0)
     }
 }
+
+/// The angle between two vectors in [0, π], accurate near 0 and π (atan2 of |a×b| and a·b,
+/// unlike acos of the normalised dot product, which loses half the digits near 0).
+pub fn angle(a: Vec3, b: Vec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}

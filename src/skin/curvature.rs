@@ -10,9 +10,9 @@
 //!    barycentric grid, summed solid angles `Ω(a,b,c) = 2·atan2(a·(b×c), 1 + a·b + b·c + c·a)`
 //!    (Van Oosterom & Strackee 1983).
 
-use crate::geom::Vec3;
+use crate::geom::{V3, Vec3};
 
-use super::patch::{Edge, Patch};
+use super::patch::{Edge, Patch, fence_with};
 
 /// Gauss–Legendre nodes and weights on [0, 1], 8 points.
 const GL8: [(f64, f64); 8] = {
@@ -43,6 +43,7 @@ pub fn edge_geodesic_curvature(e: &Edge) -> f64 {
         }
         breaks.sort_by(f64::total_cmp);
     }
+    let (c0, c1) = e.fence_ends();
     let mut sum = 0.0;
     for w in breaks.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -52,7 +53,7 @@ pub fn edge_geodesic_curvature(e: &Edge) -> f64 {
         for (x, wt) in GL8 {
             let t = a + (b - a) * x;
             let (_, d1, d2) = e.derivs(t);
-            let n = e.fence(t, crate::geom::V3::<f64>::cst(d1)).val();
+            let n = fence_with(c0, c1, t, V3::<f64>::cst(d1)).val();
             let l2 = d1.length_squared();
             if l2 > 0.0 {
                 sum += wt * (b - a) * d1.cross(d2).dot(n) / l2;
@@ -70,7 +71,7 @@ pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
 
 /// Tangent directions of an edge at its start (leaving) and at its end (arriving).
 pub fn edge_end_tangents(e: &Edge) -> (Vec3, Vec3) {
-    (e.eval(0.0).1.val(), e.eval(1.0).1.val())
+    (e.derivs(0.0).1, e.derivs(1.0).1)
 }
 
 /// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
@@ -170,7 +171,8 @@ mod tests {
             let e = patch.edges[2];
             let d = e.eval(t).1;
             let f = e.fence(t, d).val();
-            assert!(n.angle_between(f) < 1e-9, "{}", n.angle_between(f));
+            let a = crate::geom::angle(n, f);
+            assert!(a < 1e-12, "{a}");
         }
     }
 }

@@ -1,7 +1,270 @@
 //! Stage 2: skinning — adaptive sampling, G1 curved triangular patches and their jointly
 //! optimal assembly (../shared/paper/method.md).
+//!
+//! [`skin`] runs the whole stage: smooth curves through the contours ([`curve`]), adaptive
+//! samples ([`sampling`]), tangent planes ([`frames`]), Nielson patches ([`patch`]), their
+//! curvature ([`curvature`]), the assembly ([`optimize`]) and the measured quality of the
+//! result (G1 jump, interpolation error, ∫∫|K|).
 
+pub mod assembly;
 pub mod curvature;
 pub mod curve;
+pub mod frames;
+pub mod optimize;
 pub mod patch;
 pub mod sampling;
+pub mod tessellate;
+
+use crate::contour::ContourSet;
+use crate::geom::{Vec3, angle};
+
+pub use assembly::{Lattice, Step, StripPath, Tri};
+pub use optimize::Correspondence;
+pub use sampling::SamplingOptions;
+
+/// Options of the skinning stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct SkinOptions {
+    /// Adaptive sampling limits.
+    pub sampling: SamplingOptions,
+    /// Input nodes turning more than this (radians) are corners of the contour.
+    pub corner_angle: f64,
+    /// Which assembly to build.
+    pub correspondence: Correspondence,
+    /// Most block-coordinate-descent sweeps of the joint optimisation.
+    pub max_sweeps: usize,
+    /// Gauss-image grid steps per patch for ∫∫|K| dA.
+    pub gauss_image_steps: usize,
+    /// Chord tolerance of the output mesh (relative to the model size, plus absolute mm).
+    pub mesh_tolerance: crate::geom::Tolerance,
+    /// Most subdivisions of a patch edge in the output mesh.
+    pub max_mesh_steps: usize,
+}
+
+impl SkinOptions {
+    /// Defaults: corners above 45°, joint correspondence, 20 sweeps, 8 Gauss-image steps, mesh
+    /// chord tolerance 0.05 % of the model size, at most 12 steps per patch edge.
+    pub const DEFAULT: SkinOptions = SkinOptions {
+        sampling: SamplingOptions::DEFAULT,
+        corner_angle: std::f64::consts::FRAC_PI_4,
+        correspondence: Correspondence::Joint,
+        max_sweeps: 20,
+        gauss_image_steps: 8,
+        mesh_tolerance: crate::geom::Tolerance { abs_mm: 0.0, rel: 5e-4 },
+        max_mesh_steps: 12,
+    };
+
+    /// Set the correspondence.
+    pub fn with_correspondence(mut self, c: Correspondence) -> Self {
+        self.correspondence = c;
+        self
+    }
+
+    /// Set the sampling.
+    pub fn with_sampling(mut self, s: SamplingOptions) -> Self {
+        self.sampling = s;
+        self
+    }
+}
+
+impl Default for SkinOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Energies of the three correspondences, each scored with its own tangent planes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energies {
+    /// Σ|∫∫K dA| of the joint result.
+    pub joint: f64,
+    /// Of the independent per-strip optimum.
+    pub independent: f64,
+    /// Of the equal arc-length pairing.
+    pub arclength: f64,
+}
+
+/// The skinned surface and what was measured on it.
+#[derive(Debug)]
+pub struct Skin {
+    /// Curves and samples.
+    pub lattice: Lattice,
+    /// The chosen correspondence.
+    pub correspondence: Correspondence,
+    /// The chosen assembly with its normals and energy.
+    pub chosen: optimize::Scored,
+    /// All three energies.
+    pub energies: Energies,
+    /// Sweeps of the joint descent (0 for the other correspondences).
+    pub iterations: usize,
+    /// Moves the joint descent accepted.
+    pub accepted_moves: usize,
+    /// ∫∫|K| dA of the chosen assembly (Gauss image).
+    pub total_abs_curvature: f64,
+    /// Σ ∫∫K dA (signed) of the chosen assembly.
+    pub total_signed_curvature: f64,
+    /// Largest angle between the two patches' normals across any shared edge, radians.
+    pub g1_max_normal_jump: f64,
+    /// Largest distance of the surface's contour edges from the input points and curves, mm.
+    pub interpolation_max_error: f64,
+    /// The model size (bounding-box diagonal, mm) used for relative tolerances.
+    pub size: f64,
+}
+
+/// Errors of the skinning stage.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SkinError {
+    /// The contour set does not satisfy the model's invariants.
+    #[error("invalid contour set: {0}")]
+    Invalid(String),
+}
+
+/// Skin a validated contour set.
+pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
+    set.check_invariants().map_err(SkinError::Invalid)?;
+    let size = set.bbox().diagonal().max(1e-9);
+    let curves: Vec<curve::SmoothCurve> = set.curves.iter().map(|c| curve::SmoothCurve::new(c, opts.corner_angle)).collect();
+    let samples = sampling::sample_all(&curves, &opts.sampling, size);
+    let lat = Lattice::new(curves, samples);
+    let n1 = frames::geometric(&lat);
+    let strips = lat.len() - 1;
+    let arc = optimize::score(&lat, (0..strips).map(|k| optimize::arclength_path(&lat, k)).collect(), &n1);
+    let ind = optimize::score(&lat, optimize::independent(&lat, &n1), &n1);
+    let (chosen, iterations, accepted) = match opts.correspondence {
+        Correspondence::Arclength => (arc.clone(), 0, 0),
+        Correspondence::Independent => (ind.clone(), 0, 0),
+        Correspondence::Joint => {
+            let start = if ind.energy <= arc.energy { ind.clone() } else { arc.clone() };
+            let r = optimize::joint(&lat, start, &n1, opts.max_sweeps);
+            (r.best, r.sweeps, r.accepted)
+        }
+    };
+    let joint_energy = if opts.correspondence == Correspondence::Joint {
+        chosen.energy
+    } else {
+        let start = if ind.energy <= arc.energy { ind.clone() } else { arc.clone() };
+        optimize::joint(&lat, start, &n1, opts.max_sweeps).best.energy
+    };
+    let (mut signed, mut abs) = (0.0, 0.0);
+    for k in 0..strips {
+        for t in chosen.paths[k].triangles() {
+            let p = lat.patch(k, t, &chosen.normals[k], &chosen.normals[k + 1]);
+            let (s, a) = curvature::gauss_image(&p, opts.gauss_image_steps);
+            signed += s;
+            abs += a;
+        }
+    }
+    let g1 = g1_jump(&lat, &chosen);
+    let interp = interpolation_error(&lat, &chosen);
+    Ok(Skin {
+        energies: Energies { joint: joint_energy, independent: ind.energy, arclength: arc.energy },
+        correspondence: opts.correspondence,
+        iterations,
+        accepted_moves: accepted,
+        total_abs_curvature: abs,
+        total_signed_curvature: signed,
+        g1_max_normal_jump: g1,
+        interpolation_max_error: interp,
+        size,
+        chosen,
+        lattice: lat,
+    })
+}
+
+/// Barycentric (u, v) of parameter `t` along edge `e` of a patch (E0 = V1→V2, E1 = V2→V0,
+/// E2 = V0→V1), with b = (1 − u − v, u, v).
+pub fn edge_uv(e: usize, t: f64) -> (f64, f64) {
+    match e {
+        0 => (1.0 - t, t),
+        1 => (0.0, 1.0 - t),
+        _ => (t, 0.0),
+    }
+}
+
+/// Interior quadrature points along an edge for G1 measurement.
+const G1_POINTS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
+
+/// Largest normal jump across shared edges: bridges between consecutive triangles of a strip
+/// and contour edges of interior curves shared by two strips.
+fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
+    let strips = s.paths.len();
+    let tris: Vec<Vec<Tri>> = s.paths.iter().map(StripPath::triangles).collect();
+    let mut worst: f64 = 0.0;
+    let normal_on = |k: usize, t: Tri, e: usize, tt: f64| -> Vec3 {
+        let p = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+        let (u, v) = edge_uv(e, tt);
+        p.frame(u, v).1
+    };
+    for k in 0..strips {
+        let tk = &tris[k];
+        let count = tk.len();
+        let pairs = if lat.closed() { count } else { count - 1 };
+        for x in 0..pairs {
+            let (a, b) = (tk[x], tk[(x + 1) % count]);
+            // the bridge between consecutive triangles: a's trailing bridge is E0 (A) or E2 (B)
+            // traversed one way; b's leading bridge is E1, the other way
+            let ea = match a.step {
+                Step::A => 0,
+                Step::B => 2,
+            };
+            for &t in &G1_POINTS {
+                let na = normal_on(k, a, ea, t);
+                let nb = normal_on(k, b, 1, 1.0 - t);
+                worst = worst.max(angle(na, nb));
+            }
+        }
+    }
+    // contour edges of interior curves: A-triangles of strip k (lower curve k) and
+    // B-triangles of strip k − 1 (upper curve k) share them
+    for k in 1..strips {
+        let lower: Vec<Tri> = tris[k].iter().copied().filter(|t| t.step == Step::A).collect();
+        let upper: Vec<Tri> = tris[k - 1].iter().copied().filter(|t| t.step == Step::B).collect();
+        let m = lat.count(k);
+        for a in &lower {
+            let Some(b) = upper.iter().find(|b| b.j % m == a.i % m) else {
+                continue;
+            };
+            for &t in &G1_POINTS {
+                let na = normal_on(k, *a, 2, t); // E2: p_i → p_{i+1}
+                let nb = normal_on(k - 1, *b, 0, 1.0 - t); // E0: q_{j+1} → q_j
+                worst = worst.max(angle(na, nb));
+            }
+        }
+    }
+    worst
+}
+
+/// Distance of the surface's contour edges from the input points and from the smooth curves.
+fn interpolation_error(lat: &Lattice, s: &optimize::Scored) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (k, path) in s.paths.iter().enumerate() {
+        for t in path.triangles() {
+            let p = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+            let (curve, e, u0, u1) = match t.step {
+                Step::A => (k, 2usize, lat.u(k, t.i), lat.u(k, t.i + 1)),
+                Step::B => (k + 1, 0usize, lat.u(k + 1, t.j + 1), lat.u(k + 1, t.j)),
+            };
+            let c = &lat.curves[curve];
+            let segs = c.segments() as f64;
+            let (lo, hi) = (u0.min(u1), u0.max(u1));
+            // input points inside the edge (integer parameters), and a few interior points
+            let mut us: Vec<f64> = ((lo.ceil() as i64)..=(hi.floor() as i64)).map(|x| x as f64).collect();
+            us.extend([0.25, 0.5, 0.75].iter().map(|f| lo + f * (hi - lo)));
+            for u in us {
+                let tt = (u - u0) / (u1 - u0);
+                let (a, b) = edge_uv(e, tt);
+                let on_patch = p.point(a, b);
+                let uw = if c.is_closed() { u.rem_euclid(segs) } else { u };
+                let mut err = on_patch.distance(c.point(uw));
+                if uw.fract() == 0.0 {
+                    let idx = (uw as usize) % c.points().len();
+                    err = err.max(on_patch.distance(c.points()[idx]));
+                }
+                worst = worst.max(err);
+            }
+        }
+    }
+    worst
+}

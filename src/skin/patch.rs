@@ -113,23 +113,46 @@ impl<'a> Edge<'a> {
         }
     }
 
-    /// Position, first and second derivative at `t` (plain numbers).
+    /// Position, first and second derivative at `t` (plain numbers, analytic).
     pub fn derivs(&self, t: f64) -> (Vec3, Vec3, Vec3) {
-        let j = self.eval(Jet::var_u(t));
-        let (p, d) = (j.0, j.1);
-        (p.val(), d.val(), Vec3::new(d.0.u, d.1.u, d.2.u))
+        match *self {
+            Edge::Contour { curve, u0, u1, .. } => {
+                let du = u1 - u0;
+                let (seg, s) = contour_locate(curve, t * du + u0);
+                let (d1, d2) = curve.derivs_in(seg, s);
+                (curve.eval_in(seg, s).val(), d1 * du, d2 * (du * du))
+            }
+            Edge::Bridge { a, b } => {
+                let chord = b.p - a.p;
+                let d = chord.length() * FULLNESS;
+                let m0 = a.n.cross(chord).cross(a.n).normalize_or_zero() * d;
+                let m1 = b.n.cross(chord).cross(b.n).normalize_or_zero() * d;
+                let (t2, t3) = (t * t, t * t * t);
+                let pos = a.p.0 * (2.0 * t3 - 3.0 * t2 + 1.0) + b.p.0 * (3.0 * t2 - 2.0 * t3) + m0 * (t3 - 2.0 * t2 + t) + m1 * (t3 - t2);
+                let d1 = chord * (6.0 * t - 6.0 * t2) + m0 * (3.0 * t2 - 4.0 * t + 1.0) + m1 * (3.0 * t2 - 2.0 * t);
+                let d2 = chord * (6.0 - 12.0 * t) + m0 * (6.0 * t - 4.0) + m1 * (6.0 * t - 2.0);
+                (pos, d1, d2)
+            }
+        }
     }
 
-    /// The normal fence at `t`.
-    pub fn fence<S: Scalar>(&self, t: S, d: V3<S>) -> V3<S> {
+    /// The two end vectors of the fence blend, `n0 × C'(0)` and `n1 × C'(1)`.
+    pub fn fence_ends(&self) -> (Vec3, Vec3) {
         let (a, b) = self.ends();
-        let d0 = self.eval(0.0).1.val();
-        let d1 = self.eval(1.0).1.val();
-        let c0 = V3::cst(a.n.cross(d0));
-        let c1 = V3::cst(b.n.cross(d1));
-        let blend = c0.scale(S::cst(1.0) - t) + c1.scale(t);
-        d.cross(blend).normalize()
+        (a.n.cross(self.derivs(0.0).1), b.n.cross(self.derivs(1.0).1))
     }
+
+    /// The normal fence at `t` given the derivative `d = C'(t)` there.
+    pub fn fence<S: Scalar>(&self, t: S, d: V3<S>) -> V3<S> {
+        let (c0, c1) = self.fence_ends();
+        fence_with(c0, c1, t, d)
+    }
+}
+
+/// The fence `normalize(C'(t) × [c0 (1 − t) + c1 t])` from precomputed end vectors.
+pub fn fence_with<S: Scalar>(c0: Vec3, c1: Vec3, t: S, d: V3<S>) -> V3<S> {
+    let blend = V3::cst(c0).scale(S::cst(1.0) - t) + V3::cst(c1).scale(t);
+    d.cross(blend).normalize()
 }
 
 /// Segment and local parameter of global contour parameter `u` (wrapping on closed curves).
@@ -137,10 +160,9 @@ fn contour_locate<S: Scalar>(curve: &SmoothCurve, u: S) -> (usize, S) {
     let n = curve.segments() as f64;
     let mut uu = u;
     if curve.is_closed() {
-        if uu.val() >= n {
-            uu = uu - n;
-        } else if uu.val() < 0.0 {
-            uu = uu + n;
+        let laps = (uu.val() / n).floor();
+        if laps != 0.0 {
+            uu = uu - laps * n;
         }
     }
     let i = (uu.val().floor().max(0.0) as usize).min(curve.segments() - 1);

@@ -1,0 +1,148 @@
+//! Tangent planes at the samples (method.md §4): the unit normal `n = normalize(t × d)` with
+//! `t` the curve tangent and `d` a cross direction pointing from curve k towards curve k + 1,
+//! so that every normal is oriented the same way.
+//!
+//! - [`geometric`] (N1, independent of the triangulation): `d` towards the closest points on
+//!   the neighbouring curves (a Bessel-type cross tangent); strips are then decoupled.
+//! - [`from_assembly`] (N2, dependent on the triangulation, which couples the strips): `d`
+//!   towards the middle of the sample's fan of bridges on each neighbouring curve — the
+//!   discrete ruling through the sample — using the fans of **both** neighbouring strips on an
+//!   interior curve.
+
+use crate::geom::{Point3, Vec3};
+
+use super::assembly::{Lattice, StripPath};
+
+/// Closest point of `dense` (a polyline with parameters) to `p`.
+fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
+    let mut best = (f64::INFINITY, dense[0].1);
+    for w in dense.windows(2) {
+        let (a, b) = (w[0].1, w[1].1);
+        let ab = b - a;
+        let l2 = ab.length_squared();
+        let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let q = a + ab * t;
+        let d = q.distance(p);
+        if d < best.0 {
+            best = (d, q);
+        }
+    }
+    best.1
+}
+
+/// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
+fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
+    let d = match (up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) {
+        (Some(u), Some(w)) => u - w,
+        (Some(u), None) => u,
+        (None, Some(w)) => -w,
+        (None, None) => return fallback,
+    };
+    t.cross(d).try_normalize().unwrap_or(fallback)
+}
+
+/// N1: normals from closest points on the neighbouring curves.
+pub fn geometric(lat: &Lattice) -> Vec<Vec<Vec3>> {
+    let dense: Vec<Vec<(f64, Point3)>> = lat.curves.iter().map(|c| c.dense(8)).collect();
+    let last = lat.len() - 1;
+    (0..lat.len())
+        .map(|k| {
+            lat.samples[k]
+                .iter()
+                .map(|s| {
+                    let up = (k < last).then(|| closest(&dense[k + 1], s.p) - s.p);
+                    let down = (k > 0).then(|| closest(&dense[k - 1], s.p) - s.p);
+                    normal(s.t, up, down, any_perpendicular(s.t))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A unit vector perpendicular to `t` (last resort for degenerate cross directions).
+fn any_perpendicular(t: Vec3) -> Vec3 {
+    t.any_orthonormal_vector()
+}
+
+/// For each sample of the curve on side `lower` of strip path `path`, the point on the other
+/// curve in the middle of its fan of bridges.
+fn fan_targets(lat: &Lattice, k: usize, path: &StripPath, lower: bool) -> Vec<Option<Point3>> {
+    let (own, other) = if lower { (k, k + 1) } else { (k + 1, k) };
+    let (n_own, n_other) = (lat.count(own), lat.count(other));
+    let closed = lat.closed();
+    // (min, max) signed index on the other curve per own sample; on a closed strip the last
+    // row (or column) is the first one again, so its partners are shifted back a lap
+    let mut range: Vec<Option<(i64, i64)>> = vec![None; n_own];
+    let own_start = if lower { path.start.0 } else { path.start.1 };
+    let bridges = path.bridges();
+    let used = if closed { &bridges[..bridges.len() - 1] } else { &bridges[..] };
+    for &(i, j) in used {
+        let (a, mut b) = if lower { (i, j as i64) } else { (j, i as i64) };
+        if closed && a >= own_start + n_own {
+            b -= n_other as i64;
+        }
+        let slot = &mut range[a % n_own];
+        *slot = Some(match *slot {
+            None => (b, b),
+            Some((lo, hi)) => (lo.min(b), hi.max(b)),
+        });
+    }
+    let segs = lat.curves[other].segments() as f64;
+    range
+        .into_iter()
+        .map(|r| {
+            r.map(|(lo, hi)| {
+                let mut u = 0.5 * (lat.u_signed(other, lo) + lat.u_signed(other, hi));
+                if lat.curves[other].is_closed() {
+                    u = u.rem_euclid(segs);
+                }
+                lat.curves[other].point(u)
+            })
+        })
+        .collect()
+}
+
+/// Unit directions from each sample towards the middle of its fans: `up[k][i]` towards curve
+/// k + 1 (from strip k), `down[k][i]` towards curve k − 1 (from strip k − 1).
+#[derive(Clone, Debug)]
+pub struct Fans {
+    /// Towards the curve above, per curve and sample.
+    pub up: Vec<Vec<Option<Vec3>>>,
+    /// Towards the curve below.
+    pub down: Vec<Vec<Option<Vec3>>>,
+}
+
+/// The fan directions of an assembly.
+pub fn fans(lat: &Lattice, paths: &[StripPath]) -> Fans {
+    let mut up: Vec<Vec<Option<Vec3>>> = (0..lat.len()).map(|k| vec![None; lat.count(k)]).collect();
+    let mut down = up.clone();
+    for (k, path) in paths.iter().enumerate() {
+        for (i, q) in fan_targets(lat, k, path, true).into_iter().enumerate() {
+            up[k][i] = q.and_then(|q| (q - lat.p(k, i)).try_normalize());
+        }
+        for (j, q) in fan_targets(lat, k, path, false).into_iter().enumerate() {
+            down[k + 1][j] = q.and_then(|q| (q - lat.p(k + 1, j)).try_normalize());
+        }
+    }
+    Fans { up, down }
+}
+
+/// The normal at a sample with tangent `t` from its up and down directions.
+pub fn normal_from(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
+    normal(t, up, down, fallback)
+}
+
+/// N2: normals from the assembly (the fans of both neighbouring strips on interior curves).
+/// `fallback` supplies the normal where a sample's directions are degenerate.
+pub fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &[Vec<Vec3>]) -> Vec<Vec<Vec3>> {
+    let f = fans(lat, paths);
+    (0..lat.len())
+        .map(|k| {
+            lat.samples[k]
+                .iter()
+                .enumerate()
+                .map(|(i, s)| normal(s.t, f.up[k][i], f.down[k][i], fallback[k][i]))
+                .collect()
+        })
+        .collect()
+}

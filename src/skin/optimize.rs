@@ -1,0 +1,424 @@
+//! The assembly of patches: exact dynamic programming per strip, the baselines, and the joint
+//! optimisation over all strips (method.md §2.1, §6).
+//!
+//! - [`StripCosts`] holds `∫∫K dA` of every candidate triangle of a strip, computed once by
+//!   Gauss–Bonnet from per-edge caches (each bridge's and contour edge's `∫κ_g ds` and end
+//!   tangents), so the DP's inner loop is a table look-up.
+//! - [`dp`] is the exact shortest path over monotone lattice paths with edge weights
+//!   `|∫∫_T K dA|`: open curves from (0,0) to (m−1,n−1); closed curves from every start row
+//!   `(r, 0)` to `(r+m, n)` (every closed tiling has a bridge at q₀), O(m·mn).
+//! - [`joint`] is block-coordinate descent with triangulation-dependent tangent planes (N2):
+//!   each strip is re-solved with the normals of the current assembly and the move is kept only
+//!   when the true total energy (normals recomputed from the new assembly) decreases. It
+//!   starts from the better of the independent and arc-length assemblies, so it is never
+//!   worse than either.
+
+use std::f64::consts::PI;
+
+use crate::geom::Vec3;
+
+use super::assembly::{Lattice, Step, StripPath, Tri};
+use super::curvature::{corner_angle, edge_end_tangents, edge_geodesic_curvature, gauss_bonnet};
+use super::frames;
+use super::patch::{Corner, Edge};
+
+/// Signed `∫∫K dA` of every candidate triangle of one strip.
+#[derive(Clone, Debug)]
+pub struct StripCosts {
+    m: usize,
+    n: usize,
+    closed: bool,
+    /// T_A(i, j), row-major over i < rows_a, j < n.
+    a: Vec<f64>,
+    /// T_B(i, j), row-major over i < m, j < cols_b.
+    b: Vec<f64>,
+}
+
+impl StripCosts {
+    /// Costs of strip `k` with normals `nl` (lower curve) and `nu` (upper curve).
+    pub fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3]) -> Self {
+        let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
+        let cl = |i: usize| Corner { p: lat.p(k, i), n: nl[i % m] };
+        let cu = |j: usize| Corner { p: lat.p(k + 1, j), n: nu[j % n] };
+        // contour edges (forward), their κ_g integrals and unit end tangents
+        let contour = |c: usize, count: usize, corner: &dyn Fn(usize) -> Corner| -> Vec<(f64, Vec3, Vec3)> {
+            let edges = if closed { count } else { count - 1 };
+            (0..edges)
+                .map(|i| {
+                    let e = Edge::Contour { curve: &lat.curves[c], u0: lat.u(c, i), u1: lat.u(c, i + 1), a: corner(i), b: corner(i + 1) };
+                    let (t0, t1) = edge_end_tangents(&e);
+                    (edge_geodesic_curvature(&e), t0.normalize_or_zero(), t1.normalize_or_zero())
+                })
+                .collect()
+        };
+        let ep = contour(k, m, &cl);
+        let eq = contour(k + 1, n, &cu);
+        // bridges p_i → q_j
+        let mut br = Vec::with_capacity(m * n);
+        for i in 0..m {
+            for j in 0..n {
+                let e = Edge::Bridge { a: cl(i), b: cu(j) };
+                let (t0, t1) = edge_end_tangents(&e);
+                br.push((edge_geodesic_curvature(&e), t0.normalize_or_zero(), t1.normalize_or_zero()));
+            }
+        }
+        let bidx = |i: usize, j: usize| (i % m) * n + (j % n);
+        let rows_a = if closed { m } else { m - 1 };
+        let cols_b = if closed { n } else { n - 1 };
+        let mut a = Vec::with_capacity(rows_a * n);
+        for i in 0..rows_a {
+            for j in 0..n {
+                let (kp, tp0, tp1) = ep[i];
+                let (k0, t00, t01) = br[bidx(i, j)];
+                let (k1, t10, t11) = br[bidx(i + 1, j)];
+                let th = corner_angle(tp0, t00, nl[i % m]) + corner_angle(t10, -tp1, nl[(i + 1) % m]) + corner_angle(-t01, -t11, nu[j % n]);
+                a.push(th - PI - (kp + k1 - k0));
+            }
+        }
+        let mut b = Vec::with_capacity(m * cols_b);
+        for i in 0..m {
+            for j in 0..cols_b {
+                let (kq, tq0, tq1) = eq[j];
+                let (k0, t00, t01) = br[bidx(i, j)];
+                let (k1, t10, t11) = br[bidx(i, j + 1)];
+                let th = corner_angle(t10, t00, nl[i % m]) + corner_angle(-tq1, -t11, nu[(j + 1) % n]) + corner_angle(-t01, tq0, nu[j % n]);
+                b.push(th - PI - (k1 - kq - k0));
+            }
+        }
+        StripCosts { m, n, closed, a, b }
+    }
+
+    /// Costs of strip `k` where each triangle's corner normals come from its own bridges (the
+    /// local rulings) combined with the neighbouring strips' current fan directions
+    /// (`fans`): a strip re-solved this way sees the coupling through the curves it shares.
+    pub fn local(lat: &Lattice, k: usize, f: &frames::Fans, fallback: &[Vec<Vec3>]) -> Self {
+        let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
+        let rows_a = if closed { m } else { m - 1 };
+        let cols_b = if closed { n } else { n - 1 };
+        let dir = |from: crate::geom::Point3, to: crate::geom::Point3| (to - from).try_normalize();
+        let lower_n = |i: usize, up: Option<Vec3>| {
+            let s = &lat.samples[k][i % m];
+            frames::normal_from(s.t, up, f.down[k][i % m], fallback[k][i % m])
+        };
+        let upper_n = |j: usize, down: Option<Vec3>| {
+            let s = &lat.samples[k + 1][j % n];
+            frames::normal_from(s.t, f.up[k + 1][j % n], down, fallback[k + 1][j % n])
+        };
+        let mean = |a: Option<Vec3>, b: Option<Vec3>| match (a, b) {
+            (Some(x), Some(y)) => (x + y).try_normalize(),
+            (x, y) => x.or(y),
+        };
+        let cost_of = |t: Tri, normals: [Vec3; 3]| gauss_bonnet(&lat.patch_with(k, t, normals));
+        let mut a = Vec::with_capacity(rows_a * n);
+        for i in 0..rows_a {
+            for j in 0..n {
+                let (p0, p1, q) = (lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j));
+                let n0 = lower_n(i, dir(p0, q));
+                let n1 = lower_n(i + 1, dir(p1, q));
+                let nq = upper_n(j, mean(dir(q, p0), dir(q, p1)));
+                a.push(cost_of(Tri { step: Step::A, i, j }, [n0, n1, nq]));
+            }
+        }
+        let mut b = Vec::with_capacity(m * cols_b);
+        for i in 0..m {
+            for j in 0..cols_b {
+                let (p, q0, q1) = (lat.p(k, i), lat.p(k + 1, j), lat.p(k + 1, j + 1));
+                let np = lower_n(i, mean(dir(p, q0), dir(p, q1)));
+                let n0 = upper_n(j, dir(q0, p));
+                let n1 = upper_n(j + 1, dir(q1, p));
+                b.push(cost_of(Tri { step: Step::B, i, j }, [np, n1, n0]));
+            }
+        }
+        StripCosts { m, n, closed, a, b }
+    }
+
+    /// Signed ∫∫K of triangle `t` (unwrapped indices).
+    pub fn signed(&self, t: Tri) -> f64 {
+        match t.step {
+            Step::A => self.a[(t.i % self.m) * self.n + t.j % self.n],
+            Step::B => {
+                let cols = if self.closed { self.n } else { self.n - 1 };
+                self.b[(t.i % self.m) * cols + t.j % self.n]
+            }
+        }
+    }
+
+    /// The DP edge weight |∫∫K| of triangle `t`.
+    pub fn cost(&self, t: Tri) -> f64 {
+        self.signed(t).abs()
+    }
+
+    /// Total cost of a path.
+    pub fn path_cost(&self, p: &StripPath) -> f64 {
+        p.triangles().into_iter().map(|t| self.cost(t)).sum()
+    }
+}
+
+/// Shortest lattice path from `start` over `rows × cols` steps (A moves rows, B columns).
+fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize) -> (f64, StripPath) {
+    let w = cols + 1;
+    let mut d = vec![f64::INFINITY; (rows + 1) * w];
+    let mut from = vec![0u8; (rows + 1) * w]; // 1 = came by A, 2 = by B
+    d[0] = 0.0;
+    for r in 0..=rows {
+        for c in 0..=cols {
+            let here = d[r * w + c];
+            if !here.is_finite() {
+                continue;
+            }
+            let (i, j) = (start.0 + r, start.1 + c);
+            if r < rows {
+                let v = here + costs.cost(Tri { step: Step::A, i, j });
+                let slot = (r + 1) * w + c;
+                if v < d[slot] {
+                    d[slot] = v;
+                    from[slot] = 1;
+                }
+            }
+            if c < cols {
+                let v = here + costs.cost(Tri { step: Step::B, i, j });
+                let slot = r * w + c + 1;
+                if v < d[slot] {
+                    d[slot] = v;
+                    from[slot] = 2;
+                }
+            }
+        }
+    }
+    let mut steps = Vec::with_capacity(rows + cols);
+    let (mut r, mut c) = (rows, cols);
+    while r > 0 || c > 0 {
+        match from[r * w + c] {
+            1 => {
+                steps.push(Step::A);
+                r -= 1;
+            }
+            _ => {
+                steps.push(Step::B);
+                c -= 1;
+            }
+        }
+    }
+    steps.reverse();
+    (d[rows * w + cols], StripPath { start, steps })
+}
+
+/// The exact optimum of one strip for the given costs.
+pub fn dp(costs: &StripCosts) -> (f64, StripPath) {
+    let (m, n) = (costs.m, costs.n);
+    if !costs.closed {
+        return shortest(costs, (0, 0), m - 1, n - 1);
+    }
+    let mut best: Option<(f64, StripPath)> = None;
+    for r in 0..m {
+        let cand = shortest(costs, (r, 0), m, n);
+        if best.as_ref().is_none_or(|b| cand.0 < b.0) {
+            best = Some(cand);
+        }
+    }
+    best.expect("m ≥ 3 start rows")
+}
+
+/// Every monotone path of an open strip (for testing the DP): C(m+n−2, m−1) of them.
+pub fn brute_force(costs: &StripCosts) -> f64 {
+    fn go(c: &StripCosts, i: usize, j: usize, m: usize, n: usize) -> f64 {
+        if i == m - 1 && j == n - 1 {
+            return 0.0;
+        }
+        let mut best = f64::INFINITY;
+        if i < m - 1 {
+            best = best.min(c.cost(Tri { step: Step::A, i, j }) + go(c, i + 1, j, m, n));
+        }
+        if j < n - 1 {
+            best = best.min(c.cost(Tri { step: Step::B, i, j }) + go(c, i, j + 1, m, n));
+        }
+        best
+    }
+    go(costs, 0, 0, costs.m, costs.n)
+}
+
+/// Arc length of each sample from the curve's parameter 0 (the input's first point), as a
+/// fraction of the curve's length, and the index of the first sample at or after it.
+fn arc_fractions(lat: &Lattice, k: usize) -> (Vec<f64>, usize) {
+    let c = &lat.curves[k];
+    let dense = c.dense(16);
+    let mut cum = vec![0.0];
+    for w in dense.windows(2) {
+        cum.push(cum.last().expect("non-empty") + w[0].1.distance(w[1].1));
+    }
+    let mut total = *cum.last().expect("non-empty");
+    if c.is_closed() {
+        total += dense.last().expect("non-empty").1.distance(dense[0].1);
+    }
+    let s_of = |u: f64| -> f64 {
+        let x = u * 16.0;
+        let i = (x.floor() as usize).min(cum.len() - 1);
+        let f = x - i as f64;
+        let next = if i + 1 < cum.len() { cum[i + 1] } else { total };
+        (cum[i] + f * (next - cum[i])) / total
+    };
+    let frac: Vec<f64> = lat.samples[k].iter().map(|s| s_of(s.u)).collect();
+    let first = (0..frac.len()).min_by(|&a, &b| frac[a].total_cmp(&frac[b])).unwrap_or(0);
+    (frac, first)
+}
+
+/// The arc-length pairing of a plain loft: both curves walked from their input start point,
+/// always advancing on the curve whose next sample is nearer in arc-length fraction.
+pub fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
+    let (m, n) = (lat.count(k), lat.count(k + 1));
+    let (fp, sp) = arc_fractions(lat, k);
+    let (fq, sq) = arc_fractions(lat, k + 1);
+    let closed = lat.closed();
+    let (rows, cols) = if closed { (m, n) } else { (m - 1, n - 1) };
+    // fraction of sample `idx` steps after `start`, increasing along the walk
+    let frac = |f: &[f64], start: usize, idx: usize, count: usize| -> f64 {
+        let base = f[start % count];
+        let x = f[(start + idx) % count];
+        if closed {
+            (x - base).rem_euclid(1.0) + if idx >= count { 1.0 } else { 0.0 }
+        } else {
+            x
+        }
+    };
+    let (s0p, s0q) = if closed { (sp, sq) } else { (0, 0) };
+    let (mut r, mut c) = (0, 0);
+    let mut steps = Vec::with_capacity(rows + cols);
+    while r < rows || c < cols {
+        let step = if r == rows {
+            Step::B
+        } else if c == cols {
+            Step::A
+        } else if frac(&fp, s0p, r + 1, m) <= frac(&fq, s0q, c + 1, n) {
+            Step::A
+        } else {
+            Step::B
+        };
+        match step {
+            Step::A => r += 1,
+            Step::B => c += 1,
+        }
+        steps.push(step);
+    }
+    StripPath { start: (s0p, s0q), steps }
+}
+
+/// Which correspondence to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Correspondence {
+    /// Joint optimisation over all strips (the paper's method; default).
+    Joint,
+    /// Per-strip optimum with fixed, triangulation-independent tangent planes.
+    Independent,
+    /// Equal arc-length pairing (a plain loft).
+    Arclength,
+}
+
+impl Correspondence {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Correspondence::Joint => "joint",
+            Correspondence::Independent => "independent",
+            Correspondence::Arclength => "arclength",
+        }
+    }
+}
+
+impl std::str::FromStr for Correspondence {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "joint" => Ok(Self::Joint),
+            "independent" => Ok(Self::Independent),
+            "arclength" => Ok(Self::Arclength),
+            o => Err(format!("unknown correspondence '{o}'; accepted: joint, independent, arclength")),
+        }
+    }
+}
+
+/// An assembly scored with its own tangent planes.
+#[derive(Clone, Debug)]
+pub struct Scored {
+    /// One path per strip.
+    pub paths: Vec<StripPath>,
+    /// N2 normals of this assembly, per curve and sample.
+    pub normals: Vec<Vec<Vec3>>,
+    /// Σ over patches of |∫∫K dA| with those normals.
+    pub energy: f64,
+    /// Per strip.
+    pub strip_energy: Vec<f64>,
+}
+
+/// Score an assembly with the normals derived from it (the "true" energy).
+pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &[Vec<Vec3>]) -> Scored {
+    let normals = frames::from_assembly(lat, &paths, fallback);
+    let strip_energy: Vec<f64> = (0..paths.len())
+        .map(|k| {
+            paths[k]
+                .triangles()
+                .into_iter()
+                .map(|t| gauss_bonnet(&lat.patch(k, t, &normals[k], &normals[k + 1])).abs())
+                .sum()
+        })
+        .collect();
+    Scored { energy: strip_energy.iter().sum(), strip_energy, paths, normals }
+}
+
+/// Independent per-strip optima with N1 normals.
+pub fn independent(lat: &Lattice, n1: &[Vec<Vec3>]) -> Vec<StripPath> {
+    (0..lat.len() - 1).map(|k| dp(&StripCosts::new(lat, k, &n1[k], &n1[k + 1])).1).collect()
+}
+
+/// Result of the joint descent.
+#[derive(Clone, Debug)]
+pub struct JointResult {
+    /// The final assembly.
+    pub best: Scored,
+    /// Sweeps made.
+    pub sweeps: usize,
+    /// Moves accepted.
+    pub accepted: usize,
+}
+
+/// Block-coordinate descent from `start` (method.md §6 option 2). Sweeps forward then
+/// backward until no strip improves or `max_sweeps` is reached.
+pub fn joint(lat: &Lattice, start: Scored, fallback: &[Vec<Vec3>], max_sweeps: usize) -> JointResult {
+    let mut cur = start;
+    let strips = cur.paths.len();
+    let (mut sweeps, mut accepted) = (0, 0);
+    while sweeps < max_sweeps {
+        sweeps += 1;
+        let mut improved = false;
+        let order: Vec<usize> = if sweeps % 2 == 1 { (0..strips).collect() } else { (0..strips).rev().collect() };
+        for k in order {
+            // two moves per strip: the DP with the current tangent planes held fixed, and the
+            // DP with local-ruling tangent planes coupled to the neighbours' current fans
+            let fixed = dp(&StripCosts::new(lat, k, &cur.normals[k], &cur.normals[k + 1])).1;
+            let fan = frames::fans(lat, &cur.paths);
+            let local = dp(&StripCosts::local(lat, k, &fan, fallback)).1;
+            let mut best: Option<Scored> = None;
+            for path in [fixed, local] {
+                if path == cur.paths[k] {
+                    continue;
+                }
+                let mut paths = cur.paths.clone();
+                paths[k] = path;
+                let cand = score(lat, paths, fallback);
+                if best.as_ref().is_none_or(|b| cand.energy < b.energy) {
+                    best = Some(cand);
+                }
+            }
+            if let Some(cand) = best
+                && cand.energy < cur.energy * (1.0 - 1e-12)
+            {
+                cur = cand;
+                accepted += 1;
+                improved = true;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    JointResult { best: cur, sweeps, accepted }
+}

@@ -1,0 +1,1 @@
+//! Tessellation of the patches (filled in below).
