@@ -18,6 +18,8 @@
 
 pub mod contour;
 pub mod daemon;
+pub mod export;
 pub mod geom;
+pub mod pipeline;
 pub mod report;
 pub mod skin;

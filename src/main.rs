@@ -9,7 +9,9 @@ use clap::{Args, Parser, Subcommand};
 use flatloft::contour::{self, Format, Limits, ReadOptions, Source};
 use flatloft::daemon::fs::{FsIncludes, read_limited};
 use flatloft::geom::LengthUnit;
+use flatloft::pipeline::{self, Clock, JobOutput, PipelineConfig};
 use flatloft::report::inspect::FileSummary;
+use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
 
 /// Turns ordered 3D contour curves into flat cutting patterns.
 #[derive(Parser, Debug)]
@@ -23,6 +25,130 @@ struct Cli {
 enum Command {
     /// Read contour files and print what was found: format, curves, lengths, box, warnings.
     Inspect(InspectArgs),
+    /// Skin contour files and write DIR/<job>/surface.obj and report.json.
+    Run(RunArgs),
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// Contour files to process.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Output folder; each job writes into DIR/<job>/.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Assembly of the patches: joint (default), independent, arclength.
+    #[arg(long, default_value = "joint", value_parser = parse_correspondence)]
+    correspondence: Correspondence,
+    /// Sampling: largest turning angle between samples, degrees.
+    #[arg(long, default_value_t = 10.0)]
+    max_turn_deg: f64,
+    /// Sampling: largest chordal deviation, as a fraction of the model size.
+    #[arg(long, default_value_t = 1e-3)]
+    chord_tol: f64,
+    /// Sampling: largest spacing, as a fraction of the model size.
+    #[arg(long, default_value_t = 0.05)]
+    max_spacing: f64,
+    /// Largest ratio of sample counts on neighbouring curves.
+    #[arg(long, default_value_t = 3.0)]
+    max_ratio: f64,
+    #[command(flatten)]
+    input: InputArgs,
+}
+
+fn parse_correspondence(s: &str) -> Result<Correspondence, String> {
+    s.parse()
+}
+
+/// The shell's monotonic clock.
+struct WallClock(std::time::Instant);
+
+impl Clock for WallClock {
+    fn now_ms(&mut self) -> f64 {
+        self.0.elapsed().as_secs_f64() * 1e3
+    }
+}
+
+/// Write a job's files into `dir/<job>/`, each to a temporary name first and then renamed,
+/// the report last.
+fn write_job(dir: &std::path::Path, out: &JobOutput) -> std::io::Result<PathBuf> {
+    let target = dir.join(&out.job);
+    std::fs::create_dir_all(&target)?;
+    for (name, bytes) in &out.files {
+        let tmp = target.join(format!(".{name}.tmp"));
+        std::fs::write(&tmp, bytes)?;
+        std::fs::rename(&tmp, target.join(name))?;
+    }
+    Ok(target)
+}
+
+fn run(args: &RunArgs) -> ExitCode {
+    let mut cfg = PipelineConfig::default();
+    cfg.read = args.input.options();
+    let mut sampling = SamplingOptions::default();
+    sampling.max_turn = args.max_turn_deg.to_radians();
+    sampling.chord_tolerance.rel = args.chord_tol;
+    sampling.max_spacing.rel = args.max_spacing;
+    sampling.max_ratio = args.max_ratio;
+    cfg.skin = SkinOptions::default()
+        .with_correspondence(args.correspondence)
+        .with_sampling(sampling);
+    let mut failed = false;
+    for input in &args.inputs {
+        let display = input.display().to_string();
+        let bytes = match read_limited(input, cfg.read.limits.max_file_bytes) {
+            Ok(b) => b,
+            Err(e) => {
+                eprintln!("error: {display}: cannot read: {e}");
+                failed = true;
+                continue;
+            }
+        };
+        let mut includes = FsIncludes::beside(input, cfg.read.limits.max_file_bytes);
+        let mut clock = WallClock(std::time::Instant::now());
+        let shown = display.clone();
+        let span = tracing::info_span!("job", file = shown.as_str());
+        let _g = span.enter();
+        match pipeline::process(
+            &bytes,
+            &Source::new(display.clone()),
+            &mut includes,
+            &cfg,
+            &mut clock,
+        ) {
+            Ok(out) => match write_job(&args.out, &out) {
+                Ok(dir) => {
+                    let s = &out.report.skin;
+                    println!(
+                        "{display}: {} -> {} (energy {:.6} [{}], arc-length {:.6}, independent {:.6}, G1 {:.1e} rad)",
+                        out.job,
+                        dir.display(),
+                        s.energy,
+                        s.correspondence,
+                        s.baseline_arclength_energy,
+                        s.baseline_independent_energy,
+                        s.g1_max_normal_jump_rad
+                    );
+                }
+                Err(e) => {
+                    eprintln!(
+                        "error: {display}: cannot write outputs in {}: {e}",
+                        args.out.display()
+                    );
+                    failed = true;
+                }
+            },
+            Err(e) => {
+                eprintln!("error: {e}");
+                failed = true;
+            }
+        }
+    }
+    if failed {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 /// How input files are read (shared by every command that reads contours).
@@ -151,11 +277,12 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_env("FLATLOFT_LOG")
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
         )
         .init();
     let cli = Cli::parse();
     match &cli.command {
         Command::Inspect(a) => inspect(a),
+        Command::Run(a) => run(a),
     }
 }

@@ -61,11 +61,19 @@ pub struct Jet {
 impl Jet {
     /// The variable u at value `x`.
     pub fn var_u(x: f64) -> Jet {
-        Jet { v: x, u: 1.0, ..Jet::default() }
+        Jet {
+            v: x,
+            u: 1.0,
+            ..Jet::default()
+        }
     }
     /// The variable v at value `x`.
     pub fn var_v(x: f64) -> Jet {
-        Jet { v: x, w: 1.0, ..Jet::default() }
+        Jet {
+            v: x,
+            w: 1.0,
+            ..Jet::default()
+        }
     }
     /// Apply a scalar function with value f, first derivative d1 and second d2 at self.v.
     fn chain(self, f: f64, d1: f64, d2: f64) -> Jet {
@@ -87,7 +95,10 @@ impl Jet {
 
 impl Scalar for Jet {
     fn cst(v: f64) -> Self {
-        Jet { v, ..Jet::default() }
+        Jet {
+            v,
+            ..Jet::default()
+        }
     }
     fn val(self) -> f64 {
         self.v
@@ -101,13 +112,27 @@ impl Scalar for Jet {
 impl Add for Jet {
     type Output = Jet;
     fn add(self, o: Jet) -> Jet {
-        Jet { v: self.v + o.v, u: self.u + o.u, w: self.w + o.w, uu: self.uu + o.uu, uw: self.uw + o.uw, ww: self.ww + o.ww }
+        Jet {
+            v: self.v + o.v,
+            u: self.u + o.u,
+            w: self.w + o.w,
+            uu: self.uu + o.uu,
+            uw: self.uw + o.uw,
+            ww: self.ww + o.ww,
+        }
     }
 }
 impl Sub for Jet {
     type Output = Jet;
     fn sub(self, o: Jet) -> Jet {
-        Jet { v: self.v - o.v, u: self.u - o.u, w: self.w - o.w, uu: self.uu - o.uu, uw: self.uw - o.uw, ww: self.ww - o.ww }
+        Jet {
+            v: self.v - o.v,
+            u: self.u - o.u,
+            w: self.w - o.w,
+            uu: self.uu - o.uu,
+            uw: self.uw - o.uw,
+            ww: self.ww - o.ww,
+        }
     }
 }
 impl Mul for Jet {
@@ -125,6 +150,7 @@ impl Mul for Jet {
 }
 impl Div for Jet {
     type Output = Jet;
+    #[allow(clippy::suspicious_arithmetic_impl)] // a / b = a · (1/b), with the chain rule in recip
     fn div(self, o: Jet) -> Jet {
         self * o.recip()
     }
@@ -132,25 +158,45 @@ impl Div for Jet {
 impl Neg for Jet {
     type Output = Jet;
     fn neg(self) -> Jet {
-        Jet { v: -self.v, u: -self.u, w: -self.w, uu: -self.uu, uw: -self.uw, ww: -self.ww }
+        Jet {
+            v: -self.v,
+            u: -self.u,
+            w: -self.w,
+            uu: -self.uu,
+            uw: -self.uw,
+            ww: -self.ww,
+        }
     }
 }
 impl Add<f64> for Jet {
     type Output = Jet;
     fn add(self, o: f64) -> Jet {
-        Jet { v: self.v + o, ..self }
+        Jet {
+            v: self.v + o,
+            ..self
+        }
     }
 }
 impl Sub<f64> for Jet {
     type Output = Jet;
     fn sub(self, o: f64) -> Jet {
-        Jet { v: self.v - o, ..self }
+        Jet {
+            v: self.v - o,
+            ..self
+        }
     }
 }
 impl Mul<f64> for Jet {
     type Output = Jet;
     fn mul(self, o: f64) -> Jet {
-        Jet { v: self.v * o, u: self.u * o, w: self.w * o, uu: self.uu * o, uw: self.uw * o, ww: self.ww * o }
+        Jet {
+            v: self.v * o,
+            u: self.u * o,
+            w: self.w * o,
+            uu: self.uu * o,
+            uw: self.uw * o,
+            ww: self.ww * o,
+        }
     }
 }
 impl Div<f64> for Jet {
@@ -179,7 +225,11 @@ impl<S: Scalar> V3<S> {
     }
     /// Cross product.
     pub fn cross(self, o: Self) -> Self {
-        V3(self.1 * o.2 - self.2 * o.1, self.2 * o.0 - self.0 * o.2, self.0 * o.1 - self.1 * o.0)
+        V3(
+            self.1 * o.2 - self.2 * o.1,
+            self.2 * o.0 - self.0 * o.2,
+            self.0 * o.1 - self.1 * o.0,
+        )
     }
     /// Euclidean length.
     pub fn length(self) -> S {

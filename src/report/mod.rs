@@ -3,3 +3,4 @@
 //! the algorithms.
 
 pub mod inspect;
+pub mod skin;

@@ -97,7 +97,11 @@ impl Lattice {
                 out
             })
             .collect();
-        Lattice { curves, samples, unwrapped }
+        Lattice {
+            curves,
+            samples,
+            unwrapped,
+        }
     }
 
     /// Number of curves.
@@ -157,18 +161,62 @@ impl Lattice {
         let (i, j) = (t.i, t.j);
         match t.step {
             Step::A => {
-                let v0 = Corner { p: self.p(k, i), n: normals[0] };
-                let v1 = Corner { p: self.p(k, i + 1), n: normals[1] };
-                let v2 = Corner { p: self.p(k + 1, j), n: normals[2] };
-                let e2 = Edge::Contour { curve: &self.curves[k], u0: self.u(k, i), u1: self.u(k, i + 1), a: v0, b: v1 };
-                Patch { corners: [v0, v1, v2], edges: [Edge::Bridge { a: v1, b: v2 }, Edge::Bridge { a: v2, b: v0 }, e2] }
+                let v0 = Corner {
+                    p: self.p(k, i),
+                    n: normals[0],
+                };
+                let v1 = Corner {
+                    p: self.p(k, i + 1),
+                    n: normals[1],
+                };
+                let v2 = Corner {
+                    p: self.p(k + 1, j),
+                    n: normals[2],
+                };
+                let e2 = Edge::Contour {
+                    curve: &self.curves[k],
+                    u0: self.u(k, i),
+                    u1: self.u(k, i + 1),
+                    a: v0,
+                    b: v1,
+                };
+                Patch {
+                    corners: [v0, v1, v2],
+                    edges: [
+                        Edge::Bridge { a: v1, b: v2 },
+                        Edge::Bridge { a: v2, b: v0 },
+                        e2,
+                    ],
+                }
             }
             Step::B => {
-                let v0 = Corner { p: self.p(k, i), n: normals[0] };
-                let v1 = Corner { p: self.p(k + 1, j + 1), n: normals[1] };
-                let v2 = Corner { p: self.p(k + 1, j), n: normals[2] };
-                let e0 = Edge::Contour { curve: &self.curves[k + 1], u0: self.u(k + 1, j + 1), u1: self.u(k + 1, j), a: v1, b: v2 };
-                Patch { corners: [v0, v1, v2], edges: [e0, Edge::Bridge { a: v2, b: v0 }, Edge::Bridge { a: v0, b: v1 }] }
+                let v0 = Corner {
+                    p: self.p(k, i),
+                    n: normals[0],
+                };
+                let v1 = Corner {
+                    p: self.p(k + 1, j + 1),
+                    n: normals[1],
+                };
+                let v2 = Corner {
+                    p: self.p(k + 1, j),
+                    n: normals[2],
+                };
+                let e0 = Edge::Contour {
+                    curve: &self.curves[k + 1],
+                    u0: self.u(k + 1, j + 1),
+                    u1: self.u(k + 1, j),
+                    a: v1,
+                    b: v2,
+                };
+                Patch {
+                    corners: [v0, v1, v2],
+                    edges: [
+                        e0,
+                        Edge::Bridge { a: v2, b: v0 },
+                        Edge::Bridge { a: v0, b: v1 },
+                    ],
+                }
             }
         }
     }

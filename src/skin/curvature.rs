@@ -16,8 +16,18 @@ use super::patch::{Edge, Patch, fence_with};
 
 /// Gauss–Legendre nodes and weights on [0, 1], 8 points.
 const GL8: [(f64, f64); 8] = {
-    const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-    const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+    const X: [f64; 4] = [
+        0.183_434_642_495_649_8,
+        0.525_532_409_916_329,
+        0.796_666_477_413_626_7,
+        0.960_289_856_497_536_3,
+    ];
+    const W: [f64; 4] = [
+        0.362_683_783_378_362,
+        0.313_706_645_877_887_3,
+        0.222_381_034_453_374_5,
+        0.101_228_536_290_376_3,
+    ];
     [
         (0.5 - 0.5 * X[3], 0.5 * W[3]),
         (0.5 - 0.5 * X[2], 0.5 * W[2]),
@@ -96,7 +106,9 @@ pub fn gauss_bonnet(p: &Patch) -> f64 {
 
 /// Solid angle of the spherical triangle of unit vectors a, b, c (signed).
 pub fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> f64 {
-    2.0 * a.dot(b.cross(c)).atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
+    2.0 * a
+        .dot(b.cross(c))
+        .atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
 }
 
 /// (∫∫K dA, ∫∫|K| dA) of a patch from its Gauss image on a barycentric grid of `r` steps.
@@ -113,7 +125,11 @@ pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
     let (mut signed, mut abs) = (0.0, 0.0);
     for i in 0..r {
         for j in 0..r - i {
-            let (a, b, c) = (normals[idx(i, j)], normals[idx(i + 1, j)], normals[idx(i, j + 1)]);
+            let (a, b, c) = (
+                normals[idx(i, j)],
+                normals[idx(i + 1, j)],
+                normals[idx(i, j + 1)],
+            );
             let o = solid_angle(a, b, c);
             signed += o;
             abs += o.abs();
@@ -136,13 +152,23 @@ mod tests {
     use std::f64::consts::FRAC_PI_2;
 
     fn corner(p: Vec3) -> Corner {
-        Corner { p: Point3(p), n: p.normalize() }
+        Corner {
+            p: Point3(p),
+            n: p.normalize(),
+        }
     }
 
     #[test]
     fn sphere_octant_gives_half_pi() {
         let (a, b, c) = (corner(Vec3::X), corner(Vec3::Y), corner(Vec3::Z));
-        let patch = Patch { corners: [a, b, c], edges: [Edge::Bridge { a: b, b: c }, Edge::Bridge { a: c, b: a }, Edge::Bridge { a, b }] };
+        let patch = Patch {
+            corners: [a, b, c],
+            edges: [
+                Edge::Bridge { a: b, b: c },
+                Edge::Bridge { a: c, b: a },
+                Edge::Bridge { a, b },
+            ],
+        };
         let gb = gauss_bonnet(&patch);
         assert!((gb - FRAC_PI_2).abs() < 1e-6, "{gb}");
         let (signed, abs) = gauss_image(&patch, 24);
@@ -153,17 +179,38 @@ mod tests {
     #[test]
     fn cylinder_patch_is_flat_in_gauss_measure() {
         // corners on a cylinder of radius 1 about z with its true normals
-        let cyl = |th: f64, z: f64| Corner { p: Point3::new(th.cos(), th.sin(), z), n: Vec3::new(th.cos(), th.sin(), 0.0) };
+        let cyl = |th: f64, z: f64| Corner {
+            p: Point3::new(th.cos(), th.sin(), z),
+            n: Vec3::new(th.cos(), th.sin(), 0.0),
+        };
         let (a, b, c) = (cyl(0.0, 0.0), cyl(0.3, 0.0), cyl(0.0, 1.0));
-        let patch = Patch { corners: [a, b, c], edges: [Edge::Bridge { a: b, b: c }, Edge::Bridge { a: c, b: a }, Edge::Bridge { a, b }] };
+        let patch = Patch {
+            corners: [a, b, c],
+            edges: [
+                Edge::Bridge { a: b, b: c },
+                Edge::Bridge { a: c, b: a },
+                Edge::Bridge { a, b },
+            ],
+        };
         let gb = gauss_bonnet(&patch);
         assert!(gb.abs() < 1e-3, "{gb}");
     }
 
     #[test]
     fn patch_normal_on_an_edge_is_the_fence() {
-        let (a, b, c) = (corner(Vec3::new(1.0, 0.1, 0.0)), corner(Vec3::new(0.1, 1.0, 0.2)), corner(Vec3::new(0.0, 0.3, 1.0)));
-        let patch = Patch { corners: [a, b, c], edges: [Edge::Bridge { a: b, b: c }, Edge::Bridge { a: c, b: a }, Edge::Bridge { a, b }] };
+        let (a, b, c) = (
+            corner(Vec3::new(1.0, 0.1, 0.0)),
+            corner(Vec3::new(0.1, 1.0, 0.2)),
+            corner(Vec3::new(0.0, 0.3, 1.0)),
+        );
+        let patch = Patch {
+            corners: [a, b, c],
+            edges: [
+                Edge::Bridge { a: b, b: c },
+                Edge::Bridge { a: c, b: a },
+                Edge::Bridge { a, b },
+            ],
+        };
         for k in 1..10 {
             let t = k as f64 / 10.0;
             // edge E2 = V0 → V1 is v = 0, u = t

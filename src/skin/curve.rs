@@ -39,7 +39,9 @@ impl SmoothCurve {
         let nseg = if closed { n } else { n - 1 };
         let at = |i: isize| p[i.rem_euclid(n as isize) as usize];
         // centripetal knot spacing Δ_i = |P_{i+1} − P_i|^½ for segment i
-        let delta: Vec<f64> = (0..nseg).map(|i| (at(i as isize + 1) - at(i as isize)).length().sqrt()).collect();
+        let delta: Vec<f64> = (0..nseg)
+            .map(|i| (at(i as isize + 1) - at(i as isize)).length().sqrt())
+            .collect();
         let dseg = |i: isize| -> f64 {
             if closed {
                 delta[i.rem_euclid(n as isize) as usize]
@@ -53,7 +55,10 @@ impl SmoothCurve {
             if !interior {
                 continue;
             }
-            let (a, b) = (at(k as isize) - at(k as isize - 1), at(k as isize + 1) - at(k as isize));
+            let (a, b) = (
+                at(k as isize) - at(k as isize - 1),
+                at(k as isize + 1) - at(k as isize),
+            );
             let ang = a.angle_between(b);
             *corner = ang > corner_angle;
         }
@@ -70,9 +75,8 @@ impl SmoothCurve {
         };
         let tangents: Vec<Option<Vec3>> = (0..n).map(smooth_tangent).collect();
         let mut segs = Vec::with_capacity(nseg);
-        for i in 0..nseg {
+        for (i, &d) in delta.iter().enumerate() {
             let (a, b) = (i, (i + 1) % n);
-            let d = delta[i];
             let chord = p[b] - p[a];
             let (ta, tb) = (tangents[a].map(|t| t * d), tangents[b].map(|t| t * d));
             // natural end conditions where a tangent is missing: C''(end) = 0
@@ -82,9 +86,19 @@ impl SmoothCurve {
                 (Some(x), None) => (x, (chord * 3.0 - x) * 0.5),
                 (None, None) => (chord, chord),
             };
-            segs.push(Segment { p0: p[a], p1: p[b], m0, m1 });
+            segs.push(Segment {
+                p0: p[a],
+                p1: p[b],
+                m0,
+                m1,
+            });
         }
-        SmoothCurve { segs, closed, corners, points: c.points.clone() }
+        SmoothCurve {
+            segs,
+            closed,
+            corners,
+            points: c.points.clone(),
+        }
     }
 
     /// Number of segments; the parameter domain is `[0, segments]`.
@@ -127,7 +141,10 @@ impl SmoothCurve {
         let h01 = s2 * 3.0 - s3 * 2.0;
         let h10 = s3 - s2 * 2.0 + s;
         let h11 = s3 - s2;
-        V3::cst(g.p0).scale(h00) + V3::cst(g.p1).scale(h01) + V3::cst(g.m0).scale(h10) + V3::cst(g.m1).scale(h11)
+        V3::cst(g.p0).scale(h00)
+            + V3::cst(g.p1).scale(h01)
+            + V3::cst(g.m0).scale(h10)
+            + V3::cst(g.m1).scale(h11)
     }
 
     /// Position as a point.
@@ -138,8 +155,14 @@ impl SmoothCurve {
     /// First and second derivative with respect to `u` on segment `i` at local `s`.
     pub fn derivs_in(&self, i: usize, s: f64) -> (Vec3, Vec3) {
         let g = &self.segs[i];
-        let d1 = g.p0 * (6.0 * s * s - 6.0 * s) + g.p1 * (6.0 * s - 6.0 * s * s) + g.m0 * (3.0 * s * s - 4.0 * s + 1.0) + g.m1 * (3.0 * s * s - 2.0 * s);
-        let d2 = g.p0 * (12.0 * s - 6.0) + g.p1 * (6.0 - 12.0 * s) + g.m0 * (6.0 * s - 4.0) + g.m1 * (6.0 * s - 2.0);
+        let d1 = g.p0 * (6.0 * s * s - 6.0 * s)
+            + g.p1 * (6.0 * s - 6.0 * s * s)
+            + g.m0 * (3.0 * s * s - 4.0 * s + 1.0)
+            + g.m1 * (3.0 * s * s - 2.0 * s);
+        let d2 = g.p0 * (12.0 * s - 6.0)
+            + g.p1 * (6.0 - 12.0 * s)
+            + g.m0 * (6.0 * s - 4.0)
+            + g.m1 * (6.0 * s - 2.0);
         (d1, d2)
     }
 
@@ -181,15 +204,23 @@ mod tests {
     use crate::contour::Location;
 
     fn curve(points: Vec<Point3>, closed: bool) -> Curve {
-        Curve { name: "c".into(), closed, points, spline: None, origin: Location::File }
+        Curve {
+            name: "c".into(),
+            closed,
+            points,
+            spline: None,
+            origin: Location::File,
+        }
     }
 
     #[test]
     fn interpolates_every_input_point_and_is_g1() {
-        let pts: Vec<Point3> = (0..12).map(|k| {
-            let t = k as f64 * 0.5;
-            Point3::new(10.0 * t.cos(), 7.0 * t.sin(), t * t)
-        }).collect();
+        let pts: Vec<Point3> = (0..12)
+            .map(|k| {
+                let t = k as f64 * 0.5;
+                Point3::new(10.0 * t.cos(), 7.0 * t.sin(), t * t)
+            })
+            .collect();
         let c = SmoothCurve::new(&curve(pts.clone(), false), 1.0);
         for (k, p) in pts.iter().enumerate() {
             assert!(c.point(k as f64).distance(*p) < 1e-12);
@@ -197,17 +228,23 @@ mod tests {
         for k in 1..11 {
             let a = c.tangent(k as f64, true);
             let b = c.tangent(k as f64, false);
-            assert!((a - b).length() < 1e-12, "tangent jump at node {k}: {}", (a - b).length());
+            assert!(
+                (a - b).length() < 1e-12,
+                "tangent jump at node {k}: {}",
+                (a - b).length()
+            );
         }
     }
 
     #[test]
     fn closed_circle_is_close_to_round() {
         let n = 24;
-        let pts: Vec<Point3> = (0..n).map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / n as f64;
-            Point3::new(5.0 * t.cos(), 5.0 * t.sin(), 0.0)
-        }).collect();
+        let pts: Vec<Point3> = (0..n)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                Point3::new(5.0 * t.cos(), 5.0 * t.sin(), 0.0)
+            })
+            .collect();
         let c = SmoothCurve::new(&curve(pts, true), 1.0);
         for (_, p) in c.dense(10) {
             assert!((p.to_vec().length() - 5.0).abs() < 2e-3);
@@ -216,7 +253,12 @@ mod tests {
 
     #[test]
     fn corners_are_kept() {
-        let pts = vec![Point3::new(0., 0., 0.), Point3::new(1., 0., 0.), Point3::new(1., 1., 0.), Point3::new(1., 2., 0.)];
+        let pts = vec![
+            Point3::new(0., 0., 0.),
+            Point3::new(1., 0., 0.),
+            Point3::new(1., 1., 0.),
+            Point3::new(1., 2., 0.),
+        ];
         let c = SmoothCurve::new(&curve(pts, false), 0.5);
         assert!(c.is_corner(1));
         assert!(c.tangent(1.0, true).angle_between(Vec3::X) < 1e-9);

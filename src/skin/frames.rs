@@ -20,7 +20,11 @@ fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
         let (a, b) = (w[0].1, w[1].1);
         let ab = b - a;
         let l2 = ab.length_squared();
-        let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if l2 > 0.0 {
+            ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let q = a + ab * t;
         let d = q.distance(p);
         if d < best.0 {
@@ -32,7 +36,10 @@ fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
 
 /// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
 fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
-    let d = match (up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) {
+    let d = match (
+        up.and_then(Vec3::try_normalize),
+        down.and_then(Vec3::try_normalize),
+    ) {
         (Some(u), Some(w)) => u - w,
         (Some(u), None) => u,
         (None, Some(w)) => -w,
@@ -75,7 +82,11 @@ fn fan_targets(lat: &Lattice, k: usize, path: &StripPath, lower: bool) -> Vec<Op
     let mut range: Vec<Option<(i64, i64)>> = vec![None; n_own];
     let own_start = if lower { path.start.0 } else { path.start.1 };
     let bridges = path.bridges();
-    let used = if closed { &bridges[..bridges.len() - 1] } else { &bridges[..] };
+    let used = if closed {
+        &bridges[..bridges.len() - 1]
+    } else {
+        &bridges[..]
+    };
     for &(i, j) in used {
         let (a, mut b) = if lower { (i, j as i64) } else { (j, i as i64) };
         if closed && a >= own_start + n_own {

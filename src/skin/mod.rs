@@ -51,7 +51,10 @@ impl SkinOptions {
         correspondence: Correspondence::Joint,
         max_sweeps: 20,
         gauss_image_steps: 8,
-        mesh_tolerance: crate::geom::Tolerance { abs_mm: 0.0, rel: 5e-4 },
+        mesh_tolerance: crate::geom::Tolerance {
+            abs_mm: 0.0,
+            rel: 5e-4,
+        },
         max_mesh_steps: 12,
     };
 
@@ -125,18 +128,32 @@ pub enum SkinError {
 pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     set.check_invariants().map_err(SkinError::Invalid)?;
     let size = set.bbox().diagonal().max(1e-9);
-    let curves: Vec<curve::SmoothCurve> = set.curves.iter().map(|c| curve::SmoothCurve::new(c, opts.corner_angle)).collect();
+    let curves: Vec<curve::SmoothCurve> = set
+        .curves
+        .iter()
+        .map(|c| curve::SmoothCurve::new(c, opts.corner_angle))
+        .collect();
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
     let lat = Lattice::new(curves, samples);
     let n1 = frames::geometric(&lat);
     let strips = lat.len() - 1;
-    let arc = optimize::score(&lat, (0..strips).map(|k| optimize::arclength_path(&lat, k)).collect(), &n1);
+    let arc = optimize::score(
+        &lat,
+        (0..strips)
+            .map(|k| optimize::arclength_path(&lat, k))
+            .collect(),
+        &n1,
+    );
     let ind = optimize::score(&lat, optimize::independent(&lat, &n1), &n1);
     let (chosen, iterations, accepted) = match opts.correspondence {
         Correspondence::Arclength => (arc.clone(), 0, 0),
         Correspondence::Independent => (ind.clone(), 0, 0),
         Correspondence::Joint => {
-            let start = if ind.energy <= arc.energy { ind.clone() } else { arc.clone() };
+            let start = if ind.energy <= arc.energy {
+                ind.clone()
+            } else {
+                arc.clone()
+            };
             let r = optimize::joint(&lat, start, &n1, opts.max_sweeps);
             (r.best, r.sweeps, r.accepted)
         }
@@ -144,8 +161,14 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let joint_energy = if opts.correspondence == Correspondence::Joint {
         chosen.energy
     } else {
-        let start = if ind.energy <= arc.energy { ind.clone() } else { arc.clone() };
-        optimize::joint(&lat, start, &n1, opts.max_sweeps).best.energy
+        let start = if ind.energy <= arc.energy {
+            ind.clone()
+        } else {
+            arc.clone()
+        };
+        optimize::joint(&lat, start, &n1, opts.max_sweeps)
+            .best
+            .energy
     };
     let (mut signed, mut abs) = (0.0, 0.0);
     for k in 0..strips {
@@ -159,7 +182,11 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let g1 = g1_jump(&lat, &chosen);
     let interp = interpolation_error(&lat, &chosen);
     Ok(Skin {
-        energies: Energies { joint: joint_energy, independent: ind.energy, arclength: arc.energy },
+        energies: Energies {
+            joint: joint_energy,
+            independent: ind.energy,
+            arclength: arc.energy,
+        },
         correspondence: opts.correspondence,
         iterations,
         accepted_moves: accepted,
@@ -197,8 +224,7 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
         let (u, v) = edge_uv(e, tt);
         p.frame(u, v).1
     };
-    for k in 0..strips {
-        let tk = &tris[k];
+    for (k, tk) in tris.iter().enumerate() {
         let count = tk.len();
         let pairs = if lat.closed() { count } else { count - 1 };
         for x in 0..pairs {
@@ -219,8 +245,16 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
     // contour edges of interior curves: A-triangles of strip k (lower curve k) and
     // B-triangles of strip k − 1 (upper curve k) share them
     for k in 1..strips {
-        let lower: Vec<Tri> = tris[k].iter().copied().filter(|t| t.step == Step::A).collect();
-        let upper: Vec<Tri> = tris[k - 1].iter().copied().filter(|t| t.step == Step::B).collect();
+        let lower: Vec<Tri> = tris[k]
+            .iter()
+            .copied()
+            .filter(|t| t.step == Step::A)
+            .collect();
+        let upper: Vec<Tri> = tris[k - 1]
+            .iter()
+            .copied()
+            .filter(|t| t.step == Step::B)
+            .collect();
         let m = lat.count(k);
         for a in &lower {
             let Some(b) = upper.iter().find(|b| b.j % m == a.i % m) else {
@@ -250,7 +284,9 @@ fn interpolation_error(lat: &Lattice, s: &optimize::Scored) -> f64 {
             let segs = c.segments() as f64;
             let (lo, hi) = (u0.min(u1), u0.max(u1));
             // input points inside the edge (integer parameters), and a few interior points
-            let mut us: Vec<f64> = ((lo.ceil() as i64)..=(hi.floor() as i64)).map(|x| x as f64).collect();
+            let mut us: Vec<f64> = ((lo.ceil() as i64)..=(hi.floor() as i64))
+                .map(|x| x as f64)
+                .collect();
             us.extend([0.25, 0.5, 0.75].iter().map(|f| lo + f * (hi - lo)));
             for u in us {
                 let tt = (u - u0) / (u1 - u0);

@@ -38,19 +38,36 @@ impl StripCosts {
     /// Costs of strip `k` with normals `nl` (lower curve) and `nu` (upper curve).
     pub fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3]) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
-        let cl = |i: usize| Corner { p: lat.p(k, i), n: nl[i % m] };
-        let cu = |j: usize| Corner { p: lat.p(k + 1, j), n: nu[j % n] };
-        // contour edges (forward), their κ_g integrals and unit end tangents
-        let contour = |c: usize, count: usize, corner: &dyn Fn(usize) -> Corner| -> Vec<(f64, Vec3, Vec3)> {
-            let edges = if closed { count } else { count - 1 };
-            (0..edges)
-                .map(|i| {
-                    let e = Edge::Contour { curve: &lat.curves[c], u0: lat.u(c, i), u1: lat.u(c, i + 1), a: corner(i), b: corner(i + 1) };
-                    let (t0, t1) = edge_end_tangents(&e);
-                    (edge_geodesic_curvature(&e), t0.normalize_or_zero(), t1.normalize_or_zero())
-                })
-                .collect()
+        let cl = |i: usize| Corner {
+            p: lat.p(k, i),
+            n: nl[i % m],
         };
+        let cu = |j: usize| Corner {
+            p: lat.p(k + 1, j),
+            n: nu[j % n],
+        };
+        // contour edges (forward), their κ_g integrals and unit end tangents
+        let contour =
+            |c: usize, count: usize, corner: &dyn Fn(usize) -> Corner| -> Vec<(f64, Vec3, Vec3)> {
+                let edges = if closed { count } else { count - 1 };
+                (0..edges)
+                    .map(|i| {
+                        let e = Edge::Contour {
+                            curve: &lat.curves[c],
+                            u0: lat.u(c, i),
+                            u1: lat.u(c, i + 1),
+                            a: corner(i),
+                            b: corner(i + 1),
+                        };
+                        let (t0, t1) = edge_end_tangents(&e);
+                        (
+                            edge_geodesic_curvature(&e),
+                            t0.normalize_or_zero(),
+                            t1.normalize_or_zero(),
+                        )
+                    })
+                    .collect()
+            };
         let ep = contour(k, m, &cl);
         let eq = contour(k + 1, n, &cu);
         // bridges p_i → q_j
@@ -59,7 +76,11 @@ impl StripCosts {
             for j in 0..n {
                 let e = Edge::Bridge { a: cl(i), b: cu(j) };
                 let (t0, t1) = edge_end_tangents(&e);
-                br.push((edge_geodesic_curvature(&e), t0.normalize_or_zero(), t1.normalize_or_zero()));
+                br.push((
+                    edge_geodesic_curvature(&e),
+                    t0.normalize_or_zero(),
+                    t1.normalize_or_zero(),
+                ));
             }
         }
         let bidx = |i: usize, j: usize| (i % m) * n + (j % n);
@@ -71,7 +92,9 @@ impl StripCosts {
                 let (kp, tp0, tp1) = ep[i];
                 let (k0, t00, t01) = br[bidx(i, j)];
                 let (k1, t10, t11) = br[bidx(i + 1, j)];
-                let th = corner_angle(tp0, t00, nl[i % m]) + corner_angle(t10, -tp1, nl[(i + 1) % m]) + corner_angle(-t01, -t11, nu[j % n]);
+                let th = corner_angle(tp0, t00, nl[i % m])
+                    + corner_angle(t10, -tp1, nl[(i + 1) % m])
+                    + corner_angle(-t01, -t11, nu[j % n]);
                 a.push(th - PI - (kp + k1 - k0));
             }
         }
@@ -81,7 +104,9 @@ impl StripCosts {
                 let (kq, tq0, tq1) = eq[j];
                 let (k0, t00, t01) = br[bidx(i, j)];
                 let (k1, t10, t11) = br[bidx(i, j + 1)];
-                let th = corner_angle(t10, t00, nl[i % m]) + corner_angle(-tq1, -t11, nu[(j + 1) % n]) + corner_angle(-t01, tq0, nu[j % n]);
+                let th = corner_angle(t10, t00, nl[i % m])
+                    + corner_angle(-tq1, -t11, nu[(j + 1) % n])
+                    + corner_angle(-t01, tq0, nu[j % n]);
                 b.push(th - PI - (k1 - kq - k0));
             }
         }
@@ -116,7 +141,14 @@ impl StripCosts {
                 let n0 = lower_n(i, dir(p0, q));
                 let n1 = lower_n(i + 1, dir(p1, q));
                 let nq = upper_n(j, mean(dir(q, p0), dir(q, p1)));
-                a.push(cost_of(Tri { step: Step::A, i, j }, [n0, n1, nq]));
+                a.push(cost_of(
+                    Tri {
+                        step: Step::A,
+                        i,
+                        j,
+                    },
+                    [n0, n1, nq],
+                ));
             }
         }
         let mut b = Vec::with_capacity(m * cols_b);
@@ -126,7 +158,14 @@ impl StripCosts {
                 let np = lower_n(i, mean(dir(p, q0), dir(p, q1)));
                 let n0 = upper_n(j, dir(q0, p));
                 let n1 = upper_n(j + 1, dir(q1, p));
-                b.push(cost_of(Tri { step: Step::B, i, j }, [np, n1, n0]));
+                b.push(cost_of(
+                    Tri {
+                        step: Step::B,
+                        i,
+                        j,
+                    },
+                    [np, n1, n0],
+                ));
             }
         }
         StripCosts { m, n, closed, a, b }
@@ -155,7 +194,12 @@ impl StripCosts {
 }
 
 /// Shortest lattice path from `start` over `rows × cols` steps (A moves rows, B columns).
-fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize) -> (f64, StripPath) {
+fn shortest(
+    costs: &StripCosts,
+    start: (usize, usize),
+    rows: usize,
+    cols: usize,
+) -> (f64, StripPath) {
     let w = cols + 1;
     let mut d = vec![f64::INFINITY; (rows + 1) * w];
     let mut from = vec![0u8; (rows + 1) * w]; // 1 = came by A, 2 = by B
@@ -168,7 +212,12 @@ fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize)
             }
             let (i, j) = (start.0 + r, start.1 + c);
             if r < rows {
-                let v = here + costs.cost(Tri { step: Step::A, i, j });
+                let v = here
+                    + costs.cost(Tri {
+                        step: Step::A,
+                        i,
+                        j,
+                    });
                 let slot = (r + 1) * w + c;
                 if v < d[slot] {
                     d[slot] = v;
@@ -176,7 +225,12 @@ fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize)
                 }
             }
             if c < cols {
-                let v = here + costs.cost(Tri { step: Step::B, i, j });
+                let v = here
+                    + costs.cost(Tri {
+                        step: Step::B,
+                        i,
+                        j,
+                    });
                 let slot = r * w + c + 1;
                 if v < d[slot] {
                     d[slot] = v;
@@ -227,10 +281,22 @@ pub fn brute_force(costs: &StripCosts) -> f64 {
         }
         let mut best = f64::INFINITY;
         if i < m - 1 {
-            best = best.min(c.cost(Tri { step: Step::A, i, j }) + go(c, i + 1, j, m, n));
+            best = best.min(
+                c.cost(Tri {
+                    step: Step::A,
+                    i,
+                    j,
+                }) + go(c, i + 1, j, m, n),
+            );
         }
         if j < n - 1 {
-            best = best.min(c.cost(Tri { step: Step::B, i, j }) + go(c, i, j + 1, m, n));
+            best = best.min(
+                c.cost(Tri {
+                    step: Step::B,
+                    i,
+                    j,
+                }) + go(c, i, j + 1, m, n),
+            );
         }
         best
     }
@@ -258,7 +324,9 @@ fn arc_fractions(lat: &Lattice, k: usize) -> (Vec<f64>, usize) {
         (cum[i] + f * (next - cum[i])) / total
     };
     let frac: Vec<f64> = lat.samples[k].iter().map(|s| s_of(s.u)).collect();
-    let first = (0..frac.len()).min_by(|&a, &b| frac[a].total_cmp(&frac[b])).unwrap_or(0);
+    let first = (0..frac.len())
+        .min_by(|&a, &b| frac[a].total_cmp(&frac[b]))
+        .unwrap_or(0);
     (frac, first)
 }
 
@@ -284,14 +352,11 @@ pub fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
     let (mut r, mut c) = (0, 0);
     let mut steps = Vec::with_capacity(rows + cols);
     while r < rows || c < cols {
-        let step = if r == rows {
+        let step = if r == rows || (c < cols && frac(&fp, s0p, r + 1, m) > frac(&fq, s0q, c + 1, n))
+        {
             Step::B
-        } else if c == cols {
-            Step::A
-        } else if frac(&fp, s0p, r + 1, m) <= frac(&fq, s0q, c + 1, n) {
-            Step::A
         } else {
-            Step::B
+            Step::A
         };
         match step {
             Step::A => r += 1,
@@ -299,7 +364,10 @@ pub fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
         }
         steps.push(step);
     }
-    StripPath { start: (s0p, s0q), steps }
+    StripPath {
+        start: (s0p, s0q),
+        steps,
+    }
 }
 
 /// Which correspondence to build.
@@ -331,7 +399,9 @@ impl std::str::FromStr for Correspondence {
             "joint" => Ok(Self::Joint),
             "independent" => Ok(Self::Independent),
             "arclength" => Ok(Self::Arclength),
-            o => Err(format!("unknown correspondence '{o}'; accepted: joint, independent, arclength")),
+            o => Err(format!(
+                "unknown correspondence '{o}'; accepted: joint, independent, arclength"
+            )),
         }
     }
 }
@@ -361,12 +431,19 @@ pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &[Vec<Vec3>]) -> Sc
                 .sum()
         })
         .collect();
-    Scored { energy: strip_energy.iter().sum(), strip_energy, paths, normals }
+    Scored {
+        energy: strip_energy.iter().sum(),
+        strip_energy,
+        paths,
+        normals,
+    }
 }
 
 /// Independent per-strip optima with N1 normals.
 pub fn independent(lat: &Lattice, n1: &[Vec<Vec3>]) -> Vec<StripPath> {
-    (0..lat.len() - 1).map(|k| dp(&StripCosts::new(lat, k, &n1[k], &n1[k + 1])).1).collect()
+    (0..lat.len() - 1)
+        .map(|k| dp(&StripCosts::new(lat, k, &n1[k], &n1[k + 1])).1)
+        .collect()
 }
 
 /// Result of the joint descent.
@@ -382,18 +459,33 @@ pub struct JointResult {
 
 /// Block-coordinate descent from `start` (method.md §6 option 2). Sweeps forward then
 /// backward until no strip improves or `max_sweeps` is reached.
-pub fn joint(lat: &Lattice, start: Scored, fallback: &[Vec<Vec3>], max_sweeps: usize) -> JointResult {
+pub fn joint(
+    lat: &Lattice,
+    start: Scored,
+    fallback: &[Vec<Vec3>],
+    max_sweeps: usize,
+) -> JointResult {
     let mut cur = start;
     let strips = cur.paths.len();
     let (mut sweeps, mut accepted) = (0, 0);
     while sweeps < max_sweeps {
         sweeps += 1;
         let mut improved = false;
-        let order: Vec<usize> = if sweeps % 2 == 1 { (0..strips).collect() } else { (0..strips).rev().collect() };
+        let order: Vec<usize> = if sweeps % 2 == 1 {
+            (0..strips).collect()
+        } else {
+            (0..strips).rev().collect()
+        };
         for k in order {
             // two moves per strip: the DP with the current tangent planes held fixed, and the
             // DP with local-ruling tangent planes coupled to the neighbours' current fans
-            let fixed = dp(&StripCosts::new(lat, k, &cur.normals[k], &cur.normals[k + 1])).1;
+            let fixed = dp(&StripCosts::new(
+                lat,
+                k,
+                &cur.normals[k],
+                &cur.normals[k + 1],
+            ))
+            .1;
             let fan = frames::fans(lat, &cur.paths);
             let local = dp(&StripCosts::local(lat, k, &fan, fallback)).1;
             let mut best: Option<Scored> = None;
@@ -420,5 +512,9 @@ pub fn joint(lat: &Lattice, start: Scored, fallback: &[Vec<Vec3>], max_sweeps: u
             break;
         }
     }
-    JointResult { best: cur, sweeps, accepted }
+    JointResult {
+        best: cur,
+        sweeps,
+        accepted,
+    }
 }

@@ -92,7 +92,19 @@ impl<'a> Edge<'a> {
     /// The same edge traversed the other way.
     pub fn reversed(&self) -> Edge<'a> {
         match *self {
-            Edge::Contour { curve, u0, u1, a, b } => Edge::Contour { curve, u0: u1, u1: u0, a: b, b: a },
+            Edge::Contour {
+                curve,
+                u0,
+                u1,
+                a,
+                b,
+            } => Edge::Contour {
+                curve,
+                u0: u1,
+                u1: u0,
+                a: b,
+                b: a,
+            },
             Edge::Bridge { a, b } => Edge::Bridge { a: b, b: a },
         }
     }
@@ -109,7 +121,13 @@ impl<'a> Edge<'a> {
                 let der = contour_derivative(curve, seg, s).scale(S::cst(du));
                 (pos, der)
             }
-            Edge::Bridge { a, b } => hermite(V3::cst(a.p.0), V3::cst(a.n), V3::cst(b.p.0), V3::cst(b.n), t),
+            Edge::Bridge { a, b } => hermite(
+                V3::cst(a.p.0),
+                V3::cst(a.n),
+                V3::cst(b.p.0),
+                V3::cst(b.n),
+                t,
+            ),
         }
     }
 
@@ -128,8 +146,13 @@ impl<'a> Edge<'a> {
                 let m0 = a.n.cross(chord).cross(a.n).normalize_or_zero() * d;
                 let m1 = b.n.cross(chord).cross(b.n).normalize_or_zero() * d;
                 let (t2, t3) = (t * t, t * t * t);
-                let pos = a.p.0 * (2.0 * t3 - 3.0 * t2 + 1.0) + b.p.0 * (3.0 * t2 - 2.0 * t3) + m0 * (t3 - 2.0 * t2 + t) + m1 * (t3 - t2);
-                let d1 = chord * (6.0 * t - 6.0 * t2) + m0 * (3.0 * t2 - 4.0 * t + 1.0) + m1 * (3.0 * t2 - 2.0 * t);
+                let pos = a.p.0 * (2.0 * t3 - 3.0 * t2 + 1.0)
+                    + b.p.0 * (3.0 * t2 - 2.0 * t3)
+                    + m0 * (t3 - 2.0 * t2 + t)
+                    + m1 * (t3 - t2);
+                let d1 = chord * (6.0 * t - 6.0 * t2)
+                    + m0 * (3.0 * t2 - 4.0 * t + 1.0)
+                    + m1 * (3.0 * t2 - 2.0 * t);
                 let d2 = chord * (6.0 - 12.0 * t) + m0 * (6.0 * t - 4.0) + m1 * (6.0 * t - 2.0);
                 (pos, d1, d2)
             }

@@ -36,8 +36,14 @@ impl SamplingOptions {
     /// 10°, 0.1 % of the model size, 5 % of the model size, 4 intervals, ratio 3.
     pub const DEFAULT: SamplingOptions = SamplingOptions {
         max_turn: 10.0 * std::f64::consts::PI / 180.0,
-        chord_tolerance: Tolerance { abs_mm: 0.0, rel: 1e-3 },
-        max_spacing: Tolerance { abs_mm: 0.0, rel: 0.05 },
+        chord_tolerance: Tolerance {
+            abs_mm: 0.0,
+            rel: 1e-3,
+        },
+        max_spacing: Tolerance {
+            abs_mm: 0.0,
+            rel: 0.05,
+        },
         min_intervals: 4,
         max_ratio: 3.0,
         steps_per_segment: 16,
@@ -92,13 +98,25 @@ fn dense(c: &SmoothCurve, steps: usize) -> Vec<Dense> {
         }
         let node = (u.fract() == 0.0).then_some(*u as usize % c.points().len());
         let corner = node.is_some_and(|i| c.is_corner(i));
-        out.push(Dense { u: *u, p: *p, t: c.tangent(*u, false), s, feature: corner });
+        out.push(Dense {
+            u: *u,
+            p: *p,
+            t: c.tangent(*u, false),
+            s,
+            feature: corner,
+        });
     }
     if c.is_closed() {
         // close the loop with the start again (parameter n)
         let p = out[0].p;
         s += p.distance(out.last().expect("non-empty").p);
-        out.push(Dense { u: n as f64, p, t: out[0].t, s, feature: true });
+        out.push(Dense {
+            u: n as f64,
+            p,
+            t: out[0].t,
+            s,
+            feature: true,
+        });
     } else {
         out[0].feature = true;
         out.last_mut().expect("non-empty").feature = true;
@@ -129,7 +147,9 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
         let start = (0..pts.len())
             .min_by(|&a, &b| {
                 let (p, q) = (pts[a].to_array(), pts[b].to_array());
-                p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).then(p[2].total_cmp(&q[2]))
+                p[0].total_cmp(&q[0])
+                    .then(p[1].total_cmp(&q[1]))
+                    .then(p[2].total_cmp(&q[2]))
             })
             .unwrap_or(0);
         let k0 = start * opts.steps_per_segment.max(2);
@@ -145,7 +165,13 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
             d[k].s = s;
         }
         let first = &d[0];
-        let closing = Dense { u: first.u, p: first.p, t: first.t, s: s + first.p.distance(d[d.len() - 1].p), feature: true };
+        let closing = Dense {
+            u: first.u,
+            p: first.p,
+            t: first.t,
+            s: s + first.p.distance(d[d.len() - 1].p),
+            feature: true,
+        };
         d[0].feature = true;
         d.push(closing);
     }
@@ -204,7 +230,12 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
     }
     chosen
         .into_iter()
-        .map(|k| Sample { u: d[k].u, p: d[k].p, t: d[k].t, corner: d[k].feature && is_node_corner(c, d[k].u) })
+        .map(|k| Sample {
+            u: d[k].u,
+            p: d[k].p,
+            t: d[k].t,
+            corner: d[k].feature && is_node_corner(c, d[k].u),
+        })
         .collect()
 }
 
@@ -232,7 +263,12 @@ pub fn refine_to(c: &SmoothCurve, s: &mut Vec<Sample>, target: usize) {
         if um >= c.segments() as f64 && c.is_closed() {
             um -= c.segments() as f64;
         }
-        let sample = Sample { u: um, p: c.point(um), t: c.tangent(um, false), corner: false };
+        let sample = Sample {
+            u: um,
+            p: c.point(um),
+            t: c.tangent(um, false),
+            corner: false,
+        };
         s.insert(w + 1, sample);
     }
 }

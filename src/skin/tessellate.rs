@@ -1,1 +1,187 @@
-//! Tessellation of the patches (filled in below).
+//! Tessellation of the patches into one watertight triangle mesh with per-strip groups.
+//!
+//! Every patch is sampled on the same barycentric grid of `steps` subdivisions per edge,
+//! chosen so that the sagitta of every patch edge and centre (≈ s/steps²) is within the mesh
+//! tolerance. Points on a patch edge are evaluated once from the edge's own curve and shared
+//! by the two patches on either side (keyed by the edge and the step), so the mesh is
+//! watertight; corners are the samples themselves.
+
+use std::collections::HashMap;
+
+use crate::geom::{Point3, Vec3, distance_to_segment};
+
+use super::assembly::{Lattice, Step, Tri};
+use super::optimize::Scored;
+use super::patch::Patch;
+
+/// A triangle mesh of the skinned surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions, millimetres.
+    pub positions: Vec<Point3>,
+    /// Unit surface normal per vertex (the patch normal; the fence on edges; the sample
+    /// normal at corners).
+    pub normals: Vec<Vec3>,
+    /// Faces per strip (counter-clockwise about the normals).
+    pub strips: Vec<Vec<[u32; 3]>>,
+    /// For each face of each strip: (triangle index in the strip's path, barycentric (u, v) of
+    /// its three corners), so that any face point maps back onto its patch.
+    pub face_params: Vec<Vec<(u32, [[f64; 2]; 3])>>,
+    /// Grid subdivisions per patch edge.
+    pub steps: usize,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum Key {
+    Corner(u32, u32),
+    Contour(u32, u32, u32),
+    Bridge(u32, u32, u32, u32),
+    Interior(u32, u32, u32, u32),
+}
+
+/// Choose the grid so that every patch's edge and centre sagitta is within `tol` (mm).
+pub fn choose_steps(lat: &Lattice, s: &Scored, tol: f64, max_steps: usize) -> usize {
+    let mut worst: f64 = 0.0;
+    for (k, path) in s.paths.iter().enumerate() {
+        for t in path.triangles() {
+            let p = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+            let c = p.corners;
+            for (e, (a, b)) in [(2usize, (0usize, 1usize)), (0, (1, 2)), (1, (2, 0))] {
+                let (u, v) = super::edge_uv(e, 0.5);
+                worst = worst.max(distance_to_segment(p.point(u, v), c[a].p, c[b].p));
+            }
+            let centre = p.point(1.0 / 3.0, 1.0 / 3.0);
+            let flat = Point3::affine(&[c[0].p, c[1].p, c[2].p], &[1.0 / 3.0; 3]);
+            worst = worst.max(centre.distance(flat));
+        }
+    }
+    let steps = (worst / tol.max(1e-12)).sqrt().ceil() as usize;
+    steps.clamp(1, max_steps.max(1))
+}
+
+/// Tessellate the chosen assembly with `steps` subdivisions per patch edge.
+pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
+    let r = steps.max(1);
+    let mut index: HashMap<Key, u32> = HashMap::new();
+    let mut mesh = Mesh {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        strips: Vec::new(),
+        face_params: Vec::new(),
+        steps: r,
+    };
+    for (k, path) in s.paths.iter().enumerate() {
+        let (m, n) = (lat.count(k), lat.count(k + 1));
+        let mut faces = Vec::new();
+        let mut params = Vec::new();
+        for (ti, t) in path.triangles().into_iter().enumerate() {
+            let patch = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+            let mut grid: HashMap<(usize, usize), u32> = HashMap::new();
+            for a in 0..=r {
+                for b in 0..=r - a {
+                    let key = grid_key(k, ti, t, a, b, r, m, n);
+                    let id = *index.entry(key).or_insert_with(|| {
+                        let (p, nrm) = grid_point(&patch, a, b, r);
+                        mesh.positions.push(p);
+                        mesh.normals.push(nrm);
+                        (mesh.positions.len() - 1) as u32
+                    });
+                    grid.insert((a, b), id);
+                }
+            }
+            let uv = |a: usize, b: usize| [a as f64 / r as f64, b as f64 / r as f64];
+            for a in 0..r {
+                for b in 0..r - a {
+                    faces.push([grid[&(a, b)], grid[&(a + 1, b)], grid[&(a, b + 1)]]);
+                    params.push((ti as u32, [uv(a, b), uv(a + 1, b), uv(a, b + 1)]));
+                    if a + b + 1 < r {
+                        faces.push([grid[&(a + 1, b)], grid[&(a + 1, b + 1)], grid[&(a, b + 1)]]);
+                        params.push((ti as u32, [uv(a + 1, b), uv(a + 1, b + 1), uv(a, b + 1)]));
+                    }
+                }
+            }
+        }
+        mesh.strips.push(faces);
+        mesh.face_params.push(params);
+    }
+    mesh
+}
+
+/// Point and normal of grid node (a, b): corners are exact, edge points come from the edge.
+fn grid_point(p: &Patch, a: usize, b: usize, r: usize) -> (Point3, Vec3) {
+    let (u, v) = (a as f64 / r as f64, b as f64 / r as f64);
+    let on_edge = |e: usize, t: f64| -> (Point3, Vec3) {
+        let edge = &p.edges[e];
+        let (pos, d1, _) = edge.derivs(t);
+        (
+            Point3(pos),
+            edge.fence(t, crate::geom::V3::<f64>::cst(d1)).val(),
+        )
+    };
+    match (a, b) {
+        (0, 0) => (p.corners[0].p, p.corners[0].n),
+        _ if a == r => (p.corners[1].p, p.corners[1].n),
+        _ if b == r => (p.corners[2].p, p.corners[2].n),
+        (_, 0) => on_edge(2, u),
+        (0, _) => on_edge(1, 1.0 - v),
+        _ if a + b == r => on_edge(0, v),
+        _ => {
+            let (pt, nrm, _) = p.frame(u, v);
+            (pt, nrm)
+        }
+    }
+}
+
+/// The shared identity of grid node (a, b) of triangle `t` (index `ti` in strip `k`).
+#[allow(clippy::too_many_arguments)]
+fn grid_key(k: usize, ti: usize, t: Tri, a: usize, b: usize, r: usize, m: usize, n: usize) -> Key {
+    let (lo, up) = (k as u32, k as u32 + 1);
+    let (i, j) = (t.i, t.j);
+    let corner_lo = |x: usize| Key::Corner(lo, (x % m) as u32);
+    let corner_up = |x: usize| Key::Corner(up, (x % n) as u32);
+    let bridge = |x: usize, y: usize, step: usize| {
+        Key::Bridge(k as u32, (x % m) as u32, (y % n) as u32, step as u32)
+    };
+    match t.step {
+        Step::A => match (a, b) {
+            (0, 0) => corner_lo(i),
+            _ if a == r => corner_lo(i + 1),
+            _ if b == r => corner_up(j),
+            (_, 0) => Key::Contour(lo, (i % m) as u32, a as u32), // E2: p_i → p_{i+1}
+            (0, _) => bridge(i, j, b),                            // E1: q_j → p_i
+            _ if a + b == r => bridge(i + 1, j, b),               // E0: p_{i+1} → q_j
+            _ => Key::Interior(k as u32, ti as u32, a as u32, b as u32),
+        },
+        Step::B => match (a, b) {
+            (0, 0) => corner_lo(i),
+            _ if a == r => corner_up(j + 1),
+            _ if b == r => corner_up(j),
+            (_, 0) => bridge(i, j + 1, a), // E2: p_i → q_{j+1}
+            (0, _) => bridge(i, j, b),     // E1: q_j → p_i
+            _ if a + b == r => Key::Contour(up, (j % n) as u32, (r - b) as u32), // E0: q_{j+1} → q_j
+            _ => Key::Interior(k as u32, ti as u32, a as u32, b as u32),
+        },
+    }
+}
+
+impl Mesh {
+    /// Number of faces over all strips.
+    pub fn face_count(&self) -> usize {
+        self.strips.iter().map(Vec::len).sum()
+    }
+
+    /// Edges used by other than one or two faces (0 for a watertight, manifold mesh), and
+    /// the number of boundary edges.
+    pub fn edge_report(&self) -> (usize, usize) {
+        let mut count: HashMap<(u32, u32), usize> = HashMap::new();
+        for f in self.strips.iter().flatten() {
+            for e in 0..3 {
+                let (a, b) = (f[e], f[(e + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        let bad = count.values().filter(|&&c| c > 2).count();
+        let boundary = count.values().filter(|&&c| c == 1).count();
+        (bad, boundary)
+    }
+}

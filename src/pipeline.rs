@@ -1,0 +1,159 @@
+//! One job from bytes to outputs: `process` runs every stage and returns the files to write.
+//! It does no I/O: the caller supplies the bytes, the resolver for named files and a clock,
+//! and writes the returned files.
+
+use std::collections::BTreeMap;
+
+use crate::contour::{self, ContourError, Includes, ReadOptions, Source};
+use crate::export;
+use crate::report::skin::{self as skin_report, Report};
+use crate::skin::{self, SkinError, SkinOptions, tessellate};
+
+/// A monotonic clock in milliseconds, supplied by the shell (the core reads no clock).
+pub trait Clock {
+    /// Milliseconds since some fixed start.
+    fn now_ms(&mut self) -> f64;
+}
+
+/// A clock that always reads 0 (for tests and reproducible reports).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoClock;
+
+impl Clock for NoClock {
+    fn now_ms(&mut self) -> f64 {
+        0.0
+    }
+}
+
+/// Options of every stage.
+#[derive(Clone, Debug, Default)]
+#[non_exhaustive]
+pub struct PipelineConfig {
+    /// Reading.
+    pub read: ReadOptions,
+    /// Skinning.
+    pub skin: SkinOptions,
+}
+
+/// What failed, and in which stage.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// Reading or validating the input.
+    #[error("{0}")]
+    Contour(#[from] ContourError),
+    /// Skinning.
+    #[error("{file}: skinning failed: {source}")]
+    Skin {
+        /// The input.
+        file: String,
+        /// Why.
+        source: SkinError,
+    },
+    /// Writing an output into memory.
+    #[error("{file}: writing {output} failed: {message}")]
+    Export {
+        /// The input.
+        file: String,
+        /// The output.
+        output: String,
+        /// Why.
+        message: String,
+    },
+}
+
+impl JobError {
+    /// The stage that failed: `read`, `skin` or `export`.
+    pub fn stage(&self) -> &'static str {
+        match self {
+            JobError::Contour(_) => "read",
+            JobError::Skin { .. } => "skin",
+            JobError::Export { .. } => "export",
+        }
+    }
+}
+
+/// A finished job: its name, the files to write (relative names, in writing order; the
+/// report last, as the commit marker) and the report.
+#[derive(Debug)]
+pub struct JobOutput {
+    /// The job's name (already safe as a folder name).
+    pub job: String,
+    /// (file name, contents).
+    pub files: Vec<(String, Vec<u8>)>,
+    /// The report.
+    pub report: Report,
+}
+
+/// A job name usable as one folder name: no separators, no leading dots, printable.
+pub fn safe_name(name: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || "-_.+".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    while s.starts_with('.') {
+        s.remove(0);
+    }
+    s.truncate(s.char_indices().nth(120).map(|(i, _)| i).unwrap_or(s.len()));
+    if s.is_empty() { "job".into() } else { s }
+}
+
+/// Run every stage on one input.
+pub fn process(
+    bytes: &[u8],
+    source: &Source,
+    includes: &mut dyn Includes,
+    cfg: &PipelineConfig,
+    clock: &mut dyn Clock,
+) -> Result<JobOutput, JobError> {
+    let mut timings = BTreeMap::new();
+    let mut lap = {
+        let mut last = clock.now_ms();
+        move |clock: &mut dyn Clock, name: &str, t: &mut BTreeMap<String, f64>| {
+            let now = clock.now_ms();
+            t.insert(name.to_string(), now - last);
+            last = now;
+        }
+    };
+    let parsed = contour::read(bytes, source, &cfg.read, includes)?;
+    lap(clock, "read", &mut timings);
+    tracing::info!(curves = parsed.set.curves.len(), "read");
+    let skinned = skin::skin(&parsed.set, &cfg.skin).map_err(|e| JobError::Skin {
+        file: source.display.clone(),
+        source: e,
+    })?;
+    lap(clock, "skin", &mut timings);
+    tracing::info!(energy = skinned.chosen.energy, "skinned");
+    let size = skinned.size;
+    let steps = tessellate::choose_steps(
+        &skinned.lattice,
+        &skinned.chosen,
+        cfg.skin.mesh_tolerance.at_size(size),
+        cfg.skin.max_mesh_steps,
+    );
+    let mesh = tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
+    lap(clock, "tessellate", &mut timings);
+    let job = safe_name(&parsed.set.name);
+    let export_err = |output: &str, e: std::io::Error| JobError::Export {
+        file: source.display.clone(),
+        output: output.into(),
+        message: e.to_string(),
+    };
+    let mut obj = Vec::new();
+    export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job)
+        .map_err(|e| export_err("surface.obj", e))?;
+    lap(clock, "export", &mut timings);
+    let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, timings);
+    let json =
+        serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
+    Ok(JobOutput {
+        job,
+        files: vec![("surface.obj".into(), obj), ("report.json".into(), json)],
+        report,
+    })
+}

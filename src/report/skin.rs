@@ -1,0 +1,180 @@
+//! report.json: the serde model of a job's report.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::inspect::round;
+use crate::contour::Parsed;
+use crate::skin::Skin;
+use crate::skin::tessellate::Mesh;
+
+/// The whole report.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    /// flatloft and its version.
+    pub tool: Tool,
+    /// The job's name.
+    pub job: String,
+    /// What was read.
+    pub input: Input,
+    /// The skinning stage.
+    pub skin: SkinReport,
+    /// Per curve.
+    pub curves: Vec<CurveReport>,
+    /// Stage durations in milliseconds (supplied by the caller's clock).
+    pub timings_ms: BTreeMap<String, f64>,
+    /// Warnings from reading.
+    pub warnings: Vec<String>,
+}
+
+/// Tool identity.
+#[derive(Debug, Serialize)]
+pub struct Tool {
+    /// "flatloft".
+    pub name: &'static str,
+    /// Crate version.
+    pub version: &'static str,
+}
+
+/// The input.
+#[derive(Debug, Serialize)]
+pub struct Input {
+    /// File name as given.
+    pub file: String,
+    /// Format read.
+    pub format: String,
+    /// The file's length unit; every length in this report is in it.
+    pub units: String,
+    /// How the skinning order was decided.
+    pub order: String,
+}
+
+/// Skinning figures.
+#[derive(Debug, Serialize)]
+pub struct SkinReport {
+    /// joint, independent or arclength.
+    pub correspondence: String,
+    /// Σ over patches of |∫∫K dA| of the chosen assembly.
+    pub energy: f64,
+    /// ∫∫|K| dA of the chosen assembly (Gauss image).
+    pub total_abs_curvature: f64,
+    /// Σ ∫∫K dA (signed; nearly fixed by the boundary, a check of the sign conventions).
+    pub total_signed_curvature: f64,
+    /// The energy of the equal arc-length pairing (computed every time).
+    pub baseline_arclength_energy: f64,
+    /// The energy of the independent per-strip optimum.
+    pub baseline_independent_energy: f64,
+    /// The energy of the joint optimum.
+    pub joint_energy: f64,
+    /// Largest angle between patch normals across shared edges, radians.
+    pub g1_max_normal_jump_rad: f64,
+    /// Largest distance of the surface's contour edges from the input, in the model's unit.
+    pub interpolation_max_error: f64,
+    /// Block-coordinate-descent sweeps.
+    pub iterations: usize,
+    /// Accepted moves.
+    pub accepted_moves: usize,
+    /// Patches.
+    pub patches: usize,
+    /// The output mesh.
+    pub mesh: MeshReport,
+}
+
+/// Mesh figures.
+#[derive(Debug, Serialize)]
+pub struct MeshReport {
+    /// Vertices.
+    pub vertices: usize,
+    /// Faces.
+    pub faces: usize,
+    /// Subdivisions per patch edge.
+    pub steps_per_patch_edge: usize,
+    /// Boundary edges (0 only for a closed surface).
+    pub boundary_edges: usize,
+    /// Edges with more than two faces (0: manifold and watertight between strips).
+    pub non_manifold_edges: usize,
+}
+
+/// One curve.
+#[derive(Debug, Serialize)]
+pub struct CurveReport {
+    /// Index in skinning order.
+    pub index: usize,
+    /// Name.
+    pub name: String,
+    /// Closed or open.
+    pub closed: bool,
+    /// Input points.
+    pub input_points: usize,
+    /// Adaptive samples.
+    pub samples: usize,
+    /// Length in the model's unit.
+    pub length: f64,
+}
+
+/// Build the report (lengths converted to the model's unit, figures rounded to fixed decimals).
+pub fn build(
+    file: &str,
+    parsed: &Parsed,
+    skin: &Skin,
+    mesh: &Mesh,
+    timings_ms: BTreeMap<String, f64>,
+) -> Report {
+    let to_unit = 1.0 / parsed.set.unit.mm_per_unit();
+    let (bad, boundary) = mesh.edge_report();
+    let r9 = |v: f64| round(v, 9);
+    Report {
+        tool: Tool {
+            name: "flatloft",
+            version: env!("CARGO_PKG_VERSION"),
+        },
+        job: parsed.set.name.clone(),
+        input: Input {
+            file: file.to_string(),
+            format: parsed.format.name().into(),
+            units: parsed.set.unit.name().into(),
+            order: parsed.order.clone(),
+        },
+        skin: SkinReport {
+            correspondence: skin.correspondence.name().into(),
+            energy: r9(skin.chosen.energy),
+            total_abs_curvature: r9(skin.total_abs_curvature),
+            total_signed_curvature: r9(skin.total_signed_curvature),
+            baseline_arclength_energy: r9(skin.energies.arclength),
+            baseline_independent_energy: r9(skin.energies.independent),
+            joint_energy: r9(skin.energies.joint),
+            g1_max_normal_jump_rad: round(skin.g1_max_normal_jump, 12),
+            interpolation_max_error: round(skin.interpolation_max_error * to_unit, 12),
+            iterations: skin.iterations,
+            accepted_moves: skin.accepted_moves,
+            patches: skin.chosen.paths.iter().map(|p| p.steps.len()).sum(),
+            mesh: MeshReport {
+                vertices: mesh.positions.len(),
+                faces: mesh.face_count(),
+                steps_per_patch_edge: mesh.steps,
+                boundary_edges: boundary,
+                non_manifold_edges: bad,
+            },
+        },
+        curves: parsed
+            .set
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(i, c)| CurveReport {
+                index: i,
+                name: c.name.clone(),
+                closed: c.closed,
+                input_points: c.points.len(),
+                samples: skin.lattice.count(i),
+                length: round(c.length() * to_unit, 6),
+            })
+            .collect(),
+        timings_ms: timings_ms
+            .into_iter()
+            .map(|(k, v)| (k, round(v, 3)))
+            .collect(),
+        warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
+    }
+}
