@@ -1,40 +1,49 @@
-use flatloft::contour::synth;
-use flatloft::skin::{self, Correspondence, SamplingOptions, SkinOptions};
+use flatloft::contour::{self, NoIncludes, ReadOptions, Source};
+use flatloft::geom::angle;
+use flatloft::skin::{self, SkinOptions, Step};
 fn main() {
-    let rot = std::env::args()
-        .nth(1)
-        .map(|s| s.parse::<f64>().unwrap())
-        .unwrap_or(0.3);
-    let taper = std::env::args()
-        .nth(2)
-        .map(|s| s.parse::<f64>().unwrap())
-        .unwrap_or(0.55);
-    let b = std::env::args()
-        .nth(3)
-        .map(|s| s.parse::<f64>().unwrap())
-        .unwrap_or(250.0);
-    for f in [1.0, 0.5, 0.25] {
-        let set = synth::elliptic_cone(400.0, b, 600.0, taper, 3, &[48, 36, 30], rot);
-        let opts = SkinOptions::default().with_sampling(SamplingOptions::default().refined(f));
-        let t = std::time::Instant::now();
-        let s = skin::skin(&set, &opts).unwrap();
-        println!(
-            "f={f} samples={:?} joint={:.3e} ind={:.3e} arc={:.3e} absK={:.3e} g1={:.2e} interp={:.2e} it={} acc={} t={:?}",
-            s.lattice
-                .samples
-                .iter()
-                .map(|x| x.len())
-                .collect::<Vec<_>>(),
-            s.energies.joint,
-            s.energies.independent,
-            s.energies.arclength,
-            s.total_abs_curvature,
-            s.g1_max_normal_jump,
-            s.interpolation_max_error,
-            s.iterations,
-            s.accepted_moves,
-            t.elapsed()
-        );
+    let path = std::env::args().nth(1).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let p = contour::read(
+        &bytes,
+        &Source::new(path.clone()),
+        &ReadOptions::default(),
+        &mut NoIncludes,
+    )
+    .unwrap();
+    let s = skin::skin(&p.set, &SkinOptions::default()).unwrap();
+    println!(
+        "samples {:?} g1 {}",
+        s.lattice
+            .samples
+            .iter()
+            .map(|x| x.len())
+            .collect::<Vec<_>>(),
+        s.g1_max_normal_jump
+    );
+    let lat = &s.lattice;
+    let sc = &s.chosen;
+    for (k, path) in sc.paths.iter().enumerate() {
+        let tris = path.triangles();
+        for x in 0..tris.len() - 1 {
+            let (a, b) = (tris[x], tris[x + 1]);
+            let ea = match a.step {
+                Step::A => 0,
+                Step::B => 2,
+            };
+            let pa = lat.patch(k, a, &sc.normals[k], &sc.normals[k + 1]);
+            let pb = lat.patch(k, b, &sc.normals[k], &sc.normals[k + 1]);
+            let (u, v) = skin::edge_uv(ea, 0.5);
+            let na = pa.frame(u, v).1;
+            let (u, v) = skin::edge_uv(1, 0.5);
+            let nb = pb.frame(u, v).1;
+            if angle(na, nb) > 0.01 {
+                println!(
+                    "k={k} {a:?} {b:?} angle {} corners a {:?}",
+                    angle(na, nb),
+                    pa.corners
+                );
+            }
+        }
     }
-    let _ = Correspondence::Joint;
 }

@@ -77,6 +77,8 @@ pub struct Lattice {
     pub samples: Vec<Vec<Sample>>,
     /// Sample parameters made increasing along each curve (closed curves wrap past the end).
     pub unwrapped: Vec<Vec<f64>>,
+    /// Curves where the strips on either side meet at an angle (G0, not G1).
+    pub creases: Vec<bool>,
 }
 
 impl Lattice {
@@ -97,10 +99,12 @@ impl Lattice {
                 out
             })
             .collect();
+        let creases = vec![false; curves.len()];
         Lattice {
             curves,
             samples,
             unwrapped,
+            creases,
         }
     }
 

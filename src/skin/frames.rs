@@ -48,20 +48,101 @@ fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3
     t.cross(d).try_normalize().unwrap_or(fallback)
 }
 
-/// N1: normals from closest points on the neighbouring curves.
-pub fn geometric(lat: &Lattice) -> Vec<Vec<Vec3>> {
-    let dense: Vec<Vec<(f64, Point3)>> = lat.curves.iter().map(|c| c.dense(8)).collect();
-    let last = lat.len() - 1;
-    (0..lat.len())
-        .map(|k| {
-            lat.samples[k]
-                .iter()
-                .map(|s| {
-                    let up = (k < last).then(|| closest(&dense[k + 1], s.p) - s.p);
-                    let down = (k > 0).then(|| closest(&dense[k - 1], s.p) - s.p);
-                    normal(s.t, up, down, any_perpendicular(s.t))
+/// Tangent-plane normals per curve and sample, as seen from the strip above the curve
+/// (`above`, used by strip k for curve k) and from the strip below it (`below`, used by strip
+/// k − 1 for curve k). They differ only on crease curves, where the two strips meet at an
+/// angle (a hard chine) and each takes its one-sided plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Normals {
+    /// Seen from the strip above.
+    pub above: Vec<Vec<Vec3>>,
+    /// Seen from the strip below.
+    pub below: Vec<Vec<Vec3>>,
+}
+
+impl Normals {
+    /// Both sides from `up` and `down` directions per curve and sample.
+    fn from_dirs(
+        lat: &Lattice,
+        up: &[Vec<Option<Vec3>>],
+        down: &[Vec<Option<Vec3>>],
+        fallback: Option<&Normals>,
+    ) -> Normals {
+        let side = |above: bool| -> Vec<Vec<Vec3>> {
+            (0..lat.len())
+                .map(|k| {
+                    lat.samples[k]
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| {
+                            let fb = fallback
+                                .map(|f| if above { f.above[k][i] } else { f.below[k][i] })
+                                .unwrap_or_else(|| any_perpendicular(s.t));
+                            let (u, d) = match (lat.creases[k], above) {
+                                (false, _) => (up[k][i], down[k][i]),
+                                (true, true) => (up[k][i], None),
+                                (true, false) => (None, down[k][i]),
+                            };
+                            normal(s.t, u, d, fb)
+                        })
+                        .collect()
                 })
                 .collect()
+        };
+        Normals {
+            above: side(true),
+            below: side(false),
+        }
+    }
+}
+
+/// Unit directions from each sample to the closest points of the neighbouring curves.
+fn closest_dirs(lat: &Lattice) -> (Vec<Vec<Option<Vec3>>>, Vec<Vec<Option<Vec3>>>) {
+    let dense: Vec<Vec<(f64, Point3)>> = lat.curves.iter().map(|c| c.dense(8)).collect();
+    let last = lat.len() - 1;
+    let dirs = |k: usize, other: Option<usize>| -> Vec<Option<Vec3>> {
+        lat.samples[k]
+            .iter()
+            .map(|s| other.and_then(|o| (closest(&dense[o], s.p) - s.p).try_normalize()))
+            .collect()
+    };
+    let up = (0..lat.len())
+        .map(|k| dirs(k, (k < last).then_some(k + 1)))
+        .collect();
+    let down = (0..lat.len()).map(|k| dirs(k, k.checked_sub(1))).collect();
+    (up, down)
+}
+
+/// N1: normals from closest points on the neighbouring curves.
+pub fn geometric(lat: &Lattice) -> Normals {
+    let (up, down) = closest_dirs(lat);
+    Normals::from_dirs(lat, &up, &down, None)
+}
+
+/// Interior curves where the surface has a crease: the median angle, across the curve,
+/// between the directions to the two neighbouring curves (each projected normal to the
+/// tangent) exceeds `min_angle`. A straight continuation gives 0.
+pub fn detect_creases(lat: &Lattice, min_angle: f64) -> Vec<bool> {
+    let (up, down) = closest_dirs(lat);
+    (0..lat.len())
+        .map(|k| {
+            if k == 0 || k + 1 == lat.len() {
+                return false;
+            }
+            let mut angles: Vec<f64> = lat.samples[k]
+                .iter()
+                .enumerate()
+                .filter_map(|(i, s)| {
+                    let proj = |v: Vec3| (v - s.t * v.dot(s.t)).try_normalize();
+                    let (u, d) = (proj(up[k][i]?)?, proj(-down[k][i]?)?);
+                    Some(crate::geom::angle(u, d))
+                })
+                .collect();
+            if angles.is_empty() {
+                return false;
+            }
+            angles.sort_by(f64::total_cmp);
+            angles[angles.len() / 2] > min_angle
         })
         .collect()
 }
@@ -143,17 +224,10 @@ pub fn normal_from(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3
     normal(t, up, down, fallback)
 }
 
-/// N2: normals from the assembly (the fans of both neighbouring strips on interior curves).
-/// `fallback` supplies the normal where a sample's directions are degenerate.
-pub fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &[Vec<Vec3>]) -> Vec<Vec<Vec3>> {
+/// N2: normals from the assembly (the fans of both neighbouring strips on interior curves,
+/// one-sided on creases). `fallback` supplies the normal where a sample's directions are
+/// degenerate.
+pub fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &Normals) -> Normals {
     let f = fans(lat, paths);
-    (0..lat.len())
-        .map(|k| {
-            lat.samples[k]
-                .iter()
-                .enumerate()
-                .map(|(i, s)| normal(s.t, f.up[k][i], f.down[k][i], fallback[k][i]))
-                .collect()
-        })
-        .collect()
+    Normals::from_dirs(lat, &f.up, &f.down, Some(fallback))
 }

@@ -40,6 +40,12 @@ pub struct SkinOptions {
     pub mesh_tolerance: crate::geom::Tolerance,
     /// Most subdivisions of a patch edge in the output mesh.
     pub max_mesh_steps: usize,
+    /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
+    /// its corners before it counts as a fold (radians).
+    pub max_fold_angle: f64,
+    /// An interior curve whose neighbouring strips meet at more than this angle (radians,
+    /// median along the curve) is a crease (a hard chine): joined G0, each side its own plane.
+    pub crease_angle: f64,
 }
 
 impl SkinOptions {
@@ -56,6 +62,8 @@ impl SkinOptions {
             rel: 5e-4,
         },
         max_mesh_steps: 12,
+        max_fold_angle: std::f64::consts::FRAC_PI_3,
+        crease_angle: std::f64::consts::FRAC_PI_6,
     };
 
     /// Set the correspondence.
@@ -134,46 +142,37 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
         .map(|c| curve::SmoothCurve::new(c, opts.corner_angle))
         .collect();
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
-    let lat = Lattice::new(curves, samples);
+    let mut lat = Lattice::new(curves, samples);
+    lat.creases = frames::detect_creases(&lat, opts.crease_angle);
     let n1 = frames::geometric(&lat);
     let strips = lat.len() - 1;
-    let arc = optimize::score(
-        &lat,
-        (0..strips)
-            .map(|k| optimize::arclength_path(&lat, k))
-            .collect(),
-        &n1,
-    );
-    let ind = optimize::score(&lat, optimize::independent(&lat, &n1), &n1);
-    let (chosen, iterations, accepted) = match opts.correspondence {
-        Correspondence::Arclength => (arc.clone(), 0, 0),
-        Correspondence::Independent => (ind.clone(), 0, 0),
-        Correspondence::Joint => {
-            let start = if ind.energy <= arc.energy {
-                ind.clone()
-            } else {
-                arc.clone()
-            };
-            let r = optimize::joint(&lat, start, &n1, opts.max_sweeps);
-            (r.best, r.sweeps, r.accepted)
-        }
-    };
-    let joint_energy = if opts.correspondence == Correspondence::Joint {
-        chosen.energy
+    let ok: Vec<optimize::Admissible> = (0..strips)
+        .map(|k| optimize::Admissible::new(&lat, k, &n1, opts.max_fold_angle))
+        .collect();
+    let arc_paths = (0..strips)
+        .map(|k| optimize::arclength_path(&lat, k))
+        .collect();
+    let arc = optimize::score(&lat, arc_paths, &n1, &ok);
+    let ind = optimize::score(&lat, optimize::independent(&lat, &n1, &ok), &n1, &ok);
+    let start = if arc.better_than(&ind) {
+        arc.clone()
     } else {
-        let start = if ind.energy <= arc.energy {
-            ind.clone()
-        } else {
-            arc.clone()
-        };
-        optimize::joint(&lat, start, &n1, opts.max_sweeps)
-            .best
-            .energy
+        ind.clone()
+    };
+    let run_joint = || optimize::joint(&lat, start.clone(), &n1, &ok, opts.max_sweeps);
+    let (chosen, iterations, accepted, joint_energy) = match opts.correspondence {
+        Correspondence::Arclength => (arc.clone(), 0, 0, run_joint().best.energy),
+        Correspondence::Independent => (ind.clone(), 0, 0, run_joint().best.energy),
+        Correspondence::Joint => {
+            let r = run_joint();
+            let e = r.best.energy;
+            (r.best, r.sweeps, r.accepted, e)
+        }
     };
     let (mut signed, mut abs) = (0.0, 0.0);
     for k in 0..strips {
         for t in chosen.paths[k].triangles() {
-            let p = lat.patch(k, t, &chosen.normals[k], &chosen.normals[k + 1]);
+            let p = chosen.patch(&lat, k, t);
             let (s, a) = curvature::gauss_image(&p, opts.gauss_image_steps);
             signed += s;
             abs += a;
@@ -220,7 +219,7 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
     let tris: Vec<Vec<Tri>> = s.paths.iter().map(StripPath::triangles).collect();
     let mut worst: f64 = 0.0;
     let normal_on = |k: usize, t: Tri, e: usize, tt: f64| -> Vec3 {
-        let p = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+        let p = s.patch(lat, k, t);
         let (u, v) = edge_uv(e, tt);
         p.frame(u, v).1
     };
@@ -245,6 +244,9 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
     // contour edges of interior curves: A-triangles of strip k (lower curve k) and
     // B-triangles of strip k − 1 (upper curve k) share them
     for k in 1..strips {
+        if lat.creases[k] {
+            continue; // joined G0 by design
+        }
         let lower: Vec<Tri> = tris[k]
             .iter()
             .copied()
@@ -275,7 +277,7 @@ fn interpolation_error(lat: &Lattice, s: &optimize::Scored) -> f64 {
     let mut worst: f64 = 0.0;
     for (k, path) in s.paths.iter().enumerate() {
         for t in path.triangles() {
-            let p = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+            let p = s.patch(lat, k, t);
             let (curve, e, u0, u1) = match t.step {
                 Step::A => (k, 2usize, lat.u(k, t.i), lat.u(k, t.i + 1)),
                 Step::B => (k + 1, 0usize, lat.u(k + 1, t.j + 1), lat.u(k + 1, t.j)),

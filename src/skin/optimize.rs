@@ -32,11 +32,74 @@ pub struct StripCosts {
     a: Vec<f64>,
     /// T_B(i, j), row-major over i < m, j < cols_b.
     b: Vec<f64>,
+    /// Which candidates are admissible (see [`Admissible`]).
+    ok: Admissible,
+}
+
+/// Added to the DP weight of an inadmissible triangle: more than any patch's |∫∫K| can be
+/// (4π, the whole Gauss sphere), so a path uses one only where no admissible path exists.
+pub const FOLD_PENALTY: f64 = 4.0 * PI;
+
+/// Which candidate triangles of a strip are admissible: the flat triangle's normal is within
+/// `max_fold` of the geometric (triangulation-independent) tangent plane at each corner. A
+/// patch spanning a fold can have a small |∫∫K| (its curvature cancels inside), so folds are
+/// excluded from the assembly by this rule rather than by the energy.
+#[derive(Clone, Debug)]
+pub struct Admissible {
+    a: Vec<bool>,
+    b: Vec<bool>,
+    n: usize,
+    cols_b: usize,
+    m: usize,
+}
+
+impl Admissible {
+    /// The admissibility of strip `k`'s candidates against the normals `n1`.
+    pub fn new(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64) -> Self {
+        let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
+        let rows_a = if closed { m } else { m - 1 };
+        let cols_b = if closed { n } else { n - 1 };
+        let cos = max_fold.cos();
+        let check = |p: [crate::geom::Point3; 3], ns: [Vec3; 3]| -> bool {
+            match (p[1] - p[0]).cross(p[2] - p[0]).try_normalize() {
+                Some(f) => ns.iter().all(|nn| f.dot(*nn) >= cos),
+                None => false,
+            }
+        };
+        let (nl, nu) = (&n1.above[k], &n1.below[k + 1]);
+        let mut a = Vec::with_capacity(rows_a * n);
+        for i in 0..rows_a {
+            for j in 0..n {
+                a.push(check(
+                    [lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j)],
+                    [nl[i % m], nl[(i + 1) % m], nu[j % n]],
+                ));
+            }
+        }
+        let mut b = Vec::with_capacity(m * cols_b);
+        for i in 0..m {
+            for j in 0..cols_b {
+                b.push(check(
+                    [lat.p(k, i), lat.p(k + 1, j + 1), lat.p(k + 1, j)],
+                    [nl[i % m], nu[(j + 1) % n], nu[j % n]],
+                ));
+            }
+        }
+        Admissible { a, b, n, cols_b, m }
+    }
+
+    /// Is triangle `t` admissible?
+    pub fn get(&self, t: Tri) -> bool {
+        match t.step {
+            Step::A => self.a[(t.i % self.m) * self.n + t.j % self.n],
+            Step::B => self.b[(t.i % self.m) * self.cols_b + t.j % self.n],
+        }
+    }
 }
 
 impl StripCosts {
     /// Costs of strip `k` with normals `nl` (lower curve) and `nu` (upper curve).
-    pub fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3]) -> Self {
+    pub fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3], ok: &Admissible) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let cl = |i: usize| Corner {
             p: lat.p(k, i),
@@ -110,24 +173,55 @@ impl StripCosts {
                 b.push(th - PI - (k1 - kq - k0));
             }
         }
-        StripCosts { m, n, closed, a, b }
+        StripCosts {
+            m,
+            n,
+            closed,
+            a,
+            b,
+            ok: ok.clone(),
+        }
     }
 
     /// Costs of strip `k` where each triangle's corner normals come from its own bridges (the
     /// local rulings) combined with the neighbouring strips' current fan directions
     /// (`fans`): a strip re-solved this way sees the coupling through the curves it shares.
-    pub fn local(lat: &Lattice, k: usize, f: &frames::Fans, fallback: &[Vec<Vec3>]) -> Self {
+    pub fn local(
+        lat: &Lattice,
+        k: usize,
+        f: &frames::Fans,
+        fallback: &frames::Normals,
+        ok: &Admissible,
+    ) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let rows_a = if closed { m } else { m - 1 };
         let cols_b = if closed { n } else { n - 1 };
         let dir = |from: crate::geom::Point3, to: crate::geom::Point3| (to - from).try_normalize();
         let lower_n = |i: usize, up: Option<Vec3>| {
             let s = &lat.samples[k][i % m];
-            frames::normal_from(s.t, up, f.down[k][i % m], fallback[k][i % m])
+            frames::normal_from(
+                s.t,
+                up,
+                if lat.creases[k] {
+                    None
+                } else {
+                    f.down[k][i % m]
+                },
+                fallback.above[k][i % m],
+            )
         };
         let upper_n = |j: usize, down: Option<Vec3>| {
             let s = &lat.samples[k + 1][j % n];
-            frames::normal_from(s.t, f.up[k + 1][j % n], down, fallback[k + 1][j % n])
+            frames::normal_from(
+                s.t,
+                if lat.creases[k + 1] {
+                    None
+                } else {
+                    f.up[k + 1][j % n]
+                },
+                down,
+                fallback.below[k + 1][j % n],
+            )
         };
         let mean = |a: Option<Vec3>, b: Option<Vec3>| match (a, b) {
             (Some(x), Some(y)) => (x + y).try_normalize(),
@@ -168,7 +262,14 @@ impl StripCosts {
                 ));
             }
         }
-        StripCosts { m, n, closed, a, b }
+        StripCosts {
+            m,
+            n,
+            closed,
+            a,
+            b,
+            ok: ok.clone(),
+        }
     }
 
     /// Signed ∫∫K of triangle `t` (unwrapped indices).
@@ -182,9 +283,9 @@ impl StripCosts {
         }
     }
 
-    /// The DP edge weight |∫∫K| of triangle `t`.
+    /// The DP edge weight of triangle `t`: |∫∫K|, plus [`FOLD_PENALTY`] if inadmissible.
     pub fn cost(&self, t: Tri) -> f64 {
-        self.signed(t).abs()
+        self.signed(t).abs() + if self.ok.get(t) { 0.0 } else { FOLD_PENALTY }
     }
 
     /// Total cost of a path.
@@ -411,23 +512,50 @@ impl std::str::FromStr for Correspondence {
 pub struct Scored {
     /// One path per strip.
     pub paths: Vec<StripPath>,
-    /// N2 normals of this assembly, per curve and sample.
-    pub normals: Vec<Vec<Vec3>>,
+    /// N2 normals of this assembly, per curve and sample, both sides.
+    pub normals: frames::Normals,
     /// Σ over patches of |∫∫K dA| with those normals.
     pub energy: f64,
     /// Per strip.
     pub strip_energy: Vec<f64>,
+    /// Inadmissible (folded) triangles used.
+    pub folds: usize,
+}
+
+impl Scored {
+    /// The patch of triangle `t` of strip `k` with this assembly's tangent planes.
+    pub fn patch<'a>(&self, lat: &'a Lattice, k: usize, t: Tri) -> super::patch::Patch<'a> {
+        lat.patch(k, t, &self.normals.above[k], &self.normals.below[k + 1])
+    }
+
+    /// Ordering of assemblies: fewer folds first, then lower energy.
+    pub fn better_than(&self, other: &Scored) -> bool {
+        self.folds < other.folds
+            || (self.folds == other.folds && self.energy < other.energy * (1.0 - 1e-12))
+    }
 }
 
 /// Score an assembly with the normals derived from it (the "true" energy).
-pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &[Vec<Vec3>]) -> Scored {
+pub fn score(
+    lat: &Lattice,
+    paths: Vec<StripPath>,
+    fallback: &frames::Normals,
+    ok: &[Admissible],
+) -> Scored {
     let normals = frames::from_assembly(lat, &paths, fallback);
+    let folds = paths
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p.triangles().into_iter().filter(|t| !ok[k].get(*t)).count())
+        .sum();
     let strip_energy: Vec<f64> = (0..paths.len())
         .map(|k| {
             paths[k]
                 .triangles()
                 .into_iter()
-                .map(|t| gauss_bonnet(&lat.patch(k, t, &normals[k], &normals[k + 1])).abs())
+                .map(|t| {
+                    gauss_bonnet(&lat.patch(k, t, &normals.above[k], &normals.below[k + 1])).abs()
+                })
                 .sum()
         })
         .collect();
@@ -436,13 +564,23 @@ pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &[Vec<Vec3>]) -> Sc
         strip_energy,
         paths,
         normals,
+        folds,
     }
 }
 
 /// Independent per-strip optima with N1 normals.
-pub fn independent(lat: &Lattice, n1: &[Vec<Vec3>]) -> Vec<StripPath> {
+pub fn independent(lat: &Lattice, n1: &frames::Normals, ok: &[Admissible]) -> Vec<StripPath> {
     (0..lat.len() - 1)
-        .map(|k| dp(&StripCosts::new(lat, k, &n1[k], &n1[k + 1])).1)
+        .map(|k| {
+            dp(&StripCosts::new(
+                lat,
+                k,
+                &n1.above[k],
+                &n1.below[k + 1],
+                &ok[k],
+            ))
+            .1
+        })
         .collect()
 }
 
@@ -462,7 +600,8 @@ pub struct JointResult {
 pub fn joint(
     lat: &Lattice,
     start: Scored,
-    fallback: &[Vec<Vec3>],
+    fallback: &frames::Normals,
+    ok: &[Admissible],
     max_sweeps: usize,
 ) -> JointResult {
     let mut cur = start;
@@ -482,12 +621,13 @@ pub fn joint(
             let fixed = dp(&StripCosts::new(
                 lat,
                 k,
-                &cur.normals[k],
-                &cur.normals[k + 1],
+                &cur.normals.above[k],
+                &cur.normals.below[k + 1],
+                &ok[k],
             ))
             .1;
             let fan = frames::fans(lat, &cur.paths);
-            let local = dp(&StripCosts::local(lat, k, &fan, fallback)).1;
+            let local = dp(&StripCosts::local(lat, k, &fan, fallback, &ok[k])).1;
             let mut best: Option<Scored> = None;
             for path in [fixed, local] {
                 if path == cur.paths[k] {
@@ -495,13 +635,13 @@ pub fn joint(
                 }
                 let mut paths = cur.paths.clone();
                 paths[k] = path;
-                let cand = score(lat, paths, fallback);
-                if best.as_ref().is_none_or(|b| cand.energy < b.energy) {
+                let cand = score(lat, paths, fallback, ok);
+                if best.as_ref().is_none_or(|b| cand.better_than(b)) {
                     best = Some(cand);
                 }
             }
             if let Some(cand) = best
-                && cand.energy < cur.energy * (1.0 - 1e-12)
+                && cand.better_than(&cur)
             {
                 cur = cand;
                 accepted += 1;

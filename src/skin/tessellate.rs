@@ -44,7 +44,7 @@ pub fn choose_steps(lat: &Lattice, s: &Scored, tol: f64, max_steps: usize) -> us
     let mut worst: f64 = 0.0;
     for (k, path) in s.paths.iter().enumerate() {
         for t in path.triangles() {
-            let p = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+            let p = s.patch(lat, k, t);
             let c = p.corners;
             for (e, (a, b)) in [(2usize, (0usize, 1usize)), (0, (1, 2)), (1, (2, 0))] {
                 let (u, v) = super::edge_uv(e, 0.5);
@@ -75,7 +75,7 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         let mut faces = Vec::new();
         let mut params = Vec::new();
         for (ti, t) in path.triangles().into_iter().enumerate() {
-            let patch = lat.patch(k, t, &s.normals[k], &s.normals[k + 1]);
+            let patch = s.patch(lat, k, t);
             let mut grid: HashMap<(usize, usize), u32> = HashMap::new();
             for a in 0..=r {
                 for b in 0..=r - a {
