@@ -43,6 +43,91 @@ pub fn wigley(length: f64, beam: f64, draft: f64, stations: usize, points: usize
     }
 }
 
+/// A cone like [`elliptic_cone`] with non-uniform input spacing: the parameter of point k
+/// is `2πk/n + warp·sin(2πk/n)`, so points crowd on one side.
+#[allow(clippy::too_many_arguments)] // the cone's parameters, as in `elliptic_cone`, plus the warp
+pub fn elliptic_cone_warped(
+    a: f64,
+    b: f64,
+    height: f64,
+    taper: f64,
+    levels: usize,
+    points: &[usize],
+    rotate: f64,
+    warp: f64,
+) -> ContourSet {
+    let mut set = elliptic_cone(a, b, height, taper, levels, points, rotate);
+    for (l, c) in set.curves.iter_mut().enumerate() {
+        let t = l as f64 / (levels - 1) as f64;
+        let s = 1.0 - (1.0 - taper) * t;
+        let n = c.points.len();
+        for (k, p) in c.points.iter_mut().enumerate() {
+            let u = TAU * k as f64 / n as f64;
+            let th = u + warp * u.sin() + rotate * l as f64;
+            *p = Point3::new(a * s * th.cos(), b * s * th.sin(), height * t);
+        }
+    }
+    set
+}
+
+/// Two or more curves on the tangent developable of a helix of radius `r` and pitch
+/// `2π·c`: `x(s, v) = h(s) + v·h'(s)/|h'(s)|`, one open curve per `v`, `points` points over
+/// `turns` turns. The rulings are the helix tangents; K ≡ 0.
+pub fn helix_tangent_developable(
+    r: f64,
+    c: f64,
+    vs: &[f64],
+    turns: f64,
+    points: usize,
+) -> ContourSet {
+    let curves = vs
+        .iter()
+        .map(|&v| {
+            let pts = (0..points)
+                .map(|k| {
+                    let s = TAU * turns * k as f64 / (points - 1) as f64;
+                    let h = crate::geom::Vec3::new(r * s.cos(), r * s.sin(), c * s);
+                    let d = crate::geom::Vec3::new(-r * s.sin(), r * s.cos(), c).normalize();
+                    Point3(h + d * v)
+                })
+                .collect();
+            curve(format!("v {v}"), false, pts)
+        })
+        .collect();
+    ContourSet {
+        name: "helix_tangent_developable".into(),
+        unit: LengthUnit::Mm,
+        curves,
+    }
+}
+
+/// A sphere of `radius` cut by horizontal planes at the given latitudes (radians): a
+/// doubly curved zone, K = 1/r², as closed circles of `points` points.
+pub fn sphere_zone(radius: f64, latitudes: &[f64], points: usize) -> ContourSet {
+    let curves = latitudes
+        .iter()
+        .enumerate()
+        .map(|(l, &phi)| {
+            let pts = (0..points)
+                .map(|k| {
+                    let th = TAU * k as f64 / points as f64;
+                    Point3::new(
+                        radius * phi.cos() * th.cos(),
+                        radius * phi.cos() * th.sin(),
+                        radius * phi.sin(),
+                    )
+                })
+                .collect();
+            curve(format!("latitude {l}"), true, pts)
+        })
+        .collect();
+    ContourSet {
+        name: "sphere_zone".into(),
+        unit: LengthUnit::Mm,
+        curves,
+    }
+}
+
 /// An elliptic cone cut by `levels` horizontal planes: ellipse semi-axes `(a, b)` at `z = 0`,
 /// shrinking linearly to `taper·(a, b)` at `z = height`. Each level is closed with `points`
 /// points at equal parameter steps, the start rotated by `rotate` radians per level (so that

@@ -97,8 +97,19 @@ impl Normals {
 }
 
 /// Unit directions from each sample to the closest points of the neighbouring curves.
-fn closest_dirs(lat: &Lattice) -> (Vec<Vec<Option<Vec3>>>, Vec<Vec<Option<Vec3>>>) {
-    let dense: Vec<Vec<(f64, Point3)>> = lat.curves.iter().map(|c| c.dense(8)).collect();
+fn closest_dirs(lat: &Lattice) -> Fans {
+    // closed curves: repeat the first point so the closing segment is searched too
+    let dense: Vec<Vec<(f64, Point3)>> = lat
+        .curves
+        .iter()
+        .map(|c| {
+            let mut d = c.dense(8);
+            if c.is_closed() {
+                d.push((c.segments() as f64, d[0].1));
+            }
+            d
+        })
+        .collect();
     let last = lat.len() - 1;
     let dirs = |k: usize, other: Option<usize>| -> Vec<Option<Vec3>> {
         lat.samples[k]
@@ -110,20 +121,20 @@ fn closest_dirs(lat: &Lattice) -> (Vec<Vec<Option<Vec3>>>, Vec<Vec<Option<Vec3>>
         .map(|k| dirs(k, (k < last).then_some(k + 1)))
         .collect();
     let down = (0..lat.len()).map(|k| dirs(k, k.checked_sub(1))).collect();
-    (up, down)
+    Fans { up, down }
 }
 
 /// N1: normals from closest points on the neighbouring curves.
 pub fn geometric(lat: &Lattice) -> Normals {
-    let (up, down) = closest_dirs(lat);
-    Normals::from_dirs(lat, &up, &down, None)
+    let f = closest_dirs(lat);
+    Normals::from_dirs(lat, &f.up, &f.down, None)
 }
 
 /// Interior curves where the surface has a crease: the median angle, across the curve,
 /// between the directions to the two neighbouring curves (each projected normal to the
 /// tangent) exceeds `min_angle`. A straight continuation gives 0.
 pub fn detect_creases(lat: &Lattice, min_angle: f64) -> Vec<bool> {
-    let (up, down) = closest_dirs(lat);
+    let Fans { up, down } = closest_dirs(lat);
     (0..lat.len())
         .map(|k| {
             if k == 0 || k + 1 == lat.len() {

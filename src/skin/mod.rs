@@ -212,6 +212,13 @@ pub fn edge_uv(e: usize, t: f64) -> (f64, f64) {
 /// Interior quadrature points along an edge for G1 measurement.
 const G1_POINTS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
 
+/// Angle between the tangent planes with normals `a` and `b` (unsigned: a patch whose
+/// parametrisation folds over still has its tangent plane).
+fn plane_angle(a: Vec3, b: Vec3) -> f64 {
+    let t = angle(a, b);
+    t.min(std::f64::consts::PI - t)
+}
+
 /// Largest normal jump across shared edges: bridges between consecutive triangles of a strip
 /// and contour edges of interior curves shared by two strips.
 fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
@@ -237,7 +244,7 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
             for &t in &G1_POINTS {
                 let na = normal_on(k, a, ea, t);
                 let nb = normal_on(k, b, 1, 1.0 - t);
-                worst = worst.max(angle(na, nb));
+                worst = worst.max(plane_angle(na, nb));
             }
         }
     }
@@ -265,7 +272,7 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
             for &t in &G1_POINTS {
                 let na = normal_on(k, *a, 2, t); // E2: p_i → p_{i+1}
                 let nb = normal_on(k - 1, *b, 0, 1.0 - t); // E0: q_{j+1} → q_j
-                worst = worst.max(angle(na, nb));
+                worst = worst.max(plane_angle(na, nb));
             }
         }
     }

@@ -15,6 +15,8 @@
 
 use std::f64::consts::PI;
 
+use rayon::prelude::*;
+
 use crate::geom::Vec3;
 
 use super::assembly::{Lattice, Step, StripPath, Tri};
@@ -134,18 +136,21 @@ impl StripCosts {
         let ep = contour(k, m, &cl);
         let eq = contour(k + 1, n, &cu);
         // bridges p_i → q_j
-        let mut br = Vec::with_capacity(m * n);
-        for i in 0..m {
-            for j in 0..n {
-                let e = Edge::Bridge { a: cl(i), b: cu(j) };
+        let br: Vec<(f64, Vec3, Vec3)> = (0..m * n)
+            .into_par_iter()
+            .map(|x| {
+                let e = Edge::Bridge {
+                    a: cl(x / n),
+                    b: cu(x % n),
+                };
                 let (t0, t1) = edge_end_tangents(&e);
-                br.push((
+                (
                     edge_geodesic_curvature(&e),
                     t0.normalize_or_zero(),
                     t1.normalize_or_zero(),
-                ));
-            }
-        }
+                )
+            })
+            .collect();
         let bidx = |i: usize, j: usize| (i % m) * n + (j % n);
         let rows_a = if closed { m } else { m - 1 };
         let cols_b = if closed { n } else { n - 1 };
@@ -228,40 +233,45 @@ impl StripCosts {
             (x, y) => x.or(y),
         };
         let cost_of = |t: Tri, normals: [Vec3; 3]| gauss_bonnet(&lat.patch_with(k, t, normals));
-        let mut a = Vec::with_capacity(rows_a * n);
-        for i in 0..rows_a {
-            for j in 0..n {
+        // inadmissible candidates carry the fold penalty anyway: skip their quadrature
+        let a: Vec<f64> = (0..rows_a * n)
+            .into_par_iter()
+            .map(|x| {
+                let (i, j) = (x / n, x % n);
+                let t = Tri {
+                    step: Step::A,
+                    i,
+                    j,
+                };
+                if !ok.get(t) {
+                    return 0.0;
+                }
                 let (p0, p1, q) = (lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j));
                 let n0 = lower_n(i, dir(p0, q));
                 let n1 = lower_n(i + 1, dir(p1, q));
                 let nq = upper_n(j, mean(dir(q, p0), dir(q, p1)));
-                a.push(cost_of(
-                    Tri {
-                        step: Step::A,
-                        i,
-                        j,
-                    },
-                    [n0, n1, nq],
-                ));
-            }
-        }
-        let mut b = Vec::with_capacity(m * cols_b);
-        for i in 0..m {
-            for j in 0..cols_b {
+                cost_of(t, [n0, n1, nq])
+            })
+            .collect();
+        let b: Vec<f64> = (0..m * cols_b)
+            .into_par_iter()
+            .map(|x| {
+                let (i, j) = (x / cols_b, x % cols_b);
+                let t = Tri {
+                    step: Step::B,
+                    i,
+                    j,
+                };
+                if !ok.get(t) {
+                    return 0.0;
+                }
                 let (p, q0, q1) = (lat.p(k, i), lat.p(k + 1, j), lat.p(k + 1, j + 1));
                 let np = lower_n(i, mean(dir(p, q0), dir(p, q1)));
                 let n0 = upper_n(j, dir(q0, p));
                 let n1 = upper_n(j + 1, dir(q1, p));
-                b.push(cost_of(
-                    Tri {
-                        step: Step::B,
-                        i,
-                        j,
-                    },
-                    [np, n1, n0],
-                ));
-            }
-        }
+                cost_of(t, [np, n1, n0])
+            })
+            .collect();
         StripCosts {
             m,
             n,
@@ -542,23 +552,40 @@ pub fn score(
     fallback: &frames::Normals,
     ok: &[Admissible],
 ) -> Scored {
+    let all: Vec<usize> = (0..paths.len()).collect();
+    score_strips(lat, paths, fallback, ok, &all, None)
+}
+
+/// Score an assembly, recomputing the energy of `strips` only and taking the others from
+/// `prev` (valid when only those strips' patches can have changed).
+fn score_strips(
+    lat: &Lattice,
+    paths: Vec<StripPath>,
+    fallback: &frames::Normals,
+    ok: &[Admissible],
+    strips: &[usize],
+    prev: Option<&Scored>,
+) -> Scored {
     let normals = frames::from_assembly(lat, &paths, fallback);
     let folds = paths
         .iter()
         .enumerate()
         .map(|(k, p)| p.triangles().into_iter().filter(|t| !ok[k].get(*t)).count())
         .sum();
-    let strip_energy: Vec<f64> = (0..paths.len())
-        .map(|k| {
-            paths[k]
-                .triangles()
-                .into_iter()
-                .map(|t| {
-                    gauss_bonnet(&lat.patch(k, t, &normals.above[k], &normals.below[k + 1])).abs()
-                })
-                .sum()
-        })
-        .collect();
+    let strip_cost = |k: usize| -> f64 {
+        paths[k]
+            .triangles()
+            .into_iter()
+            .map(|t| gauss_bonnet(&lat.patch(k, t, &normals.above[k], &normals.below[k + 1])).abs())
+            .sum()
+    };
+    let fresh: Vec<(usize, f64)> = strips.par_iter().map(|&k| (k, strip_cost(k))).collect();
+    let mut strip_energy = prev
+        .map(|p| p.strip_energy.clone())
+        .unwrap_or_else(|| vec![0.0; paths.len()]);
+    for (k, e) in fresh {
+        strip_energy[k] = e;
+    }
     Scored {
         energy: strip_energy.iter().sum(),
         strip_energy,
@@ -607,6 +634,10 @@ pub fn joint(
     let mut cur = start;
     let strips = cur.paths.len();
     let (mut sweeps, mut accepted) = (0, 0);
+    // a strip's optimum can only move when it or a neighbour changed since it was solved
+    let mut clock = 1usize;
+    let mut changed_at = vec![1usize; strips];
+    let mut solved_at = vec![0usize; strips];
     while sweeps < max_sweeps {
         sweeps += 1;
         let mut improved = false;
@@ -616,6 +647,11 @@ pub fn joint(
             (0..strips).rev().collect()
         };
         for k in order {
+            let near = k.saturating_sub(1)..=(k + 1).min(strips - 1);
+            if near.clone().all(|s| changed_at[s] <= solved_at[k]) {
+                continue;
+            }
+            solved_at[k] = clock;
             // two moves per strip: the DP with the current tangent planes held fixed, and the
             // DP with local-ruling tangent planes coupled to the neighbours' current fans
             let fixed = dp(&StripCosts::new(
@@ -628,14 +664,15 @@ pub fn joint(
             .1;
             let fan = frames::fans(lat, &cur.paths);
             let local = dp(&StripCosts::local(lat, k, &fan, fallback, &ok[k])).1;
+            let affected: Vec<usize> = near.clone().collect();
             let mut best: Option<Scored> = None;
             for path in [fixed, local] {
-                if path == cur.paths[k] {
+                if path == cur.paths[k] || best.as_ref().is_some_and(|b| b.paths[k] == path) {
                     continue;
                 }
                 let mut paths = cur.paths.clone();
                 paths[k] = path;
-                let cand = score(lat, paths, fallback, ok);
+                let cand = score_strips(lat, paths, fallback, ok, &affected, Some(&cur));
                 if best.as_ref().is_none_or(|b| cand.better_than(b)) {
                     best = Some(cand);
                 }
@@ -646,6 +683,8 @@ pub fn joint(
                 cur = cand;
                 accepted += 1;
                 improved = true;
+                clock += 1;
+                changed_at[k] = clock;
             }
         }
         if !improved {

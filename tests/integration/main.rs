@@ -10,3 +10,4 @@ mod malformed;
 mod readers;
 mod schema;
 mod shared_data;
+mod skin;
