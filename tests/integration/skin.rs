@@ -4,7 +4,7 @@
 
 use flatloft::contour::{self, ContourSet, NoIncludes, ReadOptions, Source, synth};
 use flatloft::skin::optimize::{Admissible, StripCosts, brute_force, dp};
-use flatloft::skin::{self, Correspondence, SamplingOptions, Skin, SkinOptions, frames};
+use flatloft::skin::{self, SamplingOptions, Skin, SkinOptions, frames};
 
 fn skin_at(set: &ContourSet, refine: f64) -> Skin {
     let opts = SkinOptions::default().with_sampling(SamplingOptions::default().refined(refine));
