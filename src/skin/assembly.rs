@@ -187,8 +187,8 @@ impl Lattice {
                 Patch {
                     corners: [v0, v1, v2],
                     edges: [
-                        Edge::Bridge { a: v1, b: v2 },
-                        Edge::Bridge { a: v2, b: v0 },
+                        Edge::bridge(v1, v2),
+                        Edge::bridge(v2, v0),
                         e2,
                     ],
                 }
@@ -217,8 +217,8 @@ impl Lattice {
                     corners: [v0, v1, v2],
                     edges: [
                         e0,
-                        Edge::Bridge { a: v2, b: v0 },
-                        Edge::Bridge { a: v0, b: v1 },
+                        Edge::bridge(v2, v0),
+                        Edge::bridge(v0, v1),
                     ],
                 }
             }

@@ -164,9 +164,9 @@ mod tests {
         let patch = Patch {
             corners: [a, b, c],
             edges: [
-                Edge::Bridge { a: b, b: c },
-                Edge::Bridge { a: c, b: a },
-                Edge::Bridge { a, b },
+                Edge::bridge(b, c),
+                Edge::bridge(c, a),
+                Edge::bridge(a, b),
             ],
         };
         let gb = gauss_bonnet(&patch);
@@ -187,9 +187,9 @@ mod tests {
         let patch = Patch {
             corners: [a, b, c],
             edges: [
-                Edge::Bridge { a: b, b: c },
-                Edge::Bridge { a: c, b: a },
-                Edge::Bridge { a, b },
+                Edge::bridge(b, c),
+                Edge::bridge(c, a),
+                Edge::bridge(a, b),
             ],
         };
         let gb = gauss_bonnet(&patch);
@@ -206,9 +206,9 @@ mod tests {
         let patch = Patch {
             corners: [a, b, c],
             edges: [
-                Edge::Bridge { a: b, b: c },
-                Edge::Bridge { a: c, b: a },
-                Edge::Bridge { a, b },
+                Edge::bridge(b, c),
+                Edge::bridge(c, a),
+                Edge::bridge(a, b),
             ],
         };
         for k in 1..10 {

@@ -15,6 +15,8 @@ pub mod patch;
 pub mod sampling;
 pub mod tessellate;
 
+use rayon::prelude::*;
+
 use crate::contour::ContourSet;
 use crate::geom::{Vec3, angle};
 
@@ -169,17 +171,18 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
             (r.best, r.sweeps, r.accepted, e)
         }
     };
-    let (mut signed, mut abs) = (0.0, 0.0);
-    for k in 0..strips {
-        for t in chosen.paths[k].triangles() {
-            let p = chosen.patch(&lat, k, t);
-            let (s, a) = curvature::gauss_image(&p, opts.gauss_image_steps);
-            signed += s;
-            abs += a;
-        }
-    }
-    let g1 = g1_jump(&lat, &chosen);
-    let interp = interpolation_error(&lat, &chosen);
+    let per_strip: Vec<(f64, f64)> = (0..strips)
+        .into_par_iter()
+        .map(|k| {
+            chosen.paths[k].triangles().into_iter().fold((0.0, 0.0), |(s, a), t| {
+                let (ds, da) = curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps);
+                (s + ds, a + da)
+            })
+        })
+        .collect();
+    let signed: f64 = per_strip.iter().map(|x| x.0).sum();
+    let abs: f64 = per_strip.iter().map(|x| x.1).sum();
+    let (g1, interp) = rayon::join(|| g1_jump(&lat, &chosen), || interpolation_error(&lat, &chosen));
     Ok(Skin {
         energies: Energies {
             joint: joint_energy,

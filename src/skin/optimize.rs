@@ -139,10 +139,7 @@ impl StripCosts {
         let br: Vec<(f64, Vec3, Vec3)> = (0..m * n)
             .into_par_iter()
             .map(|x| {
-                let e = Edge::Bridge {
-                    a: cl(x / n),
-                    b: cu(x % n),
-                };
+                let e = Edge::bridge(cl(x / n), cu(x % n));
                 let (t0, t1) = edge_end_tangents(&e);
                 (
                     edge_geodesic_curvature(&e),

@@ -47,12 +47,17 @@ pub enum Edge<'a> {
         /// End record.
         b: Corner,
     },
-    /// A bridge between two contours: the Hermite cubic of the two records.
+    /// A bridge between two contours: the Hermite cubic of the two records. Build it with
+    /// [`Edge::bridge`], which precomputes the end derivatives.
     Bridge {
         /// Start record.
         a: Corner,
         /// End record.
         b: Corner,
+        /// dC/dt at t = 0: `d·T0`.
+        m0: Vec3,
+        /// dC/dt at t = 1: `d·T1`.
+        m1: Vec3,
     },
 }
 
@@ -82,10 +87,19 @@ fn hermite<S: Scalar>(p0: V3<S>, n0: V3<S>, p1: V3<S>, n1: V3<S>, t: S) -> (V3<S
 }
 
 impl<'a> Edge<'a> {
+    /// The Hermite bridge from `a` to `b`.
+    pub fn bridge(a: Corner, b: Corner) -> Edge<'a> {
+        let chord = b.p - a.p;
+        let d = chord.length() * FULLNESS;
+        let m0 = a.n.cross(chord).cross(a.n).normalize_or_zero() * d;
+        let m1 = b.n.cross(chord).cross(b.n).normalize_or_zero() * d;
+        Edge::Bridge { a, b, m0, m1 }
+    }
+
     /// Start and end records.
     pub fn ends(&self) -> (Corner, Corner) {
         match *self {
-            Edge::Contour { a, b, .. } | Edge::Bridge { a, b } => (a, b),
+            Edge::Contour { a, b, .. } | Edge::Bridge { a, b, .. } => (a, b),
         }
     }
 
@@ -105,7 +119,7 @@ impl<'a> Edge<'a> {
                 a: b,
                 b: a,
             },
-            Edge::Bridge { a, b } => Edge::Bridge { a: b, b: a },
+            Edge::Bridge { a, b, .. } => Edge::bridge(b, a),
         }
     }
 
@@ -121,7 +135,7 @@ impl<'a> Edge<'a> {
                 let der = contour_derivative(curve, seg, s).scale(S::cst(du));
                 (pos, der)
             }
-            Edge::Bridge { a, b } => hermite(
+            Edge::Bridge { a, b, .. } => hermite(
                 V3::cst(a.p.0),
                 V3::cst(a.n),
                 V3::cst(b.p.0),
@@ -140,19 +154,14 @@ impl<'a> Edge<'a> {
                 let (d1, d2) = curve.derivs_in(seg, s);
                 (curve.eval_in(seg, s).val(), d1 * du, d2 * (du * du))
             }
-            Edge::Bridge { a, b } => {
+            Edge::Bridge { a, b, m0, m1 } => {
                 let chord = b.p - a.p;
-                let d = chord.length() * FULLNESS;
-                let m0 = a.n.cross(chord).cross(a.n).normalize_or_zero() * d;
-                let m1 = b.n.cross(chord).cross(b.n).normalize_or_zero() * d;
                 let (t2, t3) = (t * t, t * t * t);
                 let pos = a.p.0 * (2.0 * t3 - 3.0 * t2 + 1.0)
                     + b.p.0 * (3.0 * t2 - 2.0 * t3)
                     + m0 * (t3 - 2.0 * t2 + t)
                     + m1 * (t3 - t2);
-                let d1 = chord * (6.0 * t - 6.0 * t2)
-                    + m0 * (3.0 * t2 - 4.0 * t + 1.0)
-                    + m1 * (3.0 * t2 - 2.0 * t);
+                let d1 = chord * (6.0 * t - 6.0 * t2) + m0 * (3.0 * t2 - 4.0 * t + 1.0) + m1 * (3.0 * t2 - 2.0 * t);
                 let d2 = chord * (6.0 - 12.0 * t) + m0 * (6.0 * t - 4.0) + m1 * (6.0 * t - 2.0);
                 (pos, d1, d2)
             }
