@@ -186,11 +186,7 @@ impl Lattice {
                 };
                 Patch {
                     corners: [v0, v1, v2],
-                    edges: [
-                        Edge::bridge(v1, v2),
-                        Edge::bridge(v2, v0),
-                        e2,
-                    ],
+                    edges: [Edge::bridge(v1, v2), Edge::bridge(v2, v0), e2],
                 }
             }
             Step::B => {
@@ -215,11 +211,7 @@ impl Lattice {
                 };
                 Patch {
                     corners: [v0, v1, v2],
-                    edges: [
-                        e0,
-                        Edge::bridge(v2, v0),
-                        Edge::bridge(v0, v1),
-                    ],
+                    edges: [e0, Edge::bridge(v2, v0), Edge::bridge(v0, v1)],
                 }
             }
         }

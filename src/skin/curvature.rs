@@ -163,11 +163,7 @@ mod tests {
         let (a, b, c) = (corner(Vec3::X), corner(Vec3::Y), corner(Vec3::Z));
         let patch = Patch {
             corners: [a, b, c],
-            edges: [
-                Edge::bridge(b, c),
-                Edge::bridge(c, a),
-                Edge::bridge(a, b),
-            ],
+            edges: [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)],
         };
         let gb = gauss_bonnet(&patch);
         assert!((gb - FRAC_PI_2).abs() < 1e-6, "{gb}");
@@ -186,11 +182,7 @@ mod tests {
         let (a, b, c) = (cyl(0.0, 0.0), cyl(0.3, 0.0), cyl(0.0, 1.0));
         let patch = Patch {
             corners: [a, b, c],
-            edges: [
-                Edge::bridge(b, c),
-                Edge::bridge(c, a),
-                Edge::bridge(a, b),
-            ],
+            edges: [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)],
         };
         let gb = gauss_bonnet(&patch);
         assert!(gb.abs() < 1e-3, "{gb}");
@@ -205,11 +197,7 @@ mod tests {
         );
         let patch = Patch {
             corners: [a, b, c],
-            edges: [
-                Edge::bridge(b, c),
-                Edge::bridge(c, a),
-                Edge::bridge(a, b),
-            ],
+            edges: [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)],
         };
         for k in 1..10 {
             let t = k as f64 / 10.0;

@@ -174,15 +174,22 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let per_strip: Vec<(f64, f64)> = (0..strips)
         .into_par_iter()
         .map(|k| {
-            chosen.paths[k].triangles().into_iter().fold((0.0, 0.0), |(s, a), t| {
-                let (ds, da) = curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps);
-                (s + ds, a + da)
-            })
+            chosen.paths[k]
+                .triangles()
+                .into_iter()
+                .fold((0.0, 0.0), |(s, a), t| {
+                    let (ds, da) =
+                        curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps);
+                    (s + ds, a + da)
+                })
         })
         .collect();
     let signed: f64 = per_strip.iter().map(|x| x.0).sum();
     let abs: f64 = per_strip.iter().map(|x| x.1).sum();
-    let (g1, interp) = rayon::join(|| g1_jump(&lat, &chosen), || interpolation_error(&lat, &chosen));
+    let (g1, interp) = rayon::join(
+        || g1_jump(&lat, &chosen),
+        || interpolation_error(&lat, &chosen),
+    );
     Ok(Skin {
         energies: Energies {
             joint: joint_energy,

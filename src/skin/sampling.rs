@@ -1,7 +1,8 @@
 //! Adaptive sampling of each contour (method.md §7): a greedy walk along a dense evaluation
 //! of the smooth curve that places a sample before any of these limits would be exceeded:
 //! - turning angle between samples ≤ `max_turn` (∫κ ds over the interval);
-//! - chordal deviation ≤ `chord_tolerance` (the sagitta, ≈ κΔs²/8);
+//! - chordal deviation ≤ `chord_tolerance`, bounded by `L·θ/4` for an interval of length L
+//!   turning by θ (twice a circular arc's sagitta Lθ/8 ≈ κΔs²/8);
 //! - spacing ≤ `max_spacing`.
 //!
 //! Feature points are always samples: the ends of open curves, corners and inflections
@@ -178,23 +179,21 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
     let chord_tol = opts.chord_tolerance.at_size(size).max(1e-12);
     let max_sp = opts.max_spacing.at_size(size).max(1e-12);
     let total = d.last().map(|x| x.s).unwrap_or(0.0);
+    // turning between consecutive dense points, and its running sum, so that each test is O(1)
+    let mut cum_turn = vec![0.0; d.len()];
+    for m in 1..d.len() {
+        cum_turn[m] = cum_turn[m - 1] + crate::geom::angle(d[m - 1].t, d[m].t);
+    }
     let mut chosen: Vec<usize> = vec![0];
     let mut last = 0usize;
     let mut k = 1;
     while k < d.len() {
+        // An arc of length L whose tangent turns by θ in all lies within L·θ/4 of its chord
+        // (a circular arc's sagitta is Lθ/8): a conservative, O(1) chordal-deviation test.
         let ok = |j: usize| -> bool {
-            if d[j].s - d[last].s > max_sp {
-                return false;
-            }
-            let mut turn = 0.0;
-            for m in last + 1..=j {
-                turn += d[m - 1].t.angle_between(d[m].t);
-            }
-            if turn > opts.max_turn {
-                return false;
-            }
-            let (a, b) = (d[last].p, d[j].p);
-            (last + 1..j).all(|m| crate::geom::distance_to_segment(d[m].p, a, b) <= chord_tol)
+            let len = d[j].s - d[last].s;
+            let turn = cum_turn[j] - cum_turn[last];
+            len <= max_sp && turn <= opts.max_turn && len * turn / 4.0 <= chord_tol
         };
         if !ok(k) && k - 1 > last {
             last = k - 1;

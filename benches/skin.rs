@@ -1,0 +1,73 @@
+//! Skinning speed: `cargo bench --bench skin` prints the median wall time of each case.
+//!
+//! - Series 60 (21 stations × 41 points; from ../shared/data when present, else the
+//!   synthetic Wigley hull of the same size), joint correspondence: the whole `skin::skin`.
+//! - Larger synthetic Wigley hulls, to show how the time grows with curves × points.
+
+use std::time::{Duration, Instant};
+
+use flatloft::contour::{self, ContourSet, NoIncludes, ReadOptions, Source, synth};
+use flatloft::skin::{self, SkinOptions};
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn time(name: &str, set: &ContourSet, runs: usize) {
+    let mut t = Vec::new();
+    let mut last = None;
+    for _ in 0..runs {
+        let start = Instant::now();
+        let s = skin::skin(set, &SkinOptions::default()).expect("skins");
+        t.push(start.elapsed());
+        last = Some(s);
+    }
+    let s = last.expect("ran");
+    let samples: usize = s.lattice.samples.iter().map(Vec::len).sum();
+    println!(
+        "{name:<48} {:>9.1} ms  ({} curves, {} input points, {} samples, {} patches, {} sweeps, energy {:.4})",
+        median(t).as_secs_f64() * 1e3,
+        set.curves.len(),
+        set.point_count(),
+        samples,
+        s.chosen.paths.iter().map(|p| p.steps.len()).sum::<usize>(),
+        s.iterations,
+        s.energies.joint
+    );
+}
+
+fn main() {
+    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/series60_cb060_stations.csv");
+    match std::fs::read(&shared) {
+        Ok(bytes) => {
+            let p = contour::read(
+                &bytes,
+                &Source::new("series60"),
+                &ReadOptions::default(),
+                &mut NoIncludes,
+            )
+            .expect("reads");
+            time("Series 60 (21 x 41), joint", &p.set, 7);
+        }
+        Err(_) => println!(
+            "(../shared/data absent: Series 60 replaced by a synthetic Wigley hull 21 x 41)"
+        ),
+    }
+    time(
+        "Wigley 21 x 41, joint",
+        &synth::wigley(6000.0, 600.0, 375.0, 21, 41),
+        7,
+    );
+    time(
+        "Wigley 50 x 200, joint",
+        &synth::wigley(6000.0, 600.0, 375.0, 50, 200),
+        3,
+    );
+    time(
+        "Wigley 100 x 2000, joint",
+        &synth::wigley(6000.0, 600.0, 375.0, 100, 2000),
+        1,
+    );
+}
