@@ -19,6 +19,7 @@
 pub mod contour;
 pub mod daemon;
 pub mod export;
+pub mod flatten;
 pub mod geom;
 pub mod pipeline;
 pub mod report;

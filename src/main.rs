@@ -8,8 +8,9 @@ use clap::{Args, Parser, Subcommand};
 
 use flatloft::contour::{self, Format, Limits, ReadOptions, Source};
 use flatloft::daemon::fs::{FsIncludes, read_limited};
+use flatloft::flatten::{self, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
-use flatloft::pipeline::{self, Clock, JobOutput, PipelineConfig};
+use flatloft::pipeline::{self, Clock, PipelineConfig};
 use flatloft::report::inspect::FileSummary;
 use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
 
@@ -27,6 +28,121 @@ enum Command {
     Inspect(InspectArgs),
     /// Skin contour files and write DIR/<job>/surface.obj and report.json.
     Run(RunArgs),
+    /// Flatten a disk-topology triangle mesh (OBJ): DIR/<stem>/flat.obj and report.json.
+    Flatten(FlattenArgs),
+}
+
+#[derive(Args, Debug)]
+struct FlattenArgs {
+    /// Triangle mesh (OBJ with v and f).
+    mesh: PathBuf,
+    /// Output folder; writes DIR/<stem>/flat.obj and report.json.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// l2 (the ARAP fit) or minimax (lower the largest strain).
+    #[arg(long, default_value = "l2", value_parser = parse_objective)]
+    objective: Objective,
+    /// Unit of the mesh's coordinates (mm, cm, m, in, ft).
+    #[arg(long, default_value = "mm", value_parser = parse_unit)]
+    units: LengthUnit,
+}
+
+fn parse_objective(s: &str) -> Result<Objective, String> {
+    s.parse()
+}
+
+fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
+    let display = args.mesh.display().to_string();
+    let bytes = match read_limited(&args.mesh, Limits::DEFAULT.max_file_bytes) {
+        Ok(b) if b.len() <= Limits::DEFAULT.max_file_bytes => b,
+        Ok(_) => {
+            eprintln!(
+                "error: {display}: over the size limit of {} bytes",
+                Limits::DEFAULT.max_file_bytes
+            );
+            return ExitCode::from(1);
+        }
+        Err(e) => {
+            eprintln!("error: {display}: cannot read: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut mesh = match flatten::obj::read(&bytes, &display) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mm = args.units.mm_per_unit();
+    for p in &mut mesh.positions {
+        *p = p.scaled(mm);
+    }
+    let mut opts = FlattenOptions::default();
+    opts.objective = args.objective;
+    let flat = match flatten::flatten(&mesh, None, &opts) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {display}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let stem = pipeline::safe_name(Source::new(display.clone()).stem());
+    let mut obj = Vec::new();
+    if let Err(e) = flatloft::export::obj::write_flat(
+        &mut obj,
+        &mesh.positions,
+        &mesh.faces,
+        &flat.uv,
+        args.units,
+    ) {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    let report = flatloft::report::flatten::FlattenReport {
+        tool: flatloft::report::skin::Tool {
+            name: "flatloft",
+            version: env!("CARGO_PKG_VERSION"),
+        },
+        input: display.clone(),
+        units: args.units.name().into(),
+        objective: match args.objective {
+            Objective::L2 => "l2".into(),
+            Objective::Minimax => "minimax".into(),
+        },
+        pieces: vec![flatloft::report::flatten::piece(
+            "piece-0".into(),
+            None,
+            &flat,
+            mesh.faces.len(),
+            1.0 / mm,
+        )],
+    };
+    let json = serde_json::to_vec_pretty(&report).expect("report serialises");
+    match write_job(
+        &args.out,
+        &stem,
+        &[("flat.obj".into(), obj), ("report.json".into(), json)],
+    ) {
+        Ok(dir) => {
+            let s = &report.pieces[0].strain;
+            println!(
+                "{display}: -> {} (max strain {:.4e}, rms {:.4e}, {} iterations)",
+                dir.display(),
+                s.max_abs,
+                s.rms,
+                flat.iterations
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!(
+                "error: {display}: cannot write outputs in {}: {e}",
+                args.out.display()
+            );
+            ExitCode::from(1)
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -71,10 +187,14 @@ impl Clock for WallClock {
 
 /// Write a job's files into `dir/<job>/`, each to a temporary name first and then renamed,
 /// the report last.
-fn write_job(dir: &std::path::Path, out: &JobOutput) -> std::io::Result<PathBuf> {
-    let target = dir.join(&out.job);
+fn write_job(
+    dir: &std::path::Path,
+    job: &str,
+    files: &[(String, Vec<u8>)],
+) -> std::io::Result<PathBuf> {
+    let target = dir.join(job);
     std::fs::create_dir_all(&target)?;
-    for (name, bytes) in &out.files {
+    for (name, bytes) in files {
         let tmp = target.join(format!(".{name}.tmp"));
         std::fs::write(&tmp, bytes)?;
         std::fs::rename(&tmp, target.join(name))?;
@@ -116,7 +236,7 @@ fn run(args: &RunArgs) -> ExitCode {
             &cfg,
             &mut clock,
         ) {
-            Ok(out) => match write_job(&args.out, &out) {
+            Ok(out) => match write_job(&args.out, &out.job, &out.files) {
                 Ok(dir) => {
                     let s = &out.report.skin;
                     println!(
@@ -284,5 +404,6 @@ fn main() -> ExitCode {
     match &cli.command {
         Command::Inspect(a) => inspect(a),
         Command::Run(a) => run(a),
+        Command::Flatten(a) => flatten_cmd(a),
     }
 }

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use crate::contour::{self, ContourError, Includes, ReadOptions, Source};
 use crate::export;
+use crate::flatten::{self, FlattenError, FlattenOptions};
 use crate::report::skin::{self as skin_report, Report};
 use crate::skin::{self, SkinError, SkinOptions, tessellate};
 
@@ -33,6 +34,8 @@ pub struct PipelineConfig {
     pub read: ReadOptions,
     /// Skinning.
     pub skin: SkinOptions,
+    /// Flattening.
+    pub flatten: FlattenOptions,
 }
 
 /// What failed, and in which stage.
@@ -48,6 +51,16 @@ pub enum JobError {
         file: String,
         /// Why.
         source: SkinError,
+    },
+    /// Flattening a strip.
+    #[error("{file}: flattening piece-{strip} failed: {source}")]
+    Flatten {
+        /// The input.
+        file: String,
+        /// The strip.
+        strip: usize,
+        /// Why.
+        source: FlattenError,
     },
     /// Writing an output into memory.
     #[error("{file}: writing {output} failed: {message}")]
@@ -67,6 +80,7 @@ impl JobError {
         match self {
             JobError::Contour(_) => "read",
             JobError::Skin { .. } => "skin",
+            JobError::Flatten { .. } => "flatten",
             JobError::Export { .. } => "export",
         }
     }
@@ -138,6 +152,14 @@ pub fn process(
     );
     let mesh = tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
     lap(clock, "tessellate", &mut timings);
+    let pieces = flatten::strip::flatten_strips(&mesh, &cfg.flatten).map_err(|(strip, e)| {
+        JobError::Flatten {
+            file: source.display.clone(),
+            strip,
+            source: e,
+        }
+    })?;
+    lap(clock, "flatten", &mut timings);
     let job = safe_name(&parsed.set.name);
     let export_err = |output: &str, e: std::io::Error| JobError::Export {
         file: source.display.clone(),
@@ -145,10 +167,10 @@ pub fn process(
         message: e.to_string(),
     };
     let mut obj = Vec::new();
-    export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job)
+    export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
         .map_err(|e| export_err("surface.obj", e))?;
     lap(clock, "export", &mut timings);
-    let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, timings);
+    let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, &pieces, timings);
     let json =
         serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
     Ok(JobOutput {

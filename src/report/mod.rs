@@ -2,5 +2,6 @@
 //! this module converts into these types, so the report format can change without touching
 //! the algorithms.
 
+pub mod flatten;
 pub mod inspect;
 pub mod skin;

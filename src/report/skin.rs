@@ -22,6 +22,8 @@ pub struct Report {
     pub skin: SkinReport,
     /// Per curve.
     pub curves: Vec<CurveReport>,
+    /// The flattened pattern pieces, one per strip.
+    pub pieces: Vec<super::flatten::Piece>,
     /// Stage durations in milliseconds (supplied by the caller's clock).
     pub timings_ms: BTreeMap<String, f64>,
     /// Warnings from reading.
@@ -119,6 +121,7 @@ pub fn build(
     parsed: &Parsed,
     skin: &Skin,
     mesh: &Mesh,
+    pieces: &[crate::flatten::strip::StripPiece],
     timings_ms: BTreeMap<String, f64>,
 ) -> Report {
     let to_unit = 1.0 / parsed.set.unit.mm_per_unit();
@@ -171,10 +174,47 @@ pub fn build(
                 length: round(c.length() * to_unit, 6),
             })
             .collect(),
+        pieces: pieces_report(pieces, to_unit),
         timings_ms: timings_ms
             .into_iter()
             .map(|(k, v)| (k, round(v, 3)))
             .collect(),
         warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
     }
+}
+
+/// Report entries of the strip pieces, with the seam mismatch against each neighbour.
+fn pieces_report(
+    pieces: &[crate::flatten::strip::StripPiece],
+    to_unit: f64,
+) -> Vec<super::flatten::Piece> {
+    pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let k = p.strip;
+            let mut worst: f64 = 0.0;
+            // seam on curve k with piece i − 1, on curve k + 1 with piece i + 1
+            let neighbours = [(i.checked_sub(1), k as u32), (Some(i + 1), k as u32 + 1)];
+            for (other, curve) in neighbours {
+                let Some(o) = other.and_then(|o| pieces.get(o)) else {
+                    continue;
+                };
+                let (a, b) = (p.seam_length_2d(curve), o.seam_length_2d(curve));
+                if a + b > 0.0 {
+                    worst = worst.max((a - b).abs() / (0.5 * (a + b)));
+                }
+            }
+            let mut entry = super::flatten::piece(
+                format!("piece-{k}"),
+                Some([k, k + 1]),
+                &p.flat,
+                p.mesh.faces.len(),
+                to_unit,
+            );
+            entry.seam_mismatch = Some(round(worst, 9));
+            entry.cut_length = round(p.cut_length * to_unit, 6);
+            entry
+        })
+        .collect()
 }

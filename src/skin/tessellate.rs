@@ -29,6 +29,8 @@ pub struct Mesh {
     pub face_params: Vec<Vec<(u32, [[f64; 2]; 3])>>,
     /// Grid subdivisions per patch edge.
     pub steps: usize,
+    /// The contour curve each vertex lies on (corners and contour-edge points), if any.
+    pub on_curve: Vec<Option<u32>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -69,6 +71,7 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         strips: Vec::new(),
         face_params: Vec::new(),
         steps: r,
+        on_curve: Vec::new(),
     };
     for (k, path) in s.paths.iter().enumerate() {
         let (m, n) = (lat.count(k), lat.count(k + 1));
@@ -84,6 +87,10 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
                         let (p, nrm) = grid_point(&patch, a, b, r);
                         mesh.positions.push(p);
                         mesh.normals.push(nrm);
+                        mesh.on_curve.push(match key {
+                            Key::Corner(c, _) | Key::Contour(c, _, _) => Some(c),
+                            _ => None,
+                        });
                         (mesh.positions.len() - 1) as u32
                     });
                     grid.insert((a, b), id);

@@ -4,6 +4,7 @@
 
 mod common;
 mod examples;
+mod flatten;
 mod fuzz;
 mod inspect_cli;
 mod malformed;

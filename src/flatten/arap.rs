@@ -1,0 +1,262 @@
+//! As-rigid-as-possible flattening (L. Liu, L. Zhang, Y. Xu, C. Gotsman, S. J. Gortler, "A
+//! local/global approach to mesh parameterization", SGP 2008): alternate a local step (the
+//! closest rotation R_t of each triangle's Jacobian) and a global step (a sparse linear
+//! system with the cotangent Laplacian, factored once with faer's sparse Cholesky), which
+//! minimises `Σ_t Σ_{ij∈t} c_ij |(u_i − u_j) − R_t (x_i − x_j)|²`. Triangle weights scale each
+//! triangle's terms; the minimax objective reweights them towards the worst triangles
+//! (iteratively reweighted least squares) and refactors once per round.
+
+use faer::Side;
+use faer::prelude::*;
+use faer::sparse::{SparseColMat, Triplet};
+
+use super::{FlattenError, TriMesh};
+
+/// Each triangle in its own plane: x0 = (0,0), x1 = (|e1|, 0), x2 = (e2·x̂, e2·ŷ).
+pub fn local_frames(m: &TriMesh) -> Vec<[[f64; 2]; 3]> {
+    m.faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|i| m.positions[i as usize]);
+            let (e1, e2) = (b - a, c - a);
+            let l1 = e1.length();
+            let x = e1 / l1.max(f64::MIN_POSITIVE);
+            let n = e1.cross(e2);
+            let y = n.normalize_or_zero().cross(x);
+            [[0.0, 0.0], [l1, 0.0], [e2.dot(x), e2.dot(y)]]
+        })
+        .collect()
+}
+
+/// Cotangent of the angle at corner k of a planar triangle (not clamped: clamping changes
+/// the energy being minimised, and the pinned cotangent Laplacian of a valid mesh stays
+/// positive definite in practice; a failed factorisation is reported).
+fn cot_weights(x: &[[f64; 2]; 3]) -> [f64; 3] {
+    let mut w = [0.0; 3];
+    for (k, wk) in w.iter_mut().enumerate() {
+        let (a, b, c) = (x[k], x[(k + 1) % 3], x[(k + 2) % 3]);
+        let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+        let dot = u[0] * v[0] + u[1] * v[1];
+        let cross = (u[0] * v[1] - u[1] * v[0]).abs();
+        *wk = dot / cross.max(1e-300);
+    }
+    w
+}
+
+/// The closest rotation to a 2×2 matrix `[[a, b], [c, d]]` (its polar factor), as (cos, sin).
+pub fn closest_rotation(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
+    let th = (c - b).atan2(a + d);
+    (th.cos(), th.sin())
+}
+
+/// Result of a solve.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    /// 2D positions per vertex.
+    pub uv: Vec<[f64; 2]>,
+    /// Local/global iterations made.
+    pub iterations: usize,
+    /// Final ARAP energy (weighted).
+    pub energy: f64,
+}
+
+/// Run ARAP from `init` with per-triangle `weights`, until the relative energy change is
+/// below `tol` or `max_iters` iterations. Vertex `pin` keeps its initial position.
+// corner k's loops index several per-triangle arrays with cyclic offsets (k + 1, k + 2)
+#[allow(clippy::needless_range_loop)]
+pub fn solve(
+    m: &TriMesh,
+    init: &[[f64; 2]],
+    weights: &[f64],
+    max_iters: usize,
+    tol: f64,
+) -> Result<Solved, FlattenError> {
+    let n = m.positions.len();
+    let x = local_frames(m);
+    let cw: Vec<[f64; 3]> = x.iter().map(cot_weights).collect();
+    // half-edge (i, j) of triangle t opposite corner k: weight cw[t][k]
+    let pin = m.faces[0][0] as usize;
+    let idx = |v: usize| -> Option<usize> {
+        match v.cmp(&pin) {
+            std::cmp::Ordering::Less => Some(v),
+            std::cmp::Ordering::Equal => None,
+            std::cmp::Ordering::Greater => Some(v - 1),
+        }
+    };
+    let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(m.faces.len() * 12);
+    let mut diag = vec![0.0; n];
+    for (t, f) in m.faces.iter().enumerate() {
+        for k in 0..3 {
+            let (i, j) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
+            let w = cw[t][k] * weights[t];
+            diag[i] += w;
+            diag[j] += w;
+            if let (Some(a), Some(b)) = (idx(i), idx(j)) {
+                trip.push(Triplet::new(a, b, -w));
+                trip.push(Triplet::new(b, a, -w));
+            }
+        }
+    }
+    for (v, d) in diag.iter().enumerate() {
+        if let Some(a) = idx(v) {
+            trip.push(Triplet::new(a, a, *d + 1e-14 * d.abs().max(1.0)));
+        }
+    }
+    let nn = n - 1;
+    let lap = SparseColMat::<usize, f64>::try_new_from_triplets(nn, nn, &trip)
+        .map_err(|e| FlattenError::Solver(format!("building the Laplacian: {e:?}")))?;
+    let llt = lap
+        .sp_cholesky(Side::Lower)
+        .map_err(|e| FlattenError::Solver(format!("factoring the Laplacian: {e:?}")))?;
+    let mut uv = init.to_vec();
+    // ‖J − R‖² summed with cotangent weights is 2·Σ A‖J − R‖²: stop when it is negligible
+    let area: f64 = (0..m.faces.len()).map(|f| m.face_area(f)).sum();
+    let negligible = 1e-24 * area;
+    let mut prev = f64::INFINITY;
+    let mut energy = f64::INFINITY;
+    let mut iterations = 0;
+    let mut rots = vec![(1.0, 0.0); m.faces.len()];
+    for it in 0..max_iters {
+        iterations = it + 1;
+        // local step
+        for (t, f) in m.faces.iter().enumerate() {
+            let (mut a, mut b, mut c, mut d) = (0.0, 0.0, 0.0, 0.0);
+            for k in 0..3 {
+                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
+                let w = cw[t][k];
+                let du = [
+                    uv[f[p] as usize][0] - uv[f[q] as usize][0],
+                    uv[f[p] as usize][1] - uv[f[q] as usize][1],
+                ];
+                let dx = [x[t][p][0] - x[t][q][0], x[t][p][1] - x[t][q][1]];
+                a += w * du[0] * dx[0];
+                b += w * du[0] * dx[1];
+                c += w * du[1] * dx[0];
+                d += w * du[1] * dx[1];
+            }
+            rots[t] = closest_rotation(a, b, c, d);
+        }
+        // energy of the current layout with these rotations
+        energy = 0.0;
+        for (t, f) in m.faces.iter().enumerate() {
+            let (cs, sn) = rots[t];
+            for k in 0..3 {
+                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
+                let dx = [x[t][p][0] - x[t][q][0], x[t][p][1] - x[t][q][1]];
+                let r = [cs * dx[0] - sn * dx[1], sn * dx[0] + cs * dx[1]];
+                let du = [
+                    uv[f[p] as usize][0] - uv[f[q] as usize][0],
+                    uv[f[p] as usize][1] - uv[f[q] as usize][1],
+                ];
+                energy += weights[t] * cw[t][k] * ((du[0] - r[0]).powi(2) + (du[1] - r[1]).powi(2));
+            }
+        }
+        if (prev.is_finite() && (prev - energy).abs() <= tol * prev) || energy <= negligible {
+            break;
+        }
+        prev = energy;
+        // global step: L u = b
+        let mut rhs = Mat::<f64>::zeros(nn, 2);
+        let pinned = uv[pin];
+        for (t, f) in m.faces.iter().enumerate() {
+            let (cs, sn) = rots[t];
+            for k in 0..3 {
+                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
+                let (i, j) = (f[p] as usize, f[q] as usize);
+                let w = cw[t][k] * weights[t];
+                let dx = [x[t][p][0] - x[t][q][0], x[t][p][1] - x[t][q][1]];
+                let r = [cs * dx[0] - sn * dx[1], sn * dx[0] + cs * dx[1]];
+                if let Some(a) = idx(i) {
+                    rhs[(a, 0)] += w * r[0];
+                    rhs[(a, 1)] += w * r[1];
+                    if j == pin {
+                        rhs[(a, 0)] += w * pinned[0];
+                        rhs[(a, 1)] += w * pinned[1];
+                    }
+                }
+                if let Some(b) = idx(j) {
+                    rhs[(b, 0)] -= w * r[0];
+                    rhs[(b, 1)] -= w * r[1];
+                    if i == pin {
+                        rhs[(b, 0)] += w * pinned[0];
+                        rhs[(b, 1)] += w * pinned[1];
+                    }
+                }
+            }
+        }
+        let sol = llt.solve(&rhs);
+        for (v, p) in uv.iter_mut().enumerate() {
+            if let Some(a) = idx(v) {
+                *p = [sol[(a, 0)], sol[(a, 1)]];
+            }
+        }
+    }
+    Ok(Solved {
+        uv,
+        iterations,
+        energy,
+    })
+}
+
+/// Tutte's embedding (uniform weights, boundary on a circle by arc length), a flip-free start
+/// for meshes that come without one.
+pub fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, FlattenError> {
+    let n = m.positions.len();
+    let mut on_b = vec![usize::MAX; n];
+    let mut cum = vec![0.0];
+    for w in 0..boundary.len() {
+        let (a, b) = (
+            boundary[w] as usize,
+            boundary[(w + 1) % boundary.len()] as usize,
+        );
+        cum.push(cum[w] + m.positions[a].distance(m.positions[b]));
+    }
+    let total = *cum.last().expect("non-empty");
+    let radius = total / std::f64::consts::TAU;
+    let mut uv = vec![[0.0; 2]; n];
+    for (w, &v) in boundary.iter().enumerate() {
+        let th = std::f64::consts::TAU * cum[w] / total;
+        uv[v as usize] = [radius * th.cos(), radius * th.sin()];
+        on_b[v as usize] = w;
+    }
+    let interior: Vec<usize> = (0..n).filter(|&v| on_b[v] == usize::MAX).collect();
+    if interior.is_empty() {
+        return Ok(uv);
+    }
+    let mut pos = vec![usize::MAX; n];
+    for (k, &v) in interior.iter().enumerate() {
+        pos[v] = k;
+    }
+    let mut nb: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); n];
+    for f in &m.faces {
+        for e in 0..3 {
+            let (a, b) = (f[e] as usize, f[(e + 1) % 3] as usize);
+            nb[a].insert(b);
+            nb[b].insert(a);
+        }
+    }
+    let ni = interior.len();
+    let mut trip = Vec::new();
+    let mut rhs = Mat::<f64>::zeros(ni, 2);
+    for (k, &v) in interior.iter().enumerate() {
+        trip.push(Triplet::new(k, k, nb[v].len() as f64));
+        for &u in &nb[v] {
+            if pos[u] != usize::MAX {
+                trip.push(Triplet::new(k, pos[u], -1.0));
+            } else {
+                rhs[(k, 0)] += uv[u][0];
+                rhs[(k, 1)] += uv[u][1];
+            }
+        }
+    }
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(ni, ni, &trip)
+        .map_err(|e| FlattenError::Solver(format!("{e:?}")))?;
+    let lu = a
+        .sp_lu()
+        .map_err(|e| FlattenError::Solver(format!("Tutte system: {e:?}")))?;
+    let sol = lu.solve(&rhs);
+    for (k, &v) in interior.iter().enumerate() {
+        uv[v] = [sol[(k, 0)], sol[(k, 1)]];
+    }
+    Ok(uv)
+}

@@ -1,0 +1,136 @@
+//! Triangle meshes to flatten, and their topology: a pattern piece must be a disk (one
+//! connected surface, every edge on one or two faces, one boundary loop, Euler
+//! characteristic 1).
+
+use std::collections::BTreeMap;
+
+use crate::geom::Point3;
+
+use super::FlattenError;
+
+/// A triangle mesh, positions in millimetres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriMesh {
+    /// Vertex positions.
+    pub positions: Vec<Point3>,
+    /// Faces, counter-clockwise.
+    pub faces: Vec<[u32; 3]>,
+}
+
+/// Topology facts of a disk mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Disk {
+    /// Unique edges (sorted vertex pairs) with the faces on them.
+    pub edges: Vec<([u32; 2], Vec<u32>)>,
+    /// The boundary loop, in order.
+    pub boundary: Vec<u32>,
+}
+
+impl TriMesh {
+    /// Check that the mesh is a disk; say what was found otherwise.
+    pub fn disk(&self) -> Result<Disk, FlattenError> {
+        let nv = self.positions.len();
+        if self.faces.is_empty() {
+            return Err(FlattenError::NotADisk("the mesh has no faces".into()));
+        }
+        for (fi, f) in self.faces.iter().enumerate() {
+            if f.iter().any(|&v| v as usize >= nv) {
+                return Err(FlattenError::NotADisk(format!(
+                    "face {fi} uses a vertex index beyond the {nv} vertices"
+                )));
+            }
+            if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+                return Err(FlattenError::NotADisk(format!(
+                    "face {fi} repeats a vertex"
+                )));
+            }
+        }
+        let mut map: BTreeMap<[u32; 2], Vec<u32>> = BTreeMap::new();
+        for (fi, f) in self.faces.iter().enumerate() {
+            for e in 0..3 {
+                let (a, b) = (f[e], f[(e + 1) % 3]);
+                map.entry([a.min(b), a.max(b)]).or_default().push(fi as u32);
+            }
+        }
+        if let Some((e, fs)) = map.iter().find(|(_, fs)| fs.len() > 2) {
+            return Err(FlattenError::NotADisk(format!(
+                "non-manifold: edge {}-{} is shared by {} faces",
+                e[0],
+                e[1],
+                fs.len()
+            )));
+        }
+        // boundary loops
+        let mut next: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+        for (e, fs) in &map {
+            if fs.len() == 1 {
+                next.entry(e[0]).or_default().push(e[1]);
+                next.entry(e[1]).or_default().push(e[0]);
+            }
+        }
+        if next.is_empty() {
+            return Err(FlattenError::NotADisk(
+                "the mesh is closed (no boundary); cut it open first".into(),
+            ));
+        }
+        if let Some((v, n)) = next.iter().find(|(_, n)| n.len() != 2) {
+            return Err(FlattenError::NotADisk(format!(
+                "non-manifold boundary: vertex {v} has {} boundary edges",
+                n.len()
+            )));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        let mut loops: Vec<Vec<u32>> = Vec::new();
+        for &start in next.keys() {
+            if seen.contains(&start) {
+                continue;
+            }
+            let mut lp = vec![start];
+            seen.insert(start);
+            let (mut prev, mut cur) = (start, next[&start][0]);
+            while cur != start {
+                lp.push(cur);
+                seen.insert(cur);
+                let n = &next[&cur];
+                let nxt = if n[0] == prev { n[1] } else { n[0] };
+                prev = cur;
+                cur = nxt;
+            }
+            loops.push(lp);
+        }
+        if loops.len() != 1 {
+            return Err(FlattenError::NotADisk(format!(
+                "{} boundary loops (an annulus or a surface with holes); a piece needs exactly one",
+                loops.len()
+            )));
+        }
+        // connectivity and Euler characteristic
+        let used: std::collections::BTreeSet<u32> = self.faces.iter().flatten().copied().collect();
+        let chi = used.len() as i64 - map.len() as i64 + self.faces.len() as i64;
+        if chi != 1 {
+            return Err(FlattenError::NotADisk(format!(
+                "Euler characteristic {chi} (a disk has 1): the mesh has handles or several parts"
+            )));
+        }
+        let mut boundary = loops.pop().expect("one loop");
+        // orient the boundary with the faces (counter-clockwise about the surface normal)
+        let (a, b) = (boundary[0], boundary[1]);
+        let fwd = self
+            .faces
+            .iter()
+            .any(|f| (0..3).any(|e| f[e] == a && f[(e + 1) % 3] == b));
+        if !fwd {
+            boundary.reverse();
+        }
+        Ok(Disk {
+            edges: map.into_iter().collect(),
+            boundary,
+        })
+    }
+
+    /// Area of face `f` in 3D.
+    pub fn face_area(&self, f: usize) -> f64 {
+        let [a, b, c] = self.faces[f].map(|i| self.positions[i as usize]);
+        0.5 * (b - a).cross(c - a).length()
+    }
+}

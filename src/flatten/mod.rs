@@ -1,0 +1,153 @@
+//! Stage 3: flattening — each strip of the skinned surface (or any disk-topology mesh)
+//! becomes one flat pattern piece, by ARAP local/global iterations from an exact or
+//! flip-free start; the L2 fit or a minimax reweighting of it.
+
+pub mod arap;
+pub mod mesh;
+pub mod metrics;
+pub mod obj;
+pub mod strip;
+
+pub use mesh::{Disk, TriMesh};
+pub use metrics::Distortion;
+
+/// What to minimise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Objective {
+    /// The ARAP (L2) fit.
+    L2,
+    /// Lower the largest strain: ARAP reweighted towards the worst triangles.
+    Minimax,
+}
+
+impl std::str::FromStr for Objective {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "l2" => Ok(Objective::L2),
+            "minimax" => Ok(Objective::Minimax),
+            o => Err(format!("unknown objective '{o}'; accepted: l2, minimax")),
+        }
+    }
+}
+
+/// Options of the flattening stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct FlattenOptions {
+    /// L2 or minimax.
+    pub objective: Objective,
+    /// Most local/global iterations per solve.
+    pub max_iterations: usize,
+    /// Stop when the energy changes by less than this fraction.
+    pub tolerance: f64,
+    /// Reweighting rounds of the minimax objective.
+    pub minimax_rounds: usize,
+}
+
+impl FlattenOptions {
+    /// L2, 2000 iterations, relative tolerance 1e-12, 12 minimax rounds.
+    pub const DEFAULT: FlattenOptions = FlattenOptions {
+        objective: Objective::L2,
+        max_iterations: 2000,
+        tolerance: 1e-12,
+        minimax_rounds: 12,
+    };
+}
+
+impl Default for FlattenOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Errors of the flattening stage.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FlattenError {
+    /// The mesh is not a disk; the text says what was found.
+    #[error("not a disk: {0}")]
+    NotADisk(String),
+    /// The sparse solver failed.
+    #[error("solver: {0}")]
+    Solver(String),
+    /// The result cannot be cut: flipped triangles or a self-overlapping outline.
+    #[error(
+        "the flattened piece cannot be cut: {flipped} flipped triangle(s), {crossings} boundary self-intersection(s)"
+    )]
+    Uncuttable {
+        /// Flipped triangles.
+        flipped: usize,
+        /// Crossing boundary segment pairs.
+        crossings: usize,
+    },
+}
+
+/// A flattened piece.
+#[derive(Clone, Debug)]
+pub struct Flat {
+    /// 2D position per vertex, millimetres.
+    pub uv: Vec<[f64; 2]>,
+    /// The mesh's topology.
+    pub disk: Disk,
+    /// Its distortion.
+    pub distortion: Distortion,
+    /// Local/global iterations made in all.
+    pub iterations: usize,
+}
+
+/// Flatten a disk mesh, from `init` when given (else Tutte's embedding).
+pub fn flatten(
+    m: &TriMesh,
+    init: Option<Vec<[f64; 2]>>,
+    opts: &FlattenOptions,
+) -> Result<Flat, FlattenError> {
+    let disk = m.disk()?;
+    let start = match init {
+        Some(u) => u,
+        None => arap::tutte(m, &disk.boundary)?,
+    };
+    let mut weights = vec![1.0; m.faces.len()];
+    let mut s = arap::solve(m, &start, &weights, opts.max_iterations, opts.tolerance)?;
+    let mut iterations = s.iterations;
+    let mut dist = metrics::distortion(m, &disk, &s.uv);
+    if opts.objective == Objective::Minimax {
+        // iteratively reweighted: triangles strained above the current RMS weigh more; keep
+        // the round with the lowest max strain
+        let mut best = (dist.max_abs, s.uv.clone(), dist.clone());
+        for _ in 0..opts.minimax_rounds {
+            let scale = dist
+                .principal
+                .iter()
+                .map(|p| p[0].abs().max(p[1].abs()))
+                .fold(0.0, f64::max)
+                .max(1e-300);
+            for (w, p) in weights.iter_mut().zip(&dist.principal) {
+                let e = p[0].abs().max(p[1].abs()) / scale;
+                *w *= 1.0 + 4.0 * e * e;
+            }
+            let mean = weights.iter().sum::<f64>() / weights.len() as f64;
+            weights.iter_mut().for_each(|w| *w /= mean);
+            s = arap::solve(m, &s.uv, &weights, opts.max_iterations / 4, opts.tolerance)?;
+            iterations += s.iterations;
+            dist = metrics::distortion(m, &disk, &s.uv);
+            if dist.max_abs < best.0 {
+                best = (dist.max_abs, s.uv.clone(), dist.clone());
+            }
+        }
+        s.uv = best.1;
+        dist = best.2;
+    }
+    if dist.flipped_triangles > 0 || dist.boundary_self_intersections > 0 {
+        return Err(FlattenError::Uncuttable {
+            flipped: dist.flipped_triangles,
+            crossings: dist.boundary_self_intersections,
+        });
+    }
+    Ok(Flat {
+        uv: s.uv,
+        disk,
+        distortion: dist,
+        iterations,
+    })
+}

@@ -1,0 +1,289 @@
+//! Pattern pieces from the skinned surface: each strip's faces become one piece; an annular
+//! strip (closed contours) is first cut open along the shortest path between its two
+//! boundary loops through interior vertices (on a developable strip, a ruling).
+
+use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
+
+use crate::skin::tessellate::Mesh;
+
+use super::{Flat, FlattenError, FlattenOptions, TriMesh, flatten};
+
+/// One flattened strip.
+#[derive(Clone, Debug)]
+pub struct StripPiece {
+    /// Strip index K (between curves K and K + 1).
+    pub strip: usize,
+    /// The piece's mesh (after the cut, if any).
+    pub mesh: TriMesh,
+    /// Global skin-mesh vertex of each piece vertex.
+    pub global: Vec<u32>,
+    /// The contour curve each piece vertex lies on.
+    pub on_curve: Vec<Option<u32>>,
+    /// The flattening.
+    pub flat: Flat,
+    /// 3D length of the cut, mm (0 for open strips).
+    pub cut_length: f64,
+}
+
+impl StripPiece {
+    /// 2D length of the piece's outline along contour `c` (its seam with the neighbour).
+    pub fn seam_length_2d(&self, c: u32) -> f64 {
+        let b = &self.flat.disk.boundary;
+        let n = b.len();
+        (0..n)
+            .filter_map(|w| {
+                let (a, z) = (b[w] as usize, b[(w + 1) % n] as usize);
+                (self.on_curve[a] == Some(c) && self.on_curve[z] == Some(c)).then(|| {
+                    let (p, q) = (self.flat.uv[a], self.flat.uv[z]);
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+                })
+            })
+            .sum()
+    }
+
+    /// 3D length of the same seam.
+    pub fn seam_length_3d(&self, c: u32) -> f64 {
+        let b = &self.flat.disk.boundary;
+        let n = b.len();
+        (0..n)
+            .filter_map(|w| {
+                let (a, z) = (b[w] as usize, b[(w + 1) % n] as usize);
+                (self.on_curve[a] == Some(c) && self.on_curve[z] == Some(c))
+                    .then(|| self.mesh.positions[a].distance(self.mesh.positions[z]))
+            })
+            .sum()
+    }
+}
+
+/// Flatten every strip of the skin mesh.
+pub fn flatten_strips(
+    mesh: &Mesh,
+    opts: &FlattenOptions,
+) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
+    mesh.strips
+        .iter()
+        .enumerate()
+        .map(|(k, faces)| piece(mesh, k, faces, opts).map_err(|e| (k, e)))
+        .collect()
+}
+
+fn piece(
+    mesh: &Mesh,
+    k: usize,
+    faces: &[[u32; 3]],
+    opts: &FlattenOptions,
+) -> Result<StripPiece, FlattenError> {
+    // local indexing, in order of first use (deterministic)
+    let mut local: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut global = Vec::new();
+    let mut lf = Vec::with_capacity(faces.len());
+    for f in faces {
+        lf.push(f.map(|g| {
+            *local.entry(g).or_insert_with(|| {
+                global.push(g);
+                (global.len() - 1) as u32
+            })
+        }));
+    }
+    let mut tm = TriMesh {
+        positions: global.iter().map(|&g| mesh.positions[g as usize]).collect(),
+        faces: lf,
+    };
+    let mut on_curve: Vec<Option<u32>> =
+        global.iter().map(|&g| mesh.on_curve[g as usize]).collect();
+    let mut cut_length = 0.0;
+    if let Err(FlattenError::NotADisk(_)) = tm.disk() {
+        let (path, len) = cut_path(&tm).ok_or_else(|| {
+            FlattenError::NotADisk(
+                "an annular strip with no interior path between its two boundaries to cut along"
+                    .into(),
+            )
+        })?;
+        cut_along(&mut tm, &mut global, &mut on_curve, &path);
+        cut_length = len;
+    }
+    let flat = flatten(&tm, None, opts)?;
+    Ok(StripPiece {
+        strip: k,
+        mesh: tm,
+        global,
+        on_curve,
+        flat,
+        cut_length,
+    })
+}
+
+/// Boundary loops' vertex sets of a mesh (edges on one face).
+fn boundary_edges(m: &TriMesh) -> BTreeMap<[u32; 2], usize> {
+    let mut count: BTreeMap<[u32; 2], usize> = BTreeMap::new();
+    for f in &m.faces {
+        for e in 0..3 {
+            let (a, b) = (f[e], f[(e + 1) % 3]);
+            *count.entry([a.min(b), a.max(b)]).or_default() += 1;
+        }
+    }
+    count
+}
+
+/// The shortest edge path from one boundary loop to the other through interior vertices.
+fn cut_path(m: &TriMesh) -> Option<(Vec<u32>, f64)> {
+    let counts = boundary_edges(m);
+    let n = m.positions.len();
+    let mut adj: Vec<BTreeSet<u32>> = vec![BTreeSet::new(); n];
+    let mut on_b = vec![false; n];
+    for (e, c) in &counts {
+        adj[e[0] as usize].insert(e[1]);
+        adj[e[1] as usize].insert(e[0]);
+        if *c == 1 {
+            on_b[e[0] as usize] = true;
+            on_b[e[1] as usize] = true;
+        }
+    }
+    // label the boundary loops by flood fill along boundary edges
+    let mut label = vec![usize::MAX; n];
+    let mut loops = 0;
+    for s in 0..n {
+        if !on_b[s] || label[s] != usize::MAX {
+            continue;
+        }
+        let mut stack = vec![s];
+        label[s] = loops;
+        while let Some(v) = stack.pop() {
+            for &w in &adj[v] {
+                let e = [(v as u32).min(w), (v as u32).max(w)];
+                if counts.get(&e) == Some(&1) && label[w as usize] == usize::MAX {
+                    label[w as usize] = loops;
+                    stack.push(w as usize);
+                }
+            }
+        }
+        loops += 1;
+    }
+    if loops != 2 {
+        return None;
+    }
+    // Dijkstra from loop 0; intermediate vertices must be interior
+    #[derive(PartialEq)]
+    struct Item(f64, usize);
+    impl Eq for Item {}
+    impl PartialOrd for Item {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
+    impl Ord for Item {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+        }
+    }
+    let mut dist = vec![f64::INFINITY; n];
+    let mut prev = vec![usize::MAX; n];
+    let mut heap = BinaryHeap::new();
+    for v in 0..n {
+        if label[v] == 0 {
+            dist[v] = 0.0;
+            heap.push(Item(0.0, v));
+        }
+    }
+    let mut best: Option<(f64, usize)> = None;
+    while let Some(Item(d, v)) = heap.pop() {
+        if d > dist[v] {
+            continue;
+        }
+        if label[v] == 1 {
+            best = Some((d, v));
+            break;
+        }
+        if label[v] == 0 && d > 0.0 {
+            continue;
+        }
+        for &w in &adj[v] {
+            let w = w as usize;
+            let e = [(v as u32).min(w as u32), (v as u32).max(w as u32)];
+            if counts[&e] == 1 || label[w] == 0 {
+                continue; // along a boundary, or back to the start loop
+            }
+            let nd = d + m.positions[v].distance(m.positions[w]);
+            if nd < dist[w] {
+                dist[w] = nd;
+                prev[w] = v;
+                heap.push(Item(nd, w));
+            }
+        }
+    }
+    let (len, end) = best?;
+    let mut path = vec![end as u32];
+    let mut v = end;
+    while prev[v] != usize::MAX {
+        v = prev[v];
+        path.push(v as u32);
+    }
+    path.reverse();
+    Some((path, len))
+}
+
+/// Duplicate the path's vertices for the faces on its left, so the annulus opens into a disk.
+fn cut_along(
+    m: &mut TriMesh,
+    global: &mut Vec<u32>,
+    on_curve: &mut Vec<Option<u32>>,
+    path: &[u32],
+) {
+    let on_path: BTreeSet<[u32; 2]> = path
+        .windows(2)
+        .map(|w| [w[0].min(w[1]), w[0].max(w[1])])
+        .collect();
+    let faces = m.faces.clone();
+    // left face of each directed path edge a → b: the face with a → b in its CCW order
+    let left_of = |a: u32, b: u32| {
+        faces
+            .iter()
+            .position(|f| (0..3).any(|e| f[e] == a && f[(e + 1) % 3] == b))
+    };
+    let mut sectors: Vec<(u32, BTreeSet<usize>)> = Vec::new();
+    for (idx, &v) in path.iter().enumerate() {
+        // the sector of faces around v reachable from a left face without crossing the path
+        let seed = if idx + 1 < path.len() {
+            left_of(v, path[idx + 1])
+        } else {
+            left_of(path[idx - 1], v)
+        };
+        let Some(seed) = seed else {
+            continue;
+        };
+        let around: Vec<usize> = (0..faces.len())
+            .filter(|&f| faces[f].contains(&v))
+            .collect();
+        let mut sector = BTreeSet::from([seed]);
+        let mut stack = vec![seed];
+        while let Some(f) = stack.pop() {
+            for &g in &around {
+                if sector.contains(&g) {
+                    continue;
+                }
+                // faces sharing an edge (v, x) that is not on the path
+                let shared = faces[f].iter().find(|&&x| x != v && faces[g].contains(&x));
+                if let Some(&x) = shared
+                    && !on_path.contains(&[v.min(x), v.max(x)])
+                {
+                    sector.insert(g);
+                    stack.push(g);
+                }
+            }
+        }
+        sectors.push((v, sector));
+    }
+    for (v, sector) in sectors {
+        let dup = m.positions.len() as u32;
+        m.positions.push(m.positions[v as usize]);
+        global.push(global[v as usize]);
+        on_curve.push(on_curve[v as usize]);
+        for f in sector {
+            for c in m.faces[f].iter_mut() {
+                if *c == v {
+                    *c = dup;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,140 @@
+//! The flattening part of report.json: one entry per pattern piece.
+
+use serde::Serialize;
+
+use super::inspect::round;
+use crate::flatten::Flat;
+
+/// Strain figures (edge strain l2d/l3d − 1).
+#[derive(Debug, Serialize)]
+pub struct Strain {
+    /// Largest stretch.
+    pub max_stretch: f64,
+    /// Largest compression (positive).
+    pub max_compression: f64,
+    /// Largest |strain|.
+    pub max_abs: f64,
+    /// Mean |strain| over edges.
+    pub mean_abs: f64,
+    /// RMS over edges.
+    pub rms: f64,
+    /// Area-weighted mean |strain|.
+    pub area_weighted_mean: f64,
+    /// Fraction of the area whose triangles grew.
+    pub area_fraction_stretched: f64,
+}
+
+/// Min and max.
+#[derive(Debug, Serialize)]
+pub struct Range {
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+/// Mean and max.
+#[derive(Debug, Serialize)]
+pub struct MeanMax {
+    /// Mean.
+    pub mean: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+/// One pattern piece.
+#[derive(Debug, Serialize)]
+pub struct Piece {
+    /// Piece id (`piece-K`).
+    pub id: String,
+    /// The two curves the piece lies between, when it comes from a strip.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strip: Option<[usize; 2]>,
+    /// 3D area, in the model's unit squared.
+    pub area_3d: f64,
+    /// 2D area.
+    pub area_2d: f64,
+    /// Edge strain.
+    pub strain: Strain,
+    /// Per-triangle area ratio A2/A3.
+    pub area_ratio: Range,
+    /// Corner-angle change, degrees.
+    pub angle_change_deg: MeanMax,
+    /// Largest Jacobian σ1/σ2.
+    pub sigma_ratio_max: f64,
+    /// Flipped triangles (0 for a cuttable piece).
+    pub flipped_triangles: usize,
+    /// Crossing outline segments (0 for a cuttable piece).
+    pub boundary_self_intersections: usize,
+    /// ARAP local/global iterations.
+    pub iterations: usize,
+    /// Mesh size.
+    pub vertices: usize,
+    /// Mesh size.
+    pub faces: usize,
+    /// Largest relative difference of a seam's 2D length between this piece and the
+    /// neighbour that shares it (absent for a single mesh).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seam_mismatch: Option<f64>,
+    /// 3D length of the cut that opened an annular strip (0 when none was needed).
+    pub cut_length: f64,
+}
+
+/// Report entry of a flattened piece; areas converted with `to_unit` (model unit per mm).
+pub fn piece(
+    id: String,
+    strip: Option<[usize; 2]>,
+    flat: &Flat,
+    faces: usize,
+    to_unit: f64,
+) -> Piece {
+    let d = &flat.distortion;
+    let r = |v: f64| round(v, 9);
+    let a = to_unit * to_unit;
+    Piece {
+        id,
+        strip,
+        area_3d: round(d.area_3d * a, 6),
+        area_2d: round(d.area_2d * a, 6),
+        strain: Strain {
+            max_stretch: r(d.max_stretch),
+            max_compression: r(d.max_compression),
+            max_abs: r(d.max_abs),
+            mean_abs: r(d.mean_abs),
+            rms: r(d.rms),
+            area_weighted_mean: r(d.area_weighted_mean),
+            area_fraction_stretched: r(d.area_fraction_stretched),
+        },
+        area_ratio: Range {
+            min: r(d.area_ratio_min),
+            max: r(d.area_ratio_max),
+        },
+        angle_change_deg: MeanMax {
+            mean: r(d.angle_change_mean_deg),
+            max: r(d.angle_change_max_deg),
+        },
+        sigma_ratio_max: r(d.sigma_ratio_max),
+        flipped_triangles: d.flipped_triangles,
+        boundary_self_intersections: d.boundary_self_intersections,
+        iterations: flat.iterations,
+        vertices: flat.uv.len(),
+        faces,
+        seam_mismatch: None,
+        cut_length: 0.0,
+    }
+}
+
+/// report.json of `flatloft flatten`.
+#[derive(Debug, Serialize)]
+pub struct FlattenReport {
+    /// flatloft and its version.
+    pub tool: super::skin::Tool,
+    /// The input mesh.
+    pub input: String,
+    /// Unit of the mesh's coordinates.
+    pub units: String,
+    /// l2 or minimax.
+    pub objective: String,
+    /// The piece.
+    pub pieces: Vec<Piece>,
+}

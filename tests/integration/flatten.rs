@@ -1,0 +1,297 @@
+//! Flattening (issue 4): developable meshes unroll exactly, doubly curved ones match libigl's
+//! ARAP (figures from ../shared/peers/selftest_results.json), bad topologies are refused, and
+//! the skinned examples become cuttable pieces.
+
+use std::f64::consts::PI;
+
+use flatloft::flatten::{self, FlattenError, FlattenOptions, Objective, TriMesh};
+use flatloft::geom::Point3;
+
+/// The peer's `param_grid`: vertices (u_i, v_j), alternating diagonals.
+fn grid(f: impl Fn(f64, f64) -> [f64; 3], nu: usize, nv: usize) -> TriMesh {
+    let mut positions = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let p = f(i as f64 / (nu - 1) as f64, j as f64 / (nv - 1) as f64);
+            positions.push(Point3::new(p[0], p[1], p[2]));
+        }
+    }
+    let mut faces = Vec::new();
+    for i in 0..nu - 1 {
+        for j in 0..nv - 1 {
+            let (a, b, c, d) = (
+                i * nv + j,
+                (i + 1) * nv + j,
+                (i + 1) * nv + j + 1,
+                i * nv + j + 1,
+            );
+            let q = [a, b, c, d].map(|x| x as u32);
+            if (i + j) % 2 == 0 {
+                faces.push([q[0], q[1], q[2]]);
+                faces.push([q[0], q[2], q[3]]);
+            } else {
+                faces.push([q[0], q[1], q[3]]);
+                faces.push([q[1], q[2], q[3]]);
+            }
+        }
+    }
+    TriMesh { positions, faces }
+}
+
+fn sph(lon: f64, lat: f64) -> [f64; 3] {
+    [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()]
+}
+
+fn band() -> TriMesh {
+    let (lat0, lat1, lon) = (20f64.to_radians(), 30f64.to_radians(), 90f64.to_radians());
+    grid(|u, v| sph(u * lon, lat0 + v * (lat1 - lat0)), 61, 9)
+}
+
+#[test]
+fn developable_grids_unroll_exactly() {
+    let cyl = grid(
+        |u, v| {
+            [
+                (u * 2.0 * PI / 3.0).cos(),
+                (u * 2.0 * PI / 3.0).sin(),
+                0.5 * v,
+            ]
+        },
+        61,
+        16,
+    );
+    let ha = 30f64.to_radians();
+    let cone = grid(
+        |u, v| {
+            let s = 1.0 + 0.5 * v;
+            [
+                s * ha.sin() * (u * PI).cos(),
+                s * ha.sin() * (u * PI).sin(),
+                s * ha.cos(),
+            ]
+        },
+        61,
+        16,
+    );
+    for (name, m) in [("cylinder", cyl), ("cone", cone)] {
+        let f = flatten::flatten(&m, None, &FlattenOptions::default()).unwrap();
+        let d = &f.distortion;
+        assert!(d.max_abs <= 1e-6, "{name}: {}", d.max_abs);
+        assert_eq!((d.flipped_triangles, d.boundary_self_intersections), (0, 0));
+        assert!((d.area_2d / d.area_3d - 1.0).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn l2_matches_libigl_arap_on_the_peer_meshes() {
+    // libigl ARAP (selftest_results.json): band max 0.2555451 %, rms 0.0876216 %; saddle max
+    // 4.471323 %, rms 1.130414 %
+    let hypar = grid(|u, v| [u - 0.5, v - 0.5, (u - 0.5) * (v - 0.5)], 31, 31);
+    for (name, m, max, rms) in [
+        ("band", band(), 0.002555450627393263, 0.0008762160170070071),
+        ("saddle", hypar, 0.04471323016344053, 0.011304138206694275),
+    ] {
+        let d = flatten::flatten(&m, None, &FlattenOptions::default())
+            .unwrap()
+            .distortion;
+        assert!(
+            d.max_abs <= max * (1.0 + 1e-4),
+            "{name}: max {} vs libigl {max}",
+            d.max_abs
+        );
+        assert!(d.rms <= 1.02 * rms, "{name}: rms {} vs libigl {rms}", d.rms);
+        assert_eq!(d.flipped_triangles, 0);
+    }
+}
+
+#[test]
+fn minimax_lowers_the_largest_strain() {
+    let mut o = FlattenOptions::default();
+    let l2 = flatten::flatten(&band(), None, &o).unwrap().distortion;
+    o.objective = Objective::Minimax;
+    let mm = flatten::flatten(&band(), None, &o).unwrap().distortion;
+    assert!(
+        mm.max_abs < 0.8 * l2.max_abs,
+        "minimax {} vs l2 {}",
+        mm.max_abs,
+        l2.max_abs
+    );
+    assert!(
+        mm.max_abs >= 0.00064 * 0.9,
+        "cannot beat the strip floor Kw²/48 = 0.064 %"
+    );
+}
+
+#[test]
+fn topologies_that_are_not_disks_are_refused_with_what_was_found() {
+    // a closed tetrahedron
+    let tet = TriMesh {
+        positions: vec![
+            Point3::new(0., 0., 0.),
+            Point3::new(1., 0., 0.),
+            Point3::new(0., 1., 0.),
+            Point3::new(0., 0., 1.),
+        ],
+        faces: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+    };
+    let e = flatten::flatten(&tet, None, &FlattenOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, FlattenError::NotADisk(m) if m.contains("closed")),
+        "{e}"
+    );
+    // an annulus: a cylinder all the way round
+    let mut ring = grid(
+        |u, v| [(u * 2.0 * PI).cos(), (u * 2.0 * PI).sin(), v],
+        13,
+        3,
+    );
+    let n = ring.positions.len() as u32;
+    for f in ring.faces.iter_mut() {
+        for v in f.iter_mut() {
+            if *v >= n - 3 {
+                *v -= n - 3; // the last column is the first
+            }
+        }
+    }
+    let e = flatten::flatten(&ring, None, &FlattenOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("2 boundary loops"), "{e}");
+    // three faces on one edge
+    let fan = TriMesh {
+        positions: vec![
+            Point3::new(0., 0., 0.),
+            Point3::new(1., 0., 0.),
+            Point3::new(0., 1., 0.),
+            Point3::new(0., -1., 0.),
+            Point3::new(0., 0., 1.),
+        ],
+        faces: vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
+    };
+    let e = flatten::flatten(&fan, None, &FlattenOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("shared by 3 faces"), "{e}");
+}
+
+#[test]
+fn skinned_developable_examples_flatten_without_strain() {
+    use flatloft::contour::{NoIncludes, Source};
+    use flatloft::pipeline::{self, NoClock, PipelineConfig};
+    let root = crate::common::root().join("watch/examples");
+    for (file, max_strain) in [("cone_ellipses.json", 1e-4), ("oblique_cylinder.csv", 1e-4)] {
+        let bytes = std::fs::read(root.join(file)).unwrap();
+        let out = pipeline::process(
+            &bytes,
+            &Source::new(file),
+            &mut NoIncludes,
+            &PipelineConfig::default(),
+            &mut NoClock,
+        )
+        .unwrap();
+        assert!(!out.report.pieces.is_empty());
+        for p in &out.report.pieces {
+            assert!(
+                p.strain.max_abs <= max_strain,
+                "{file} {}: {}",
+                p.id,
+                p.strain.max_abs
+            );
+            assert_eq!((p.flipped_triangles, p.boundary_self_intersections), (0, 0));
+            assert!(
+                p.cut_length > 0.0,
+                "closed contours give annular strips, cut open"
+            );
+        }
+    }
+}
+
+#[test]
+fn every_example_flattens_into_cuttable_pieces_with_vt() {
+    let dir = tempfile::tempdir().unwrap();
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_flatloft"))
+        .arg("run")
+        .args(
+            std::fs::read_dir(crate::common::root().join("watch/examples"))
+                .unwrap()
+                .filter_map(|e| {
+                    let p = e.unwrap().path();
+                    p.is_file().then_some(p)
+                }),
+        )
+        .arg("--out")
+        .arg(dir.path())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut jobs = 0;
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let job = e.unwrap().path();
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(job.join("report.json")).unwrap()).unwrap();
+        let obj = std::fs::read_to_string(job.join("surface.obj")).unwrap();
+        let pieces = report["pieces"].as_array().unwrap();
+        assert_eq!(pieces.len(), report["curves"].as_array().unwrap().len() - 1);
+        for p in pieces {
+            assert_eq!(p["flipped_triangles"], 0, "{}", job.display());
+            assert_eq!(p["boundary_self_intersections"], 0, "{}", job.display());
+        }
+        assert!(
+            obj.contains("\nvt ")
+                && obj.lines().filter(|l| l.starts_with("f ")).all(|l| l
+                    .split_whitespace()
+                    .skip(1)
+                    .all(|t| t.split('/').count() == 3 && !t.contains("//")))
+        );
+        jobs += 1;
+    }
+    assert_eq!(jobs, 7);
+}
+
+#[test]
+fn flatten_cli_writes_flat_obj_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("band.obj");
+    let m = band();
+    let mut s = String::new();
+    for p in &m.positions {
+        s.push_str(&format!("v {} {} {}\n", p.coord(0), p.coord(1), p.coord(2)));
+    }
+    for f in &m.faces {
+        s.push_str(&format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1));
+    }
+    std::fs::write(&mesh, s).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_flatloft"))
+        .args(["flatten"])
+        .arg(&mesh)
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let flat = std::fs::read_to_string(dir.path().join("o/band/flat.obj")).unwrap();
+    assert_eq!(
+        flat.lines().filter(|l| l.starts_with("vt ")).count(),
+        m.positions.len()
+    );
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("o/band/report.json")).unwrap())
+            .unwrap();
+    assert!(r["pieces"][0]["strain"]["max_abs"].as_f64().unwrap() < 0.0026);
+    // a closed mesh is refused, naming what was found
+    let closed = dir.path().join("tet.obj");
+    std::fs::write(
+        &closed,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_flatloft"))
+        .args(["flatten"])
+        .arg(&closed)
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a disk: the mesh is closed"));
+}
