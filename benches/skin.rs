@@ -38,8 +38,7 @@ fn time(name: &str, set: &ContourSet, runs: usize) {
 }
 
 fn main() {
-    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/series60_cb060_stations.csv");
+    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/series60_cb060_stations.csv");
     match std::fs::read(&shared) {
         Ok(bytes) => {
             let p = contour::read(
@@ -51,15 +50,9 @@ fn main() {
             .expect("reads");
             time("Series 60 (21 x 41), joint", &p.set, 7);
         }
-        Err(_) => println!(
-            "(../shared/data absent: Series 60 replaced by a synthetic Wigley hull 21 x 41)"
-        ),
+        Err(_) => println!("(../shared/data absent: Series 60 replaced by a synthetic Wigley hull 21 x 41)"),
     }
-    time(
-        "Wigley 21 x 41, joint",
-        &synth::wigley(6000.0, 600.0, 375.0, 21, 41),
-        7,
-    );
+    time("Wigley 21 x 41, joint", &synth::wigley(6000.0, 600.0, 375.0, 21, 41), 7);
     time(
         "Wigley 50 x 200, joint",
         &synth::wigley(6000.0, 600.0, 375.0, 50, 200),

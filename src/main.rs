@@ -89,13 +89,7 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
     };
     let stem = pipeline::safe_name(Source::new(display.clone()).stem());
     let mut obj = Vec::new();
-    if let Err(e) = flatloft::export::obj::write_flat(
-        &mut obj,
-        &mesh.positions,
-        &mesh.faces,
-        &flat.uv,
-        args.units,
-    ) {
+    if let Err(e) = flatloft::export::obj::write_flat(&mut obj, &mesh.positions, &mesh.faces, &flat.uv, args.units) {
         eprintln!("error: {e}");
         return ExitCode::from(1);
     }
@@ -136,10 +130,7 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!(
-                "error: {display}: cannot write outputs in {}: {e}",
-                args.out.display()
-            );
+            eprintln!("error: {display}: cannot write outputs in {}: {e}", args.out.display());
             ExitCode::from(1)
         }
     }
@@ -187,11 +178,7 @@ impl Clock for WallClock {
 
 /// Write a job's files into `dir/<job>/`, each to a temporary name first and then renamed,
 /// the report last.
-fn write_job(
-    dir: &std::path::Path,
-    job: &str,
-    files: &[(String, Vec<u8>)],
-) -> std::io::Result<PathBuf> {
+fn write_job(dir: &std::path::Path, job: &str, files: &[(String, Vec<u8>)]) -> std::io::Result<PathBuf> {
     let target = dir.join(job);
     std::fs::create_dir_all(&target)?;
     for (name, bytes) in files {
@@ -229,13 +216,7 @@ fn run(args: &RunArgs) -> ExitCode {
         let shown = display.clone();
         let span = tracing::info_span!("job", file = shown.as_str());
         let _g = span.enter();
-        match pipeline::process(
-            &bytes,
-            &Source::new(display.clone()),
-            &mut includes,
-            &cfg,
-            &mut clock,
-        ) {
+        match pipeline::process(&bytes, &Source::new(display.clone()), &mut includes, &cfg, &mut clock) {
             Ok(out) => match write_job(&args.out, &out.job, &out.files) {
                 Ok(dir) => {
                     let s = &out.report.skin;
@@ -251,10 +232,7 @@ fn run(args: &RunArgs) -> ExitCode {
                     );
                 }
                 Err(e) => {
-                    eprintln!(
-                        "error: {display}: cannot write outputs in {}: {e}",
-                        args.out.display()
-                    );
+                    eprintln!("error: {display}: cannot write outputs in {}: {e}", args.out.display());
                     failed = true;
                 }
             },
@@ -264,11 +242,7 @@ fn run(args: &RunArgs) -> ExitCode {
             }
         }
     }
-    if failed {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
+    if failed { ExitCode::from(1) } else { ExitCode::SUCCESS }
 }
 
 /// How input files are read (shared by every command that reads contours).
@@ -347,8 +321,7 @@ fn parse_unit(s: &str) -> Result<LengthUnit, String> {
 /// Read and validate one file from disk.
 fn read_file(path: &std::path::Path, opts: &ReadOptions) -> Result<contour::Parsed, String> {
     let display = path.display().to_string();
-    let bytes = read_limited(path, opts.limits.max_file_bytes)
-        .map_err(|e| format!("{display}: cannot read: {e}"))?;
+    let bytes = read_limited(path, opts.limits.max_file_bytes).map_err(|e| format!("{display}: cannot read: {e}"))?;
     let mut includes = FsIncludes::beside(path, opts.limits.max_file_bytes);
     contour::read(&bytes, &Source::new(display), opts, &mut includes).map_err(|e| e.to_string())
 }
@@ -385,11 +358,7 @@ fn inspect(args: &InspectArgs) -> ExitCode {
             }
         }
     }
-    if failed {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
+    if failed { ExitCode::from(1) } else { ExitCode::SUCCESS }
 }
 
 fn main() -> ExitCode {

@@ -152,12 +152,10 @@ pub fn process(
     );
     let mesh = tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
     lap(clock, "tessellate", &mut timings);
-    let pieces = flatten::strip::flatten_strips(&mesh, &cfg.flatten).map_err(|(strip, e)| {
-        JobError::Flatten {
-            file: source.display.clone(),
-            strip,
-            source: e,
-        }
+    let pieces = flatten::strip::flatten_strips(&mesh, &cfg.flatten).map_err(|(strip, e)| JobError::Flatten {
+        file: source.display.clone(),
+        strip,
+        source: e,
     })?;
     lap(clock, "flatten", &mut timings);
     let job = safe_name(&parsed.set.name);
@@ -171,8 +169,7 @@ pub fn process(
         .map_err(|e| export_err("surface.obj", e))?;
     lap(clock, "export", &mut timings);
     let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, &pieces, timings);
-    let json =
-        serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
+    let json = serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
     Ok(JobOutput {
         job,
         files: vec![("surface.obj".into(), obj), ("report.json".into(), json)],

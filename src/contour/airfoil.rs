@@ -24,9 +24,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-use super::{
-    ErrorKind, Includes, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, text,
-};
+use super::{ErrorKind, Includes, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, text};
 use crate::geom::{LengthUnit, Point3, Vec3};
 
 /// A unit-chord airfoil outline in Selig order (upper TE → LE → lower TE), in the x–z plane.
@@ -48,18 +46,12 @@ pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
         if t.is_empty() || t.starts_with('#') {
             continue;
         }
-        let cells: Vec<&str> = t
-            .split([' ', '\t', ','])
-            .filter(|s| !s.is_empty())
-            .collect();
+        let cells: Vec<&str> = t.split([' ', '\t', ',']).filter(|s| !s.is_empty()).collect();
         let nums: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
         match nums {
             Some(v) if v.len() == 2 => {
                 if !(v[0].is_finite() && v[1].is_finite()) {
-                    return Err(Located::new(
-                        Location::Line(n),
-                        ErrorKind::NonFinite(t.to_string()),
-                    ));
+                    return Err(Located::new(Location::Line(n), ErrorKind::NonFinite(t.to_string())));
                 }
                 rows.push((n, [v[0], v[1]]));
             }
@@ -80,33 +72,30 @@ pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
     }
     // Lednicer: a count line "NU. NL." with values far above 1, then upper and lower LE→TE.
     let (first_line, first) = rows[0];
-    let points =
-        if first[0] > 1.5 && first[1] > 1.5 && first[0].fract() == 0.0 && first[1].fract() == 0.0 {
-            let (nu, nl) = (first[0] as usize, first[1] as usize);
-            let body: Vec<[f64; 2]> = rows[1..].iter().map(|r| r.1).collect();
-            if body.len() != nu + nl {
-                return Err(Located::syntax(
-                    first_line,
-                    format!(
-                        "Lednicer counts say {nu} upper + {nl} lower points, the file has {}",
-                        body.len()
-                    ),
-                ));
-            }
-            let mut pts: Vec<[f64; 2]> = body[..nu].iter().rev().copied().collect();
-            let lower = &body[nu..];
-            let skip = usize::from(lower.first() == pts.last());
-            pts.extend_from_slice(&lower[skip..]);
-            pts
-        } else {
-            rows.iter().map(|r| r.1).collect()
-        };
+    let points = if first[0] > 1.5 && first[1] > 1.5 && first[0].fract() == 0.0 && first[1].fract() == 0.0 {
+        let (nu, nl) = (first[0] as usize, first[1] as usize);
+        let body: Vec<[f64; 2]> = rows[1..].iter().map(|r| r.1).collect();
+        if body.len() != nu + nl {
+            return Err(Located::syntax(
+                first_line,
+                format!(
+                    "Lednicer counts say {nu} upper + {nl} lower points, the file has {}",
+                    body.len()
+                ),
+            ));
+        }
+        let mut pts: Vec<[f64; 2]> = body[..nu].iter().rev().copied().collect();
+        let lower = &body[nu..];
+        let skip = usize::from(lower.first() == pts.last());
+        pts.extend_from_slice(&lower[skip..]);
+        pts
+    } else {
+        rows.iter().map(|r| r.1).collect()
+    };
     if points.len() < 3 {
         return Err(Located::new(
             Location::File,
-            ErrorKind::TooFewPoints {
-                distinct: points.len(),
-            },
+            ErrorKind::TooFewPoints { distinct: points.len() },
         ));
     }
     Ok(Airfoil { name, points })
@@ -121,9 +110,7 @@ pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, String>
         .collect::<Option<_>>()
         .ok_or("digits only")?;
     if d.len() != 4 || !(3..=2000).contains(&n) {
-        return Err(format!(
-            "'{digits}' with {n} points: need 4 digits and 3..2000 points"
-        ));
+        return Err(format!("'{digits}' with {n} points: need 4 digits and 3..2000 points"));
     }
     let m = d[0] as f64 / 100.0;
     let p = d[1] as f64 / 10.0;
@@ -135,18 +122,11 @@ pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, String>
     }
     let a4 = if closed_te { -0.1036 } else { -0.1015 };
     let surf = |x: f64| -> ([f64; 2], [f64; 2]) {
-        let yt = 5.0
-            * t
-            * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x
-                + 0.2843 * x.powi(3)
-                + a4 * x.powi(4));
+        let yt = 5.0 * t * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3) + a4 * x.powi(4));
         let (yc, dyc) = if m == 0.0 {
             (0.0, 0.0)
         } else if x < p {
-            (
-                m / (p * p) * (2.0 * p * x - x * x),
-                2.0 * m / (p * p) * (p - x),
-            )
+            (m / (p * p) * (2.0 * p * x - x * x), 2.0 * m / (p * p) * (p - x))
         } else {
             (
                 m / ((1.0 - p) * (1.0 - p)) * ((1.0 - 2.0 * p) + 2.0 * p * x - x * x),
@@ -201,11 +181,7 @@ struct SectionDoc {
 }
 
 /// Read a wing JSON and the airfoil files it names.
-pub fn read_wing(
-    bytes: &[u8],
-    opts: &ReadOptions,
-    includes: &mut dyn Includes,
-) -> ReadResult<RawSet> {
+pub fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let doc: WingDoc = serde_json::from_str(src).map_err(|e| {
         Located::new(
@@ -277,9 +253,7 @@ pub fn read_wing(
                     )
                 })?
             }
-            (None, Some(d)) => {
-                naca4(d, s.points.unwrap_or(61), s.closed_te.unwrap_or(false)).map_err(bad)?
-            }
+            (None, Some(d)) => naca4(d, s.points.unwrap_or(61), s.closed_te.unwrap_or(false)).map_err(bad)?,
             _ => {
                 return Err(bad(
                     "give exactly one of \"airfoil\" (a .dat file) or \"naca\" (4 digits)".into(),
@@ -301,10 +275,7 @@ pub fn read_wing(
             .map(|&[x, z]| {
                 // chord-scaled, about the twist pivot
                 let (px, pz) = ((x - s.twist_axis) * s.chord, z * s.chord);
-                let (tx, tz) = (
-                    px * tw.cos() + pz * tw.sin(),
-                    -px * tw.sin() + pz * tw.cos(),
-                );
+                let (tx, tz) = (px * tw.cos() + pz * tw.sin(), -px * tw.sin() + pz * tw.cos());
                 let tx = tx + s.twist_axis * s.chord;
                 // roll about the chord line (x axis) by the dihedral
                 let local = Vec3::new(tx, -tz * dh.sin(), tz * dh.cos());
@@ -342,9 +313,6 @@ mod tests {
     fn lednicer_is_converted_to_selig_order() {
         let led = "TEST\n3. 3.\n\n0 0\n0.5 0.05\n1 0\n\n0 0\n0.5 -0.05\n1 0\n";
         let a = parse_dat(led.as_bytes()).unwrap();
-        assert_eq!(
-            a.points,
-            vec![[1., 0.], [0.5, 0.05], [0., 0.], [0.5, -0.05], [1., 0.]]
-        );
+        assert_eq!(a.points, vec![[1., 0.], [0.5, 0.05], [0., 0.], [0.5, -0.05], [1., 0.]]);
     }
 }

@@ -99,10 +99,7 @@ pub fn detect(bytes: &[u8], source: &Source) -> ReadResult<(Format, String)> {
         _ => None,
     };
     match (by_ext, by_content) {
-        (Some(f), Some(c)) if f == c => Ok((
-            f,
-            format!("extension .{} and content", ext.unwrap_or_default()),
-        )),
+        (Some(f), Some(c)) if f == c => Ok((f, format!("extension .{} and content", ext.unwrap_or_default()))),
         (Some(f), _) => Ok((f, format!("extension .{}", ext.unwrap_or_default()))),
         (None, Some(c)) => Ok((c, "content".into())),
         (None, None) => Err(Located::new(
@@ -119,24 +116,18 @@ fn sniff(text: &str) -> Option<Format> {
     let trimmed = text.trim_start();
     if trimmed.starts_with('{') {
         // wing files place sections; canonical files list curves
-        return Some(
-            if trimmed.contains("\"sections\"") && !trimmed.contains("\"curves\"") {
-                Format::Wing
-            } else {
-                Format::Json
-            },
-        );
+        return Some(if trimmed.contains("\"sections\"") && !trimmed.contains("\"curves\"") {
+            Format::Wing
+        } else {
+            Format::Json
+        });
     }
     let mut lines = trimmed
         .lines()
         .map(str::trim)
         .filter(|l| !l.is_empty() && !l.starts_with('#'));
     let first = lines.next()?;
-    if first == "0"
-        && lines
-            .next()
-            .is_some_and(|l| l.eq_ignore_ascii_case("SECTION"))
-    {
+    if first == "0" && lines.next().is_some_and(|l| l.eq_ignore_ascii_case("SECTION")) {
         return Some(Format::Dxf);
     }
     if first.starts_with("v ") || first.starts_with("o ") || first.starts_with("g ") {
@@ -187,14 +178,8 @@ mod tests {
         assert_eq!(det("a.json", "{\"sections\": []}"), Format::Wing);
         assert_eq!(det("a.csv", "# c\ncurve,x,y,z\n"), Format::PointsCsv);
         assert_eq!(det("a.csv", "station,x,y,z\n"), Format::Stations);
-        assert_eq!(
-            det("a.csv", "level,y_cm,point,x_cm,z_cm\n"),
-            Format::Stations
-        );
-        assert_eq!(
-            det("a.csv", "Axis,NAME,1,2\nlength,station,0,1\n"),
-            Format::Offsets
-        );
+        assert_eq!(det("a.csv", "level,y_cm,point,x_cm,z_cm\n"), Format::Stations);
+        assert_eq!(det("a.csv", "Axis,NAME,1,2\nlength,station,0,1\n"), Format::Offsets);
         assert_eq!(det("noext", "  0\nSECTION\n"), Format::Dxf);
         assert_eq!(det("a.obj", "v 0 0 0\n"), Format::Obj);
         assert_eq!(det("noext", "v 0 0 0\nl 1 2\n"), Format::Obj);

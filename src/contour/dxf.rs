@@ -18,9 +18,7 @@ use std::collections::BTreeMap;
 
 use dxf::entities::{Entity, EntityType};
 
-use super::{
-    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
-};
+use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
 use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Vec3};
 
 /// Most samples per bulge arc or spline span refinement depth (2^12 pieces).
@@ -75,8 +73,7 @@ fn bulged(verts: &[(f64, f64, f64)], closed: bool, tol: f64) -> Vec<(f64, f64)> 
                 } else {
                     std::f64::consts::PI / 2.0
                 };
-                let k =
-                    ((theta.abs() / phi_max.max(1e-6)).ceil() as usize).clamp(1, 1 << MAX_DEPTH);
+                let k = ((theta.abs() / phi_max.max(1e-6)).ceil() as usize).clamp(1, 1 << MAX_DEPTH);
                 for s in 1..k {
                     let a = a0 + theta * s as f64 / k as f64;
                     out.push((ox + r * a.cos(), oy + r * a.sin()));
@@ -98,24 +95,16 @@ struct Found {
 /// Read a DXF drawing.
 pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let mut cursor = std::io::Cursor::new(bytes);
-    let drawing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        dxf::Drawing::load(&mut cursor)
-    }))
-    .map_err(|_| {
-        Located::new(
-            Location::File,
-            ErrorKind::Syntax(
-                "the DXF parser failed on this file; it is not a readable ASCII or binary DXF"
-                    .into(),
-            ),
-        )
-    })?
-    .map_err(|e| {
-        Located::new(
-            Location::File,
-            ErrorKind::Syntax(format!("not a readable DXF: {e}")),
-        )
-    })?;
+    let drawing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dxf::Drawing::load(&mut cursor)))
+        .map_err(|_| {
+            Located::new(
+                Location::File,
+                ErrorKind::Syntax(
+                    "the DXF parser failed on this file; it is not a readable ASCII or binary DXF".into(),
+                ),
+            )
+        })?
+        .map_err(|e| Located::new(Location::File, ErrorKind::Syntax(format!("not a readable DXF: {e}"))))?;
     let unit = match drawing.header.default_drawing_units {
         dxf::enums::Units::Millimeters => Some(LengthUnit::Mm),
         dxf::enums::Units::Centimeters => Some(LengthUnit::Cm),
@@ -124,9 +113,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         dxf::enums::Units::Feet => Some(LengthUnit::Ft),
         _ => None,
     };
-    let wanted = |layer: &str| {
-        opts.layers.is_empty() || opts.layers.iter().any(|l| l.eq_ignore_ascii_case(layer))
-    };
+    let wanted = |layer: &str| opts.layers.is_empty() || opts.layers.iter().any(|l| l.eq_ignore_ascii_case(layer));
     let tol = opts.curve_tolerance;
     let mut found: Vec<Found> = Vec::new();
     let mut lines: BTreeMap<String, Vec<(usize, u64, Point3, Point3)>> = BTreeMap::new();
@@ -143,11 +130,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             continue;
         }
         let p3 = |p: &dxf::Point| Point3::new(p.x, p.y, p.z);
-        let mut push = |kind: &str,
-                        pts: Vec<Point3>,
-                        closed: bool,
-                        spline: Option<BSpline>|
-         -> ReadResult<()> {
+        let mut push = |kind: &str, pts: Vec<Point3>, closed: bool, spline: Option<BSpline>| -> ReadResult<()> {
             let at = entity_at(e, kind, index);
             budget.take(pts.len(), || at.clone())?;
             if let Some(i) = pts.iter().position(|p| !p.is_finite()) {
@@ -188,14 +171,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 } else {
                     let at = entity_at(e, "POLYLINE", index);
                     let (ax, ay, az) = ocs_axes(Vec3::new(p.normal.x, p.normal.y, p.normal.z))
-                        .ok_or_else(|| {
-                            Located::new(at, ErrorKind::Syntax("zero extrusion direction".into()))
-                        })?;
+                        .ok_or_else(|| Located::new(at, ErrorKind::Syntax("zero extrusion direction".into())))?;
                     let elev = p.location.z;
-                    let v: Vec<(f64, f64, f64)> = p
-                        .vertices()
-                        .map(|v| (v.location.x, v.location.y, v.bulge))
-                        .collect();
+                    let v: Vec<(f64, f64, f64)> = p.vertices().map(|v| (v.location.x, v.location.y, v.bulge)).collect();
                     let pts = bulged(&v, closed, tol)
                         .into_iter()
                         .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
@@ -206,13 +184,11 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             EntityType::LwPolyline(p) => {
                 let at = entity_at(e, "LWPOLYLINE", index);
                 let n = &p.extrusion_direction;
-                let (ax, ay, az) = ocs_axes(Vec3::new(n.x, n.y, n.z)).ok_or_else(|| {
-                    Located::new(at, ErrorKind::Syntax("zero extrusion direction".into()))
-                })?;
+                let (ax, ay, az) = ocs_axes(Vec3::new(n.x, n.y, n.z))
+                    .ok_or_else(|| Located::new(at, ErrorKind::Syntax("zero extrusion direction".into())))?;
                 let elev = e.common.elevation;
                 let closed = p.is_closed();
-                let v: Vec<(f64, f64, f64)> =
-                    p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
+                let v: Vec<(f64, f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
                 let pts = bulged(&v, closed, tol)
                     .into_iter()
                     .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
@@ -234,17 +210,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                         s.control_points.iter().map(p3).collect(),
                         weights,
                     )
-                    .map_err(|err| {
-                        Located::new(
-                            at.clone(),
-                            ErrorKind::Syntax(format!("invalid spline: {err}")),
-                        )
-                    })?;
-                    let mut pts: Vec<Point3> = sp
-                        .sample(tol, MAX_DEPTH)
-                        .into_iter()
-                        .map(|(_, p)| p)
-                        .collect();
+                    .map_err(|err| Located::new(at.clone(), ErrorKind::Syntax(format!("invalid spline: {err}"))))?;
+                    let mut pts: Vec<Point3> = sp.sample(tol, MAX_DEPTH).into_iter().map(|(_, p)| p).collect();
                     let closed = pts.len() > 3
                         && pts
                             .first()
@@ -264,27 +231,19 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 } else {
                     return Err(Located::new(
                         at,
-                        ErrorKind::Syntax(
-                            "a SPLINE with neither control points nor fit points".into(),
-                        ),
+                        ErrorKind::Syntax("a SPLINE with neither control points nor fit points".into()),
                     ));
                 }
             }
             EntityType::Line(l) => {
-                lines.entry(layer.clone()).or_default().push((
-                    index,
-                    e.common.handle.0,
-                    p3(&l.p1),
-                    p3(&l.p2),
-                ));
+                lines
+                    .entry(layer.clone())
+                    .or_default()
+                    .push((index, e.common.handle.0, p3(&l.p1), p3(&l.p2)));
             }
             other => {
                 let name = format!("{other:?}");
-                let kind = name
-                    .split('(')
-                    .next()
-                    .unwrap_or("entity")
-                    .to_ascii_uppercase();
+                let kind = name.split('(').next().unwrap_or("entity").to_ascii_uppercase();
                 *skipped.entry(kind).or_default() += 1;
             }
         }
@@ -335,10 +294,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 }
             )
         };
-        return Err(Located::new(
-            Location::File,
-            ErrorKind::NothingSelected(msg),
-        ));
+        return Err(Located::new(Location::File, ErrorKind::NothingSelected(msg)));
     }
     let order = order_curves(&mut found);
     Ok(RawSet {
@@ -476,16 +432,8 @@ fn chain_lines(segs: &[(usize, u64, Point3, Point3)]) -> ReadResult<Vec<Chain>> 
             if segs[seg].0 < earliest.0 {
                 earliest = (segs[seg].0, ends[seg].0 == node);
             }
-            let next = if ends[seg].0 == node {
-                ends[seg].1
-            } else {
-                ends[seg].0
-            };
-            let p = if ends[seg].0 == node {
-                segs[seg].3
-            } else {
-                segs[seg].2
-            };
+            let next = if ends[seg].0 == node { ends[seg].1 } else { ends[seg].0 };
+            let p = if ends[seg].0 == node { segs[seg].3 } else { segs[seg].2 };
             node = next;
             if node == start {
                 break;

@@ -44,11 +44,7 @@ impl fmt::Display for Location {
             Location::File => Ok(()),
             Location::Line(l) => write!(f, "line {l}"),
             Location::LineCol(l, c) => write!(f, "line {l}, column {c}"),
-            Location::Entity {
-                kind,
-                handle,
-                index,
-            } => {
+            Location::Entity { kind, handle, index } => {
                 write!(f, "entity {index} ({kind}")?;
                 if *handle != 0 {
                     write!(f, ", handle {handle:X}")?;
@@ -101,9 +97,7 @@ pub enum ErrorKind {
     #[error("not UTF-8 text: {0}")]
     NotText(String),
     /// The format could not be told from the extension or the content.
-    #[error(
-        "cannot tell the format from the name or the content; accepted: {accepted} (or pass --format)"
-    )]
+    #[error("cannot tell the format from the name or the content; accepted: {accepted} (or pass --format)")]
     UnknownFormat {
         /// The list of formats.
         accepted: &'static str,
@@ -148,9 +142,7 @@ pub enum ErrorKind {
         count: usize,
     },
     /// A curve with too few distinct points.
-    #[error(
-        "{distinct} distinct point(s); an open curve needs at least 2 and a closed curve at least 3"
-    )]
+    #[error("{distinct} distinct point(s); an open curve needs at least 2 and a closed curve at least 3")]
     TooFewPoints {
         /// Distinct points found.
         distinct: usize,

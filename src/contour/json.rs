@@ -34,11 +34,7 @@ struct CurveDoc {
 }
 
 /// Reject unknown keys that do not start with `_`.
-fn check_keys(
-    extra: &BTreeMap<String, serde_json::Value>,
-    allowed: &'static str,
-    at: Location,
-) -> ReadResult<()> {
+fn check_keys(extra: &BTreeMap<String, serde_json::Value>, allowed: &'static str, at: Location) -> ReadResult<()> {
     match extra.keys().find(|k| !k.starts_with('_')) {
         Some(k) => Err(Located::new(
             at,
@@ -70,12 +66,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         .units
         .as_deref()
         .map(|u| {
-            u.parse::<LengthUnit>().map_err(|_| {
-                Located::new(
-                    Location::File,
-                    ErrorKind::UnknownUnit(text::truncate(u, 20)),
-                )
-            })
+            u.parse::<LengthUnit>()
+                .map_err(|_| Located::new(Location::File, ErrorKind::UnknownUnit(text::truncate(u, 20))))
         })
         .transpose()?;
     let mut budget = text::PointBudget::new(opts.limits.max_points);
@@ -92,11 +84,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         budget.take(c.points.len(), || at.clone())?;
         let mut rc = RawCurve::new(name, at);
         rc.closed = c.closed;
-        rc.points = c
-            .points
-            .iter()
-            .map(|p| Point3::new(p[0], p[1], p[2]))
-            .collect();
+        rc.points = c.points.iter().map(|p| Point3::new(p[0], p[1], p[2])).collect();
         curves.push(rc);
     }
     Ok(RawSet {

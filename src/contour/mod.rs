@@ -205,10 +205,7 @@ impl Source {
 
     /// The last path component.
     pub fn file_name(&self) -> &str {
-        self.display
-            .rsplit(['/', '\\'])
-            .next()
-            .unwrap_or(&self.display)
+        self.display.rsplit(['/', '\\']).next().unwrap_or(&self.display)
     }
 
     /// The file name without its extension.
@@ -234,9 +231,7 @@ pub struct NoIncludes;
 
 impl Includes for NoIncludes {
     fn load(&mut self, name: &str) -> Result<Vec<u8>, String> {
-        Err(format!(
-            "this input may not name other files (asked for '{name}')"
-        ))
+        Err(format!("this input may not name other files (asked for '{name}')"))
     }
 }
 
@@ -296,12 +291,7 @@ pub fn read(
 }
 
 /// Run one format's reader without validation.
-pub fn read_raw(
-    format: Format,
-    bytes: &[u8],
-    opts: &ReadOptions,
-    includes: &mut dyn Includes,
-) -> ReadResult<RawSet> {
+pub fn read_raw(format: Format, bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) -> ReadResult<RawSet> {
     match format {
         Format::Json => json::read(bytes, opts),
         Format::PointsCsv => table::read(bytes, opts, table::Kind::Points),

@@ -110,11 +110,7 @@ impl ContourSet {
             }
             let need = if c.closed { 3 } else { 2 };
             if c.points.len() < need {
-                return Err(format!(
-                    "curve {i} '{}' has {} points",
-                    c.name,
-                    c.points.len()
-                ));
+                return Err(format!("curve {i} '{}' has {} points", c.name, c.points.len()));
             }
             if let Some(p) = c.points.iter().position(|p| !p.is_finite()) {
                 return Err(format!("curve {i} '{}' point {p} is not finite", c.name));
@@ -122,10 +118,7 @@ impl ContourSet {
             for s in 0..c.segment_count() {
                 let (a, b) = c.segment(s);
                 if a == b {
-                    return Err(format!(
-                        "curve {i} '{}' segment {s} has zero length",
-                        c.name
-                    ));
+                    return Err(format!("curve {i} '{}' segment {s} has zero length", c.name));
                 }
             }
         }

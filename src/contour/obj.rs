@@ -4,9 +4,7 @@
 //! curve is named after the latest `o` or `g` statement. Faces and other statements are
 //! ignored (counted in a warning).
 
-use super::{
-    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
-};
+use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
 use crate::geom::Point3;
 
 /// Read OBJ `l` polylines.
@@ -27,9 +25,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             "v" => {
                 let mut c = [0.0; 3];
                 for (i, v) in c.iter_mut().enumerate() {
-                    let cell = it.next().ok_or_else(|| {
-                        Located::syntax(n, "a 'v' line needs 3 coordinates: v x y z")
-                    })?;
+                    let cell = it
+                        .next()
+                        .ok_or_else(|| Located::syntax(n, "a 'v' line needs 3 coordinates: v x y z"))?;
                     *v = text::number(cell, Location::LineCol(n, i + 2))?;
                 }
                 budget.take(1, || Location::Line(n))?;
@@ -41,7 +39,13 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 for tok in it {
                     let first = tok.split('/').next().unwrap_or("");
                     let i: i64 = first.parse().map_err(|_| {
-                        Located::syntax(n, format!("'{}' is not a vertex index; 'l' takes integers (1-based, or negative from the end)", text::truncate(tok, 20)))
+                        Located::syntax(
+                            n,
+                            format!(
+                                "'{}' is not a vertex index; 'l' takes integers (1-based, or negative from the end)",
+                                text::truncate(tok, 20)
+                            ),
+                        )
                     })?;
                     let k = if i > 0 {
                         i - 1
@@ -62,20 +66,13 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                     idx.push(k as usize);
                 }
                 if idx.len() < 2 {
-                    return Err(Located::syntax(
-                        n,
-                        "an 'l' element needs at least 2 vertex indices",
-                    ));
+                    return Err(Located::syntax(n, "an 'l' element needs at least 2 vertex indices"));
                 }
                 let closed = idx.len() > 3 && idx.first() == idx.last();
                 if closed {
                     idx.pop();
                 }
-                let cname = if name.is_empty() {
-                    String::new()
-                } else {
-                    name.clone()
-                };
+                let cname = if name.is_empty() { String::new() } else { name.clone() };
                 let mut rc = RawCurve::new(cname, Location::Line(n));
                 rc.closed = Some(closed);
                 rc.points = idx.iter().map(|&k| verts[k]).collect();

@@ -24,9 +24,7 @@
 //! Without a directive, a comment saying "measured down" or "1/N scale" sets `heights=down`
 //! or `scale=N`, with a warning saying so.
 
-use super::{
-    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
-};
+use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
 use crate::geom::{LengthUnit, Point3};
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -76,9 +74,7 @@ fn value(cell: &str, at: Location) -> ReadResult<Value> {
         if v[1] >= 12.0 || v[2] >= 8.0 {
             return Err(Located::new(
                 at,
-                ErrorKind::Syntax(format!(
-                    "'{c}': feet-inches-eighths need inches < 12 and eighths < 8"
-                )),
+                ErrorKind::Syntax(format!("'{c}': feet-inches-eighths need inches < 12 and eighths < 8")),
             ));
         }
         let inches = v[0] * 12.0 + v[1] + v[2] / 8.0;
@@ -163,9 +159,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             "scale" | "heights" => {}
             other => warnings.push(Warning {
                 at,
-                message: format!(
-                    "ignored directive '{other}' (offsets tables accept: units, scale, heights)"
-                ),
+                message: format!("ignored directive '{other}' (offsets tables accept: units, scale, heights)"),
             }),
         }
     }
@@ -181,7 +175,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             down_set = true;
             warnings.push(Warning {
                 at: Location::Line(n),
-                message: "heights are measured down (from the comment); z = -height. Override with '# flatloft: heights=up'".into(),
+                message:
+                    "heights are measured down (from the comment); z = -height. Override with '# flatloft: heights=up'"
+                        .into(),
             });
         }
         if !scale_set && let Some(s) = scale_phrase(&lower) {
@@ -242,13 +238,13 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 continue;
             }
             "height" | "heights" => block = Some(Block::Heights),
-            "width" | "widths" | "breadth" | "breadths" | "half-breadth" | "half-breadths"
-            | "halfbreadth" => block = Some(Block::Widths),
+            "width" | "widths" | "breadth" | "breadths" | "half-breadth" | "half-breadths" | "halfbreadth" => {
+                block = Some(Block::Widths)
+            }
             "angle" | "angles" => {
                 warnings.push(Warning {
                     at: Location::Line(n),
-                    message: "ignored the 'angle' row (rake angles are not used for contours)"
-                        .into(),
+                    message: "ignored the 'angle' row (rake angles are not used for contours)".into(),
                 });
                 block = None;
                 continue;
@@ -274,10 +270,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             return Err(Located::syntax(n, "empty line name in the second column"));
         }
         let key = label.to_ascii_lowercase();
-        let idx = match lines
-            .iter()
-            .position(|l| l.name.to_ascii_lowercase() == key)
-        {
+        let idx = match lines.iter().position(|l| l.name.to_ascii_lowercase() == key) {
             Some(i) => i,
             None => {
                 lines.push(Line {
@@ -296,8 +289,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         if let Some((prev, _)) = slot {
             return Err(Located::syntax(
                 n,
-                format!("line '{label}' appears twice in the {b:?} block (first on line {prev})")
-                    .to_lowercase(),
+                format!("line '{label}' appears twice in the {b:?} block (first on line {prev})").to_lowercase(),
             ));
         }
         *slot = Some((n, vals));
@@ -328,9 +320,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         if any_decimal {
             warnings.push(Warning {
                 at: Location::File,
-                message:
-                    "decimal values read as inches, the unit of the feet-inches-eighths values"
-                        .into(),
+                message: "decimal values read as inches, the unit of the feet-inches-eighths values".into(),
             });
         }
     }
@@ -400,10 +390,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         curves.push(rc);
     }
     if st.iter().all(|v| *v == Value::Missing) {
-        return Err(Located::syntax(
-            st_line,
-            "the station-position row has no values",
-        ));
+        return Err(Located::syntax(st_line, "the station-position row has no values"));
     }
     Ok(RawSet {
         name: None,
@@ -418,18 +405,12 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
 fn scale_phrase(lower: &str) -> Option<f64> {
     let i = lower.find("1/")?;
     let rest = &lower[i + 2..];
-    let digits: String = rest
-        .chars()
-        .take_while(|c| c.is_ascii_digit() || *c == '.')
-        .collect();
+    let digits: String = rest.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
     let after = rest[digits.len()..].trim_start();
     if !after.starts_with("scale") {
         return None;
     }
-    digits
-        .parse::<f64>()
-        .ok()
-        .filter(|s| *s > 0.0 && s.is_finite())
+    digits.parse::<f64>().ok().filter(|s| *s > 0.0 && s.is_finite())
 }
 
 #[cfg(test)]
@@ -460,10 +441,7 @@ mod tests {
     #[test]
     fn scale_phrases() {
         assert_eq!(scale_phrase("# measurements taken at 1/8 scale"), Some(8.0));
-        assert_eq!(
-            scale_phrase("# mm measured at 1/16 scale (250 mm = 4 m)"),
-            Some(16.0)
-        );
+        assert_eq!(scale_phrase("# mm measured at 1/16 scale (250 mm = 4 m)"), Some(16.0));
         assert_eq!(scale_phrase("# 1/2 inch"), None);
     }
 }

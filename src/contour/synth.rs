@@ -73,13 +73,7 @@ pub fn elliptic_cone_warped(
 /// Two or more curves on the tangent developable of a helix of radius `r` and pitch
 /// `2π·c`: `x(s, v) = h(s) + v·h'(s)/|h'(s)|`, one open curve per `v`, `points` points over
 /// `turns` turns. The rulings are the helix tangents; K ≡ 0.
-pub fn helix_tangent_developable(
-    r: f64,
-    c: f64,
-    vs: &[f64],
-    turns: f64,
-    points: usize,
-) -> ContourSet {
+pub fn helix_tangent_developable(r: f64, c: f64, vs: &[f64], turns: f64, points: usize) -> ContourSet {
     let curves = vs
         .iter()
         .map(|&v| {
@@ -219,13 +213,7 @@ pub fn skiff_lines(length: f64, stations: usize) -> Vec<(String, Vec<Point3>)> {
 
 /// A circular cylinder of `radius` about the z axis cut by `levels` planes that tilt more
 /// with height (`z = h·l + tilt·l·x`): closed, non-parallel sections of a developable surface.
-pub fn oblique_cylinder(
-    radius: f64,
-    spacing: f64,
-    tilt: f64,
-    levels: usize,
-    points: usize,
-) -> ContourSet {
+pub fn oblique_cylinder(radius: f64, spacing: f64, tilt: f64, levels: usize, points: usize) -> ContourSet {
     let curves = (0..levels)
         .map(|l| {
             let lf = l as f64;

@@ -12,9 +12,7 @@
 
 use std::collections::HashMap;
 
-use super::{
-    ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text,
-};
+use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
 use crate::geom::{LengthUnit, Point3};
 
 /// Which flavour of point table.
@@ -48,10 +46,7 @@ fn coord_column(name: &str) -> Option<(usize, Option<Result<LengthUnit, String>>
         .strip_prefix('_')
         .or_else(|| rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')))
         .or_else(|| rest.strip_prefix('[').and_then(|r| r.strip_suffix(']')))?;
-    Some((
-        axis,
-        Some(unit.parse::<LengthUnit>().map_err(|_| unit.to_string())),
-    ))
+    Some((axis, Some(unit.parse::<LengthUnit>().map_err(|_| unit.to_string()))))
 }
 
 struct Columns {
@@ -69,10 +64,7 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
         Kind::Points => (&["curve", "name", "contour_name"], POINTS_EXPECTED),
         Kind::Stations => (&["station", "level", "section", "frame"], STATIONS_EXPECTED),
     };
-    let lower: Vec<String> = cells
-        .iter()
-        .map(|c| c.trim().to_ascii_lowercase())
-        .collect();
+    let lower: Vec<String> = cells.iter().map(|c| c.trim().to_ascii_lowercase()).collect();
     let find = |names: &[&str]| lower.iter().position(|c| names.contains(&c.as_str()));
     let key = find(keys).ok_or_else(|| {
         Located::new(
@@ -96,10 +88,7 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
         match u {
             None => {}
             Some(Err(bad)) => {
-                return Err(Located::new(
-                    Location::Line(line),
-                    ErrorKind::UnknownUnit(bad),
-                ));
+                return Err(Located::new(Location::Line(line), ErrorKind::UnknownUnit(bad)));
             }
             Some(Ok(u)) => match unit {
                 Some(first) if first != u => {
@@ -146,9 +135,10 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
     for (line, k, v) in text::directives(src) {
         match k.as_str() {
             "units" | "unit" => {
-                directive_unit = Some(v.parse::<LengthUnit>().map_err(|_| {
-                    Located::new(Location::Line(line), ErrorKind::UnknownUnit(v.clone()))
-                })?)
+                directive_unit = Some(
+                    v.parse::<LengthUnit>()
+                        .map_err(|_| Located::new(Location::Line(line), ErrorKind::UnknownUnit(v.clone())))?,
+                )
             }
             other => warnings.push(Warning {
                 at: Location::Line(line),
@@ -220,10 +210,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
         }
         let mut key = cell(c.key).to_string();
         if key.is_empty() {
-            return Err(Located::syntax(
-                line,
-                format!("empty '{}' cell", c.key_name),
-            ));
+            return Err(Located::syntax(line, format!("empty '{}' cell", c.key_name)));
         }
         if let Some(ci) = c.contour {
             key = format!("{key}/{}", cell(ci));
@@ -292,9 +279,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
             if last_point.is_some_and(|q| p <= q) {
                 return Err(Located::syntax(
                     line,
-                    format!(
-                        "'point' {p} does not increase within '{key}'; list the points in order along the curve"
-                    ),
+                    format!("'point' {p} does not increase within '{key}'; list the points in order along the curve"),
                 ));
             }
             last_point = Some(p);
@@ -310,10 +295,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
         (Some(a), Some(b)) if a != b => {
             return Err(Located::new(
                 Location::File,
-                ErrorKind::MixedUnits {
-                    first: a,
-                    second: b,
-                },
+                ErrorKind::MixedUnits { first: a, second: b },
             ));
         }
         (a, b) => a.or(b),
@@ -352,12 +334,7 @@ mod tests {
 
     #[test]
     fn mixed_units_in_header() {
-        let e = read(
-            b"curve,x_mm,y_cm,z_mm\n",
-            &ReadOptions::default(),
-            Kind::Points,
-        )
-        .unwrap_err();
+        let e = read(b"curve,x_mm,y_cm,z_mm\n", &ReadOptions::default(), Kind::Points).unwrap_err();
         assert!(matches!(e.kind, ErrorKind::MixedUnits { .. }));
     }
 }

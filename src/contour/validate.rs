@@ -5,9 +5,7 @@
 //! count and zero length; self-intersection; consistent direction of neighbouring curves
 //! (reversed with a warning, as VTK does not); the point limit.
 
-use super::{
-    ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning,
-};
+use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
 use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Tolerance, Vec3};
 
 /// Tolerances of validation.
@@ -36,12 +34,10 @@ impl Default for ValidateOptions {
 }
 
 fn curve_at(i: usize, c: &RawCurve, point: Option<usize>) -> Location {
-    let line = point
-        .and_then(|p| c.lines.get(p).copied())
-        .or(match c.origin {
-            Location::Line(l) | Location::LineCol(l, _) => Some(l),
-            _ => None,
-        });
+    let line = point.and_then(|p| c.lines.get(p).copied()).or(match c.origin {
+        Location::Line(l) | Location::LineCol(l, _) => Some(l),
+        _ => None,
+    });
     match (&c.origin, point) {
         (Location::Entity { .. }, None) => c.origin.clone(),
         _ => Location::Curve {
@@ -54,11 +50,7 @@ fn curve_at(i: usize, c: &RawCurve, point: Option<usize>) -> Location {
 }
 
 /// Validate and convert to millimetres.
-pub fn validate(
-    raw: RawSet,
-    source: &Source,
-    opts: &ReadOptions,
-) -> Result<(ContourSet, Vec<Warning>), Located> {
+pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(ContourSet, Vec<Warning>), Located> {
     let vopts = &opts.validate;
     let mut warnings = raw.warnings;
     if raw.curves.len() < 2 {
@@ -151,23 +143,17 @@ pub fn validate(
             kept_idx.pop();
             warnings.push(Warning {
                 at: curve_at(i, &rc_named, None),
-                message: "closed curve repeated its first point at the end; dropped the repeat"
-                    .into(),
+                message: "closed curve repeated its first point at the end; dropped the repeat".into(),
             });
         }
         let need = if closed { 3 } else { 2 };
         if pts.len() == 1 && rc.points.len() > 1 {
-            return Err(Located::new(
-                curve_at(i, &rc_named, None),
-                ErrorKind::ZeroLength,
-            ));
+            return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::ZeroLength));
         }
         if pts.len() < need {
             return Err(Located::new(
                 curve_at(i, &rc_named, None),
-                ErrorKind::TooFewPoints {
-                    distinct: pts.len(),
-                },
+                ErrorKind::TooFewPoints { distinct: pts.len() },
             ));
         }
         let mut curve = Curve {
@@ -219,16 +205,10 @@ fn decide_closure(
         if n < 4 {
             return false;
         }
-        let max_seg = c
-            .points
-            .windows(2)
-            .map(|w| w[0].distance(w[1]))
-            .fold(0.0, f64::max);
+        let max_seg = c.points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, f64::max);
         c.points[0].distance(c.points[n - 1]) <= vopts.closure_gap_factor * max_seg
     };
-    let undecided: Vec<usize> = (0..curves.len())
-        .filter(|&i| curves[i].closed.is_none())
-        .collect();
+    let undecided: Vec<usize> = (0..curves.len()).filter(|&i| curves[i].closed.is_none()).collect();
     let guess = !undecided.is_empty() && undecided.iter().all(|&i| looks_closed(&curves[i]));
     if !undecided.is_empty() {
         warnings.push(Warning {
@@ -409,11 +389,7 @@ fn orient(curves: &mut [Curve], warnings: &mut Vec<Warning>) {
             // C-shaped curves (airfoils) whose two ends are close together.
             let (pa, pb) = (resample(a, ORIENT_SAMPLES), resample(b, ORIENT_SAMPLES));
             let same: f64 = pa.iter().zip(&pb).map(|(p, q)| p.distance(*q)).sum();
-            let swapped: f64 = pa
-                .iter()
-                .zip(pb.iter().rev())
-                .map(|(p, q)| p.distance(*q))
-                .sum();
+            let swapped: f64 = pa.iter().zip(pb.iter().rev()).map(|(p, q)| p.distance(*q)).sum();
             swapped < same
         };
         if reverse {
@@ -447,20 +423,13 @@ mod tests {
     fn segment_distance_cases() {
         let p = |x, y, z| Point3::new(x, y, z);
         assert_eq!(
-            segment_distance(
-                p(0., 0., 0.),
-                p(1., 0., 0.),
-                p(0.5, -1., 1.),
-                p(0.5, 1., 1.)
-            ),
+            segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(0.5, -1., 1.), p(0.5, 1., 1.)),
             1.0
         );
         assert_eq!(
             segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(2., 0., 0.), p(3., 0., 0.)),
             1.0
         );
-        assert!(
-            segment_distance(p(0., 0., 0.), p(1., 1., 0.), p(0., 1., 0.), p(1., 0., 0.)) < 1e-15
-        );
+        assert!(segment_distance(p(0., 0., 0.), p(1., 1., 0.), p(0., 1., 0.), p(1., 0., 0.)) < 1e-15);
     }
 }

@@ -51,13 +51,11 @@ impl Includes for FsIncludes {
             .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
         {
             return Err(
-                "only relative paths below the wing file's folder are accepted (no '..', no absolute path)"
-                    .into(),
+                "only relative paths below the wing file's folder are accepted (no '..', no absolute path)".into(),
             );
         }
         let path = self.base.join(rel);
-        let bytes =
-            read_limited(&path, self.limit).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = read_limited(&path, self.limit).map_err(|e| format!("{}: {e}", path.display()))?;
         if bytes.len() > self.limit {
             return Err(format!("over the size limit of {} bytes", self.limit));
         }

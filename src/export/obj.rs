@@ -93,10 +93,7 @@ pub fn write_flat(
     unit: LengthUnit,
 ) -> io::Result<()> {
     let s = 1.0 / unit.mm_per_unit();
-    writeln!(
-        w,
-        "# flatloft flattening, units {unit}; vt are the flat coordinates"
-    )?;
+    writeln!(w, "# flatloft flattening, units {unit}; vt are the flat coordinates")?;
     for p in positions {
         writeln!(
             w,

@@ -111,11 +111,18 @@ pub fn solve(
     let mut uv = init.to_vec();
     // ‖J − R‖² summed with cotangent weights is 2·Σ A‖J − R‖²: stop when it is negligible
     let area: f64 = (0..m.faces.len()).map(|f| m.face_area(f)).sum();
-    let negligible = 1e-24 * area;
-    let mut prev = f64::INFINITY;
+    let negligible = 1e-20 * area;
+    let mut accepted = f64::INFINITY;
     let mut energy = f64::INFINITY;
     let mut iterations = 0;
     let mut rots = vec![(1.0, 0.0); m.faces.len()];
+    // Anderson acceleration of the local/global fixed-point map (Peng, Deng, Zhang, Liu,
+    // "Anderson acceleration for geometry optimization and physics simulation", SIGGRAPH
+    // 2018), with their safeguard: an accelerated point that raises the energy is replaced by
+    // the plain step and the history is cleared.
+    let mut hist: std::collections::VecDeque<(Vec<f64>, Vec<f64>)> = std::collections::VecDeque::new();
+    let mut last: Option<(Vec<f64>, Vec<f64>)> = None; // previous (g, f)
+    let mut plain: Option<Vec<[f64; 2]>> = None;
     for it in 0..max_iters {
         iterations = it + 1;
         // local step
@@ -151,10 +158,18 @@ pub fn solve(
                 energy += weights[t] * cw[t][k] * ((du[0] - r[0]).powi(2) + (du[1] - r[1]).powi(2));
             }
         }
-        if (prev.is_finite() && (prev - energy).abs() <= tol * prev) || energy <= negligible {
+        if energy > accepted * (1.0 + 1e-12)
+            && let Some(p) = plain.take()
+        {
+            uv = p;
+            hist.clear();
+            last = None;
+            continue;
+        }
+        if (accepted.is_finite() && (accepted - energy).abs() <= tol * accepted) || energy <= negligible {
             break;
         }
-        prev = energy;
+        accepted = energy;
         // global step: L u = b
         let mut rhs = Mat::<f64>::zeros(nn, 2);
         let pinned = uv[pin];
@@ -185,17 +200,76 @@ pub fn solve(
             }
         }
         let sol = llt.solve(&rhs);
-        for (v, p) in uv.iter_mut().enumerate() {
-            if let Some(a) = idx(v) {
-                *p = [sol[(a, 0)], sol[(a, 1)]];
+        let g: Vec<f64> = (0..n)
+            .flat_map(|v| match idx(v) {
+                Some(a) => [sol[(a, 0)], sol[(a, 1)]],
+                None => uv[v],
+            })
+            .collect();
+        let xv: Vec<f64> = uv.iter().flat_map(|p| [p[0], p[1]]).collect();
+        let f: Vec<f64> = g.iter().zip(&xv).map(|(a, b)| a - b).collect();
+        if let Some((lg, lf)) = last.take() {
+            let dg: Vec<f64> = g.iter().zip(&lg).map(|(a, b)| a - b).collect();
+            let df: Vec<f64> = f.iter().zip(&lf).map(|(a, b)| a - b).collect();
+            hist.push_back((dg, df));
+            if hist.len() > ANDERSON_DEPTH {
+                hist.pop_front();
+            }
+        }
+        let next = anderson(&g, &f, &hist);
+        plain = Some(g.chunks(2).map(|c| [c[0], c[1]]).collect());
+        uv = next.chunks(2).map(|c| [c[0], c[1]]).collect();
+        last = Some((g, f));
+    }
+    Ok(Solved { uv, iterations, energy })
+}
+
+/// Residual pairs kept by the Anderson acceleration.
+const ANDERSON_DEPTH: usize = 5;
+
+/// The Anderson step `g − ΔG γ` with `γ = argmin ‖f − ΔF γ‖` (normal equations, regularised).
+fn anderson(g: &[f64], f: &[f64], hist: &std::collections::VecDeque<(Vec<f64>, Vec<f64>)>) -> Vec<f64> {
+    let k = hist.len();
+    if k == 0 {
+        return g.to_vec();
+    }
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut a = vec![vec![0.0; k + 1]; k];
+    for i in 0..k {
+        for j in 0..k {
+            a[i][j] = dot(&hist[i].1, &hist[j].1);
+        }
+        a[i][i] += 1e-12 * a[i][i].max(1e-300);
+        a[i][k] = dot(&hist[i].1, f);
+    }
+    // Gaussian elimination with partial pivoting on the k × k system
+    for c in 0..k {
+        let piv = (c..k)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap_or(c);
+        a.swap(c, piv);
+        if a[c][c].abs() < 1e-300 {
+            return g.to_vec();
+        }
+        for r in c + 1..k {
+            let fct = a[r][c] / a[c][c];
+            for x in c..=k {
+                a[r][x] -= fct * a[c][x];
             }
         }
     }
-    Ok(Solved {
-        uv,
-        iterations,
-        energy,
-    })
+    let mut gamma = vec![0.0; k];
+    for r in (0..k).rev() {
+        let s: f64 = (r + 1..k).map(|x| a[r][x] * gamma[x]).sum();
+        gamma[r] = (a[r][k] - s) / a[r][r];
+    }
+    let mut out = g.to_vec();
+    for (i, (dg, _)) in hist.iter().enumerate() {
+        for (o, d) in out.iter_mut().zip(dg) {
+            *o -= gamma[i] * d;
+        }
+    }
+    out
 }
 
 /// Tutte's embedding (uniform weights, boundary on a circle by arc length), a flip-free start
@@ -205,10 +279,7 @@ pub fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, FlattenErro
     let mut on_b = vec![usize::MAX; n];
     let mut cum = vec![0.0];
     for w in 0..boundary.len() {
-        let (a, b) = (
-            boundary[w] as usize,
-            boundary[(w + 1) % boundary.len()] as usize,
-        );
+        let (a, b) = (boundary[w] as usize, boundary[(w + 1) % boundary.len()] as usize);
         cum.push(cum[w] + m.positions[a].distance(m.positions[b]));
     }
     let total = *cum.last().expect("non-empty");

@@ -40,9 +40,7 @@ impl TriMesh {
                 )));
             }
             if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
-                return Err(FlattenError::NotADisk(format!(
-                    "face {fi} repeats a vertex"
-                )));
+                return Err(FlattenError::NotADisk(format!("face {fi} repeats a vertex")));
             }
         }
         let mut map: BTreeMap<[u32; 2], Vec<u32>> = BTreeMap::new();

@@ -49,9 +49,7 @@ pub struct Distortion {
 }
 
 fn angle2(u: [f64; 2], v: [f64; 2]) -> f64 {
-    (u[0] * v[1] - u[1] * v[0])
-        .abs()
-        .atan2(u[0] * v[0] + u[1] * v[1])
+    (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1])
 }
 
 /// Singular values of the 2×2 matrix [[a, b], [c, d]] (σ1 ≥ σ2 ≥ 0).
@@ -171,8 +169,7 @@ fn crossings(boundary: &[u32], uv: &[[f64; 2]]) -> usize {
     let lo = |s: usize| uv[seg(s).0][0].min(uv[seg(s).1][0]);
     let hi = |s: usize| uv[seg(s).0][0].max(uv[seg(s).1][0]);
     order.sort_by(|&a, &b| lo(a).total_cmp(&lo(b)));
-    let orient =
-        |o: [f64; 2], d: [f64; 2], x: [f64; 2]| d[0] * (x[1] - o[1]) - d[1] * (x[0] - o[0]);
+    let orient = |o: [f64; 2], d: [f64; 2], x: [f64; 2]| d[0] * (x[1] - o[1]) - d[1] * (x[0] - o[0]);
     let mut active: Vec<usize> = Vec::new();
     let mut count = 0;
     for &s in &order {

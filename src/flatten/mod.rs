@@ -43,15 +43,19 @@ pub struct FlattenOptions {
     pub tolerance: f64,
     /// Reweighting rounds of the minimax objective.
     pub minimax_rounds: usize,
+    /// ARAP weight of triangles on a seam shared with a neighbouring piece, relative to 1
+    /// elsewhere: seams keep their 3D lengths on both pieces, the strain goes inside.
+    pub seam_weight: f64,
 }
 
 impl FlattenOptions {
-    /// L2, 2000 iterations, relative tolerance 1e-12, 12 minimax rounds.
+    /// L2, 2000 iterations, relative tolerance 1e-12, 12 minimax rounds, seam weight 100.
     pub const DEFAULT: FlattenOptions = FlattenOptions {
         objective: Objective::L2,
         max_iterations: 2000,
         tolerance: 1e-12,
         minimax_rounds: 12,
+        seam_weight: 100.0,
     };
 }
 
@@ -97,9 +101,16 @@ pub struct Flat {
 }
 
 /// Flatten a disk mesh, from `init` when given (else Tutte's embedding).
-pub fn flatten(
+pub fn flatten(m: &TriMesh, init: Option<Vec<[f64; 2]>>, opts: &FlattenOptions) -> Result<Flat, FlattenError> {
+    flatten_weighted(m, init, vec![1.0; m.faces.len()], opts)
+}
+
+/// Flatten with per-triangle weights on the ARAP energy (heavier triangles stay closer to
+/// rigid; seams use this to keep their lengths).
+pub fn flatten_weighted(
     m: &TriMesh,
     init: Option<Vec<[f64; 2]>>,
+    mut weights: Vec<f64>,
     opts: &FlattenOptions,
 ) -> Result<Flat, FlattenError> {
     let disk = m.disk()?;
@@ -107,7 +118,6 @@ pub fn flatten(
         Some(u) => u,
         None => arap::tutte(m, &disk.boundary)?,
     };
-    let mut weights = vec![1.0; m.faces.len()];
     let mut s = arap::solve(m, &start, &weights, opts.max_iterations, opts.tolerance)?;
     let mut iterations = s.iterations;
     let mut dist = metrics::distortion(m, &disk, &s.uv);

@@ -7,8 +7,7 @@ use super::TriMesh;
 
 /// Read `v`/`f` of an OBJ file; an error names the line.
 pub fn read(bytes: &[u8], file: &str) -> Result<TriMesh, String> {
-    let text = std::str::from_utf8(bytes)
-        .map_err(|e| format!("{file}: not UTF-8 text (byte {})", e.valid_up_to()))?;
+    let text = std::str::from_utf8(bytes).map_err(|e| format!("{file}: not UTF-8 text (byte {})", e.valid_up_to()))?;
     let mut positions = Vec::new();
     let mut faces = Vec::new();
     for (n, line) in text.lines().enumerate() {
@@ -30,15 +29,13 @@ pub fn read(bytes: &[u8], file: &str) -> Result<TriMesh, String> {
             Some("f") => {
                 let mut idx = Vec::new();
                 for tok in it {
-                    let i: i64 =
-                        tok.split('/').next().unwrap_or("").parse().map_err(|_| {
-                            format!("{file}: line {n}: '{tok}' is not a vertex index")
-                        })?;
-                    let k = if i > 0 {
-                        i - 1
-                    } else {
-                        positions.len() as i64 + i
-                    };
+                    let i: i64 = tok
+                        .split('/')
+                        .next()
+                        .unwrap_or("")
+                        .parse()
+                        .map_err(|_| format!("{file}: line {n}: '{tok}' is not a vertex index"))?;
+                    let k = if i > 0 { i - 1 } else { positions.len() as i64 + i };
                     if k < 0 || k >= positions.len() as i64 {
                         return Err(format!(
                             "{file}: line {n}: vertex index {i} is out of range ({} vertices so far)",
@@ -48,9 +45,7 @@ pub fn read(bytes: &[u8], file: &str) -> Result<TriMesh, String> {
                     idx.push(k as u32);
                 }
                 if idx.len() < 3 {
-                    return Err(format!(
-                        "{file}: line {n}: a face needs at least 3 vertices"
-                    ));
+                    return Err(format!("{file}: line {n}: a face needs at least 3 vertices"));
                 }
                 for k in 1..idx.len() - 1 {
                     faces.push([idx[0], idx[k], idx[k + 1]]);
@@ -60,9 +55,7 @@ pub fn read(bytes: &[u8], file: &str) -> Result<TriMesh, String> {
         }
     }
     if faces.is_empty() {
-        return Err(format!(
-            "{file}: no 'f' faces: flatten needs a triangle mesh"
-        ));
+        return Err(format!("{file}: no 'f' faces: flatten needs a triangle mesh"));
     }
     Ok(TriMesh { positions, faces })
 }

@@ -6,7 +6,9 @@ use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
 
 use crate::skin::tessellate::Mesh;
 
-use super::{Flat, FlattenError, FlattenOptions, TriMesh, flatten};
+use rayon::prelude::*;
+
+use super::{Flat, FlattenError, FlattenOptions, TriMesh, flatten_weighted};
 
 /// One flattened strip.
 #[derive(Clone, Debug)]
@@ -56,14 +58,18 @@ impl StripPiece {
 }
 
 /// Flatten every strip of the skin mesh.
-pub fn flatten_strips(
-    mesh: &Mesh,
-    opts: &FlattenOptions,
-) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
-    mesh.strips
-        .iter()
-        .enumerate()
-        .map(|(k, faces)| piece(mesh, k, faces, opts).map_err(|e| (k, e)))
+pub fn flatten_strips(mesh: &Mesh, opts: &FlattenOptions) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
+    let strips = mesh.strips.len();
+    (0..strips)
+        .into_par_iter()
+        .map(|k| {
+            // the curves this piece shares with a neighbouring piece
+            let seams: Vec<u32> = [(k > 0).then_some(k as u32), (k + 1 < strips).then_some(k as u32 + 1)]
+                .into_iter()
+                .flatten()
+                .collect();
+            piece(mesh, k, &mesh.strips[k], &seams, opts).map_err(|e| (k, e))
+        })
         .collect()
 }
 
@@ -71,6 +77,7 @@ fn piece(
     mesh: &Mesh,
     k: usize,
     faces: &[[u32; 3]],
+    seams: &[u32],
     opts: &FlattenOptions,
 ) -> Result<StripPiece, FlattenError> {
     // local indexing, in order of first use (deterministic)
@@ -89,20 +96,30 @@ fn piece(
         positions: global.iter().map(|&g| mesh.positions[g as usize]).collect(),
         faces: lf,
     };
-    let mut on_curve: Vec<Option<u32>> =
-        global.iter().map(|&g| mesh.on_curve[g as usize]).collect();
+    let mut on_curve: Vec<Option<u32>> = global.iter().map(|&g| mesh.on_curve[g as usize]).collect();
     let mut cut_length = 0.0;
     if let Err(FlattenError::NotADisk(_)) = tm.disk() {
         let (path, len) = cut_path(&tm).ok_or_else(|| {
             FlattenError::NotADisk(
-                "an annular strip with no interior path between its two boundaries to cut along"
-                    .into(),
+                "an annular strip with no interior path between its two boundaries to cut along".into(),
             )
         })?;
         cut_along(&mut tm, &mut global, &mut on_curve, &path);
         cut_length = len;
     }
-    let flat = flatten(&tm, None, opts)?;
+    // triangles with an edge on a seam weigh more
+    let weights: Vec<f64> = tm
+        .faces
+        .iter()
+        .map(|f| {
+            let on_seam = (0..3).any(|e| {
+                let (a, b) = (on_curve[f[e] as usize], on_curve[f[(e + 1) % 3] as usize]);
+                a.is_some() && a == b && seams.contains(&a.unwrap_or(u32::MAX))
+            });
+            if on_seam { opts.seam_weight } else { 1.0 }
+        })
+        .collect();
+    let flat = flatten_weighted(&tm, None, weights, opts)?;
     Ok(StripPiece {
         strip: k,
         mesh: tm,
@@ -223,16 +240,8 @@ fn cut_path(m: &TriMesh) -> Option<(Vec<u32>, f64)> {
 }
 
 /// Duplicate the path's vertices for the faces on its left, so the annulus opens into a disk.
-fn cut_along(
-    m: &mut TriMesh,
-    global: &mut Vec<u32>,
-    on_curve: &mut Vec<Option<u32>>,
-    path: &[u32],
-) {
-    let on_path: BTreeSet<[u32; 2]> = path
-        .windows(2)
-        .map(|w| [w[0].min(w[1]), w[0].max(w[1])])
-        .collect();
+fn cut_along(m: &mut TriMesh, global: &mut Vec<u32>, on_curve: &mut Vec<Option<u32>>, path: &[u32]) {
+    let on_path: BTreeSet<[u32; 2]> = path.windows(2).map(|w| [w[0].min(w[1]), w[0].max(w[1])]).collect();
     let faces = m.faces.clone();
     // left face of each directed path edge a → b: the face with a → b in its CCW order
     let left_of = |a: u32, b: u32| {
@@ -251,9 +260,7 @@ fn cut_along(
         let Some(seed) = seed else {
             continue;
         };
-        let around: Vec<usize> = (0..faces.len())
-            .filter(|&f| faces[f].contains(&v))
-            .collect();
+        let around: Vec<usize> = (0..faces.len()).filter(|&f| faces[f].contains(&v)).collect();
         let mut sector = BTreeSet::from([seed]);
         let mut stack = vec![seed];
         while let Some(f) = stack.pop() {

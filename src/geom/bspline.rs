@@ -31,9 +31,7 @@ pub enum BSplineError {
         degree: usize,
     },
     /// Knot count does not match.
-    #[error(
-        "{knots} knots for {points} control points of degree {degree}; need points + degree + 1"
-    )]
+    #[error("{knots} knots for {points} control points of degree {degree}; need points + degree + 1")]
     KnotCount {
         /// Knots given.
         knots: usize,
@@ -56,12 +54,7 @@ pub enum BSplineError {
 impl BSpline {
     /// A validated B-spline. Pass an empty `weights` for a polynomial (non-rational) curve;
     /// weights that are all 1 are treated as polynomial.
-    pub fn new(
-        degree: usize,
-        knots: Vec<f64>,
-        control: Vec<Point3>,
-        weights: Vec<f64>,
-    ) -> Result<Self, BSplineError> {
+    pub fn new(degree: usize, knots: Vec<f64>, control: Vec<Point3>, weights: Vec<f64>) -> Result<Self, BSplineError> {
         if degree == 0 || degree > 15 {
             return Err(BSplineError::Degree(degree));
         }
@@ -90,9 +83,7 @@ impl BSpline {
         let weights = if weights.iter().all(|w| *w == 1.0) {
             Vec::new()
         } else {
-            if weights.len() != control.len()
-                || weights.iter().any(|w| !(w.is_finite() && *w > 0.0))
-            {
+            if weights.len() != control.len() || weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
                 return Err(BSplineError::Weights);
             }
             weights
@@ -195,11 +186,7 @@ impl BSpline {
             for j in (r..=p).rev() {
                 let i = j + k - p;
                 let denom = self.knots[i + p + 1 - r] - self.knots[i];
-                let alpha = if denom > 0.0 {
-                    (u - self.knots[i]) / denom
-                } else {
-                    0.0
-                };
+                let alpha = if denom > 0.0 { (u - self.knots[i]) / denom } else { 0.0 };
                 d[j] = (
                     d[j - 1].0 * (1.0 - alpha) + d[j].0 * alpha,
                     d[j - 1].1 * (1.0 - alpha) + d[j].1 * alpha,
@@ -214,12 +201,7 @@ impl BSpline {
     /// span). Every distinct knot in the domain is a sample, so corners at multiple knots are kept.
     pub fn sample(&self, tol: f64, max_depth: u32) -> Vec<(f64, Point3)> {
         let (a, b) = self.domain();
-        let mut breaks: Vec<f64> = self
-            .knots
-            .iter()
-            .copied()
-            .filter(|k| *k >= a && *k <= b)
-            .collect();
+        let mut breaks: Vec<f64> = self.knots.iter().copied().filter(|k| *k >= a && *k <= b).collect();
         breaks.dedup();
         let mut out = vec![(a, self.eval(a))];
         for w in breaks.windows(2) {
@@ -236,16 +218,7 @@ impl BSpline {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn refine(
-        &self,
-        u0: f64,
-        p0: Point3,
-        u1: f64,
-        p1: Point3,
-        tol: f64,
-        depth: u32,
-        out: &mut Vec<(f64, Point3)>,
-    ) {
+    fn refine(&self, u0: f64, p0: Point3, u1: f64, p1: Point3, tol: f64, depth: u32, out: &mut Vec<(f64, Point3)>) {
         let um = 0.5 * (u0 + u1);
         let pm = self.eval(um);
         if depth > 0 && distance_to_segment(pm, p0, p1) > tol {
@@ -329,10 +302,7 @@ mod tests {
         );
         assert_eq!(
             BSpline::new(3, vec![0.; 6], p, vec![]),
-            Err(BSplineError::TooFewControlPoints {
-                points: 2,
-                degree: 3
-            })
+            Err(BSplineError::TooFewControlPoints { points: 2, degree: 3 })
         );
     }
 }

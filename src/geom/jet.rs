@@ -95,10 +95,7 @@ impl Jet {
 
 impl Scalar for Jet {
     fn cst(v: f64) -> Self {
-        Jet {
-            v,
-            ..Jet::default()
-        }
+        Jet { v, ..Jet::default() }
     }
     fn val(self) -> f64 {
         self.v
@@ -171,19 +168,13 @@ impl Neg for Jet {
 impl Add<f64> for Jet {
     type Output = Jet;
     fn add(self, o: f64) -> Jet {
-        Jet {
-            v: self.v + o,
-            ..self
-        }
+        Jet { v: self.v + o, ..self }
     }
 }
 impl Sub<f64> for Jet {
     type Output = Jet;
     fn sub(self, o: f64) -> Jet {
-        Jet {
-            v: self.v - o,
-            ..self
-        }
+        Jet { v: self.v - o, ..self }
     }
 }
 impl Mul<f64> for Jet {

@@ -65,10 +65,7 @@ impl FromStr for LengthUnit {
             "m" | "meter" | "metre" | "meters" | "metres" => Ok(Self::M),
             "in" | "inch" | "inches" | "\"" => Ok(Self::In),
             "ft" | "foot" | "feet" | "'" => Ok(Self::Ft),
-            other => Err(format!(
-                "unknown length unit '{other}'; accepted: {}",
-                Self::accepted()
-            )),
+            other => Err(format!("unknown length unit '{other}'; accepted: {}", Self::accepted())),
         }
     }
 }

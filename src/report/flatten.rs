@@ -81,13 +81,7 @@ pub struct Piece {
 }
 
 /// Report entry of a flattened piece; areas converted with `to_unit` (model unit per mm).
-pub fn piece(
-    id: String,
-    strip: Option<[usize; 2]>,
-    flat: &Flat,
-    faces: usize,
-    to_unit: f64,
-) -> Piece {
+pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, to_unit: f64) -> Piece {
     let d = &flat.distortion;
     let r = |v: f64| round(v, 9);
     let a = to_unit * to_unit;

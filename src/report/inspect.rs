@@ -171,11 +171,7 @@ impl FileSummary {
                 c.points,
                 if c.closed { "closed" } else { "open" },
                 c.length,
-                if c.exact_spline {
-                    "  (exact spline)"
-                } else {
-                    ""
-                }
+                if c.exact_spline { "  (exact spline)" } else { "" }
             );
         }
         for wmsg in &self.warnings {

@@ -175,19 +175,13 @@ pub fn build(
             })
             .collect(),
         pieces: pieces_report(pieces, to_unit),
-        timings_ms: timings_ms
-            .into_iter()
-            .map(|(k, v)| (k, round(v, 3)))
-            .collect(),
+        timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
         warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
     }
 }
 
 /// Report entries of the strip pieces, with the seam mismatch against each neighbour.
-fn pieces_report(
-    pieces: &[crate::flatten::strip::StripPiece],
-    to_unit: f64,
-) -> Vec<super::flatten::Piece> {
+fn pieces_report(pieces: &[crate::flatten::strip::StripPiece], to_unit: f64) -> Vec<super::flatten::Piece> {
     pieces
         .iter()
         .enumerate()

@@ -106,9 +106,7 @@ pub fn gauss_bonnet(p: &Patch) -> f64 {
 
 /// Solid angle of the spherical triangle of unit vectors a, b, c (signed).
 pub fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> f64 {
-    2.0 * a
-        .dot(b.cross(c))
-        .atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
+    2.0 * a.dot(b.cross(c)).atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
 }
 
 /// (∫∫K dA, ∫∫|K| dA) of a patch from its Gauss image on a barycentric grid of `r` steps.
@@ -125,11 +123,7 @@ pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
     let (mut signed, mut abs) = (0.0, 0.0);
     for i in 0..r {
         for j in 0..r - i {
-            let (a, b, c) = (
-                normals[idx(i, j)],
-                normals[idx(i + 1, j)],
-                normals[idx(i, j + 1)],
-            );
+            let (a, b, c) = (normals[idx(i, j)], normals[idx(i + 1, j)], normals[idx(i, j + 1)]);
             let o = solid_angle(a, b, c);
             signed += o;
             abs += o.abs();

@@ -55,10 +55,7 @@ impl SmoothCurve {
             if !interior {
                 continue;
             }
-            let (a, b) = (
-                at(k as isize) - at(k as isize - 1),
-                at(k as isize + 1) - at(k as isize),
-            );
+            let (a, b) = (at(k as isize) - at(k as isize - 1), at(k as isize + 1) - at(k as isize));
             let ang = a.angle_between(b);
             *corner = ang > corner_angle;
         }
@@ -141,10 +138,7 @@ impl SmoothCurve {
         let h01 = s2 * 3.0 - s3 * 2.0;
         let h10 = s3 - s2 * 2.0 + s;
         let h11 = s3 - s2;
-        V3::cst(g.p0).scale(h00)
-            + V3::cst(g.p1).scale(h01)
-            + V3::cst(g.m0).scale(h10)
-            + V3::cst(g.m1).scale(h11)
+        V3::cst(g.p0).scale(h00) + V3::cst(g.p1).scale(h01) + V3::cst(g.m0).scale(h10) + V3::cst(g.m1).scale(h11)
     }
 
     /// Position as a point.
@@ -159,10 +153,7 @@ impl SmoothCurve {
             + g.p1 * (6.0 * s - 6.0 * s * s)
             + g.m0 * (3.0 * s * s - 4.0 * s + 1.0)
             + g.m1 * (3.0 * s * s - 2.0 * s);
-        let d2 = g.p0 * (12.0 * s - 6.0)
-            + g.p1 * (6.0 - 12.0 * s)
-            + g.m0 * (6.0 * s - 4.0)
-            + g.m1 * (6.0 * s - 2.0);
+        let d2 = g.p0 * (12.0 * s - 6.0) + g.p1 * (6.0 - 12.0 * s) + g.m0 * (6.0 * s - 4.0) + g.m1 * (6.0 * s - 2.0);
         (d1, d2)
     }
 

@@ -36,10 +36,7 @@ fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
 
 /// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
 fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
-    let d = match (
-        up.and_then(Vec3::try_normalize),
-        down.and_then(Vec3::try_normalize),
-    ) {
+    let d = match (up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) {
         (Some(u), Some(w)) => u - w,
         (Some(u), None) => u,
         (None, Some(w)) => -w,
@@ -117,9 +114,7 @@ fn closest_dirs(lat: &Lattice) -> Fans {
             .map(|s| other.and_then(|o| (closest(&dense[o], s.p) - s.p).try_normalize()))
             .collect()
     };
-    let up = (0..lat.len())
-        .map(|k| dirs(k, (k < last).then_some(k + 1)))
-        .collect();
+    let up = (0..lat.len()).map(|k| dirs(k, (k < last).then_some(k + 1))).collect();
     let down = (0..lat.len()).map(|k| dirs(k, k.checked_sub(1))).collect();
     Fans { up, down }
 }

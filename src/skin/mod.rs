@@ -59,10 +59,7 @@ impl SkinOptions {
         correspondence: Correspondence::Joint,
         max_sweeps: 20,
         gauss_image_steps: 8,
-        mesh_tolerance: crate::geom::Tolerance {
-            abs_mm: 0.0,
-            rel: 5e-4,
-        },
+        mesh_tolerance: crate::geom::Tolerance { abs_mm: 0.0, rel: 5e-4 },
         max_mesh_steps: 12,
         max_fold_angle: std::f64::consts::FRAC_PI_3,
         crease_angle: std::f64::consts::FRAC_PI_6,
@@ -151,9 +148,7 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let ok: Vec<optimize::Admissible> = (0..strips)
         .map(|k| optimize::Admissible::new(&lat, k, &n1, opts.max_fold_angle))
         .collect();
-    let arc_paths = (0..strips)
-        .map(|k| optimize::arclength_path(&lat, k))
-        .collect();
+    let arc_paths = (0..strips).map(|k| optimize::arclength_path(&lat, k)).collect();
     let arc = optimize::score(&lat, arc_paths, &n1, &ok);
     let ind = optimize::score(&lat, optimize::independent(&lat, &n1, &ok), &n1, &ok);
     let start = if arc.better_than(&ind) {
@@ -174,22 +169,15 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let per_strip: Vec<(f64, f64)> = (0..strips)
         .into_par_iter()
         .map(|k| {
-            chosen.paths[k]
-                .triangles()
-                .into_iter()
-                .fold((0.0, 0.0), |(s, a), t| {
-                    let (ds, da) =
-                        curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps);
-                    (s + ds, a + da)
-                })
+            chosen.paths[k].triangles().into_iter().fold((0.0, 0.0), |(s, a), t| {
+                let (ds, da) = curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps);
+                (s + ds, a + da)
+            })
         })
         .collect();
     let signed: f64 = per_strip.iter().map(|x| x.0).sum();
     let abs: f64 = per_strip.iter().map(|x| x.1).sum();
-    let (g1, interp) = rayon::join(
-        || g1_jump(&lat, &chosen),
-        || interpolation_error(&lat, &chosen),
-    );
+    let (g1, interp) = rayon::join(|| g1_jump(&lat, &chosen), || interpolation_error(&lat, &chosen));
     Ok(Skin {
         energies: Energies {
             joint: joint_energy,
@@ -264,16 +252,8 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
         if lat.creases[k] {
             continue; // joined G0 by design
         }
-        let lower: Vec<Tri> = tris[k]
-            .iter()
-            .copied()
-            .filter(|t| t.step == Step::A)
-            .collect();
-        let upper: Vec<Tri> = tris[k - 1]
-            .iter()
-            .copied()
-            .filter(|t| t.step == Step::B)
-            .collect();
+        let lower: Vec<Tri> = tris[k].iter().copied().filter(|t| t.step == Step::A).collect();
+        let upper: Vec<Tri> = tris[k - 1].iter().copied().filter(|t| t.step == Step::B).collect();
         let m = lat.count(k);
         for a in &lower {
             let Some(b) = upper.iter().find(|b| b.j % m == a.i % m) else {
@@ -303,9 +283,7 @@ fn interpolation_error(lat: &Lattice, s: &optimize::Scored) -> f64 {
             let segs = c.segments() as f64;
             let (lo, hi) = (u0.min(u1), u0.max(u1));
             // input points inside the edge (integer parameters), and a few interior points
-            let mut us: Vec<f64> = ((lo.ceil() as i64)..=(hi.floor() as i64))
-                .map(|x| x as f64)
-                .collect();
+            let mut us: Vec<f64> = ((lo.ceil() as i64)..=(hi.floor() as i64)).map(|x| x as f64).collect();
             us.extend([0.25, 0.5, 0.75].iter().map(|f| lo + f * (hi - lo)));
             for u in us {
                 let tt = (u - u0) / (u1 - u0);

@@ -112,27 +112,26 @@ impl StripCosts {
             n: nu[j % n],
         };
         // contour edges (forward), their κ_g integrals and unit end tangents
-        let contour =
-            |c: usize, count: usize, corner: &dyn Fn(usize) -> Corner| -> Vec<(f64, Vec3, Vec3)> {
-                let edges = if closed { count } else { count - 1 };
-                (0..edges)
-                    .map(|i| {
-                        let e = Edge::Contour {
-                            curve: &lat.curves[c],
-                            u0: lat.u(c, i),
-                            u1: lat.u(c, i + 1),
-                            a: corner(i),
-                            b: corner(i + 1),
-                        };
-                        let (t0, t1) = edge_end_tangents(&e);
-                        (
-                            edge_geodesic_curvature(&e),
-                            t0.normalize_or_zero(),
-                            t1.normalize_or_zero(),
-                        )
-                    })
-                    .collect()
-            };
+        let contour = |c: usize, count: usize, corner: &dyn Fn(usize) -> Corner| -> Vec<(f64, Vec3, Vec3)> {
+            let edges = if closed { count } else { count - 1 };
+            (0..edges)
+                .map(|i| {
+                    let e = Edge::Contour {
+                        curve: &lat.curves[c],
+                        u0: lat.u(c, i),
+                        u1: lat.u(c, i + 1),
+                        a: corner(i),
+                        b: corner(i + 1),
+                    };
+                    let (t0, t1) = edge_end_tangents(&e);
+                    (
+                        edge_geodesic_curvature(&e),
+                        t0.normalize_or_zero(),
+                        t1.normalize_or_zero(),
+                    )
+                })
+                .collect()
+        };
         let ep = contour(k, m, &cl);
         let eq = contour(k + 1, n, &cu);
         // bridges p_i → q_j
@@ -188,13 +187,7 @@ impl StripCosts {
     /// Costs of strip `k` where each triangle's corner normals come from its own bridges (the
     /// local rulings) combined with the neighbouring strips' current fan directions
     /// (`fans`): a strip re-solved this way sees the coupling through the curves it shares.
-    pub fn local(
-        lat: &Lattice,
-        k: usize,
-        f: &frames::Fans,
-        fallback: &frames::Normals,
-        ok: &Admissible,
-    ) -> Self {
+    pub fn local(lat: &Lattice, k: usize, f: &frames::Fans, fallback: &frames::Normals, ok: &Admissible) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let rows_a = if closed { m } else { m - 1 };
         let cols_b = if closed { n } else { n - 1 };
@@ -204,11 +197,7 @@ impl StripCosts {
             frames::normal_from(
                 s.t,
                 up,
-                if lat.creases[k] {
-                    None
-                } else {
-                    f.down[k][i % m]
-                },
+                if lat.creases[k] { None } else { f.down[k][i % m] },
                 fallback.above[k][i % m],
             )
         };
@@ -216,11 +205,7 @@ impl StripCosts {
             let s = &lat.samples[k + 1][j % n];
             frames::normal_from(
                 s.t,
-                if lat.creases[k + 1] {
-                    None
-                } else {
-                    f.up[k + 1][j % n]
-                },
+                if lat.creases[k + 1] { None } else { f.up[k + 1][j % n] },
                 down,
                 fallback.below[k + 1][j % n],
             )
@@ -235,11 +220,7 @@ impl StripCosts {
             .into_par_iter()
             .map(|x| {
                 let (i, j) = (x / n, x % n);
-                let t = Tri {
-                    step: Step::A,
-                    i,
-                    j,
-                };
+                let t = Tri { step: Step::A, i, j };
                 if !ok.get(t) {
                     return 0.0;
                 }
@@ -254,11 +235,7 @@ impl StripCosts {
             .into_par_iter()
             .map(|x| {
                 let (i, j) = (x / cols_b, x % cols_b);
-                let t = Tri {
-                    step: Step::B,
-                    i,
-                    j,
-                };
+                let t = Tri { step: Step::B, i, j };
                 if !ok.get(t) {
                     return 0.0;
                 }
@@ -302,12 +279,7 @@ impl StripCosts {
 }
 
 /// Shortest lattice path from `start` over `rows × cols` steps (A moves rows, B columns).
-fn shortest(
-    costs: &StripCosts,
-    start: (usize, usize),
-    rows: usize,
-    cols: usize,
-) -> (f64, StripPath) {
+fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize) -> (f64, StripPath) {
     let w = cols + 1;
     let mut d = vec![f64::INFINITY; (rows + 1) * w];
     let mut from = vec![0u8; (rows + 1) * w]; // 1 = came by A, 2 = by B
@@ -320,12 +292,7 @@ fn shortest(
             }
             let (i, j) = (start.0 + r, start.1 + c);
             if r < rows {
-                let v = here
-                    + costs.cost(Tri {
-                        step: Step::A,
-                        i,
-                        j,
-                    });
+                let v = here + costs.cost(Tri { step: Step::A, i, j });
                 let slot = (r + 1) * w + c;
                 if v < d[slot] {
                     d[slot] = v;
@@ -333,12 +300,7 @@ fn shortest(
                 }
             }
             if c < cols {
-                let v = here
-                    + costs.cost(Tri {
-                        step: Step::B,
-                        i,
-                        j,
-                    });
+                let v = here + costs.cost(Tri { step: Step::B, i, j });
                 let slot = r * w + c + 1;
                 if v < d[slot] {
                     d[slot] = v;
@@ -389,22 +351,10 @@ pub fn brute_force(costs: &StripCosts) -> f64 {
         }
         let mut best = f64::INFINITY;
         if i < m - 1 {
-            best = best.min(
-                c.cost(Tri {
-                    step: Step::A,
-                    i,
-                    j,
-                }) + go(c, i + 1, j, m, n),
-            );
+            best = best.min(c.cost(Tri { step: Step::A, i, j }) + go(c, i + 1, j, m, n));
         }
         if j < n - 1 {
-            best = best.min(
-                c.cost(Tri {
-                    step: Step::B,
-                    i,
-                    j,
-                }) + go(c, i, j + 1, m, n),
-            );
+            best = best.min(c.cost(Tri { step: Step::B, i, j }) + go(c, i, j + 1, m, n));
         }
         best
     }
@@ -460,8 +410,7 @@ pub fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
     let (mut r, mut c) = (0, 0);
     let mut steps = Vec::with_capacity(rows + cols);
     while r < rows || c < cols {
-        let step = if r == rows || (c < cols && frac(&fp, s0p, r + 1, m) > frac(&fq, s0q, c + 1, n))
-        {
+        let step = if r == rows || (c < cols && frac(&fp, s0p, r + 1, m) > frac(&fq, s0q, c + 1, n)) {
             Step::B
         } else {
             Step::A
@@ -537,18 +486,12 @@ impl Scored {
 
     /// Ordering of assemblies: fewer folds first, then lower energy.
     pub fn better_than(&self, other: &Scored) -> bool {
-        self.folds < other.folds
-            || (self.folds == other.folds && self.energy < other.energy * (1.0 - 1e-12))
+        self.folds < other.folds || (self.folds == other.folds && self.energy < other.energy * (1.0 - 1e-12))
     }
 }
 
 /// Score an assembly with the normals derived from it (the "true" energy).
-pub fn score(
-    lat: &Lattice,
-    paths: Vec<StripPath>,
-    fallback: &frames::Normals,
-    ok: &[Admissible],
-) -> Scored {
+pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &frames::Normals, ok: &[Admissible]) -> Scored {
     let all: Vec<usize> = (0..paths.len()).collect();
     score_strips(lat, paths, fallback, ok, &all, None)
 }
@@ -595,16 +538,7 @@ fn score_strips(
 /// Independent per-strip optima with N1 normals.
 pub fn independent(lat: &Lattice, n1: &frames::Normals, ok: &[Admissible]) -> Vec<StripPath> {
     (0..lat.len() - 1)
-        .map(|k| {
-            dp(&StripCosts::new(
-                lat,
-                k,
-                &n1.above[k],
-                &n1.below[k + 1],
-                &ok[k],
-            ))
-            .1
-        })
+        .map(|k| dp(&StripCosts::new(lat, k, &n1.above[k], &n1.below[k + 1], &ok[k])).1)
         .collect()
 }
 

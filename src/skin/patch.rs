@@ -106,13 +106,7 @@ impl<'a> Edge<'a> {
     /// The same edge traversed the other way.
     pub fn reversed(&self) -> Edge<'a> {
         match *self {
-            Edge::Contour {
-                curve,
-                u0,
-                u1,
-                a,
-                b,
-            } => Edge::Contour {
+            Edge::Contour { curve, u0, u1, a, b } => Edge::Contour {
                 curve,
                 u0: u1,
                 u1: u0,
@@ -135,13 +129,7 @@ impl<'a> Edge<'a> {
                 let der = contour_derivative(curve, seg, s).scale(S::cst(du));
                 (pos, der)
             }
-            Edge::Bridge { a, b, .. } => hermite(
-                V3::cst(a.p.0),
-                V3::cst(a.n),
-                V3::cst(b.p.0),
-                V3::cst(b.n),
-                t,
-            ),
+            Edge::Bridge { a, b, .. } => hermite(V3::cst(a.p.0), V3::cst(a.n), V3::cst(b.p.0), V3::cst(b.n), t),
         }
     }
 
@@ -161,9 +149,7 @@ impl<'a> Edge<'a> {
                     + b.p.0 * (3.0 * t2 - 2.0 * t3)
                     + m0 * (t3 - 2.0 * t2 + t)
                     + m1 * (t3 - t2);
-                let d1 = chord * (6.0 * t - 6.0 * t2)
-                    + m0 * (3.0 * t2 - 4.0 * t + 1.0)
-                    + m1 * (3.0 * t2 - 2.0 * t);
+                let d1 = chord * (6.0 * t - 6.0 * t2) + m0 * (3.0 * t2 - 4.0 * t + 1.0) + m1 * (3.0 * t2 - 2.0 * t);
                 let d2 = chord * (6.0 - 12.0 * t) + m0 * (6.0 * t - 4.0) + m1 * (6.0 * t - 2.0);
                 (pos, d1, d2)
             }

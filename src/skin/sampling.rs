@@ -37,14 +37,8 @@ impl SamplingOptions {
     /// 10°, 0.1 % of the model size, 5 % of the model size, 4 intervals, ratio 3.
     pub const DEFAULT: SamplingOptions = SamplingOptions {
         max_turn: 10.0 * std::f64::consts::PI / 180.0,
-        chord_tolerance: Tolerance {
-            abs_mm: 0.0,
-            rel: 1e-3,
-        },
-        max_spacing: Tolerance {
-            abs_mm: 0.0,
-            rel: 0.05,
-        },
+        chord_tolerance: Tolerance { abs_mm: 0.0, rel: 1e-3 },
+        max_spacing: Tolerance { abs_mm: 0.0, rel: 0.05 },
         min_intervals: 4,
         max_ratio: 3.0,
         steps_per_segment: 16,
@@ -212,9 +206,9 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
     // enough intervals: split the longest until the minimum is reached
     let min_int = opts.min_intervals.max(if c.is_closed() { 3 } else { 1 });
     while chosen.len() - 1 < min_int {
-        let Some(w) = (0..chosen.len() - 1).max_by(|&a, &b| {
-            (d[chosen[a + 1]].s - d[chosen[a]].s).total_cmp(&(d[chosen[b + 1]].s - d[chosen[b]].s))
-        }) else {
+        let Some(w) = (0..chosen.len() - 1)
+            .max_by(|&a, &b| (d[chosen[a + 1]].s - d[chosen[a]].s).total_cmp(&(d[chosen[b + 1]].s - d[chosen[b]].s)))
+        else {
             break;
         };
         let (a, b) = (chosen[w], chosen[w + 1]);

@@ -120,10 +120,7 @@ fn grid_point(p: &Patch, a: usize, b: usize, r: usize) -> (Point3, Vec3) {
     let on_edge = |e: usize, t: f64| -> (Point3, Vec3) {
         let edge = &p.edges[e];
         let (pos, d1, _) = edge.derivs(t);
-        (
-            Point3(pos),
-            edge.fence(t, crate::geom::V3::<f64>::cst(d1)).val(),
-        )
+        (Point3(pos), edge.fence(t, crate::geom::V3::<f64>::cst(d1)).val())
     };
     match (a, b) {
         (0, 0) => (p.corners[0].p, p.corners[0].n),
@@ -146,9 +143,7 @@ fn grid_key(k: usize, ti: usize, t: Tri, a: usize, b: usize, r: usize, m: usize,
     let (i, j) = (t.i, t.j);
     let corner_lo = |x: usize| Key::Corner(lo, (x % m) as u32);
     let corner_up = |x: usize| Key::Corner(up, (x % n) as u32);
-    let bridge = |x: usize, y: usize, step: usize| {
-        Key::Bridge(k as u32, (x % m) as u32, (y % n) as u32, step as u32)
-    };
+    let bridge = |x: usize, y: usize, step: usize| Key::Bridge(k as u32, (x % m) as u32, (y % n) as u32, step as u32);
     match t.step {
         Step::A => match (a, b) {
             (0, 0) => corner_lo(i),

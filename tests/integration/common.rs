@@ -35,12 +35,7 @@ pub fn read_bytes(name: &str, body: &[u8], opts: &ReadOptions) -> Result<Parsed,
 pub fn read_path(path: &std::path::Path, opts: &ReadOptions) -> Result<Parsed, ContourError> {
     let bytes = std::fs::read(path).expect("test file readable");
     let mut inc = FsIncludes::beside(path, 1 << 26);
-    contour::read(
-        &bytes,
-        &Source::new(path.display().to_string()),
-        opts,
-        &mut inc,
-    )
+    contour::read(&bytes, &Source::new(path.display().to_string()), opts, &mut inc)
 }
 
 /// Options forcing a format.

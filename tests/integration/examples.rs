@@ -40,11 +40,7 @@ fn every_bundled_example_reads_with_its_format() {
     }
     assert_eq!(seen, expect.len(), "one example per format");
     let formats: std::collections::BTreeSet<&str> = expect.values().map(|v| v.0.name()).collect();
-    assert_eq!(
-        formats.len(),
-        Format::ALL.len(),
-        "every format has an example"
-    );
+    assert_eq!(formats.len(), Format::ALL.len(), "every format has an example");
 }
 
 #[test]

@@ -19,12 +19,7 @@ fn grid(f: impl Fn(f64, f64) -> [f64; 3], nu: usize, nv: usize) -> TriMesh {
     let mut faces = Vec::new();
     for i in 0..nu - 1 {
         for j in 0..nv - 1 {
-            let (a, b, c, d) = (
-                i * nv + j,
-                (i + 1) * nv + j,
-                (i + 1) * nv + j + 1,
-                i * nv + j + 1,
-            );
+            let (a, b, c, d) = (i * nv + j, (i + 1) * nv + j, (i + 1) * nv + j + 1, i * nv + j + 1);
             let q = [a, b, c, d].map(|x| x as u32);
             if (i + j) % 2 == 0 {
                 faces.push([q[0], q[1], q[2]]);
@@ -50,13 +45,7 @@ fn band() -> TriMesh {
 #[test]
 fn developable_grids_unroll_exactly() {
     let cyl = grid(
-        |u, v| {
-            [
-                (u * 2.0 * PI / 3.0).cos(),
-                (u * 2.0 * PI / 3.0).sin(),
-                0.5 * v,
-            ]
-        },
+        |u, v| [(u * 2.0 * PI / 3.0).cos(), (u * 2.0 * PI / 3.0).sin(), 0.5 * v],
         61,
         16,
     );
@@ -135,16 +124,9 @@ fn topologies_that_are_not_disks_are_refused_with_what_was_found() {
         faces: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
     };
     let e = flatten::flatten(&tet, None, &FlattenOptions::default()).unwrap_err();
-    assert!(
-        matches!(&e, FlattenError::NotADisk(m) if m.contains("closed")),
-        "{e}"
-    );
+    assert!(matches!(&e, FlattenError::NotADisk(m) if m.contains("closed")), "{e}");
     // an annulus: a cylinder all the way round
-    let mut ring = grid(
-        |u, v| [(u * 2.0 * PI).cos(), (u * 2.0 * PI).sin(), v],
-        13,
-        3,
-    );
+    let mut ring = grid(|u, v| [(u * 2.0 * PI).cos(), (u * 2.0 * PI).sin(), v], 13, 3);
     let n = ring.positions.len() as u32;
     for f in ring.faces.iter_mut() {
         for v in f.iter_mut() {
@@ -187,17 +169,9 @@ fn skinned_developable_examples_flatten_without_strain() {
         .unwrap();
         assert!(!out.report.pieces.is_empty());
         for p in &out.report.pieces {
-            assert!(
-                p.strain.max_abs <= max_strain,
-                "{file} {}: {}",
-                p.id,
-                p.strain.max_abs
-            );
+            assert!(p.strain.max_abs <= max_strain, "{file} {}: {}", p.id, p.strain.max_abs);
             assert_eq!((p.flipped_triangles, p.boundary_self_intersections), (0, 0));
-            assert!(
-                p.cut_length > 0.0,
-                "closed contours give annular strips, cut open"
-            );
+            assert!(p.cut_length > 0.0, "closed contours give annular strips, cut open");
         }
     }
 }
@@ -234,10 +208,13 @@ fn every_example_flattens_into_cuttable_pieces_with_vt() {
         }
         assert!(
             obj.contains("\nvt ")
-                && obj.lines().filter(|l| l.starts_with("f ")).all(|l| l
-                    .split_whitespace()
-                    .skip(1)
-                    .all(|t| t.split('/').count() == 3 && !t.contains("//")))
+                && obj
+                    .lines()
+                    .filter(|l| l.starts_with("f "))
+                    .all(|l| l
+                        .split_whitespace()
+                        .skip(1)
+                        .all(|t| t.split('/').count() == 3 && !t.contains("//")))
         );
         jobs += 1;
     }
@@ -264,19 +241,11 @@ fn flatten_cli_writes_flat_obj_and_report() {
         .arg(dir.path().join("o"))
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let flat = std::fs::read_to_string(dir.path().join("o/band/flat.obj")).unwrap();
-    assert_eq!(
-        flat.lines().filter(|l| l.starts_with("vt ")).count(),
-        m.positions.len()
-    );
+    assert_eq!(flat.lines().filter(|l| l.starts_with("vt ")).count(), m.positions.len());
     let r: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.path().join("o/band/report.json")).unwrap())
-            .unwrap();
+        serde_json::from_slice(&std::fs::read(dir.path().join("o/band/report.json")).unwrap()).unwrap();
     assert!(r["pieces"][0]["strain"]["max_abs"].as_f64().unwrap() < 0.0026);
     // a closed mesh is refused, naming what was found
     let closed = dir.path().join("tet.obj");

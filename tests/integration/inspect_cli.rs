@@ -17,10 +17,7 @@ fn inspect_text_and_json_on_examples() {
         .unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(
-        text.contains("json (extension .json and content)"),
-        "{text}"
-    );
+    assert!(text.contains("json (extension .json and content)"), "{text}");
     assert!(text.contains("3 curves (closed), 114 points"), "{text}");
     let out = flatloft()
         .args(["inspect", "--json"])
@@ -54,11 +51,7 @@ fn inspect_bad_file_exits_1_with_located_message_and_keeps_going() {
         err.contains("bad.csv: line 3, column 3: 'oops' is not a number"),
         "{err}"
     );
-    assert!(
-        String::from_utf8(out.stdout)
-            .unwrap()
-            .contains("duct.obj: obj")
-    );
+    assert!(String::from_utf8(out.stdout).unwrap().contains("duct.obj: obj"));
     // the input is untouched
     assert!(bad.exists());
 }
@@ -75,18 +68,8 @@ fn inspect_overrides_and_help() {
         .unwrap();
     assert!(out.status.success());
     let t = String::from_utf8(out.stdout).unwrap();
-    assert!(
-        t.contains("given with --format") && t.contains("units ft"),
-        "{t}"
-    );
-    let out = flatloft()
-        .args(["inspect", "--format", "step", "x"])
-        .output()
-        .unwrap();
+    assert!(t.contains("given with --format") && t.contains("units ft"), "{t}");
+    let out = flatloft().args(["inspect", "--format", "step", "x"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        String::from_utf8(out.stderr)
-            .unwrap()
-            .contains("accepted: json, csv")
-    );
+    assert!(String::from_utf8(out.stderr).unwrap().contains("accepted: json, csv"));
 }

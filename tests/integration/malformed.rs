@@ -15,10 +15,7 @@ type Case = (
 );
 
 fn two_lines_json(extra: &str) -> Vec<u8> {
-    format!(
-        r#"{{"curves": [{{"points": [[0,0,0],[1,0,0]]}}, {{"points": [[0,1,0],[1,1,0]]}}]{extra}}}"#
-    )
-    .into_bytes()
+    format!(r#"{{"curves": [{{"points": [[0,0,0],[1,0,0]]}}, {{"points": [[0,1,0],[1,1,0]]}}]{extra}}}"#).into_bytes()
 }
 
 fn cases() -> Vec<Case> {
@@ -90,9 +87,7 @@ fn catalogue_of_malformed_inputs() {
                 } else if !msg.contains(text) {
                     failures.push(format!("{name}: message '{msg}' lacks '{text}'"));
                 } else if !msg.starts_with(file) {
-                    failures.push(format!(
-                        "{name}: message '{msg}' does not start with the file name"
-                    ));
+                    failures.push(format!("{name}: message '{msg}' does not start with the file name"));
                 }
             }
         }
@@ -102,11 +97,6 @@ fn catalogue_of_malformed_inputs() {
 
 #[test]
 fn located_errors_name_lines_for_line_formats() {
-    let e = read_bytes(
-        "a.csv",
-        b"curve,x,y,z\nA,0,0,0\nA,1,x,0\n",
-        &ReadOptions::default(),
-    )
-    .unwrap_err();
+    let e = read_bytes("a.csv", b"curve,x,y,z\nA,0,0,0\nA,1,x,0\n", &ReadOptions::default()).unwrap_err();
     assert_eq!(e.at, Location::LineCol(3, 3));
 }

@@ -22,10 +22,7 @@ fn json_units_and_defaults() {
     assert_eq!(p.set.name, "hull");
     assert_eq!(p.set.unit, LengthUnit::In);
     assert_eq!(p.set.curves[1].name, "C1");
-    assert!(close(
-        p.set.curves[0].points[2],
-        Point3::new(50.8, 0.0, 0.0)
-    ));
+    assert!(close(p.set.curves[0].points[2], Point3::new(50.8, 0.0, 0.0)));
     assert!(!p.set.closed());
 }
 
@@ -41,10 +38,7 @@ fn csv_points_closed_column_and_duplicate_warning() {
     assert_eq!(p.set.curves[1].points.len(), 3);
     let w: Vec<String> = p.warnings.iter().map(|w| w.to_string()).collect();
     assert!(w.iter().any(|w| w.contains("dropped 1 repeated")), "{w:?}");
-    assert!(
-        w.iter().any(|w| w.contains("repeated its first point")),
-        "{w:?}"
-    );
+    assert!(w.iter().any(|w| w.contains("repeated its first point")), "{w:?}");
 }
 
 #[test]
@@ -100,10 +94,7 @@ fn stations_named_columns_and_closure_from_geometry() {
     assert_eq!(p.set.unit, LengthUnit::Cm);
     assert!(p.set.closed());
     assert_eq!(p.set.curves[0].name, "level 0");
-    assert!(close(
-        p.set.curves[1].points[0],
-        Point3::new(100.0, 50.0, 0.0)
-    ));
+    assert!(close(p.set.curves[1].points[0], Point3::new(100.0, 50.0, 0.0)));
     // Station table without cm suffix but with a directive.
     let p = read_str(
         "s.csv",
@@ -123,10 +114,7 @@ fn offsets_scale_direction_and_missing_values() {
     assert_eq!(c.len(), 2);
     assert_eq!(c[1].points.len(), 2);
     let inch = 25.4;
-    assert!(close(
-        c[0].points[1],
-        Point3::new(8.0 * inch, 32.0 * inch, -8.0 * inch)
-    ));
+    assert!(close(c[0].points[1], Point3::new(8.0 * inch, 32.0 * inch, -8.0 * inch)));
 }
 
 #[test]
@@ -137,11 +125,7 @@ fn obj_lines_in_file_order() {
     )
     .unwrap();
     assert_eq!(p.set.curves.len(), 2);
-    assert!(
-        p.warnings
-            .iter()
-            .any(|w| w.message.contains("ignored 1 statement"))
-    );
+    assert!(p.warnings.iter().any(|w| w.message.contains("ignored 1 statement")));
 }
 
 #[test]
@@ -159,11 +143,7 @@ fn wing_sections_placed_with_twist_and_dihedral() {
     // of the unit chord goes down and aft
     let tip = &p.set.curves[1];
     let (c, s) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
-    let te = Point3::new(
-        500.0 + 1000.0 * c + 1.26 * s,
-        3000.0,
-        100.0 - 1000.0 * s + 1.26 * c,
-    );
+    let te = Point3::new(500.0 + 1000.0 * c + 1.26 * s, 3000.0, 100.0 - 1000.0 * s + 1.26 * c);
     assert!(close(tip.points[0], te), "{:?} vs {te:?}", tip.points[0]);
 }
 
@@ -222,15 +202,8 @@ fn dxf_lwpolyline_elevation_line_chains_and_suffix_order() {
     assert_eq!(p.set.unit, LengthUnit::Cm);
     assert!(p.order.contains("numeric suffix"), "{}", p.order);
     assert_eq!(p.set.curves.len(), 2);
-    assert_eq!(
-        p.set.curves[0].points.len(),
-        3,
-        "the chain of two lines has 3 points"
-    );
-    assert!(close(
-        p.set.curves[1].points[2],
-        Point3::new(20.0, 0.0, 50.0)
-    ));
+    assert_eq!(p.set.curves[0].points.len(), 3, "the chain of two lines has 3 points");
+    assert!(close(p.set.curves[1].points[2], Point3::new(20.0, 0.0, 50.0)));
     // layer selection
     let only = read_bytes(
         "t.dxf",
@@ -260,10 +233,7 @@ fn dxf_spline_with_control_points_is_exact() {
     let c = &p.set.curves[0];
     let sp = c.spline.as_ref().expect("exact spline kept");
     assert!(close(c.points[0], Point3::new(0.0, 0.0, 0.0)));
-    assert!(close(
-        *c.points.last().unwrap(),
-        Point3::new(40.0, 1.0, 0.0)
-    ));
+    assert!(close(*c.points.last().unwrap(), Point3::new(40.0, 1.0, 0.0)));
     // the samples lie on the spline and their chords are within the curve tolerance
     let samples = sp.sample(ReadOptions::DEFAULT_CURVE_TOLERANCE, 12);
     assert_eq!(samples.len(), c.points.len());
@@ -292,10 +262,7 @@ fn lednicer_dat_through_wing_includes() {
     impl flatloft::contour::Includes for Mem {
         fn load(&mut self, name: &str) -> Result<Vec<u8>, String> {
             assert_eq!(name, "foil.dat");
-            Ok(
-                b"LEDNICER TEST\n3. 3.\n\n0 0\n0.5 0.06\n1.0 0.0\n\n0 0\n0.5 -0.06\n1.0 0.0\n"
-                    .to_vec(),
-            )
+            Ok(b"LEDNICER TEST\n3. 3.\n\n0 0\n0.5 0.06\n1.0 0.0\n\n0 0\n0.5 -0.06\n1.0 0.0\n".to_vec())
         }
     }
     let j = br#"{"sections": [{"airfoil": "foil.dat", "chord": 1, "le": [0,0,0]}, {"airfoil": "foil.dat", "chord": 1, "le": [0,1,0]}]}"#;

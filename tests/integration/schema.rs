@@ -7,19 +7,11 @@ use serde_json::Value;
 use crate::common::{read_str, root};
 
 fn schema() -> Value {
-    serde_json::from_str(
-        &std::fs::read_to_string(root().join("schema/contours.schema.json")).unwrap(),
-    )
-    .unwrap()
+    serde_json::from_str(&std::fs::read_to_string(root().join("schema/contours.schema.json")).unwrap()).unwrap()
 }
 
 fn keys(v: &Value) -> Vec<String> {
-    let mut k: Vec<String> = v["properties"]
-        .as_object()
-        .unwrap()
-        .keys()
-        .cloned()
-        .collect();
+    let mut k: Vec<String> = v["properties"].as_object().unwrap().keys().cloned().collect();
     k.sort();
     k
 }
@@ -59,12 +51,7 @@ fn conforms(doc: &Value, schema: &Value, root: &Value) -> Result<(), String> {
     match schema.get("type").and_then(Value::as_str) {
         Some("object") => {
             let o = doc.as_object().ok_or("not an object")?;
-            for r in schema
-                .get("required")
-                .and_then(Value::as_array)
-                .into_iter()
-                .flatten()
-            {
+            for r in schema.get("required").and_then(Value::as_array).into_iter().flatten() {
                 if !o.contains_key(r.as_str().unwrap()) {
                     return Err(format!("missing {r}"));
                 }
@@ -80,18 +67,10 @@ fn conforms(doc: &Value, schema: &Value, root: &Value) -> Result<(), String> {
         Some("array") => {
             let a = doc.as_array().ok_or("not an array")?;
             let len = a.len() as u64;
-            if schema
-                .get("minItems")
-                .and_then(Value::as_u64)
-                .is_some_and(|n| len < n)
-            {
+            if schema.get("minItems").and_then(Value::as_u64).is_some_and(|n| len < n) {
                 return Err("too short".into());
             }
-            if schema
-                .get("maxItems")
-                .and_then(Value::as_u64)
-                .is_some_and(|n| len > n)
-            {
+            if schema.get("maxItems").and_then(Value::as_u64).is_some_and(|n| len > n) {
                 return Err("too long".into());
             }
             for v in a {
@@ -109,10 +88,9 @@ fn conforms(doc: &Value, schema: &Value, root: &Value) -> Result<(), String> {
 #[test]
 fn bundled_json_example_conforms_to_the_schema() {
     let s = schema();
-    let doc: Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("watch/examples/cone_ellipses.json")).unwrap(),
-    )
-    .unwrap();
+    let doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("watch/examples/cone_ellipses.json")).unwrap())
+            .unwrap();
     conforms(&doc, &s, &s).unwrap();
     let bad: Value = serde_json::json!({"curves": [{"points": [[0, 0]]}]});
     assert!(conforms(&bad, &s, &s).is_err());

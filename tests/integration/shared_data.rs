@@ -15,39 +15,18 @@ fn shared_contour_sets_have_expected_counts() {
         ("series60_cb060_stations.csv", Format::Stations, 21, false),
         ("wigley_hull_stations.csv", Format::Stations, 21, false),
         ("sport_dory_offsets.csv", Format::Offsets, 6, false),
-        (
-            "sport_dory_offsets_with_angles.csv",
-            Format::Offsets,
-            6,
-            false,
-        ),
+        ("sport_dory_offsets_with_angles.csv", Format::Offsets, 6, false),
         ("bolger_cartopper_offsets.csv", Format::Offsets, 3, false),
-        (
-            "chapelle_chesapeake_sharpie_offsets.csv",
-            Format::Offsets,
-            5,
-            false,
-        ),
+        ("chapelle_chesapeake_sharpie_offsets.csv", Format::Offsets, 5, false),
         ("gokstad_ship_offsets.csv", Format::Offsets, 5, false),
         ("makehuman_torso_sections.csv", Format::Stations, 19, true),
         ("makehuman_torso_sections.obj", Format::Obj, 19, true),
-        (
-            "lopes_andrade_freeform_curves.csv",
-            Format::PointsCsv,
-            3,
-            false,
-        ),
+        ("lopes_andrade_freeform_curves.csv", Format::PointsCsv, 3, false),
         // 21 stations, station 21 with two contours (bulb and stem)
-        (
-            "dtc_container_ship_stations.csv",
-            Format::Stations,
-            23,
-            false,
-        ),
+        ("dtc_container_ship_stations.csv", Format::Stations, 23, false),
     ];
     for (file, format, count, closed) in cases {
-        let p = read_path(&d.join(file), &ReadOptions::default())
-            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        let p = read_path(&d.join(file), &ReadOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert_eq!(p.format, *format, "{file}");
         assert_eq!(p.set.curves.len(), *count, "{file}");
         assert_eq!(p.set.closed(), *closed, "{file}");
@@ -59,36 +38,18 @@ fn shared_tables_have_their_real_units_and_sizes() {
     let Some(d) = shared_data("shared_tables_have_their_real_units_and_sizes") else {
         return;
     };
-    let s60 = read_path(
-        &d.join("series60_cb060_stations.csv"),
-        &ReadOptions::default(),
-    )
-    .unwrap();
+    let s60 = read_path(&d.join("series60_cb060_stations.csv"), &ReadOptions::default()).unwrap();
     assert!(s60.set.curves.iter().all(|c| c.points.len() == 41));
-    assert!(
-        (s60.set.bbox().size().x - 25500.0).abs() < 1e-6,
-        "Lpp 25.5 m"
-    );
+    assert!((s60.set.bbox().size().x - 25500.0).abs() < 1e-6, "Lpp 25.5 m");
     // Car Topper: feet-inches-eighths (inches), heights measured down
-    let ct = read_path(
-        &d.join("bolger_cartopper_offsets.csv"),
-        &ReadOptions::default(),
-    )
-    .unwrap();
+    let ct = read_path(&d.join("bolger_cartopper_offsets.csv"), &ReadOptions::default()).unwrap();
     assert_eq!(ct.set.unit, LengthUnit::In);
-    assert!(
-        ct.set.bbox().max.coord(2) < 0.0,
-        "heights measured down give z < 0"
-    );
+    assert!(ct.set.bbox().max.coord(2) < 0.0, "heights measured down give z < 0");
     // Gokstad: mm at 1/16 scale: stations 0..1440 mm become 0..23.04 m
     let gk = read_path(&d.join("gokstad_ship_offsets.csv"), &ReadOptions::default()).unwrap();
     assert!((gk.set.bbox().size().x - 23040.0).abs() < 1e-6);
     // torso perimeters (data.md: about 103 cm at the hips, 83 cm under the armpit)
-    let t = read_path(
-        &d.join("makehuman_torso_sections.csv"),
-        &ReadOptions::default(),
-    )
-    .unwrap();
+    let t = read_path(&d.join("makehuman_torso_sections.csv"), &ReadOptions::default()).unwrap();
     let last = t.set.curves.last().unwrap().length() / 10.0;
     assert!((last - 83.0).abs() < 1.5, "{last}");
 }
@@ -99,8 +60,7 @@ fn series60_dxf_layers_agree() {
         return;
     };
     let path = d.join("series60_stations.dxf");
-    let layer =
-        |l: &str| read_path(&path, &ReadOptions::default().with_layers(vec![l.into()])).unwrap();
+    let layer = |l: &str| read_path(&path, &ReadOptions::default().with_layers(vec![l.into()])).unwrap();
     let poly = layer("STATIONS_POLY");
     let spline = layer("STATIONS_SPLINE");
     assert_eq!(poly.set.curves.len(), 21);

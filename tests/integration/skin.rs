@@ -79,11 +79,7 @@ fn developable_truths_are_recovered() {
                 en.joint <= en.independent + 1e-12 && en.joint <= en.arclength + 1e-12,
                 "{name}: joint {en:?}"
             );
-            assert!(
-                s.g1_max_normal_jump <= 1e-6,
-                "{name}: G1 {}",
-                s.g1_max_normal_jump
-            );
+            assert!(s.g1_max_normal_jump <= 1e-6, "{name}: G1 {}", s.g1_max_normal_jump);
             assert!(
                 s.interpolation_max_error <= 1e-9 * set.unit.mm_per_unit(),
                 "{name}: {}",
@@ -115,10 +111,7 @@ fn developable_truths_are_recovered() {
 #[ignore = "known shortfall: the untwisted wing converges 2.4-2.9x per halving, not 3x"]
 fn untwisted_wing_converges_3x_per_halving() {
     let set = wing(0.0);
-    let (a, b) = (
-        skin_at(&set, 1.0).energies.joint,
-        skin_at(&set, 0.5).energies.joint,
-    );
+    let (a, b) = (skin_at(&set, 1.0).energies.joint, skin_at(&set, 0.5).energies.joint);
     assert!(b * 3.0 <= a, "{a:.3e} -> {b:.3e}");
 }
 
@@ -173,11 +166,7 @@ fn non_developable_controls_keep_their_curvature() {
             "{name}: energy {} should be clearly nonzero",
             s.energies.joint
         );
-        assert!(
-            s.total_abs_curvature > min,
-            "{name}: ∫∫|K| {}",
-            s.total_abs_curvature
-        );
+        assert!(s.total_abs_curvature > min, "{name}: ∫∫|K| {}", s.total_abs_curvature);
     }
     // twisting the wing keeps its energy up under refinement, where the untwisted one falls
     let (tw, un) = (
@@ -186,10 +175,7 @@ fn non_developable_controls_keep_their_curvature() {
     );
     assert!(tw > 10.0 * un, "twisted {tw} vs untwisted {un}");
     // a developable control of the same size stays near zero
-    let cone = skin_at(
-        &synth::elliptic_cone(400.0, 400.0, 600.0, 0.6, 4, &[48], 0.0),
-        1.0,
-    );
+    let cone = skin_at(&synth::elliptic_cone(400.0, 400.0, 600.0, 0.6, 4, &[48], 0.0), 1.0);
     assert!(cone.energies.joint < 0.05, "{}", cone.energies.joint);
 }
 
@@ -281,10 +267,7 @@ fn closed_result_does_not_depend_on_start_index() {
         a.energies.joint,
         b.energies.joint
     );
-    assert_eq!(
-        a.chosen.paths, b.chosen.paths,
-        "the same triangles, by sample index"
-    );
+    assert_eq!(a.chosen.paths, b.chosen.paths, "the same triangles, by sample index");
     // (the independent optimum can differ: its DP has exact ties between tilings, broken by
     // rounding, that its tangent planes then score differently)
     assert_eq!(
@@ -304,9 +287,7 @@ fn signed_total_curvature_does_not_depend_on_the_triangulation() {
     let n1 = frames::geometric(lat);
     let ok = Admissible::new(lat, 0, &n1, std::f64::consts::PI);
     let costs = StripCosts::new(lat, 0, &n1.above[0], &n1.below[1], &ok);
-    let total = |p: &flatloft::skin::StripPath| -> f64 {
-        p.triangles().into_iter().map(|t| costs.signed(t)).sum()
-    };
+    let total = |p: &flatloft::skin::StripPath| -> f64 { p.triangles().into_iter().map(|t| costs.signed(t)).sum() };
     let a = total(&flatloft::skin::optimize::arclength_path(lat, 0));
     let b = total(&dp(&costs).1);
     assert!((a - b).abs() < 1e-9, "{a} vs {b}");
@@ -360,8 +341,7 @@ fn shared_data_skins() {
         if let Some(c) = curves {
             p.set.curves.truncate(c); // DTC stations 0–20 (station 21 has two contours)
         }
-        let s =
-            skin::skin(&p.set, &SkinOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let s = skin::skin(&p.set, &SkinOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
         let en = s.energies;
         eprintln!(
             "{file}: joint {:.4} independent {:.4} arc-length {:.4} (G1 {:.1e}, folds {})",
