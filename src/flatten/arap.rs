@@ -251,10 +251,11 @@ fn anderson(g: &[f64], f: &[f64], hist: &std::collections::VecDeque<(Vec<f64>, V
         if a[c][c].abs() < 1e-300 {
             return g.to_vec();
         }
-        for r in c + 1..k {
-            let fct = a[r][c] / a[c][c];
-            for x in c..=k {
-                a[r][x] -= fct * a[c][x];
+        let pivot_row = a[c].clone();
+        for row in a.iter_mut().take(k).skip(c + 1) {
+            let fct = row[c] / pivot_row[c];
+            for (x, p) in row.iter_mut().zip(&pivot_row).skip(c) {
+                *x -= fct * p;
             }
         }
     }
