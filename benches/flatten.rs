@@ -1,0 +1,86 @@
+//! Flattening speed: `cargo bench --bench flatten` prints median wall times.
+//!
+//! - The unit-sphere band between latitudes 20° and 30° over 90° of longitude as a 241 × 33
+//!   grid (7,953 vertices), L2 objective. libigl's ARAP on the same band, measured on this
+//!   machine by `scripts/peer_compare.py`, needs about 5 s and 1,075 iterations.
+//! - Series 60 end to end (`pipeline::process`: read, skin, flatten, write in memory), when
+//!   ../shared/data is present.
+
+use std::time::{Duration, Instant};
+
+use flatloft::contour::{NoIncludes, Source};
+use flatloft::flatten::{self, FlattenOptions, TriMesh};
+use flatloft::geom::Point3;
+use flatloft::pipeline::{self, NoClock, PipelineConfig};
+
+fn band(nu: usize, nv: usize) -> TriMesh {
+    let (lat0, lat1, lon) = (20f64.to_radians(), 30f64.to_radians(), 90f64.to_radians());
+    let mut positions = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let (u, v) = (i as f64 / (nu - 1) as f64, j as f64 / (nv - 1) as f64);
+            let (lo, la) = (u * lon, lat0 + v * (lat1 - lat0));
+            positions.push(Point3::new(la.cos() * lo.cos(), la.cos() * lo.sin(), la.sin()));
+        }
+    }
+    let mut faces = Vec::new();
+    for i in 0..nu - 1 {
+        for j in 0..nv - 1 {
+            let q = [i * nv + j, (i + 1) * nv + j, (i + 1) * nv + j + 1, i * nv + j + 1].map(|x| x as u32);
+            if (i + j) % 2 == 0 {
+                faces.extend([[q[0], q[1], q[2]], [q[0], q[2], q[3]]]);
+            } else {
+                faces.extend([[q[0], q[1], q[3]], [q[1], q[2], q[3]]]);
+            }
+        }
+    }
+    TriMesh { positions, faces }
+}
+
+fn median(mut v: Vec<Duration>) -> f64 {
+    v.sort();
+    v[v.len() / 2].as_secs_f64() * 1e3
+}
+
+fn main() {
+    let m = band(241, 33);
+    let mut t = Vec::new();
+    let mut last = None;
+    for _ in 0..5 {
+        let s = Instant::now();
+        last = Some(flatten::flatten(&m, None, &FlattenOptions::default()).expect("flattens"));
+        t.push(s.elapsed());
+    }
+    let f = last.expect("ran");
+    println!(
+        "sphere band 241 x 33 ({} vertices), l2        {:>8.1} ms  ({} iterations, max strain {:.5} %, rms {:.5} %)",
+        m.positions.len(),
+        median(t),
+        f.iterations,
+        f.distortion.max_abs * 100.0,
+        f.distortion.rms * 100.0
+    );
+    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/series60_cb060_stations.csv");
+    match std::fs::read(&shared) {
+        Ok(bytes) => {
+            let mut t = Vec::new();
+            for _ in 0..5 {
+                let s = Instant::now();
+                pipeline::process(
+                    &bytes,
+                    &Source::new("s60.csv"),
+                    &mut NoIncludes,
+                    &PipelineConfig::default(),
+                    &mut NoClock,
+                )
+                .expect("processes");
+                t.push(s.elapsed());
+            }
+            println!(
+                "Series 60 end to end (read, skin, flatten, write)  {:>8.1} ms",
+                median(t)
+            );
+        }
+        Err(_) => println!("(../shared/data absent: Series 60 end to end skipped)"),
+    }
+}
