@@ -56,18 +56,26 @@ pub fn elliptic_cone_warped(
     rotate: f64,
     warp: f64,
 ) -> ContourSet {
-    let mut set = elliptic_cone(a, b, height, taper, levels, points, rotate);
-    for (l, c) in set.curves.iter_mut().enumerate() {
-        let t = l as f64 / (levels - 1) as f64;
-        let s = 1.0 - (1.0 - taper) * t;
-        let n = c.points.len();
-        for (k, p) in c.points.iter_mut().enumerate() {
-            let u = TAU * k as f64 / n as f64;
-            let th = u + warp * u.sin() + rotate * l as f64;
-            *p = Point3::new(a * s * th.cos(), b * s * th.sin(), height * t);
-        }
+    let curves = (0..levels)
+        .map(|l| {
+            let t = l as f64 / (levels - 1) as f64;
+            let s = 1.0 - (1.0 - taper) * t;
+            let n = points[l % points.len()];
+            let pts = (0..n)
+                .map(|k| {
+                    let u = TAU * k as f64 / n as f64;
+                    let th = u + warp * u.sin() + rotate * l as f64;
+                    Point3::new(a * s * th.cos(), b * s * th.sin(), height * t)
+                })
+                .collect();
+            curve(format!("level {l}"), true, pts)
+        })
+        .collect();
+    ContourSet {
+        name: "cone".into(),
+        unit: LengthUnit::Mm,
+        curves,
     }
-    set
 }
 
 /// Two or more curves on the tangent developable of a helix of radius `r` and pitch
@@ -135,25 +143,7 @@ pub fn elliptic_cone(
     points: &[usize],
     rotate: f64,
 ) -> ContourSet {
-    let curves = (0..levels)
-        .map(|l| {
-            let t = l as f64 / (levels - 1) as f64;
-            let s = 1.0 - (1.0 - taper) * t;
-            let n = points[l % points.len()];
-            let pts = (0..n)
-                .map(|k| {
-                    let th = TAU * k as f64 / n as f64 + rotate * l as f64;
-                    Point3::new(a * s * th.cos(), b * s * th.sin(), height * t)
-                })
-                .collect();
-            curve(format!("level {l}"), true, pts)
-        })
-        .collect();
-    ContourSet {
-        name: "cone".into(),
-        unit: LengthUnit::Mm,
-        curves,
-    }
+    elliptic_cone_warped(a, b, height, taper, levels, points, rotate, 0.0)
 }
 
 /// A hard-chine plywood skiff's longitudinal lines (sheer, chine, keel) at `stations`

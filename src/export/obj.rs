@@ -19,6 +19,20 @@ fn num(v: f64) -> String {
     }
 }
 
+/// `v` lines of `positions`, scaled by `s` (millimetres to the model's unit).
+fn write_vertices(w: &mut impl Write, positions: &[crate::geom::Point3], s: f64) -> io::Result<()> {
+    for p in positions {
+        writeln!(
+            w,
+            "v {} {} {}",
+            num(p.coord(0) * s),
+            num(p.coord(1) * s),
+            num(p.coord(2) * s)
+        )?;
+    }
+    Ok(())
+}
+
 /// Write the mesh; coordinates converted from millimetres to `unit`. With `pieces` (one per
 /// strip, from the flattening), every face is written `f v/vt/vn` with `vt` the piece's flat
 /// coordinates.
@@ -38,15 +52,7 @@ pub fn write_surface(
         mesh.face_count(),
         mesh.strips.len()
     )?;
-    for p in &mesh.positions {
-        writeln!(
-            w,
-            "v {} {} {}",
-            num(p.coord(0) * s),
-            num(p.coord(1) * s),
-            num(p.coord(2) * s)
-        )?;
-    }
+    write_vertices(w, &mesh.positions, s)?;
     for n in &mesh.normals {
         writeln!(w, "vn {} {} {}", num(n.x), num(n.y), num(n.z))?;
     }
@@ -94,15 +100,7 @@ pub fn write_flat(
 ) -> io::Result<()> {
     let s = 1.0 / unit.mm_per_unit();
     writeln!(w, "# flatloft flattening, units {unit}; vt are the flat coordinates")?;
-    for p in positions {
-        writeln!(
-            w,
-            "v {} {} {}",
-            num(p.coord(0) * s),
-            num(p.coord(1) * s),
-            num(p.coord(2) * s)
-        )?;
-    }
+    write_vertices(w, positions, s)?;
     for t in uv {
         writeln!(w, "vt {} {}", num(t[0] * s), num(t[1] * s))?;
     }

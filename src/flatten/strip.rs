@@ -28,31 +28,29 @@ pub struct StripPiece {
 }
 
 impl StripPiece {
-    /// 2D length of the piece's outline along contour `c` (its seam with the neighbour).
-    pub fn seam_length_2d(&self, c: u32) -> f64 {
+    /// Outline edges (piece vertex pairs) along contour `c`: the seam with the neighbour.
+    fn seam_edges(&self, c: u32) -> impl Iterator<Item = (usize, usize)> + '_ {
         let b = &self.flat.disk.boundary;
         let n = b.len();
         (0..n)
-            .filter_map(|w| {
-                let (a, z) = (b[w] as usize, b[(w + 1) % n] as usize);
-                (self.on_curve[a] == Some(c) && self.on_curve[z] == Some(c)).then(|| {
-                    let (p, q) = (self.flat.uv[a], self.flat.uv[z]);
-                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-                })
+            .map(move |w| (b[w] as usize, b[(w + 1) % n] as usize))
+            .filter(move |&(a, z)| self.on_curve[a] == Some(c) && self.on_curve[z] == Some(c))
+    }
+
+    /// 2D length of the seam along contour `c`.
+    pub fn seam_length_2d(&self, c: u32) -> f64 {
+        self.seam_edges(c)
+            .map(|(a, z)| {
+                let (p, q) = (self.flat.uv[a], self.flat.uv[z]);
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
             })
             .sum()
     }
 
-    /// 3D length of the same seam.
+    /// 3D length of the seam along contour `c`.
     pub fn seam_length_3d(&self, c: u32) -> f64 {
-        let b = &self.flat.disk.boundary;
-        let n = b.len();
-        (0..n)
-            .filter_map(|w| {
-                let (a, z) = (b[w] as usize, b[(w + 1) % n] as usize);
-                (self.on_curve[a] == Some(c) && self.on_curve[z] == Some(c))
-                    .then(|| self.mesh.positions[a].distance(self.mesh.positions[z]))
-            })
+        self.seam_edges(c)
+            .map(|(a, z)| self.mesh.positions[a].distance(self.mesh.positions[z]))
             .sum()
     }
 }
