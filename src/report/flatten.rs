@@ -78,6 +78,35 @@ pub struct Piece {
     pub seam_mismatch: Option<f64>,
     /// 3D length of the cut that opened an annular strip (0 when none was needed).
     pub cut_length: f64,
+    /// Largest distance of the piece's mesh from the G1 surface (face centroids), model unit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surface_deviation_max: Option<f64>,
+    /// Lower bounds and estimates of the max strain.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor: Option<Floor>,
+    /// `strain.max_abs / floor.milnor` (absent when the bound is 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_over_floor: Option<f64>,
+}
+
+/// What physics allows (see `flatten::floor`).
+#[derive(Debug, Serialize)]
+pub struct Floor {
+    /// Milnor's bound for a geodesic disk of radius `disk_radius` on a surface with curvature at
+    /// least `min_curvature` (by Günther–Bishop its rim is then no longer than on that
+    /// sphere); 0 when that curvature is not positive. A lower bound, provided the disk fits in
+    /// the piece.
+    pub milnor: f64,
+    /// |K̄| w²/16 with the mean curvature: an estimate for a long strip, not a bound.
+    pub strip_estimate: f64,
+    /// Area-weighted mean Gaussian curvature of the piece, per model unit squared.
+    pub mean_curvature: f64,
+    /// Lowest patch-averaged Gaussian curvature of the piece, per model unit squared.
+    pub min_curvature: f64,
+    /// Median width between the piece's two contours, model unit.
+    pub width: f64,
+    /// Radius of the disk used for the bound (half the width), model unit.
+    pub disk_radius: f64,
 }
 
 /// Report entry of a flattened piece; areas converted with `to_unit` (model unit per mm).
@@ -115,6 +144,9 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
         faces,
         seam_mismatch: None,
         cut_length: 0.0,
+        surface_deviation_max: None,
+        floor: None,
+        max_over_floor: None,
     }
 }
 

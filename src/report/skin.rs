@@ -174,14 +174,19 @@ pub fn build(
                 length: round(c.length() * to_unit, 6),
             })
             .collect(),
-        pieces: pieces_report(pieces, to_unit),
+        pieces: pieces_report(pieces, skin, mesh, to_unit),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
         warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
     }
 }
 
 /// Report entries of the strip pieces, with the seam mismatch against each neighbour.
-fn pieces_report(pieces: &[crate::flatten::strip::StripPiece], to_unit: f64) -> Vec<super::flatten::Piece> {
+fn pieces_report(
+    pieces: &[crate::flatten::strip::StripPiece],
+    skin: &Skin,
+    mesh: &Mesh,
+    to_unit: f64,
+) -> Vec<super::flatten::Piece> {
     pieces
         .iter()
         .enumerate()
@@ -208,6 +213,19 @@ fn pieces_report(pieces: &[crate::flatten::strip::StripPiece], to_unit: f64) -> 
             );
             entry.seam_mismatch = Some(round(worst, 9));
             entry.cut_length = round(p.cut_length * to_unit, 6);
+            let g = skin.strip_geometry(mesh, k);
+            let r = g.width / 2.0;
+            let milnor = crate::flatten::floor::milnor(g.min_curvature, r);
+            entry.surface_deviation_max = Some(round(g.surface_deviation * to_unit, 9));
+            entry.floor = Some(super::flatten::Floor {
+                milnor: round(milnor, 9),
+                strip_estimate: round(crate::flatten::floor::strip_estimate(g.mean_curvature, g.width), 9),
+                mean_curvature: round(g.mean_curvature / (to_unit * to_unit), 12),
+                min_curvature: round(g.min_curvature / (to_unit * to_unit), 12),
+                width: round(g.width * to_unit, 6),
+                disk_radius: round(r * to_unit, 6),
+            });
+            entry.max_over_floor = (milnor > 0.0).then(|| round(p.flat.distortion.max_abs / milnor, 6));
             entry
         })
         .collect()

@@ -114,6 +114,8 @@ pub struct Skin {
     pub total_abs_curvature: f64,
     /// Σ ∫∫K dA (signed) of the chosen assembly.
     pub total_signed_curvature: f64,
+    /// Per strip and patch (in path order): (∫∫K dA, ∫∫|K| dA) from the Gauss image.
+    pub patch_curvature: Vec<Vec<(f64, f64)>>,
     /// Largest angle between the two patches' normals across any shared edge, radians.
     pub g1_max_normal_jump: f64,
     /// Largest distance of the surface's contour edges from the input points and curves, mm.
@@ -166,17 +168,18 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
             (r.best, r.sweeps, r.accepted, e)
         }
     };
-    let per_strip: Vec<(f64, f64)> = (0..strips)
+    let patch_curvature: Vec<Vec<(f64, f64)>> = (0..strips)
         .into_par_iter()
         .map(|k| {
-            chosen.paths[k].triangles().into_iter().fold((0.0, 0.0), |(s, a), t| {
-                let (ds, da) = curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps);
-                (s + ds, a + da)
-            })
+            chosen.paths[k]
+                .triangles()
+                .into_iter()
+                .map(|t| curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps))
+                .collect()
         })
         .collect();
-    let signed: f64 = per_strip.iter().map(|x| x.0).sum();
-    let abs: f64 = per_strip.iter().map(|x| x.1).sum();
+    let signed: f64 = patch_curvature.iter().flatten().map(|x| x.0).sum();
+    let abs: f64 = patch_curvature.iter().flatten().map(|x| x.1).sum();
     let (g1, interp) = rayon::join(|| g1_jump(&lat, &chosen), || interpolation_error(&lat, &chosen));
     Ok(Skin {
         energies: Energies {
@@ -189,6 +192,7 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
         accepted_moves: accepted,
         total_abs_curvature: abs,
         total_signed_curvature: signed,
+        patch_curvature,
         g1_max_normal_jump: g1,
         interpolation_max_error: interp,
         size,
@@ -300,4 +304,68 @@ fn interpolation_error(lat: &Lattice, s: &optimize::Scored) -> f64 {
         }
     }
     worst
+}
+
+/// Geometry of one strip that the flattening report needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StripGeometry {
+    /// Area-weighted mean Gaussian curvature (Gauss image / area), 1/mm².
+    pub mean_curvature: f64,
+    /// The lowest patch-averaged Gaussian curvature among the strip's patches (ignoring patches
+    /// under 0.1 % of its area), 1/mm².
+    pub min_curvature: f64,
+    /// Median distance from the lower contour's mesh vertices to the upper contour's, mm.
+    pub width: f64,
+    /// Largest distance of a mesh face centroid from the G1 surface, mm.
+    pub surface_deviation: f64,
+}
+
+impl Skin {
+    /// Curvature, width and tessellation deviation of strip `k` of `mesh`.
+    pub fn strip_geometry(&self, mesh: &tessellate::Mesh, k: usize) -> StripGeometry {
+        let faces = &mesh.strips[k];
+        let params = &mesh.face_params[k];
+        let tris = self.chosen.paths[k].triangles();
+        let mut area = vec![0.0; tris.len()];
+        let mut deviation: f64 = 0.0;
+        for (f, (ti, uv)) in faces.iter().zip(params) {
+            let [a, b, c] = f.map(|i| mesh.positions[i as usize]);
+            area[*ti as usize] += 0.5 * (b - a).cross(c - a).length();
+            let patch = self.chosen.patch(&self.lattice, k, tris[*ti as usize]);
+            let (u, v) = (
+                (uv[0][0] + uv[1][0] + uv[2][0]) / 3.0,
+                (uv[0][1] + uv[1][1] + uv[2][1]) / 3.0,
+            );
+            let centroid = crate::geom::Point3::affine(&[a, b, c], &[1.0 / 3.0; 3]);
+            deviation = deviation.max(centroid.distance(patch.point(u, v)));
+        }
+        let total: f64 = area.iter().sum();
+        let signed: f64 = self.patch_curvature[k].iter().map(|x| x.0).sum();
+        let used: std::collections::BTreeSet<u32> = faces.iter().flatten().copied().collect();
+        let on = |c: usize| -> Vec<crate::geom::Point3> {
+            used.iter()
+                .filter(|&&v| mesh.on_curve[v as usize] == Some(c as u32))
+                .map(|&v| mesh.positions[v as usize])
+                .collect()
+        };
+        let (lower, upper) = (on(k), on(k + 1));
+        let mut widths: Vec<f64> = lower
+            .iter()
+            .map(|p| upper.iter().map(|q| p.distance(*q)).fold(f64::INFINITY, f64::min))
+            .filter(|w| w.is_finite())
+            .collect();
+        widths.sort_by(f64::total_cmp);
+        let min_curvature = self.patch_curvature[k]
+            .iter()
+            .zip(&area)
+            .filter(|(_, a)| **a > 1e-3 * total)
+            .map(|(c, a)| c.0 / a)
+            .fold(f64::INFINITY, f64::min);
+        StripGeometry {
+            mean_curvature: if total > 0.0 { signed / total } else { 0.0 },
+            min_curvature: if min_curvature.is_finite() { min_curvature } else { 0.0 },
+            width: widths.get(widths.len() / 2).copied().unwrap_or(0.0),
+            surface_deviation: deviation,
+        }
+    }
 }
