@@ -197,6 +197,126 @@ impl Div<f64> for Jet {
     }
 }
 
+/// A value with its first partial derivatives in (u, v): a cheaper [`Jet`] for normals.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Dual {
+    /// f
+    pub v: f64,
+    /// ∂f/∂u
+    pub u: f64,
+    /// ∂f/∂v
+    pub w: f64,
+}
+
+impl Dual {
+    /// The variable u at value `x`.
+    pub fn var_u(x: f64) -> Dual {
+        Dual { v: x, u: 1.0, w: 0.0 }
+    }
+    /// The variable v at value `x`.
+    pub fn var_v(x: f64) -> Dual {
+        Dual { v: x, u: 0.0, w: 1.0 }
+    }
+}
+
+impl Scalar for Dual {
+    fn cst(v: f64) -> Self {
+        Dual { v, u: 0.0, w: 0.0 }
+    }
+    fn val(self) -> f64 {
+        self.v
+    }
+    fn sqrt(self) -> Self {
+        let s = self.v.sqrt();
+        let d = 0.5 / s;
+        Dual {
+            v: s,
+            u: d * self.u,
+            w: d * self.w,
+        }
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    fn add(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v + o.v,
+            u: self.u + o.u,
+            w: self.w + o.w,
+        }
+    }
+}
+impl Sub for Dual {
+    type Output = Dual;
+    fn sub(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v - o.v,
+            u: self.u - o.u,
+            w: self.w - o.w,
+        }
+    }
+}
+impl Mul for Dual {
+    type Output = Dual;
+    fn mul(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v * o.v,
+            u: self.u * o.v + self.v * o.u,
+            w: self.w * o.v + self.v * o.w,
+        }
+    }
+}
+impl Div for Dual {
+    type Output = Dual;
+    fn div(self, o: Dual) -> Dual {
+        let r = 1.0 / o.v;
+        Dual {
+            v: self.v * r,
+            u: (self.u - self.v * r * o.u) * r,
+            w: (self.w - self.v * r * o.w) * r,
+        }
+    }
+}
+impl Neg for Dual {
+    type Output = Dual;
+    fn neg(self) -> Dual {
+        Dual {
+            v: -self.v,
+            u: -self.u,
+            w: -self.w,
+        }
+    }
+}
+impl Add<f64> for Dual {
+    type Output = Dual;
+    fn add(self, o: f64) -> Dual {
+        Dual { v: self.v + o, ..self }
+    }
+}
+impl Sub<f64> for Dual {
+    type Output = Dual;
+    fn sub(self, o: f64) -> Dual {
+        Dual { v: self.v - o, ..self }
+    }
+}
+impl Mul<f64> for Dual {
+    type Output = Dual;
+    fn mul(self, o: f64) -> Dual {
+        Dual {
+            v: self.v * o,
+            u: self.u * o,
+            w: self.w * o,
+        }
+    }
+}
+impl Div<f64> for Dual {
+    type Output = Dual;
+    fn div(self, o: f64) -> Dual {
+        self * (1.0 / o)
+    }
+}
+
 /// A 3-vector over any [`Scalar`] (positions and directions inside the kernels).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct V3<S>(pub S, pub S, pub S);
@@ -247,6 +367,16 @@ impl<S: Scalar> Sub for V3<S> {
     type Output = Self;
     fn sub(self, o: Self) -> Self {
         V3(self.0 - o.0, self.1 - o.1, self.2 - o.2)
+    }
+}
+
+impl V3<Dual> {
+    /// The (u, v) derivatives as plain vectors.
+    pub fn grad(self) -> (crate::geom::Vec3, crate::geom::Vec3) {
+        (
+            crate::geom::Vec3::new(self.0.u, self.1.u, self.2.u),
+            crate::geom::Vec3::new(self.0.w, self.1.w, self.2.w),
+        )
     }
 }
 

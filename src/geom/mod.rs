@@ -13,7 +13,7 @@ mod units;
 
 pub use aabb::Aabb3;
 pub use bspline::{BSpline, BSplineError, distance_to_segment};
-pub use jet::{Jet, Scalar, V3};
+pub use jet::{Dual, Jet, Scalar, V3};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;

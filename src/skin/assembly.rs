@@ -184,10 +184,7 @@ impl Lattice {
                     a: v0,
                     b: v1,
                 };
-                Patch {
-                    corners: [v0, v1, v2],
-                    edges: [Edge::bridge(v1, v2), Edge::bridge(v2, v0), e2],
-                }
+                Patch::new([v0, v1, v2], [Edge::bridge(v1, v2), Edge::bridge(v2, v0), e2])
             }
             Step::B => {
                 let v0 = Corner {
@@ -209,10 +206,7 @@ impl Lattice {
                     a: v1,
                     b: v2,
                 };
-                Patch {
-                    corners: [v0, v1, v2],
-                    edges: [e0, Edge::bridge(v2, v0), Edge::bridge(v0, v1)],
-                }
+                Patch::new([v0, v1, v2], [e0, Edge::bridge(v2, v0), Edge::bridge(v0, v1)])
             }
         }
     }

@@ -117,7 +117,7 @@ pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
     for i in 0..=r {
         for j in 0..=r - i {
             let (u, v) = (i as f64 / r as f64, j as f64 / r as f64);
-            normals[idx(i, j)] = p.frame(u, v).1;
+            normals[idx(i, j)] = p.normal(u, v);
         }
     }
     let (mut signed, mut abs) = (0.0, 0.0);
@@ -155,10 +155,7 @@ mod tests {
     #[test]
     fn sphere_octant_gives_half_pi() {
         let (a, b, c) = (corner(Vec3::X), corner(Vec3::Y), corner(Vec3::Z));
-        let patch = Patch {
-            corners: [a, b, c],
-            edges: [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)],
-        };
+        let patch = Patch::new([a, b, c], [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)]);
         let gb = gauss_bonnet(&patch);
         assert!((gb - FRAC_PI_2).abs() < 1e-6, "{gb}");
         let (signed, abs) = gauss_image(&patch, 24);
@@ -174,10 +171,7 @@ mod tests {
             n: Vec3::new(th.cos(), th.sin(), 0.0),
         };
         let (a, b, c) = (cyl(0.0, 0.0), cyl(0.3, 0.0), cyl(0.0, 1.0));
-        let patch = Patch {
-            corners: [a, b, c],
-            edges: [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)],
-        };
+        let patch = Patch::new([a, b, c], [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)]);
         let gb = gauss_bonnet(&patch);
         assert!(gb.abs() < 1e-3, "{gb}");
     }
@@ -189,10 +183,7 @@ mod tests {
             corner(Vec3::new(0.1, 1.0, 0.2)),
             corner(Vec3::new(0.0, 0.3, 1.0)),
         );
-        let patch = Patch {
-            corners: [a, b, c],
-            edges: [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)],
-        };
+        let patch = Patch::new([a, b, c], [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)]);
         for k in 1..10 {
             let t = k as f64 / 10.0;
             // edge E2 = V0 → V1 is v = 0, u = t

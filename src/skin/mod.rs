@@ -230,7 +230,7 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
     let normal_on = |k: usize, t: Tri, e: usize, tt: f64| -> Vec3 {
         let p = s.patch(lat, k, t);
         let (u, v) = edge_uv(e, tt);
-        p.frame(u, v).1
+        p.normal(u, v)
     };
     for (k, tk) in tris.iter().enumerate() {
         let count = tk.len();

@@ -212,9 +212,28 @@ pub struct Patch<'a> {
     pub corners: [Corner; 3],
     /// Edge opposite each corner: E0 = V1→V2, E1 = V2→V0, E2 = V0→V1.
     pub edges: [Edge<'a>; 3],
+    /// Each edge's fence end vectors (`Edge::fence_ends`), computed once.
+    fences: [(Vec3, Vec3); 3],
 }
 
 impl<'a> Patch<'a> {
+    /// The patch of three corners and their opposite edges.
+    pub fn new(corners: [Corner; 3], edges: [Edge<'a>; 3]) -> Self {
+        let fences = edges.map(|e| e.fence_ends());
+        Patch { corners, edges, fences }
+    }
+
+    /// Unit normal at (u, v) from first derivatives (cheaper than [`Patch::frame`]); the
+    /// corner's normal at a corner.
+    pub fn normal(&self, u: f64, v: f64) -> Vec3 {
+        if let Some(c) = self.corner_at(u, v) {
+            return c.n;
+        }
+        let s = self.eval(crate::geom::Dual::var_u(u), crate::geom::Dual::var_v(v));
+        let (su, sv) = s.grad();
+        su.cross(sv).normalize_or_zero()
+    }
+
     /// The patch point at barycentric coordinates given through parameters (u, v):
     /// b = (1 − u − v, u, v). Singular exactly at the corners (call [`Patch::point`] there).
     pub fn eval<S: Scalar>(&self, u: S, v: S) -> V3<S> {
@@ -231,7 +250,7 @@ impl<'a> Patch<'a> {
             let ti = b[k] / (b[j] + b[k]);
             let e = &self.edges[i];
             let (q, dq) = e.eval(ti);
-            let nq = e.fence(ti, dq);
+            let nq = fence_with(self.fences[i].0, self.fences[i].1, ti, dq);
             let c = self.corners[i];
             let (s, _) = hermite(V3::cst(c.p.0), V3::cst(c.n), q, nq, S::cst(1.0) - b[i]);
             num = num + s.scale(w);
