@@ -36,6 +36,8 @@ pub struct PipelineConfig {
     pub skin: SkinOptions,
     /// Flattening.
     pub flatten: FlattenOptions,
+    /// Cutting files.
+    pub export: export::ExportOptions,
 }
 
 /// What failed, and in which stage.
@@ -167,12 +169,52 @@ pub fn process(
     let mut obj = Vec::new();
     export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
         .map_err(|e| export_err("surface.obj", e))?;
+    let svg = pattern_svg(&pieces, &cfg.export).map_err(|e| export_err("pattern.svg", e))?;
     lap(clock, "export", &mut timings);
     let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, &pieces, timings);
     let json = serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
     Ok(JobOutput {
         job,
-        files: vec![("surface.obj".into(), obj), ("report.json".into(), json)],
+        files: vec![
+            ("surface.obj".into(), obj),
+            ("pattern.svg".into(), svg),
+            ("report.json".into(), json),
+        ],
         report,
     })
+}
+
+/// The pattern pieces laid out on a sheet, as SVG: outlines to cut, match marks on the seams
+/// shared with neighbouring pieces, labels.
+fn pattern_svg(pieces: &[flatten::strip::StripPiece], opts: &export::ExportOptions) -> std::io::Result<Vec<u8>> {
+    let count = pieces.len();
+    let svg_pieces: Vec<export::svg::SvgPiece> = pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let outline = p.flat.disk.boundary.iter().map(|&v| p.flat.uv[v as usize]).collect();
+            let k = p.strip as u32;
+            let shared = [(i > 0).then_some(k), (i + 1 < count).then_some(k + 1)];
+            let marks = shared
+                .into_iter()
+                .flatten()
+                .flat_map(|c| p.match_marks(c, opts.mark_spacing_mm, opts.mark_length_mm))
+                .map(|m| m.to_vec())
+                .collect();
+            export::svg::SvgPiece {
+                outline,
+                marks,
+                label: format!("piece-{}", p.strip),
+            }
+        })
+        .collect();
+    let outlines: Vec<Vec<[f64; 2]>> = svg_pieces.iter().map(|p| p.outline.clone()).collect();
+    let (placed, height) = export::layout::layout(&outlines, opts.sheet_width_mm, opts.spacing_mm);
+    let width = placed
+        .iter()
+        .map(|p| p.bbox[1][0] + opts.spacing_mm)
+        .fold(opts.sheet_width_mm, f64::max);
+    let mut out = Vec::new();
+    export::svg::write(&mut out, &svg_pieces, &placed, width, height, &opts.svg)?;
+    Ok(out)
 }

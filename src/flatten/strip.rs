@@ -37,6 +37,67 @@ impl StripPiece {
             .filter(move |&(a, z)| self.on_curve[a] == Some(c) && self.on_curve[z] == Some(c))
     }
 
+    /// The seam along contour `c` as a polyline of piece vertices, running from the end whose
+    /// skin-mesh vertex has the lower index (the same end on both pieces that share it).
+    pub fn seam_polyline(&self, c: u32) -> Vec<usize> {
+        let b = &self.flat.disk.boundary;
+        let n = b.len();
+        let on = |w: usize| self.on_curve[b[w % n] as usize] == Some(c);
+        // start where the run along c begins in boundary order
+        let Some(start) = (0..n).find(|&w| on(w) && on(w + 1) && !(on(w + n - 1) && on(w))) else {
+            return Vec::new();
+        };
+        let mut run = vec![b[start] as usize];
+        let mut w = start;
+        while on(w + 1) && run.len() <= n {
+            w += 1;
+            run.push(b[w % n] as usize);
+        }
+        if self.global[run[0]] > self.global[*run.last().expect("non-empty")] {
+            run.reverse();
+        }
+        run
+    }
+
+    /// Match marks on the seam along contour `c`: short ticks into the piece, `tick` long, at
+    /// every `spacing` of arc length (3D) from the seam's start, as 2D segments.
+    pub fn match_marks(&self, c: u32, spacing: f64, tick: f64) -> Vec<[[f64; 2]; 2]> {
+        let run = self.seam_polyline(c);
+        let mut out = Vec::new();
+        if run.len() < 2 || spacing <= 0.0 {
+            return out;
+        }
+        let mut next = spacing;
+        let mut s = 0.0;
+        for w in run.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let l3 = self.mesh.positions[a].distance(self.mesh.positions[b]);
+            while next <= s + l3 && l3 > 0.0 {
+                let t = (next - s) / l3;
+                let (p, q) = (self.flat.uv[a], self.flat.uv[b]);
+                let at = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+                let d = [q[0] - p[0], q[1] - p[1]];
+                let len = (d[0] * d[0] + d[1] * d[1]).sqrt().max(f64::MIN_POSITIVE);
+                // the outline runs counter-clockwise, so the inside is to the left of the
+                // boundary direction; the seam may run either way along it
+                let along_boundary = self.boundary_direction(a, b);
+                let left = [-d[1] / len * along_boundary, d[0] / len * along_boundary];
+                out.push([at, [at[0] + tick * left[0], at[1] + tick * left[1]]]);
+                next += spacing;
+            }
+            s += l3;
+        }
+        out
+    }
+
+    /// +1 when a → b follows the counter-clockwise outline, −1 when it runs against it.
+    fn boundary_direction(&self, a: usize, b: usize) -> f64 {
+        let bd = &self.flat.disk.boundary;
+        let n = bd.len();
+        let fwd = (0..n).any(|w| bd[w] as usize == a && bd[(w + 1) % n] as usize == b);
+        if fwd { 1.0 } else { -1.0 }
+    }
+
     /// 2D length of the seam along contour `c`.
     pub fn seam_length_2d(&self, c: u32) -> f64 {
         self.seam_edges(c)

@@ -12,3 +12,4 @@ mod readers;
 mod schema;
 mod shared_data;
 mod skin;
+mod svg;

@@ -1,0 +1,85 @@
+//! pattern.svg: sized in mm with a matching viewBox, every piece drawn once with its outline
+//! closed, deterministic, and rendered non-blank by a real renderer (rsvg-convert, when
+//! installed; .ci/run installs it).
+
+use flatloft::contour::{NoIncludes, Source};
+use flatloft::pipeline::{self, NoClock, PipelineConfig};
+
+fn pattern(file: &str) -> String {
+    let bytes = std::fs::read(crate::common::root().join("watch/examples").join(file)).unwrap();
+    let out = pipeline::process(
+        &bytes,
+        &Source::new(file),
+        &mut NoIncludes,
+        &PipelineConfig::default(),
+        &mut NoClock,
+    )
+    .unwrap();
+    let (_, svg) = out
+        .files
+        .iter()
+        .find(|(n, _)| n == "pattern.svg")
+        .expect("pattern.svg written");
+    String::from_utf8(svg.clone()).unwrap()
+}
+
+fn attr<'a>(svg: &'a str, name: &str) -> &'a str {
+    let i = svg.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+    &svg[i..i + svg[i..].find('"').unwrap()]
+}
+
+#[test]
+fn svg_is_sized_in_mm_and_draws_each_piece() {
+    let svg = pattern("skiff_offsets.csv");
+    let (w, h) = (attr(&svg, "width"), attr(&svg, "height"));
+    assert!(w.ends_with("mm") && h.ends_with("mm"));
+    let vb = attr(&svg, "viewBox");
+    assert_eq!(vb, format!("0 0 {} {}", &w[..w.len() - 2], &h[..h.len() - 2]));
+    assert_eq!(svg.matches("<polygon ").count(), 2, "two pieces between three lines");
+    assert!(
+        svg.contains(r##"stroke="#ff0000""##) && svg.contains("<polyline "),
+        "cut outlines and match marks"
+    );
+    assert!(!svg.contains("fill=\"#"), "no fills");
+    // every point lies on the sheet
+    let (wv, hv): (f64, f64) = (w[..w.len() - 2].parse().unwrap(), h[..h.len() - 2].parse().unwrap());
+    for chunk in svg.split("points=\"").skip(1) {
+        for xy in chunk[..chunk.find('"').unwrap()].split(' ') {
+            let (x, y) = xy.split_once(',').unwrap();
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            assert!(
+                (0.0..=wv).contains(&x) && (0.0..=hv).contains(&y),
+                "{x},{y} outside {wv}x{hv}"
+            );
+        }
+    }
+    assert_eq!(svg, pattern("skiff_offsets.csv"), "byte-identical on a second run");
+}
+
+#[test]
+fn svg_renders_non_blank() {
+    let Ok(out) = std::process::Command::new("rsvg-convert").arg("--version").output() else {
+        eprintln!("SKIPPED svg_renders_non_blank: rsvg-convert is not installed (apt-get install librsvg2-bin)");
+        return;
+    };
+    assert!(out.status.success());
+    let dir = tempfile::tempdir().unwrap();
+    // hairlines are too thin to show at a small scale: thicken them for the check
+    let svg = pattern("cone_ellipses.json").replace("stroke-width=\"0.010\"", "stroke-width=\"4\"");
+    let src = dir.path().join("p.svg");
+    std::fs::write(&src, svg).unwrap();
+    let png = dir.path().join("p.png");
+    let st = std::process::Command::new("rsvg-convert")
+        .args(["-w", "400", "-b", "white", "-o"])
+        .arg(&png)
+        .arg(&src)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(
+        bytes.starts_with(b"\x89PNG") && bytes.len() > 2000,
+        "a PNG with content ({} bytes)",
+        bytes.len()
+    );
+}
