@@ -3,6 +3,7 @@
 //! flip-free start; the L2 fit or a minimax reweighting of it.
 
 pub mod arap;
+pub mod cdt;
 pub mod floor;
 pub mod mesh;
 pub mod metrics;

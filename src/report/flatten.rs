@@ -87,6 +87,25 @@ pub struct Piece {
     /// `strain.max_abs / floor.milnor` (absent when the bound is 0).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_over_floor: Option<f64>,
+    /// The independent check: the flat piece remeshed by a refined constrained Delaunay
+    /// triangulation, its nodes lifted onto the design surface, measured again.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub check: Option<Check>,
+}
+
+/// The CDT check of a piece.
+#[derive(Debug, Serialize)]
+pub struct Check {
+    /// Vertices of the check mesh.
+    pub vertices: usize,
+    /// Triangles of the check mesh.
+    pub faces: usize,
+    /// Its largest |edge strain|.
+    pub max_abs: f64,
+    /// Its RMS edge strain.
+    pub rms: f64,
+    /// |check max − solver max|.
+    pub max_abs_difference: f64,
 }
 
 /// What physics allows (see `flatten::floor`).
@@ -147,6 +166,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
         surface_deviation_max: None,
         floor: None,
         max_over_floor: None,
+        check: None,
     }
 }
 

@@ -226,6 +226,17 @@ fn pieces_report(
                 disk_radius: round(r * to_unit, 6),
             });
             entry.max_over_floor = (milnor > 0.0).then(|| round(p.flat.distortion.max_abs / milnor, 6));
+            let lift = |f: usize, b: [f64; 3]| skin.lift(mesh, k, f, b);
+            let opts = crate::flatten::cdt::CdtOptions::default();
+            if let Ok(c) = crate::flatten::cdt::check(&p.flat.uv, &p.mesh.faces, &p.flat.disk.boundary, lift, &opts) {
+                entry.check = Some(super::flatten::Check {
+                    vertices: c.vertices,
+                    faces: c.faces,
+                    max_abs: round(c.distortion.max_abs, 9),
+                    rms: round(c.distortion.rms, 9),
+                    max_abs_difference: round((c.distortion.max_abs - p.flat.distortion.max_abs).abs(), 9),
+                });
+            }
             entry
         })
         .collect()

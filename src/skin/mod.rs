@@ -369,3 +369,50 @@ impl Skin {
         }
     }
 }
+
+impl Skin {
+    /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
+    /// `k` of `mesh`: the surface point closest to the face's point (a few Gauss–Newton steps on
+    /// the face's patch from the interpolated patch parameters).
+    pub fn lift(&self, mesh: &tessellate::Mesh, k: usize, face: usize, bary: [f64; 3]) -> crate::geom::Point3 {
+        let (ti, uv) = mesh.face_params[k][face];
+        let corners = mesh.strips[k][face].map(|i| mesh.positions[i as usize]);
+        let target = crate::geom::Point3::affine(&corners, &bary);
+        let (mut u, mut v) = (
+            bary[0] * uv[0][0] + bary[1] * uv[1][0] + bary[2] * uv[2][0],
+            bary[0] * uv[0][1] + bary[1] * uv[1][1] + bary[2] * uv[2][1],
+        );
+        let t = self.chosen.paths[k].triangles()[ti as usize];
+        let patch = self.chosen.patch(&self.lattice, k, t);
+        let near_corner = |u: f64, v: f64| {
+            let w = 1.0 - u - v;
+            [u, v, w].iter().filter(|x| **x < 1e-9).count() >= 2
+        };
+        for _ in 0..4 {
+            if near_corner(u, v) {
+                break; // the side-vertex blend is singular at its corners
+            }
+            let s = patch.eval(crate::geom::Dual::var_u(u), crate::geom::Dual::var_v(v));
+            let (su, sv) = s.grad();
+            let r = target - crate::geom::Point3(s.val());
+            let (a, b, c) = (su.dot(su), su.dot(sv), sv.dot(sv));
+            let det = a * c - b * b;
+            if det.abs() < 1e-300 {
+                break;
+            }
+            let (g0, g1) = (su.dot(r), sv.dot(r));
+            let (du, dv) = ((c * g0 - b * g1) / det, (a * g1 - b * g0) / det);
+            if !(du.is_finite() && dv.is_finite()) {
+                break;
+            }
+            // stay inside the patch (a point on its edge may not leave it)
+            let (nu, nv) = ((u + du).max(0.0), (v + dv).max(0.0));
+            let sum = nu + nv;
+            (u, v) = if sum > 1.0 { (nu / sum, nv / sum) } else { (nu, nv) };
+            if du.abs() + dv.abs() < 1e-14 {
+                break;
+            }
+        }
+        patch.point(u, v)
+    }
+}

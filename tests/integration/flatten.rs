@@ -264,3 +264,29 @@ fn flatten_cli_writes_flat_obj_and_report() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a disk: the mesh is closed"));
 }
+
+#[test]
+fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
+    // lifting each CDT node linearly inside the solver's triangle is the solver's own map: the
+    // check then agrees with the solver's strain except on CDT edges that cross a crease between
+    // two solver triangles, whose 3D chord is shorter than the unfolded length (measured here:
+    // 6e-4 on the cylinder, 1e-4 above the solver on the band)
+    let cyl = grid(
+        |u, v| [(u * 2.0 * PI / 3.0).cos(), (u * 2.0 * PI / 3.0).sin(), 0.5 * v],
+        31,
+        9,
+    );
+    let band = band();
+    for (name, m) in [("cylinder", cyl), ("band", band)] {
+        let f = flatten::flatten(&m, None, &FlattenOptions::default()).unwrap();
+        let lift = |face: usize, b: [f64; 3]| Point3::affine(&m.faces[face].map(|i| m.positions[i as usize]), &b);
+        let c = flatten::cdt::check(&f.uv, &m.faces, &f.disk.boundary, lift, &Default::default()).unwrap();
+        eprintln!(
+            "{name}: solver max {:.3e} rms {:.3e}; check max {:.3e} rms {:.3e} ({} faces)",
+            f.distortion.max_abs, f.distortion.rms, c.distortion.max_abs, c.distortion.rms, c.faces
+        );
+        assert!(c.faces > 0);
+        assert!(c.distortion.max_abs <= f.distortion.max_abs + 1e-3, "{name}");
+        assert!((c.distortion.rms - f.distortion.rms).abs() <= 5e-4, "{name}");
+    }
+}

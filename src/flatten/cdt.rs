@@ -1,0 +1,236 @@
+//! An independent check of a flattening: spade's constrained Delaunay triangulation with
+//! refinement (angle and area limits) meshes the flat piece inside its outline; every node is
+//! mapped back onto the 3D design surface through the patch under it; the distortion of that
+//! new mesh is computed with the same metrics. It shares no triangle with the solver's mesh,
+//! so agreement of the two figures says the reported strain is not an artefact of the mesh.
+//! The only module that uses spade.
+
+use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
+
+use crate::geom::Point3;
+
+use super::{Distortion, FlattenError, TriMesh, metrics};
+
+/// Refinement limits of the check mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CdtOptions {
+    /// Smallest inner angle, degrees.
+    pub min_angle_deg: f64,
+    /// Largest triangle area as a multiple of the solver mesh's mean triangle area (the check
+    /// mesh should be about as fine: much finer, it measures how the patches' parametrisation
+    /// bends inside each solver triangle rather than the flattening).
+    pub max_area_factor: f64,
+    /// Most vertices the refinement may add.
+    pub max_added_vertices: usize,
+}
+
+impl Default for CdtOptions {
+    fn default() -> Self {
+        CdtOptions {
+            min_angle_deg: 25.0,
+            max_area_factor: 1.0,
+            max_added_vertices: 20_000,
+        }
+    }
+}
+
+/// The check mesh and its distortion.
+#[derive(Clone, Debug)]
+pub struct CdtCheck {
+    /// Its vertices.
+    pub vertices: usize,
+    /// Its triangles.
+    pub faces: usize,
+    /// The distortion measured on it.
+    pub distortion: Distortion,
+}
+
+/// Mesh the flat piece (`uv`, `faces`, its `boundary` loop) with a refined CDT and measure it;
+/// `lift(face, barycentric)` gives the 3D surface point under a point of a solver face.
+pub fn check(
+    uv: &[[f64; 2]],
+    faces: &[[u32; 3]],
+    boundary: &[u32],
+    lift: impl Fn(usize, [f64; 3]) -> Point3,
+    opts: &CdtOptions,
+) -> Result<CdtCheck, FlattenError> {
+    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+    let mut handles = Vec::with_capacity(boundary.len());
+    for &v in boundary {
+        let p = uv[v as usize];
+        let h = cdt
+            .insert(Point2::new(p[0], p[1]))
+            .map_err(|e| FlattenError::Solver(format!("CDT insert: {e:?}")))?;
+        handles.push(h);
+    }
+    for w in 0..handles.len() {
+        let (a, b) = (handles[w], handles[(w + 1) % handles.len()]);
+        if a != b && cdt.can_add_constraint(a, b) {
+            cdt.add_constraint(a, b);
+        }
+    }
+    let area: f64 = faces
+        .iter()
+        .map(|f| {
+            let [p, q, r] = f.map(|i| uv[i as usize]);
+            0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])).abs()
+        })
+        .sum();
+    let params = RefinementParameters::<f64>::new()
+        .exclude_outer_faces(true)
+        .keep_constraint_edges()
+        .with_angle_limit(AngleLimit::from_deg(opts.min_angle_deg))
+        .with_max_allowed_area(area / faces.len().max(1) as f64 * opts.max_area_factor)
+        .with_max_additional_vertices(opts.max_added_vertices);
+    let result = cdt.refine(params);
+    let excluded: std::collections::HashSet<_> = result.excluded_faces.iter().copied().collect();
+    // locate every CDT vertex in the solver's flat mesh (uniform grid of face boxes)
+    let locator = Locator::new(uv, faces);
+    let mut pos3 = Vec::with_capacity(cdt.num_vertices());
+    let mut pos2 = Vec::with_capacity(cdt.num_vertices());
+    for v in cdt.vertices() {
+        let p = v.position();
+        let q = [p.x, p.y];
+        let (f, bary) = locator.locate(q);
+        pos3.push(lift(f, bary));
+        pos2.push(q);
+    }
+    let mut tri = Vec::new();
+    for f in cdt.inner_faces() {
+        if excluded.contains(&f.fix()) {
+            continue;
+        }
+        let [a, b, c] = f.vertices().map(|v| v.fix().index() as u32);
+        tri.push([a, b, c]);
+    }
+    // drop vertices no face uses (outside the outline)
+    let mut used = vec![u32::MAX; pos3.len()];
+    let (mut p3, mut p2) = (Vec::new(), Vec::new());
+    for f in tri.iter_mut() {
+        for v in f.iter_mut() {
+            if used[*v as usize] == u32::MAX {
+                used[*v as usize] = p3.len() as u32;
+                p3.push(pos3[*v as usize]);
+                p2.push(pos2[*v as usize]);
+            }
+            *v = used[*v as usize];
+        }
+    }
+    let mesh = TriMesh {
+        positions: p3,
+        faces: tri,
+    };
+    let disk = mesh.disk()?;
+    let distortion = metrics::distortion(&mesh, &disk, &p2);
+    Ok(CdtCheck {
+        vertices: mesh.positions.len(),
+        faces: mesh.faces.len(),
+        distortion,
+    })
+}
+
+/// Point location in a 2D triangle mesh through a uniform grid of face bounding boxes.
+struct Locator<'a> {
+    uv: &'a [[f64; 2]],
+    faces: &'a [[u32; 3]],
+    lo: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<u32>>,
+}
+
+impl<'a> Locator<'a> {
+    fn new(uv: &'a [[f64; 2]], faces: &'a [[u32; 3]]) -> Self {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in uv {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let n = (faces.len() as f64).sqrt().ceil().max(1.0);
+        let cell = ((hi[0] - lo[0]).max(hi[1] - lo[1]) / n).max(1e-12);
+        let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
+        let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
+        let mut cells = vec![Vec::new(); nx * ny];
+        for (fi, f) in faces.iter().enumerate() {
+            let ps = f.map(|i| uv[i as usize]);
+            let (x0, x1) = (
+                ps.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
+                ps.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
+            );
+            let (y0, y1) = (
+                ps.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min),
+                ps.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
+            );
+            let (i0, i1) = (
+                ((x0 - lo[0]) / cell) as usize,
+                (((x1 - lo[0]) / cell) as usize).min(nx - 1),
+            );
+            let (j0, j1) = (
+                ((y0 - lo[1]) / cell) as usize,
+                (((y1 - lo[1]) / cell) as usize).min(ny - 1),
+            );
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    cells[j * nx + i].push(fi as u32);
+                }
+            }
+        }
+        Locator {
+            uv,
+            faces,
+            lo,
+            cell,
+            nx,
+            ny,
+            cells,
+        }
+    }
+
+    fn bary(&self, f: usize, q: [f64; 2]) -> [f64; 3] {
+        let [a, b, c] = self.faces[f].map(|i| self.uv[i as usize]);
+        let det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        let l1 = ((q[0] - a[0]) * (c[1] - a[1]) - (q[1] - a[1]) * (c[0] - a[0])) / det;
+        let l2 = ((b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0])) / det;
+        [1.0 - l1 - l2, l1, l2]
+    }
+
+    /// The face containing `q` (or the nearest one by barycentric margin) and `q`'s
+    /// barycentric coordinates in it, clamped into the face.
+    fn locate(&self, q: [f64; 2]) -> (usize, [f64; 3]) {
+        let i = (((q[0] - self.lo[0]) / self.cell).max(0.0) as usize).min(self.nx - 1);
+        let j = (((q[1] - self.lo[1]) / self.cell).max(0.0) as usize).min(self.ny - 1);
+        let mut best = (f64::NEG_INFINITY, 0usize, [1.0, 0.0, 0.0]);
+        let search = |list: &[u32], best: &mut (f64, usize, [f64; 3])| {
+            for &f in list {
+                let b = self.bary(f as usize, q);
+                let m = b[0].min(b[1]).min(b[2]);
+                if m > best.0 {
+                    *best = (m, f as usize, b);
+                }
+            }
+        };
+        search(&self.cells[j * self.nx + i], &mut best);
+        if best.0 < -1e-9 {
+            // near a cell border or outside every face: widen to the neighbours, then all
+            for dj in [-1i64, 0, 1] {
+                for di in [-1i64, 0, 1] {
+                    let (x, y) = (i as i64 + di, j as i64 + dj);
+                    if x >= 0 && y >= 0 && (x as usize) < self.nx && (y as usize) < self.ny {
+                        search(&self.cells[y as usize * self.nx + x as usize], &mut best);
+                    }
+                }
+            }
+        }
+        if best.0 < -1e-6 {
+            let all: Vec<u32> = (0..self.faces.len() as u32).collect();
+            search(&all, &mut best);
+        }
+        let b = best.2.map(|x| x.max(0.0));
+        let s = b[0] + b[1] + b[2];
+        (best.1, [b[0] / s, b[1] / s, b[2] / s])
+    }
+}
