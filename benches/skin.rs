@@ -37,6 +37,35 @@ fn time(name: &str, set: &ContourSet, runs: usize) {
     );
 }
 
+/// The joint descent with the full DP against the banded DP (half-width 6, doubled while the
+/// optimum touches the band's edge) on every strip of `set`.
+fn banded(name: &str, set: &ContourSet) {
+    let mut full = SkinOptions::default();
+    full.band = None;
+    let mut band = SkinOptions::default();
+    band.band_min_nodes = 0;
+    let (t0, a) = (Instant::now(), skin::skin(set, &full).expect("skins"));
+    let tf = t0.elapsed();
+    let (t1, b) = (Instant::now(), skin::skin(set, &band).expect("skins"));
+    let tb = t1.elapsed();
+    let differ = a
+        .chosen
+        .paths
+        .iter()
+        .zip(&b.chosen.paths)
+        .filter(|(x, y)| x != y)
+        .count();
+    println!(
+        "{name:<28} full DP {:>8.1} ms energy {:.6}   banded {:>8.1} ms energy {:.6} ({:+.3} %), {differ}/{} strips differ",
+        tf.as_secs_f64() * 1e3,
+        a.energies.joint,
+        tb.as_secs_f64() * 1e3,
+        b.energies.joint,
+        (b.energies.joint / a.energies.joint - 1.0) * 100.0,
+        a.chosen.paths.len()
+    );
+}
+
 fn main() {
     let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/series60_cb060_stations.csv");
     match std::fs::read(&shared) {
@@ -49,6 +78,7 @@ fn main() {
             )
             .expect("reads");
             time("Series 60 (21 x 41), joint", &p.set, 7);
+            banded("Series 60", &p.set);
         }
         Err(_) => println!("(../shared/data absent: Series 60 replaced by a synthetic Wigley hull 21 x 41)"),
     }
@@ -62,5 +92,34 @@ fn main() {
         "Wigley 100 x 2000, joint",
         &synth::wigley(6000.0, 600.0, 375.0, 100, 2000),
         1,
+    );
+    banded("Wigley 21 x 41", &synth::wigley(6000.0, 600.0, 375.0, 21, 41));
+    // a finely sampled hull (spacing 0.5 % of its size): large strip lattices
+    let fine = synth::wigley(6000.0, 600.0, 375.0, 12, 400);
+    let mut o = SkinOptions::default();
+    o.sampling.max_spacing.rel = 0.005;
+    let (mut full, mut band) = (o, o);
+    full.band = None;
+    band.band_min_nodes = 0;
+    let (t0, a) = (Instant::now(), skin::skin(&fine, &full).expect("skins"));
+    let tf = t0.elapsed();
+    let (t1, b) = (Instant::now(), skin::skin(&fine, &band).expect("skins"));
+    let tb = t1.elapsed();
+    let differ = a
+        .chosen
+        .paths
+        .iter()
+        .zip(&b.chosen.paths)
+        .filter(|(x, y)| x != y)
+        .count();
+    println!(
+        "Wigley 12 x 400, fine ({} samples/curve)    full DP {:>8.1} ms energy {:.6}   banded {:>8.1} ms energy {:.6} ({:+.3} %), {differ}/{} strips differ",
+        a.lattice.count(5),
+        tf.as_secs_f64() * 1e3,
+        a.energies.joint,
+        tb.as_secs_f64() * 1e3,
+        b.energies.joint,
+        (b.energies.joint / a.energies.joint - 1.0) * 100.0,
+        a.chosen.paths.len()
     );
 }

@@ -45,6 +45,11 @@ pub struct SkinOptions {
     /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
     /// its corners before it counts as a fold (radians).
     pub max_fold_angle: f64,
+    /// Half-width (in samples) of the banded DP used by the joint descent's local moves on
+    /// open strips with more than `band_min_nodes` lattice nodes; `None` always runs the full DP.
+    pub band: Option<usize>,
+    /// Strips with fewer lattice nodes (m × n) use the full DP.
+    pub band_min_nodes: usize,
     /// An interior curve whose neighbouring strips meet at more than this angle (radians,
     /// median along the curve) is a crease (a hard chine): joined G0, each side its own plane.
     pub crease_angle: f64,
@@ -63,6 +68,8 @@ impl SkinOptions {
         max_mesh_steps: 12,
         max_fold_angle: std::f64::consts::FRAC_PI_3,
         crease_angle: std::f64::consts::FRAC_PI_6,
+        band: Some(6),
+        band_min_nodes: 2500,
     };
 
     /// Set the correspondence.
@@ -158,7 +165,9 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     } else {
         ind.clone()
     };
-    let run_joint = || optimize::joint(&lat, start.clone(), &n1, &ok, opts.max_sweeps);
+    let nodes = (0..strips).map(|k| lat.count(k) * lat.count(k + 1)).max().unwrap_or(0);
+    let band = opts.band.filter(|_| nodes > opts.band_min_nodes);
+    let run_joint = || optimize::joint(&lat, start.clone(), &n1, &ok, opts.max_sweeps, band);
     let (chosen, iterations, accepted, joint_energy) = match opts.correspondence {
         Correspondence::Arclength => (arc.clone(), 0, 0, run_joint().best.energy),
         Correspondence::Independent => (ind.clone(), 0, 0, run_joint().best.energy),

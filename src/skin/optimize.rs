@@ -187,7 +187,15 @@ impl StripCosts {
     /// Costs of strip `k` where each triangle's corner normals come from its own bridges (the
     /// local rulings) combined with the neighbouring strips' current fan directions
     /// (`fans`): a strip re-solved this way sees the coupling through the curves it shares.
-    pub fn local(lat: &Lattice, k: usize, f: &frames::Fans, fallback: &frames::Normals, ok: &Admissible) -> Self {
+    pub fn local(
+        lat: &Lattice,
+        k: usize,
+        f: &frames::Fans,
+        fallback: &frames::Normals,
+        ok: &Admissible,
+        band: Option<&Band>,
+    ) -> Self {
+        let inside = |i: usize, j: usize| band.is_none_or(|b| b.contains(i, j));
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let rows_a = if closed { m } else { m - 1 };
         let cols_b = if closed { n } else { n - 1 };
@@ -221,6 +229,9 @@ impl StripCosts {
             .map(|x| {
                 let (i, j) = (x / n, x % n);
                 let t = Tri { step: Step::A, i, j };
+                if !(inside(i, j) && inside(i + 1, j)) {
+                    return f64::INFINITY; // outside the band: not a candidate
+                }
                 if !ok.get(t) {
                     return 0.0;
                 }
@@ -236,6 +247,9 @@ impl StripCosts {
             .map(|x| {
                 let (i, j) = (x / cols_b, x % cols_b);
                 let t = Tri { step: Step::B, i, j };
+                if !(inside(i, j) && inside(i, j + 1)) {
+                    return f64::INFINITY;
+                }
                 if !ok.get(t) {
                     return 0.0;
                 }
@@ -275,6 +289,41 @@ impl StripCosts {
     /// Total cost of a path.
     pub fn path_cost(&self, p: &StripPath) -> f64 {
         p.triangles().into_iter().map(|t| self.cost(t)).sum()
+    }
+}
+
+/// The lattice nodes a banded DP may use: per row i of an open strip, the columns
+/// `lo[i] ..= hi[i]` (a band of half-width `w` around a reference path).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Band {
+    lo: Vec<usize>,
+    hi: Vec<usize>,
+    n: usize,
+}
+
+impl Band {
+    /// The band of half-width `w` columns around `path` (an open strip of `m` × `n` samples).
+    pub fn around(path: &StripPath, m: usize, n: usize, w: usize) -> Band {
+        let mut lo = vec![usize::MAX; m];
+        let mut hi = vec![0; m];
+        for (i, j) in path.bridges() {
+            lo[i] = lo[i].min(j.saturating_sub(w));
+            hi[i] = hi[i].max((j + w).min(n - 1));
+        }
+        Band { lo, hi, n }
+    }
+
+    /// Is node (i, j) inside?
+    pub fn contains(&self, i: usize, j: usize) -> bool {
+        i < self.lo.len() && j >= self.lo[i] && j <= self.hi[i]
+    }
+
+    /// Does `path` run along the band's edge anywhere the lattice goes on (so a wider band
+    /// might hold a better path)?
+    pub fn touched_by(&self, path: &StripPath) -> bool {
+        path.bridges()
+            .into_iter()
+            .any(|(i, j)| (j == self.lo[i] && j > 0) || (j == self.hi[i] && j + 1 < self.n))
     }
 }
 
@@ -542,6 +591,32 @@ pub fn independent(lat: &Lattice, n1: &frames::Normals, ok: &[Admissible]) -> Ve
         .collect()
 }
 
+/// The local-ruling move for strip `k`: the exact DP, or, with `band = Some(w)` on an open
+/// strip, the DP restricted to a band of half-width `w` around the current path, doubled while
+/// the optimum runs along the band's edge.
+fn local_move(
+    lat: &Lattice,
+    k: usize,
+    fan: &frames::Fans,
+    fallback: &frames::Normals,
+    ok: &Admissible,
+    current: &StripPath,
+    band: Option<usize>,
+) -> StripPath {
+    let (m, n) = (lat.count(k), lat.count(k + 1));
+    let Some(mut w) = band.filter(|_| !lat.closed()) else {
+        return dp(&StripCosts::local(lat, k, fan, fallback, ok, None)).1;
+    };
+    loop {
+        let b = Band::around(current, m, n, w);
+        let (cost, path) = dp(&StripCosts::local(lat, k, fan, fallback, ok, Some(&b)));
+        if cost.is_finite() && !b.touched_by(&path) || w >= n {
+            return path;
+        }
+        w *= 2;
+    }
+}
+
 /// Result of the joint descent.
 #[derive(Clone, Debug)]
 pub struct JointResult {
@@ -561,6 +636,7 @@ pub fn joint(
     fallback: &frames::Normals,
     ok: &[Admissible],
     max_sweeps: usize,
+    band: Option<usize>,
 ) -> JointResult {
     let mut cur = start;
     let strips = cur.paths.len();
@@ -594,7 +670,7 @@ pub fn joint(
             ))
             .1;
             let fan = frames::fans(lat, &cur.paths);
-            let local = dp(&StripCosts::local(lat, k, &fan, fallback, &ok[k])).1;
+            let local = local_move(lat, k, &fan, fallback, &ok[k], &cur.paths[k], band);
             let affected: Vec<usize> = near.clone().collect();
             let mut best: Option<Scored> = None;
             for path in [fixed, local] {
