@@ -141,6 +141,23 @@ pub enum ErrorKind {
         /// Curves found.
         count: usize,
     },
+    /// Two neighbouring curves lie on top of each other (the same curve twice, e.g. on two DXF
+    /// layers).
+    #[error(
+        "curves {a} '{a_name}' and {b} '{b_name}' coincide (within {tol:.3e} mm): a strip between them has no width; remove one (for a DXF, choose one layer with --layer)"
+    )]
+    CoincidentCurves {
+        /// First curve index.
+        a: usize,
+        /// Its name.
+        a_name: String,
+        /// Second curve index.
+        b: usize,
+        /// Its name.
+        b_name: String,
+        /// The tolerance used.
+        tol: f64,
+    },
     /// A curve with too few distinct points.
     #[error("{distinct} distinct point(s); an open curve needs at least 2 and a closed curve at least 3")]
     TooFewPoints {

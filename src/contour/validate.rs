@@ -181,6 +181,7 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
         curves.push(curve);
     }
     orient(&mut curves, &mut warnings);
+    coincident(&curves)?;
     let name = raw
         .name
         .filter(|n| !n.trim().is_empty())
@@ -347,6 +348,41 @@ pub fn newell_normal(points: &[Point3]) -> Vec3 {
     }
     v * 0.5
 }
+
+/// Neighbouring curves that lie on top of each other: every point of each is within
+/// `COINCIDENT_FRACTION` of the shorter curve's length from the other curve. (Distinct
+/// contours are much further apart: stations a tenth of the hull's length, plank laps a few
+/// percent of their length.)
+fn coincident(curves: &[Curve]) -> Result<(), Located> {
+    let dist_to = |p: Point3, b: &Curve| -> f64 {
+        (0..b.segment_count())
+            .map(|s| {
+                let (q0, q1) = b.segment(s);
+                crate::geom::distance_to_segment(p, q0, q1)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    for (i, w) in curves.windows(2).enumerate() {
+        let tol = COINCIDENT_FRACTION * w[0].length().min(w[1].length());
+        let within = |a: &Curve, b: &Curve| a.points.iter().all(|p| dist_to(*p, b) <= tol);
+        if within(&w[0], &w[1]) && within(&w[1], &w[0]) {
+            return Err(Located::new(
+                w[1].origin.clone(),
+                ErrorKind::CoincidentCurves {
+                    a: i,
+                    a_name: w[0].name.clone(),
+                    b: i + 1,
+                    b_name: w[1].name.clone(),
+                    tol,
+                },
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// See [`coincident`].
+const COINCIDENT_FRACTION: f64 = 0.005;
 
 /// Samples per curve for the orientation test.
 const ORIENT_SAMPLES: usize = 33;

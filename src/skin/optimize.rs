@@ -711,7 +711,10 @@ mod tests {
 
     #[test]
     fn band_holds_its_path_and_sees_its_edges() {
-        let path = StripPath { start: (0, 0), steps: vec![Step::A, Step::B, Step::A, Step::B, Step::B, Step::A] };
+        let path = StripPath {
+            start: (0, 0),
+            steps: vec![Step::A, Step::B, Step::A, Step::B, Step::B, Step::A],
+        };
         let (m, n) = (4, 4);
         let b = Band::around(&path, m, n, 1);
         for (i, j) in path.bridges() {
@@ -719,7 +722,10 @@ mod tests {
         }
         assert!(!b.touched_by(&path), "the path is the band's centre");
         let tight = Band::around(&path, m, n, 0);
-        let other = StripPath { start: (0, 0), steps: vec![Step::B, Step::B, Step::B, Step::A, Step::A, Step::A] };
+        let other = StripPath {
+            start: (0, 0),
+            steps: vec![Step::B, Step::B, Step::B, Step::A, Step::A, Step::A],
+        };
         assert!(!other.bridges().iter().all(|&(i, j)| tight.contains(i, j)));
         assert!(Band::around(&other, m, n, 0).touched_by(&other) || n <= 1);
     }
