@@ -25,6 +25,9 @@ pub struct StripPiece {
     pub flat: Flat,
     /// 3D length of the cut, mm (0 for open strips).
     pub cut_length: f64,
+    /// The rulings (bridges between the two contours' samples) as straight 2D segments: the
+    /// bending or roll lines of a plate, the grain references of a panel.
+    pub rulings: Vec<[[f64; 2]; 2]>,
 }
 
 impl StripPiece {
@@ -179,6 +182,31 @@ fn piece(
         })
         .collect();
     let flat = flatten_weighted(&tm, None, weights, opts)?;
+    // a vertex on the cut has two copies: take, for each ruling, the pair of copies that lie
+    // on the same side (the pair whose flat length is nearest the 3D length)
+    let mut copies: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+    for (l, g) in global.iter().enumerate() {
+        copies.entry(*g).or_default().push(l);
+    }
+    let corner = |c: usize, s: u32| mesh.corners.get(&(c as u32, s)).and_then(|g| copies.get(g));
+    let rulings = mesh.bridges[k]
+        .iter()
+        .filter_map(|&(i, j)| {
+            let (ca, cb) = (corner(k, i)?, corner(k + 1, j)?);
+            let l3 = tm.positions[ca[0]].distance(tm.positions[cb[0]]);
+            let mut best: Option<(f64, [[f64; 2]; 2])> = None;
+            for &a in ca {
+                for &b in cb {
+                    let (p, q) = (flat.uv[a], flat.uv[b]);
+                    let l2 = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                    if best.is_none_or(|x| (l2 - l3).abs() < x.0) {
+                        best = Some(((l2 - l3).abs(), [p, q]));
+                    }
+                }
+            }
+            best.map(|b| b.1)
+        })
+        .collect();
     Ok(StripPiece {
         strip: k,
         mesh: tm,
@@ -186,6 +214,7 @@ fn piece(
         on_curve,
         flat,
         cut_length,
+        rulings,
     })
 }
 

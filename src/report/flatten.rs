@@ -78,6 +78,8 @@ pub struct Piece {
     pub seam_mismatch: Option<f64>,
     /// 3D length of the cut that opened an annular strip (0 when none was needed).
     pub cut_length: f64,
+    /// Rulings (bending lines) kept on the piece.
+    pub rulings: usize,
     /// Largest distance of the piece's mesh from the G1 surface (face centroids), model unit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub surface_deviation_max: Option<f64>,
@@ -163,6 +165,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
         faces,
         seam_mismatch: None,
         cut_length: 0.0,
+        rulings: 0,
         surface_deviation_max: None,
         floor: None,
         max_over_floor: None,

@@ -213,6 +213,7 @@ fn pieces_report(
             );
             entry.seam_mismatch = Some(round(worst, 9));
             entry.cut_length = round(p.cut_length * to_unit, 6);
+            entry.rulings = p.rulings.len();
             let g = skin.strip_geometry(mesh, k);
             let r = g.width / 2.0;
             let milnor = crate::flatten::floor::milnor(g.min_curvature, r);

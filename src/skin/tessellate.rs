@@ -31,6 +31,10 @@ pub struct Mesh {
     pub steps: usize,
     /// The contour curve each vertex lies on (corners and contour-edge points), if any.
     pub on_curve: Vec<Option<u32>>,
+    /// The mesh vertex of each sample: (curve, sample index) → vertex.
+    pub corners: std::collections::BTreeMap<(u32, u32), u32>,
+    /// The bridges (rulings) of each strip as (lower sample, upper sample), in path order.
+    pub bridges: Vec<Vec<(u32, u32)>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -72,6 +76,8 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         face_params: Vec::new(),
         steps: r,
         on_curve: Vec::new(),
+        corners: std::collections::BTreeMap::new(),
+        bridges: Vec::new(),
     };
     for (k, path) in s.paths.iter().enumerate() {
         let (m, n) = (lat.count(k), lat.count(k + 1));
@@ -91,7 +97,11 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
                             Key::Corner(c, _) | Key::Contour(c, _, _) => Some(c),
                             _ => None,
                         });
-                        (mesh.positions.len() - 1) as u32
+                        let id = (mesh.positions.len() - 1) as u32;
+                        if let Key::Corner(c, i) = key {
+                            mesh.corners.insert((c, i), id);
+                        }
+                        id
                     });
                     grid.insert((a, b), id);
                 }
@@ -109,6 +119,15 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
             }
         }
         mesh.strips.push(faces);
+        let mut bridges: Vec<(u32, u32)> = path
+            .bridges()
+            .into_iter()
+            .map(|(i, j)| ((i % m) as u32, (j % n) as u32))
+            .collect();
+        if lat.closed() {
+            bridges.pop(); // a closed path ends on the bridge it started from
+        }
+        mesh.bridges.push(bridges);
         mesh.face_params.push(params);
     }
     mesh

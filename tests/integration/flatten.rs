@@ -290,3 +290,28 @@ fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
         assert!((c.distortion.rms - f.distortion.rms).abs() <= 5e-4, "{name}");
     }
 }
+
+#[test]
+fn rulings_of_a_developable_piece_keep_their_length() {
+    use flatloft::skin::{self, SkinOptions, tessellate};
+    let set = flatloft::contour::synth::oblique_cylinder(150.0, 200.0, 0.25, 2, 40);
+    let s = skin::skin(&set, &SkinOptions::default()).unwrap();
+    let mesh = tessellate::tessellate(&s.lattice, &s.chosen, 3);
+    let pieces = flatten::strip::flatten_strips(&mesh, &FlattenOptions::default()).unwrap();
+    let p = &pieces[0];
+    assert_eq!(p.rulings.len(), mesh.bridges[0].len(), "every bridge is a ruling");
+    // a ruling is a straight line of the surface: flat, it is as long as in 3D, up to the
+    // piece's own strain (the skinned cylinder is developable only to its skinning energy)
+    let tol = (2.0 * p.flat.distortion.max_abs).max(1e-5);
+    for (r, &(i, j)) in p.rulings.iter().zip(&mesh.bridges[0]) {
+        let a = mesh.positions[mesh.corners[&(0, i)] as usize];
+        let b = mesh.positions[mesh.corners[&(1, j)] as usize];
+        let l2 = ((r[0][0] - r[1][0]).powi(2) + (r[0][1] - r[1][1]).powi(2)).sqrt();
+        let e = (l2 / a.distance(b) - 1.0).abs();
+        assert!(
+            e <= tol,
+            "ruling {i}-{j}: {l2} vs {} ({e:.2e} > tol {tol:.2e})",
+            a.distance(b)
+        );
+    }
+}
