@@ -48,6 +48,9 @@ pub struct FlattenOptions {
     /// ARAP weight of triangles on a seam shared with a neighbouring piece, relative to 1
     /// elsewhere: seams keep their 3D lengths on both pieces, the strain goes inside.
     pub seam_weight: f64,
+    /// An annular strip is cut open along the shortest path between its boundaries and along
+    /// paths from this many evenly spaced samples; the cut with the lowest max strain is kept.
+    pub cut_candidates: usize,
 }
 
 impl FlattenOptions {
@@ -58,6 +61,7 @@ impl FlattenOptions {
         tolerance: 1e-12,
         minimax_rounds: 12,
         seam_weight: 100.0,
+        cut_candidates: 4,
     };
 }
 

@@ -119,6 +119,9 @@ impl StripPiece {
     }
 }
 
+/// A piece cut open: its mesh, global vertex ids, curve labels, flattening and cut length.
+type CutPiece = (TriMesh, Vec<u32>, Vec<Option<u32>>, Flat, f64);
+
 /// Flatten every strip of the skin mesh.
 pub fn flatten_strips(mesh: &Mesh, opts: &FlattenOptions) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
     let strips = mesh.strips.len();
@@ -154,34 +157,69 @@ fn piece(
             })
         }));
     }
-    let mut tm = TriMesh {
+    let tm0 = TriMesh {
         positions: global.iter().map(|&g| mesh.positions[g as usize]).collect(),
         faces: lf,
     };
-    let mut on_curve: Vec<Option<u32>> = global.iter().map(|&g| mesh.on_curve[g as usize]).collect();
-    let mut cut_length = 0.0;
-    if let Err(FlattenError::NotADisk(_)) = tm.disk() {
-        let (path, len) = cut_path(&tm).ok_or_else(|| {
-            FlattenError::NotADisk(
-                "an annular strip with no interior path between its two boundaries to cut along".into(),
-            )
-        })?;
-        cut_along(&mut tm, &mut global, &mut on_curve, &path);
-        cut_length = len;
-    }
-    // triangles with an edge on a seam weigh more
-    let weights: Vec<f64> = tm
-        .faces
-        .iter()
-        .map(|f| {
-            let on_seam = (0..3).any(|e| {
-                let (a, b) = (on_curve[f[e] as usize], on_curve[f[(e + 1) % 3] as usize]);
-                a.is_some() && a == b && seams.contains(&a.unwrap_or(u32::MAX))
-            });
-            if on_seam { opts.seam_weight } else { 1.0 }
-        })
-        .collect();
-    let flat = flatten_weighted(&tm, None, weights, opts)?;
+    let on_curve0: Vec<Option<u32>> = global.iter().map(|&g| mesh.on_curve[g as usize]).collect();
+    let weights_of = |tm: &TriMesh, on_curve: &[Option<u32>]| -> Vec<f64> {
+        // triangles with an edge on a seam weigh more
+        tm.faces
+            .iter()
+            .map(|f| {
+                let on_seam = (0..3).any(|e| {
+                    let (a, b) = (on_curve[f[e] as usize], on_curve[f[(e + 1) % 3] as usize]);
+                    a.is_some() && a == b && seams.contains(&a.unwrap_or(u32::MAX))
+                });
+                if on_seam { opts.seam_weight } else { 1.0 }
+            })
+            .collect()
+    };
+    let (tm, global, on_curve, flat, cut_length) = if let Err(FlattenError::NotADisk(_)) = tm0.disk() {
+        // an annulus: try the shortest cut overall and cuts starting at evenly spaced samples
+        // of the lower contour; keep the flattening with the lowest max strain
+        let lower: Vec<u32> = (0..tm0.positions.len() as u32)
+            .filter(|&v| on_curve0[v as usize] == Some(k as u32))
+            .collect();
+        let mut starts: Vec<Option<u32>> = vec![None];
+        for c in 0..opts.cut_candidates {
+            if let Some(&v) = lower.get(c * lower.len() / opts.cut_candidates.max(1)) {
+                starts.push(Some(v));
+            }
+        }
+        let mut best: Option<CutPiece> = None;
+        let mut last_err = None;
+        for start in starts {
+            let Some((path, len)) = cut_path(&tm0, start) else {
+                continue;
+            };
+            let (mut tm, mut gl, mut oc) = (tm0.clone(), global.clone(), on_curve0.clone());
+            cut_along(&mut tm, &mut gl, &mut oc, &path);
+            let w = weights_of(&tm, &oc);
+            match flatten_weighted(&tm, None, w, opts) {
+                Ok(f) => {
+                    if best
+                        .as_ref()
+                        .is_none_or(|b| f.distortion.max_abs < b.3.distortion.max_abs)
+                    {
+                        best = Some((tm, gl, oc, f, len));
+                    }
+                }
+                Err(e) => last_err = Some(e),
+            }
+        }
+        best.ok_or_else(|| {
+            last_err.unwrap_or_else(|| {
+                FlattenError::NotADisk(
+                    "an annular strip with no interior path between its two boundaries to cut along".into(),
+                )
+            })
+        })?
+    } else {
+        let w = weights_of(&tm0, &on_curve0);
+        let f = flatten_weighted(&tm0, None, w, opts)?;
+        (tm0, global, on_curve0, f, 0.0)
+    };
     // a vertex on the cut has two copies: take, for each ruling, the pair of copies that lie
     // on the same side (the pair whose flat length is nearest the 3D length)
     let mut copies: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
@@ -230,8 +268,9 @@ fn boundary_edges(m: &TriMesh) -> BTreeMap<[u32; 2], usize> {
     count
 }
 
-/// The shortest edge path from one boundary loop to the other through interior vertices.
-fn cut_path(m: &TriMesh) -> Option<(Vec<u32>, f64)> {
+/// The shortest edge path from one boundary loop (from vertex `start` on it, or from anywhere
+/// on it) to the other through interior vertices.
+fn cut_path(m: &TriMesh, start: Option<u32>) -> Option<(Vec<u32>, f64)> {
     let counts = boundary_edges(m);
     let n = m.positions.len();
     let mut adj: Vec<BTreeSet<u32>> = vec![BTreeSet::new(); n];
@@ -284,8 +323,20 @@ fn cut_path(m: &TriMesh) -> Option<(Vec<u32>, f64)> {
     let mut dist = vec![f64::INFINITY; n];
     let mut prev = vec![usize::MAX; n];
     let mut heap = BinaryHeap::new();
+    // the loop the start vertex is on becomes loop 0
+    if let Some(s0) = start
+        && label[s0 as usize] == 1
+    {
+        for l in label.iter_mut() {
+            *l = match *l {
+                0 => 1,
+                1 => 0,
+                o => o,
+            };
+        }
+    }
     for v in 0..n {
-        if label[v] == 0 {
+        if label[v] == 0 && start.is_none_or(|s0| s0 as usize == v) {
             dist[v] = 0.0;
             heap.push(Item(0.0, v));
         }
