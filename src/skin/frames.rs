@@ -186,18 +186,73 @@ fn fan_targets(lat: &Lattice, k: usize, path: &StripPath, lower: bool) -> Vec<Op
         });
     }
     let segs = lat.curves[other].segments() as f64;
+    if closed {
+        return range
+            .into_iter()
+            .map(|r| {
+                r.map(|(lo, hi)| {
+                    let u = 0.5 * (lat.u_signed(other, lo) + lat.u_signed(other, hi));
+                    lat.curves[other].point(u.rem_euclid(segs))
+                })
+            })
+            .collect();
+    }
+    // Open strips: the discrete correspondence (each triangle pairs the middle of its contour
+    // edge with its apex) fitted by local linear least squares over the nearest triangles, so
+    // that the ruling's foot is not quantised to the other curve's samples.
+    let pairs: Vec<(f64, f64)> = path
+        .triangles()
+        .into_iter()
+        .map(|t| {
+            let (up, uq) = match t.step {
+                super::Step::A => (0.5 * (lat.u(k, t.i) + lat.u(k, t.i + 1)), lat.u(k + 1, t.j)),
+                super::Step::B => (lat.u(k, t.i), 0.5 * (lat.u(k + 1, t.j) + lat.u(k + 1, t.j + 1))),
+            };
+            if lower { (up, uq) } else { (uq, up) }
+        })
+        .collect();
+    let own_u: Vec<f64> = (0..n_own).map(|a| lat.u(own, a)).collect();
     range
         .into_iter()
-        .map(|r| {
+        .enumerate()
+        .map(|(a, r)| {
             r.map(|(lo, hi)| {
-                let mut u = 0.5 * (lat.u_signed(other, lo) + lat.u_signed(other, hi));
-                if lat.curves[other].is_closed() {
-                    u = u.rem_euclid(segs);
-                }
-                lat.curves[other].point(u)
+                let mid = 0.5 * (lat.u_signed(other, lo) + lat.u_signed(other, hi));
+                let x0 = own_u[a];
+                let fitted = local_fit(&pairs, x0, FIT_PAIRS).unwrap_or(mid);
+                // stay within the fan widened by one sample on either side
+                let (lo_u, hi_u) = (
+                    lat.u(other, (lo.max(1) - 1) as usize),
+                    lat.u(other, ((hi + 1) as usize).min(n_other - 1)),
+                );
+                lat.curves[other].point(fitted.clamp(lo_u.min(hi_u), lo_u.max(hi_u)))
             })
         })
         .collect()
+}
+
+/// Triangles used by the local fit of the correspondence.
+const FIT_PAIRS: usize = 6;
+
+/// y at `x0` from the linear least-squares fit of the `count` pairs nearest in x.
+fn local_fit(pairs: &[(f64, f64)], x0: f64, count: usize) -> Option<f64> {
+    let mut near: Vec<&(f64, f64)> = pairs.iter().collect();
+    near.sort_by(|a, b| (a.0 - x0).abs().total_cmp(&(b.0 - x0).abs()));
+    near.truncate(count);
+    let n = near.len() as f64;
+    if near.len() < 2 {
+        return None;
+    }
+    let (mx, my) = (
+        near.iter().map(|p| p.0).sum::<f64>() / n,
+        near.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = near.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = near.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    if sxx <= 1e-18 {
+        return None;
+    }
+    Some(my + sxy / sxx * (x0 - mx))
 }
 
 /// Unit directions from each sample towards the middle of its fans: `up[k][i]` towards curve

@@ -104,11 +104,11 @@ fn developable_truths_are_recovered() {
     eprintln!("{}", notes.join("\n"));
 }
 
-/// Known shortfall (issue 3): the untwisted tapered wing's energy falls 2.85x for the first
-/// halving (8.9e-3 -> 3.1e-3) and 2.4x for the second; the sharp leading edge of an open
-/// trailing-edge section converges more slowly than the smooth cases. Run with --ignored.
+/// Known shortfall (issue 3): the untwisted tapered wing's energy falls 2.8x per halving
+/// (9.08e-3 -> 3.25e-3); the sharp leading edge of an open trailing-edge section converges more
+/// slowly than the smooth cases. Run with --ignored.
 #[test]
-#[ignore = "known shortfall: the untwisted wing converges 2.4-2.9x per halving, not 3x"]
+#[ignore = "known shortfall: the untwisted wing converges 2.8x per halving, not 3x"]
 fn untwisted_wing_converges_3x_per_halving() {
     let set = wing(0.0);
     let (a, b) = (skin_at(&set, 1.0).energies.joint, skin_at(&set, 0.5).energies.joint);
@@ -119,11 +119,11 @@ fn helix() -> ContourSet {
     synth::helix_tangent_developable(100.0, 30.0, &[20.0, 80.0], 0.75, 40)
 }
 
-/// Known shortfall (issue 3): on the tangent developable of a helix the energy falls 1.9x per
-/// halving (1.16e-3 -> 6.0e-4): the tangent planes estimated from the discrete fans are only
-/// first-order accurate where the two curves' tangents are not parallel. Run with --ignored.
+/// Known shortfall (issue 3): on the tangent developable of a helix the energy falls 2.8x per
+/// halving (1.07e-3 -> 3.87e-4; 1.9x before the correspondence was fitted by local least
+/// squares). Run with --ignored.
 #[test]
-#[ignore = "known shortfall: the helix tangent developable converges 1.9x per halving, not 3x"]
+#[ignore = "known shortfall: the helix tangent developable converges 2.8x per halving, not 3x"]
 fn helix_tangent_developable_converges_3x_per_halving() {
     let (a, b) = (
         skin_at(&helix(), 1.0).energies.joint,
@@ -133,9 +133,9 @@ fn helix_tangent_developable_converges_3x_per_halving() {
 }
 
 #[test]
-fn helix_tangent_developable_is_recovered_to_first_order() {
+fn helix_tangent_developable_energy_falls_under_refinement() {
     let (coarse, fine) = (skin_at(&helix(), 1.0), skin_at(&helix(), 0.5));
-    assert!(fine.energies.joint * 1.7 <= coarse.energies.joint);
+    assert!(fine.energies.joint * 2.5 <= coarse.energies.joint);
     assert!(fine.energies.joint <= fine.energies.independent.min(fine.energies.arclength));
     assert!(fine.g1_max_normal_jump <= 1e-6 && fine.interpolation_max_error <= 1e-9);
 }
