@@ -30,6 +30,79 @@ enum Command {
     Run(RunArgs),
     /// Flatten a disk-topology triangle mesh (OBJ): DIR/<stem>/flat.obj and report.json.
     Flatten(FlattenArgs),
+    /// Watch a hot folder: files dropped in DIR/inbox are processed into DIR/out/<job>-<hash>/
+    /// and moved to DIR/done (or DIR/failed with an error report).
+    Watch(WatchArgs),
+}
+
+#[derive(Args, Debug)]
+struct WatchArgs {
+    /// The hot folder (inbox/, processing/, out/, done/, failed/ are created in it).
+    #[arg(default_value = "watch")]
+    dir: PathBuf,
+    /// Process what is in the inbox now, then exit (for cron, CI and demos).
+    #[arg(long)]
+    once: bool,
+    /// How often to look at the inbox, milliseconds.
+    #[arg(long, default_value_t = 500)]
+    poll_ms: u64,
+    /// A file is taken once its size and time have not changed for this long, milliseconds.
+    #[arg(long, default_value_t = 1000)]
+    quiet_ms: u64,
+    #[command(flatten)]
+    input: InputArgs,
+}
+
+fn watch(args: &WatchArgs) -> ExitCode {
+    use flatloft::daemon::hotfolder::{self, Outcome};
+    let layout = match hotfolder::Layout::create(&args.dir) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: hot folder {}: {e}", args.dir.display());
+            return ExitCode::from(1);
+        }
+    };
+    let mut cfg = PipelineConfig::default();
+    cfg.read = args.input.options();
+    let run = || -> Result<(), hotfolder::Critical> {
+        let back = hotfolder::requeue(&layout)?;
+        if back > 0 {
+            tracing::warn!(
+                files = back,
+                "put back into the inbox what an earlier run left in processing/"
+            );
+        }
+        if args.once {
+            let results = hotfolder::drain(&layout, &cfg)?;
+            let count = |f: fn(&Outcome) -> bool| results.iter().filter(|(_, o)| f(o)).count();
+            println!(
+                "{} file(s): {} done, {} already done, {} failed; outputs in {}, failures in {}",
+                results.len(),
+                count(|o| matches!(o, Outcome::Done(_))),
+                count(|o| matches!(o, Outcome::Duplicate(_))),
+                count(|o| matches!(o, Outcome::Failed(_))),
+                layout.out.display(),
+                layout.failed.display()
+            );
+            Ok(())
+        } else {
+            tracing::info!(dir = %args.dir.display(), "watching (poll)");
+            hotfolder::poll(
+                &layout,
+                &cfg,
+                std::time::Duration::from_millis(args.poll_ms),
+                std::time::Duration::from_millis(args.quiet_ms),
+                || false,
+            )
+        }
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -374,5 +447,6 @@ fn main() -> ExitCode {
         Command::Inspect(a) => inspect(a),
         Command::Run(a) => run(a),
         Command::Flatten(a) => flatten_cmd(a),
+        Command::Watch(a) => watch(a),
     }
 }

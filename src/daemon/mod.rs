@@ -3,3 +3,4 @@
 //! modules never do.
 
 pub mod fs;
+pub mod hotfolder;

@@ -6,6 +6,7 @@ mod common;
 mod examples;
 mod flatten;
 mod fuzz;
+mod hotfolder;
 mod inspect_cli;
 mod malformed;
 mod readers;
