@@ -65,7 +65,7 @@ fn watch(args: &WatchArgs) -> ExitCode {
     let mut cfg = PipelineConfig::default();
     cfg.read = args.input.options();
     let run = || -> Result<(), hotfolder::Critical> {
-        let back = hotfolder::requeue(&layout)?;
+        let back = hotfolder::requeue(&layout, std::time::Duration::from_secs(3600))?;
         if back > 0 {
             tracing::warn!(
                 files = back,
@@ -74,6 +74,7 @@ fn watch(args: &WatchArgs) -> ExitCode {
         }
         if args.once {
             let results = hotfolder::drain(&layout, &cfg)?;
+            let _ = std::fs::remove_dir(hotfolder::claim_dir(&layout));
             let count = |f: fn(&Outcome) -> bool| results.iter().filter(|(_, o)| f(o)).count();
             println!(
                 "{} file(s): {} done, {} already done, {} failed; outputs in {}, failures in {}",

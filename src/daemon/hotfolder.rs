@@ -107,14 +107,51 @@ fn free_name(dir: &Path, name: &str) -> PathBuf {
     p
 }
 
-/// Put back whatever a crash left in `processing/`.
-pub fn requeue(l: &Layout) -> Result<usize, Critical> {
+/// This daemon's claim folder under `processing/`: `<host>-<pid>`, so that daemons sharing a
+/// folder never take back each other's work.
+pub fn claim_dir(l: &Layout) -> PathBuf {
+    l.processing.join(format!("{}-{}", host(), std::process::id()))
+}
+
+fn host() -> String {
+    fs::read_to_string("/etc/hostname")
+        .map(|h| h.trim().to_string())
+        .unwrap_or_else(|_| "host".into())
+}
+
+/// Put back into the inbox what dead daemons left in `processing/`: claim folders of this
+/// host whose process is gone, files directly in `processing/`, and claim folders of other
+/// hosts untouched for `stale` (a shared folder whose other daemon died).
+pub fn requeue(l: &Layout, stale: Duration) -> Result<usize, Critical> {
     let mut n = 0;
+    let me = host();
     for e in fs::read_dir(&l.processing).map_err(|e| critical(&l.processing, e))? {
         let e = e.map_err(|e| critical(&l.processing, e))?;
+        let path = e.path();
         let name = e.file_name().to_string_lossy().to_string();
-        fs::rename(e.path(), free_name(&l.inbox, &name)).map_err(|er| critical(&e.path(), er))?;
-        n += 1;
+        if path.is_file() {
+            fs::rename(&path, free_name(&l.inbox, &name)).map_err(|er| critical(&path, er))?;
+            n += 1;
+            continue;
+        }
+        let dead = match name.rsplit_once('-') {
+            Some((h, pid)) if h == me => !Path::new("/proc").join(pid).exists(),
+            _ => fs::metadata(&path)
+                .and_then(|m| m.modified())
+                .is_ok_and(|t| t.elapsed().is_ok_and(|a| a > stale)),
+        };
+        if !dead || path == claim_dir(l) {
+            continue;
+        }
+        for f in fs::read_dir(&path)
+            .map_err(|er| critical(&path, er))?
+            .filter_map(|f| f.ok())
+        {
+            let fname = f.file_name().to_string_lossy().to_string();
+            fs::rename(f.path(), free_name(&l.inbox, &fname)).map_err(|er| critical(&f.path(), er))?;
+            n += 1;
+        }
+        let _ = fs::remove_dir(&path);
     }
     Ok(n)
 }
@@ -159,7 +196,9 @@ pub fn process_one(l: &Layout, input: &Path, cfg: &PipelineConfig) -> Result<Out
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
-    let claimed = l.processing.join(&name);
+    let mine = claim_dir(l);
+    fs::create_dir_all(&mine).map_err(|e| critical(&mine, e))?;
+    let claimed = mine.join(&name);
     if fs::rename(input, &claimed).is_err() {
         return Ok(Outcome::Taken); // gone: another daemon claimed it
     }

@@ -36,7 +36,11 @@ fn once_processes_good_and_bad_files_and_skips_partial_ones() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("2 file(s): 1 done, 0 already done, 1 failed"));
     assert_eq!(names(&d.path().join("done")), ["cone.json"]);
     assert_eq!(names(&d.path().join("failed")), ["bad.csv", "bad.csv.error.json"]);
-    assert!(names(&d.path().join("processing")).is_empty());
+    assert!(
+        names(&d.path().join("processing")).is_empty(),
+        "{:?}",
+        names(&d.path().join("processing"))
+    );
     assert_eq!(names(&inbox), [".hidden.json", "upload.csv.part"]);
     let err: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.path().join("failed/bad.csv.error.json")).unwrap()).unwrap();
@@ -122,4 +126,38 @@ fn poll_mode_takes_a_file_once_it_is_quiet() {
         names(&d.path().join("failed")).is_empty(),
         "the half-written file was not read"
     );
+}
+
+#[test]
+fn two_daemons_on_one_folder_do_each_job_once() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(d.path().join("inbox")).unwrap();
+    let files = [
+        "cone_ellipses.json",
+        "oblique_cylinder.csv",
+        "wigley_stations.csv",
+        "skiff_offsets.csv",
+    ];
+    for k in 0..12 {
+        let src = files[k % files.len()];
+        // distinct contents: a comment line makes each file its own job
+        let mut body = example(src);
+        if src.ends_with(".csv") {
+            body = [format!("# copy {k}\n").into_bytes(), body].concat();
+        } else {
+            body = String::from_utf8(body)
+                .unwrap()
+                .replacen("{", &format!("{{\"_copy\": {k},"), 1)
+                .into_bytes();
+        }
+        std::fs::write(d.path().join("inbox").join(format!("{k:02}-{src}")), body).unwrap();
+    }
+    let a = flatloft().arg("watch").arg(d.path()).arg("--once").spawn().unwrap();
+    let b = flatloft().arg("watch").arg(d.path()).arg("--once").spawn().unwrap();
+    for mut c in [a, b] {
+        assert!(c.wait().unwrap().success());
+    }
+    assert_eq!(names(&d.path().join("done")).len(), 12, "every input once in done/");
+    assert_eq!(names(&d.path().join("out")).len(), 12, "every job once in out/");
+    assert!(names(&d.path().join("failed")).is_empty());
 }
