@@ -39,10 +39,10 @@ fn time(name: &str, set: &ContourSet, runs: usize) {
 
 /// The joint descent with the full DP against the banded DP (half-width 6, doubled while the
 /// optimum touches the band's edge) on every strip of `set`.
-fn banded(name: &str, set: &ContourSet) {
-    let mut full = SkinOptions::default();
+fn banded(name: &str, set: &ContourSet, base: SkinOptions) {
+    let mut full = base;
     full.band = None;
-    let mut band = SkinOptions::default();
+    let mut band = base;
     band.band_min_nodes = 0;
     let (t0, a) = (Instant::now(), skin::skin(set, &full).expect("skins"));
     let tf = t0.elapsed();
@@ -78,7 +78,7 @@ fn main() {
             )
             .expect("reads");
             time("Series 60 (21 x 41), joint", &p.set, 7);
-            banded("Series 60", &p.set);
+            banded("Series 60", &p.set, SkinOptions::default());
         }
         Err(_) => println!("(../shared/data absent: Series 60 replaced by a synthetic Wigley hull 21 x 41)"),
     }
@@ -93,33 +93,17 @@ fn main() {
         &synth::wigley(6000.0, 600.0, 375.0, 100, 2000),
         1,
     );
-    banded("Wigley 21 x 41", &synth::wigley(6000.0, 600.0, 375.0, 21, 41));
-    // a finely sampled hull (spacing 0.5 % of its size): large strip lattices
-    let fine = synth::wigley(6000.0, 600.0, 375.0, 12, 400);
-    let mut o = SkinOptions::default();
-    o.sampling.max_spacing.rel = 0.005;
-    let (mut full, mut band) = (o, o);
-    full.band = None;
-    band.band_min_nodes = 0;
-    let (t0, a) = (Instant::now(), skin::skin(&fine, &full).expect("skins"));
-    let tf = t0.elapsed();
-    let (t1, b) = (Instant::now(), skin::skin(&fine, &band).expect("skins"));
-    let tb = t1.elapsed();
-    let differ = a
-        .chosen
-        .paths
-        .iter()
-        .zip(&b.chosen.paths)
-        .filter(|(x, y)| x != y)
-        .count();
-    println!(
-        "Wigley 12 x 400, fine ({} samples/curve)    full DP {:>8.1} ms energy {:.6}   banded {:>8.1} ms energy {:.6} ({:+.3} %), {differ}/{} strips differ",
-        a.lattice.count(5),
-        tf.as_secs_f64() * 1e3,
-        a.energies.joint,
-        tb.as_secs_f64() * 1e3,
-        b.energies.joint,
-        (b.energies.joint / a.energies.joint - 1.0) * 100.0,
-        a.chosen.paths.len()
+    banded(
+        "Wigley 21 x 41",
+        &synth::wigley(6000.0, 600.0, 375.0, 21, 41),
+        SkinOptions::default(),
+    );
+    // a finely sampled hull (spacing 0.5 % of its size): larger strip lattices
+    let mut fine = SkinOptions::default();
+    fine.sampling.max_spacing.rel = 0.005;
+    banded(
+        "Wigley 12 x 400, fine",
+        &synth::wigley(6000.0, 600.0, 375.0, 12, 400),
+        fine,
     );
 }
