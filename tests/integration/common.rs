@@ -42,3 +42,17 @@ pub fn read_path(path: &std::path::Path, opts: &ReadOptions) -> Result<Parsed, C
 pub fn fmt(f: Format) -> ReadOptions {
     ReadOptions::default().with_format(f)
 }
+
+/// Run the whole pipeline on a bundled example (no file access beyond reading it).
+pub fn process_example(file: &str) -> flatloft::pipeline::JobOutput {
+    use flatloft::pipeline::{self, NoClock, PipelineConfig};
+    let bytes = std::fs::read(root().join("watch/examples").join(file)).unwrap();
+    pipeline::process(
+        &bytes,
+        &Source::new(file),
+        &mut contour::NoIncludes,
+        &PipelineConfig::default(),
+        &mut NoClock,
+    )
+    .unwrap()
+}

@@ -154,19 +154,8 @@ fn topologies_that_are_not_disks_are_refused_with_what_was_found() {
 
 #[test]
 fn skinned_developable_examples_flatten_without_strain() {
-    use flatloft::contour::{NoIncludes, Source};
-    use flatloft::pipeline::{self, NoClock, PipelineConfig};
-    let root = crate::common::root().join("watch/examples");
     for (file, max_strain) in [("cone_ellipses.json", 1e-4), ("oblique_cylinder.csv", 1e-4)] {
-        let bytes = std::fs::read(root.join(file)).unwrap();
-        let out = pipeline::process(
-            &bytes,
-            &Source::new(file),
-            &mut NoIncludes,
-            &PipelineConfig::default(),
-            &mut NoClock,
-        )
-        .unwrap();
+        let out = crate::common::process_example(file);
         assert!(!out.report.pieces.is_empty());
         for p in &out.report.pieces {
             assert!(p.strain.max_abs <= max_strain, "{file} {}: {}", p.id, p.strain.max_abs);

@@ -2,19 +2,8 @@
 //! closed, deterministic, and rendered non-blank by a real renderer (rsvg-convert, when
 //! installed; .ci/run installs it).
 
-use flatloft::contour::{NoIncludes, Source};
-use flatloft::pipeline::{self, NoClock, PipelineConfig};
-
 fn pattern(file: &str) -> String {
-    let bytes = std::fs::read(crate::common::root().join("watch/examples").join(file)).unwrap();
-    let out = pipeline::process(
-        &bytes,
-        &Source::new(file),
-        &mut NoIncludes,
-        &PipelineConfig::default(),
-        &mut NoClock,
-    )
-    .unwrap();
+    let out = crate::common::process_example(file);
     let (_, svg) = out
         .files
         .iter()
