@@ -171,7 +171,9 @@ pub fn process(
         .map_err(|e| export_err("surface.obj", e))?;
     let svg = pattern_svg(&pieces, &cfg.export).map_err(|e| export_err("pattern.svg", e))?;
     lap(clock, "export", &mut timings);
-    let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, &pieces, timings);
+    let figures = piece_figures(&pieces, &skinned, &mesh);
+    lap(clock, "check", &mut timings);
+    let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, &pieces, &figures, timings);
     let json = serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
     Ok(JobOutput {
         job,
@@ -182,6 +184,55 @@ pub fn process(
         ],
         report,
     })
+}
+
+/// What is measured on each piece beyond its own flattening (millimetres).
+#[derive(Debug)]
+pub struct PieceFigures {
+    /// See [`flatten::strip::seam_mismatch`].
+    pub seam_mismatch: f64,
+    /// Curvature, width and tessellation deviation of the strip.
+    pub geometry: skin::StripGeometry,
+    /// Milnor's bound for a disk of half the width at the lowest patch curvature.
+    pub milnor: f64,
+    /// The K w²/16 estimate with the mean curvature.
+    pub strip_estimate: f64,
+    /// The independent CDT check (None when the remesh failed; logged).
+    pub check: Option<flatten::cdt::CdtCheck>,
+}
+
+/// Measure every piece: seams, floors, and the independent CDT check (in parallel).
+pub fn piece_figures(
+    pieces: &[flatten::strip::StripPiece],
+    skinned: &skin::Skin,
+    mesh: &tessellate::Mesh,
+) -> Vec<PieceFigures> {
+    use rayon::prelude::*;
+    (0..pieces.len())
+        .into_par_iter()
+        .map(|i| {
+            let p = &pieces[i];
+            let k = p.strip;
+            let geometry = skinned.strip_geometry(mesh, k);
+            let lift = |f: usize, b: [f64; 3]| skinned.lift(mesh, k, f, b);
+            let check = flatten::cdt::check(
+                &p.flat.uv,
+                &p.mesh.faces,
+                &p.flat.disk.boundary,
+                lift,
+                &Default::default(),
+            )
+            .map_err(|e| tracing::warn!(piece = k, error = %e, "the CDT check could not remesh the piece"))
+            .ok();
+            PieceFigures {
+                seam_mismatch: flatten::strip::seam_mismatch(pieces, i),
+                milnor: flatten::floor::milnor(geometry.min_curvature, geometry.width / 2.0),
+                strip_estimate: flatten::floor::strip_estimate(geometry.mean_curvature, geometry.width),
+                geometry,
+                check,
+            }
+        })
+        .collect()
 }
 
 /// The pattern pieces laid out on a sheet, as SVG: outlines to cut, match marks on the seams

@@ -42,8 +42,6 @@ pub struct Distortion {
     pub area_3d: f64,
     /// 2D area.
     pub area_2d: f64,
-    /// Signed strain per unique edge (same order as `Disk::edges`).
-    pub edge_strain: Vec<f64>,
     /// Per-triangle σ1 − 1 and σ2 − 1 (principal strains), for heat maps.
     pub principal: Vec<[f64; 2]>,
 }
@@ -93,7 +91,6 @@ pub fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
         let l3 = m.positions[i].distance(m.positions[j]);
         let l2 = ((uv[i][0] - uv[j][0]).powi(2) + (uv[i][1] - uv[j][1]).powi(2)).sqrt();
         let s = l2 / l3 - 1.0;
-        d.edge_strain.push(s);
         d.max_stretch = d.max_stretch.max(s);
         d.max_compression = d.max_compression.max(-s);
         sum_abs += s.abs();

@@ -110,13 +110,20 @@ impl StripPiece {
             })
             .sum()
     }
+}
 
-    /// 3D length of the seam along contour `c`.
-    pub fn seam_length_3d(&self, c: u32) -> f64 {
-        self.seam_edges(c)
-            .map(|(a, z)| self.mesh.positions[a].distance(self.mesh.positions[z]))
-            .sum()
-    }
+/// The largest relative difference of a seam's 2D length between piece `i` and the
+/// neighbours it shares a contour with (curve K with piece i − 1, curve K + 1 with i + 1).
+pub fn seam_mismatch(pieces: &[StripPiece], i: usize) -> f64 {
+    let (p, k) = (&pieces[i], pieces[i].strip as u32);
+    [(i.checked_sub(1), k), (Some(i + 1), k + 1)]
+        .into_iter()
+        .filter_map(|(other, curve)| {
+            let o = pieces.get(other?)?;
+            let (a, b) = (p.seam_length_2d(curve), o.seam_length_2d(curve));
+            (a + b > 0.0).then(|| (a - b).abs() / (0.5 * (a + b)))
+        })
+        .fold(0.0, f64::max)
 }
 
 /// A piece cut open: its mesh, global vertex ids, curve labels, flattening and cut length.

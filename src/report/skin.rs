@@ -6,6 +6,8 @@ use serde::Serialize;
 
 use super::inspect::round;
 use crate::contour::Parsed;
+use crate::flatten::strip::StripPiece;
+use crate::pipeline::PieceFigures;
 use crate::skin::Skin;
 use crate::skin::tessellate::Mesh;
 
@@ -121,7 +123,8 @@ pub fn build(
     parsed: &Parsed,
     skin: &Skin,
     mesh: &Mesh,
-    pieces: &[crate::flatten::strip::StripPiece],
+    pieces: &[StripPiece],
+    figures: &[PieceFigures],
     timings_ms: BTreeMap<String, f64>,
 ) -> Report {
     let to_unit = 1.0 / parsed.set.unit.mm_per_unit();
@@ -174,36 +177,19 @@ pub fn build(
                 length: round(c.length() * to_unit, 6),
             })
             .collect(),
-        pieces: pieces_report(pieces, skin, mesh, to_unit),
+        pieces: pieces_report(pieces, figures, to_unit),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
         warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
     }
 }
 
-/// Report entries of the strip pieces, with the seam mismatch against each neighbour.
-fn pieces_report(
-    pieces: &[crate::flatten::strip::StripPiece],
-    skin: &Skin,
-    mesh: &Mesh,
-    to_unit: f64,
-) -> Vec<super::flatten::Piece> {
+/// Report entries of the strip pieces and their computed figures.
+fn pieces_report(pieces: &[StripPiece], figures: &[PieceFigures], to_unit: f64) -> Vec<super::flatten::Piece> {
     pieces
         .iter()
-        .enumerate()
-        .map(|(i, p)| {
+        .zip(figures)
+        .map(|(p, f)| {
             let k = p.strip;
-            let mut worst: f64 = 0.0;
-            // seam on curve k with piece i − 1, on curve k + 1 with piece i + 1
-            let neighbours = [(i.checked_sub(1), k as u32), (Some(i + 1), k as u32 + 1)];
-            for (other, curve) in neighbours {
-                let Some(o) = other.and_then(|o| pieces.get(o)) else {
-                    continue;
-                };
-                let (a, b) = (p.seam_length_2d(curve), o.seam_length_2d(curve));
-                if a + b > 0.0 {
-                    worst = worst.max((a - b).abs() / (0.5 * (a + b)));
-                }
-            }
             let mut entry = super::flatten::piece(
                 format!("piece-{k}"),
                 Some([k, k + 1]),
@@ -211,33 +197,27 @@ fn pieces_report(
                 p.mesh.faces.len(),
                 to_unit,
             );
-            entry.seam_mismatch = Some(round(worst, 9));
+            let g = &f.geometry;
+            entry.seam_mismatch = Some(round(f.seam_mismatch, 9));
             entry.cut_length = round(p.cut_length * to_unit, 6);
             entry.rulings = p.rulings.len();
-            let g = skin.strip_geometry(mesh, k);
-            let r = g.width / 2.0;
-            let milnor = crate::flatten::floor::milnor(g.min_curvature, r);
             entry.surface_deviation_max = Some(round(g.surface_deviation * to_unit, 9));
             entry.floor = Some(super::flatten::Floor {
-                milnor: round(milnor, 9),
-                strip_estimate: round(crate::flatten::floor::strip_estimate(g.mean_curvature, g.width), 9),
+                milnor: round(f.milnor, 9),
+                strip_estimate: round(f.strip_estimate, 9),
                 mean_curvature: round(g.mean_curvature / (to_unit * to_unit), 12),
                 min_curvature: round(g.min_curvature / (to_unit * to_unit), 12),
                 width: round(g.width * to_unit, 6),
-                disk_radius: round(r * to_unit, 6),
+                disk_radius: round(g.width / 2.0 * to_unit, 6),
             });
-            entry.max_over_floor = (milnor > 0.0).then(|| round(p.flat.distortion.max_abs / milnor, 6));
-            let lift = |f: usize, b: [f64; 3]| skin.lift(mesh, k, f, b);
-            let opts = crate::flatten::cdt::CdtOptions::default();
-            if let Ok(c) = crate::flatten::cdt::check(&p.flat.uv, &p.mesh.faces, &p.flat.disk.boundary, lift, &opts) {
-                entry.check = Some(super::flatten::Check {
-                    vertices: c.vertices,
-                    faces: c.faces,
-                    max_abs: round(c.distortion.max_abs, 9),
-                    rms: round(c.distortion.rms, 9),
-                    max_abs_difference: round((c.distortion.max_abs - p.flat.distortion.max_abs).abs(), 9),
-                });
-            }
+            entry.max_over_floor = (f.milnor > 0.0).then(|| round(p.flat.distortion.max_abs / f.milnor, 6));
+            entry.check = f.check.as_ref().map(|c| super::flatten::Check {
+                vertices: c.vertices,
+                faces: c.faces,
+                max_abs: round(c.distortion.max_abs, 9),
+                rms: round(c.distortion.rms, 9),
+                max_abs_difference: round((c.distortion.max_abs - p.flat.distortion.max_abs).abs(), 9),
+            });
             entry
         })
         .collect()

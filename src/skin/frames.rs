@@ -35,7 +35,7 @@ fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
 }
 
 /// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
-fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
+pub fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
     let d = match (up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) {
         (Some(u), Some(w)) => u - w,
         (Some(u), None) => u,
@@ -278,11 +278,6 @@ pub fn fans(lat: &Lattice, paths: &[StripPath]) -> Fans {
         }
     }
     Fans { up, down }
-}
-
-/// The normal at a sample with tangent `t` from its up and down directions.
-pub fn normal_from(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
-    normal(t, up, down, fallback)
 }
 
 /// N2: normals from the assembly (the fans of both neighbouring strips on interior curves,

@@ -202,7 +202,7 @@ impl StripCosts {
         let dir = |from: crate::geom::Point3, to: crate::geom::Point3| (to - from).try_normalize();
         let lower_n = |i: usize, up: Option<Vec3>| {
             let s = &lat.samples[k][i % m];
-            frames::normal_from(
+            frames::normal(
                 s.t,
                 up,
                 if lat.creases[k] { None } else { f.down[k][i % m] },
@@ -211,7 +211,7 @@ impl StripCosts {
         };
         let upper_n = |j: usize, down: Option<Vec3>| {
             let s = &lat.samples[k + 1][j % n];
-            frames::normal_from(
+            frames::normal(
                 s.t,
                 if lat.creases[k + 1] { None } else { f.up[k + 1][j % n] },
                 down,

@@ -300,3 +300,23 @@ pub fn gaussian_curvature(d: &[Vec3; 5]) -> f64 {
     let (l, m, nn) = (suu.dot(n), suv.dot(n), svv.dot(n));
     (l * nn - m * m) / (e * g - f * f)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaussian_curvature_of_a_sphere_is_one_over_r_squared() {
+        // S(u, v) = r (cos u cos v, sin u cos v, sin v), derivatives written out
+        let (r, u, v) = (3.0f64, 0.4f64, 0.3f64);
+        let (cu, su, cv, sv) = (u.cos(), u.sin(), v.cos(), v.sin());
+        let d = [
+            Vec3::new(-su * cv, cu * cv, 0.0) * r,
+            Vec3::new(-cu * sv, -su * sv, cv) * r,
+            Vec3::new(-cu * cv, -su * cv, 0.0) * r,
+            Vec3::new(su * sv, -cu * sv, 0.0) * r,
+            Vec3::new(-cu * cv, -su * cv, -sv) * r,
+        ];
+        assert!((gaussian_curvature(&d) - 1.0 / (r * r)).abs() < 1e-12);
+    }
+}
