@@ -161,29 +161,124 @@ pub fn process(
     })?;
     lap(clock, "flatten", &mut timings);
     let job = safe_name(&parsed.set.name);
-    let export_err = |output: &str, e: std::io::Error| JobError::Export {
-        file: source.display.clone(),
-        output: output.into(),
-        message: e.to_string(),
-    };
-    let mut obj = Vec::new();
-    export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
-        .map_err(|e| export_err("surface.obj", e))?;
-    let svg = pattern_svg(&pieces, &cfg.export).map_err(|e| export_err("pattern.svg", e))?;
-    lap(clock, "export", &mut timings);
     let figures = piece_figures(&pieces, &skinned, &mesh);
     lap(clock, "check", &mut timings);
-    let report = skin_report::build(&source.display, &parsed, &skinned, &mesh, &pieces, &figures, timings);
-    let json = serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.into()))?;
-    Ok(JobOutput {
-        job,
-        files: vec![
-            ("surface.obj".into(), obj),
-            ("pattern.svg".into(), svg),
-            ("report.json".into(), json),
-        ],
-        report,
-    })
+    let export_err = |output: &str, message: String| JobError::Export {
+        file: source.display.clone(),
+        output: output.into(),
+        message,
+    };
+    let mut files: Vec<(String, Vec<u8>, Option<&str>, &str)> = Vec::new();
+    let mut obj = Vec::new();
+    export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
+        .map_err(|e| export_err("surface.obj", e.to_string()))?;
+    files.push(("surface.obj".into(), obj, None, "obj"));
+    // the HTML shows the first SVG profile's pattern, or the built-in laser-svg drawing
+    let preview = export::Profile::built_in("laser-svg").expect("built in");
+    let mut pattern: Option<(String, String)> = None;
+    let plates = part_data(&job, &parsed.set, &pieces, &figures);
+    for profile in cfg.export.profiles.iter().chain(std::iter::once(&preview)) {
+        let is_preview = std::ptr::eq(profile, &preview);
+        if is_preview && pattern.is_some() {
+            break;
+        }
+        let sheet = export::sheet::build(&pieces, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
+        let mut buf = Vec::new();
+        let written = match profile.format {
+            export::Format::DxfAstm => {
+                let style = export::dxf::Style {
+                    name: job.clone(),
+                    quantity: profile.quantity,
+                    author: format!("flatloft {}", env!("CARGO_PKG_VERSION")),
+                };
+                export::dxf::write_astm(&mut buf, &sheet, &style)
+            }
+            export::Format::DxfPlate => export::dxf::write_plate(&mut buf, &sheet, &plates),
+            export::Format::Svg => export::svg::write(&mut buf, &sheet, &profile.colors, &format!("flatloft {job}")),
+            export::Format::Hpgl => export::hpgl::write(&mut buf, &sheet, &profile.pens),
+        };
+        written.map_err(|e| export_err(&profile.file, e.to_string()))?;
+        if profile.format == export::Format::Svg && pattern.is_none() {
+            pattern = Some((String::from_utf8_lossy(&buf).into_owned(), profile.name.clone()));
+        }
+        if !is_preview {
+            files.push((profile.file.clone(), buf, Some(&profile.name), profile.format.name()));
+        }
+    }
+    let preview_sheet = export::sheet::build(&pieces, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
+    let (png, strain_end) =
+        export::heatmap::render(&pieces, &preview_sheet).map_err(|e| export_err("strain.png", e))?;
+    files.push(("strain.png".into(), png, None, "png"));
+    lap(clock, "export", &mut timings);
+    let input = skin_report::JobInput {
+        file: &source.display,
+        bytes,
+    };
+    let mut report = skin_report::build(input, &parsed, &skinned, &mesh, &pieces, &figures, timings);
+    report.outputs = files
+        .iter()
+        .map(|(name, b, profile, format)| skin_report::OutputFile {
+            file: name.clone(),
+            profile: profile.map(str::to_string),
+            format: format.to_string(),
+            bytes: b.len(),
+        })
+        .collect();
+    let (svg, svg_profile) = pattern.unwrap_or_default();
+    let (_, png, _, _) = files.last().expect("strain.png");
+    let html = crate::report::html::render(
+        &cfg.export.report_template,
+        &report,
+        &crate::report::html::Figures {
+            pattern_svg: &svg,
+            pattern_profile: &svg_profile,
+            strain_png: png,
+            strain_end,
+        },
+    )
+    .map_err(|e| export_err("report.html", e.to_string()))?;
+    let json = serde_json::to_vec_pretty(&report).map_err(|e| export_err("report.json", e.to_string()))?;
+    let mut files: Vec<(String, Vec<u8>)> = files.into_iter().map(|(n, b, _, _)| (n, b)).collect();
+    files.push(("report.html".into(), html.into_bytes()));
+    files.push(("report.json".into(), json));
+    Ok(JobOutput { job, files, report })
+}
+
+/// PARTDATA of each shipyard plate: `KEY: VALUE` lines for the people at the machine.
+fn part_data(
+    job: &str,
+    set: &contour::ContourSet,
+    pieces: &[flatten::strip::StripPiece],
+    figures: &[PieceFigures],
+) -> Vec<export::dxf::PartData> {
+    pieces
+        .iter()
+        .zip(figures)
+        .map(|(p, f)| {
+            let k = p.strip;
+            let d = &p.flat.distortion;
+            let name = |i: usize| set.curves.get(i).map(|c| c.name.clone()).unwrap_or_default();
+            // a doubly curved plate is rolled and then formed by line heating: where K > 0 the
+            // flat plate's edges are too long and are shrunk; where K < 0 its middle is
+            let forming = if d.max_abs < 1e-3 {
+                "ROLL ONLY (DEVELOPABLE WITHIN 0.1%)".to_string()
+            } else if f.geometry.mean_curvature > 0.0 {
+                "CONTRACTION: SHRINK EDGES (K > 0)".to_string()
+            } else {
+                "CONTRACTION: SHRINK MIDDLE (K < 0)".to_string()
+            };
+            vec![
+                ("PLATE".into(), format!("{job}-P{k}")),
+                ("JOB".into(), job.to_string()),
+                ("STRAKE".into(), format!("{} ({} / {})", k + 1, name(k), name(k + 1))),
+                ("AREA".into(), format!("{:.4} M2", d.area_2d / 1e6)),
+                ("MAX_STRAIN".into(), format!("{:.4}%", d.max_abs * 100.0)),
+                ("STRAIN_FLOOR".into(), format!("{:.4}% (MILNOR)", f.milnor * 100.0)),
+                ("FORMING".into(), forming),
+                ("UNITS".into(), "MM".into()),
+            ]
+        })
+        .collect()
 }
 
 /// What is measured on each piece beyond its own flattening (millimetres).
@@ -233,39 +328,4 @@ pub fn piece_figures(
             }
         })
         .collect()
-}
-
-/// The pattern pieces laid out on a sheet, as SVG: outlines to cut, match marks on the seams
-/// shared with neighbouring pieces, labels.
-fn pattern_svg(pieces: &[flatten::strip::StripPiece], opts: &export::ExportOptions) -> std::io::Result<Vec<u8>> {
-    let count = pieces.len();
-    let svg_pieces: Vec<export::svg::SvgPiece> = pieces
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let outline = p.flat.disk.boundary.iter().map(|&v| p.flat.uv[v as usize]).collect();
-            let k = p.strip as u32;
-            let shared = [(i > 0).then_some(k), (i + 1 < count).then_some(k + 1)];
-            let marks = shared
-                .into_iter()
-                .flatten()
-                .flat_map(|c| p.match_marks(c, opts.mark_spacing_mm, opts.mark_length_mm))
-                .map(|m| m.to_vec())
-                .collect();
-            export::svg::SvgPiece {
-                outline,
-                marks,
-                label: format!("piece-{}", p.strip),
-            }
-        })
-        .collect();
-    let outlines: Vec<Vec<[f64; 2]>> = svg_pieces.iter().map(|p| p.outline.clone()).collect();
-    let (placed, height) = export::layout::layout(&outlines, opts.sheet_width_mm, opts.spacing_mm);
-    let width = placed
-        .iter()
-        .map(|p| p.bbox[1][0] + opts.spacing_mm)
-        .fold(opts.sheet_width_mm, f64::max);
-    let mut out = Vec::new();
-    export::svg::write(&mut out, &svg_pieces, &placed, width, height, &opts.svg)?;
-    Ok(out)
 }

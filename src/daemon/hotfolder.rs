@@ -221,14 +221,7 @@ pub fn process_one(l: &Layout, input: &Path, cfg: &PipelineConfig) -> Result<Out
     match pipeline::process(&bytes, &Source::new(name.clone()), &mut includes, cfg, &mut clock) {
         Ok(out) => {
             let target = l.out.join(format!("{}-{short}", out.job));
-            let mut files = out.files;
-            // the report records the input's content hash
-            if let Some((_, report)) = files.iter_mut().find(|(n, _)| n == "report.json")
-                && let Ok(mut v) = serde_json::from_slice::<serde_json::Value>(report)
-            {
-                v["input"]["sha"] = serde_json::Value::String(format!("blake3:{hash}"));
-                *report = serde_json::to_vec_pretty(&v).unwrap_or_default();
-            }
+            let files = out.files; // the report records the content hash itself
             commit(&target, &files).map_err(|e| critical(&l.out, e))?;
             move_to(&claimed, &l.done, &name)?;
             tracing::info!(out = %target.display(), "done");

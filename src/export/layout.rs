@@ -48,12 +48,21 @@ fn principal_angle(pts: &[[f64; 2]]) -> f64 {
 /// pieces and around the sheet's edge. Returns the placements (input order) and the sheet's
 /// height. A piece wider than the sheet gets a shelf of its own.
 pub fn layout(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64) -> (Vec<Placed>, f64) {
+    pack(outlines, width, spacing, true)
+}
+
+/// [`layout`] without turning the pieces (their own x axis stays the sheet's).
+pub fn layout_unturned(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64) -> (Vec<Placed>, f64) {
+    pack(outlines, width, spacing, false)
+}
+
+fn pack(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool) -> (Vec<Placed>, f64) {
     // turn each piece and measure it
     let mut boxes: Vec<(usize, f64, [[f64; 2]; 2])> = outlines
         .iter()
         .enumerate()
         .map(|(i, o)| {
-            let a = principal_angle(o);
+            let a = if turn { principal_angle(o) } else { 0.0 };
             let (c, s) = (a.cos(), a.sin());
             let mut lo = [f64::INFINITY; 2];
             let mut hi = [f64::NEG_INFINITY; 2];

@@ -1,34 +1,37 @@
 //! Stage 5: writers. Every writer takes values and an `impl Write`; numbers are written with
-//! fixed decimals so that outputs are byte-stable.
+//! fixed decimals so that outputs are byte-stable. Cutting files are drawn from one
+//! [`sheet::Sheet`] per [`profile::Profile`], so every format carries the same geometry.
 
+pub mod dxf;
+pub mod font;
+pub mod heatmap;
+pub mod hpgl;
 pub mod layout;
 pub mod obj;
+pub mod profile;
+pub mod sheet;
 pub mod svg;
 
-/// Options of the cutting files.
+pub use profile::{Format, Profile, ProfileError};
+
+/// Options of the outputs.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct ExportOptions {
-    /// Sheet width, mm: pieces are laid out in shelves of this width.
-    pub sheet_width_mm: f64,
-    /// Space between pieces and around the sheet, mm.
-    pub spacing_mm: f64,
-    /// Arc length between match marks along shared seams, mm (0: none).
-    pub mark_spacing_mm: f64,
-    /// Length of a match mark, mm.
-    pub mark_length_mm: f64,
-    /// Colours and strokes of the SVG.
-    pub svg: svg::SvgStyle,
+    /// The cutting-file profiles to write (each writes its own file).
+    pub profiles: Vec<Profile>,
+    /// The HTML report template (templates/report.html unless replaced).
+    pub report_template: String,
 }
+
+/// The report template that ships with flatloft.
+pub const REPORT_TEMPLATE: &str = include_str!("../../templates/report.html");
 
 impl Default for ExportOptions {
     fn default() -> Self {
         ExportOptions {
-            sheet_width_mm: 1200.0,
-            spacing_mm: 10.0,
-            mark_spacing_mm: 100.0,
-            mark_length_mm: 5.0,
-            svg: svg::SvgStyle::default(),
+            profiles: Profile::all_built_in(),
+            report_template: REPORT_TEMPLATE.to_string(),
         }
     }
 }

@@ -159,7 +159,7 @@ pub fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
 }
 
 /// Properly crossing pairs of boundary segments that share no vertex (sweep over x).
-fn crossings(boundary: &[u32], uv: &[[f64; 2]]) -> usize {
+pub fn crossings(boundary: &[u32], uv: &[[f64; 2]]) -> usize {
     let n = boundary.len();
     let seg = |s: usize| (boundary[s] as usize, boundary[(s + 1) % n] as usize);
     let mut order: Vec<usize> = (0..n).collect();

@@ -1,12 +1,13 @@
 //! The flattening part of report.json: one entry per pattern piece.
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::inspect::round;
 use crate::flatten::Flat;
 
 /// Strain figures (edge strain l2d/l3d − 1).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Strain {
     /// Largest stretch.
     pub max_stretch: f64,
@@ -25,7 +26,7 @@ pub struct Strain {
 }
 
 /// Min and max.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Range {
     /// Smallest.
     pub min: f64,
@@ -34,7 +35,7 @@ pub struct Range {
 }
 
 /// Mean and max.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct MeanMax {
     /// Mean.
     pub mean: f64,
@@ -43,7 +44,7 @@ pub struct MeanMax {
 }
 
 /// One pattern piece.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Piece {
     /// Piece id (`piece-K`).
     pub id: String,
@@ -54,6 +55,8 @@ pub struct Piece {
     pub area_3d: f64,
     /// 2D area.
     pub area_2d: f64,
+    /// Length of the 2D outline (the cut length without seam allowance).
+    pub perimeter_2d: f64,
     /// Edge strain.
     pub strain: Strain,
     /// Per-triangle area ratio A2/A3.
@@ -96,7 +99,7 @@ pub struct Piece {
 }
 
 /// The CDT check of a piece.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Check {
     /// Vertices of the check mesh.
     pub vertices: usize,
@@ -111,7 +114,7 @@ pub struct Check {
 }
 
 /// What physics allows (see `flatten::floor`).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Floor {
     /// Milnor's bound for a geodesic disk of radius `disk_radius` on a surface with curvature at
     /// least `min_curvature` (by Günther–Bishop its rim is then no longer than on that
@@ -130,6 +133,18 @@ pub struct Floor {
     pub disk_radius: f64,
 }
 
+/// Length of the flat outline.
+fn outline_length(flat: &Flat) -> f64 {
+    let b = &flat.disk.boundary;
+    let n = b.len();
+    (0..n)
+        .map(|i| {
+            let (p, q) = (flat.uv[b[i] as usize], flat.uv[b[(i + 1) % n] as usize]);
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+        })
+        .sum()
+}
+
 /// Report entry of a flattened piece; areas converted with `to_unit` (model unit per mm).
 pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, to_unit: f64) -> Piece {
     let d = &flat.distortion;
@@ -138,8 +153,9 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
     Piece {
         id,
         strip,
-        area_3d: round(d.area_3d * a, 6),
-        area_2d: round(d.area_2d * a, 6),
+        area_3d: round(d.area_3d * a, 9),
+        area_2d: round(d.area_2d * a, 9),
+        perimeter_2d: round(outline_length(flat) * to_unit, 9),
         strain: Strain {
             max_stretch: r(d.max_stretch),
             max_compression: r(d.max_compression),
@@ -174,7 +190,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
 }
 
 /// report.json of `flatloft flatten`.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct FlattenReport {
     /// flatloft and its version.
     pub tool: super::skin::Tool,

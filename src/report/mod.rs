@@ -3,5 +3,6 @@
 //! the algorithms.
 
 pub mod flatten;
+pub mod html;
 pub mod inspect;
 pub mod skin;

@@ -2,6 +2,7 @@
 
 use std::collections::BTreeMap;
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::inspect::round;
@@ -12,7 +13,7 @@ use crate::skin::Skin;
 use crate::skin::tessellate::Mesh;
 
 /// The whole report.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Report {
     /// flatloft and its version.
     pub tool: Tool,
@@ -26,14 +27,30 @@ pub struct Report {
     pub curves: Vec<CurveReport>,
     /// The flattened pattern pieces, one per strip.
     pub pieces: Vec<super::flatten::Piece>,
+    /// The files written for the job, in writing order (report.json, written last, is not listed).
+    pub outputs: Vec<OutputFile>,
     /// Stage durations in milliseconds (supplied by the caller's clock).
     pub timings_ms: BTreeMap<String, f64>,
     /// Warnings from reading.
     pub warnings: Vec<String>,
 }
 
+/// One output file.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct OutputFile {
+    /// Name inside the job's folder.
+    pub file: String,
+    /// The profile that wrote it (cutting files only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<String>,
+    /// Its format: obj, dxf-astm, dxf-plate, svg, hpgl, png or html.
+    pub format: String,
+    /// Size.
+    pub bytes: usize,
+}
+
 /// Tool identity.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Tool {
     /// "flatloft".
     pub name: &'static str,
@@ -42,10 +59,14 @@ pub struct Tool {
 }
 
 /// The input.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct Input {
     /// File name as given.
     pub file: String,
+    /// BLAKE3 hash of the input's bytes (hex): the job's identity in the hot folder.
+    pub hash: String,
+    /// Size of the input.
+    pub bytes: usize,
     /// Format read.
     pub format: String,
     /// The file's length unit; every length in this report is in it.
@@ -55,7 +76,7 @@ pub struct Input {
 }
 
 /// Skinning figures.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct SkinReport {
     /// joint, independent or arclength.
     pub correspondence: String,
@@ -86,7 +107,7 @@ pub struct SkinReport {
 }
 
 /// Mesh figures.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct MeshReport {
     /// Vertices.
     pub vertices: usize,
@@ -101,7 +122,7 @@ pub struct MeshReport {
 }
 
 /// One curve.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct CurveReport {
     /// Index in skinning order.
     pub index: usize,
@@ -117,9 +138,18 @@ pub struct CurveReport {
     pub length: f64,
 }
 
+/// The input as given: its name and bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct JobInput<'a> {
+    /// File name as given.
+    pub file: &'a str,
+    /// Its bytes.
+    pub bytes: &'a [u8],
+}
+
 /// Build the report (lengths converted to the model's unit, figures rounded to fixed decimals).
 pub fn build(
-    file: &str,
+    input: JobInput,
     parsed: &Parsed,
     skin: &Skin,
     mesh: &Mesh,
@@ -137,7 +167,9 @@ pub fn build(
         },
         job: parsed.set.name.clone(),
         input: Input {
-            file: file.to_string(),
+            file: input.file.to_string(),
+            hash: blake3::hash(input.bytes).to_hex().to_string(),
+            bytes: input.bytes.len(),
             format: parsed.format.name().into(),
             units: parsed.set.unit.name().into(),
             order: parsed.order.clone(),
@@ -178,6 +210,7 @@ pub fn build(
             })
             .collect(),
         pieces: pieces_report(pieces, figures, to_unit),
+        outputs: Vec::new(),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
         warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
     }

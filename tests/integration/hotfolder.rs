@@ -49,9 +49,21 @@ fn once_processes_good_and_bad_files_and_skips_partial_ones() {
     let jobs = names(&d.path().join("out"));
     assert_eq!(jobs.len(), 1);
     let job = d.path().join("out").join(&jobs[0]);
-    assert_eq!(names(&job), ["pattern.svg", "report.json", "surface.obj"]);
+    assert_eq!(
+        names(&job),
+        [
+            "pattern-astm.dxf",
+            "pattern.plt",
+            "pattern.svg",
+            "plates.dxf",
+            "report.html",
+            "report.json",
+            "strain.png",
+            "surface.obj"
+        ]
+    );
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(job.join("report.json")).unwrap()).unwrap();
-    assert!(report["input"]["sha"].as_str().unwrap().starts_with("blake3:"));
+    assert_eq!(report["input"]["hash"].as_str().unwrap().len(), 64, "the content hash");
 }
 
 #[test]

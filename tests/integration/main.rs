@@ -4,6 +4,7 @@
 
 mod common;
 mod examples;
+mod exports;
 mod flatten;
 mod fuzz;
 mod hotfolder;

@@ -1,6 +1,5 @@
 //! pattern.svg: sized in mm with a matching viewBox, every piece drawn once with its outline
-//! closed, deterministic, and rendered non-blank by a real renderer (rsvg-convert, when
-//! installed; .ci/run installs it).
+//! closed, every point on the sheet, deterministic (rendering: see exports.rs).
 
 fn pattern(file: &str) -> String {
     let out = crate::common::process_example(file);
@@ -43,32 +42,4 @@ fn svg_is_sized_in_mm_and_draws_each_piece() {
         }
     }
     assert_eq!(svg, pattern("skiff_offsets.csv"), "byte-identical on a second run");
-}
-
-#[test]
-fn svg_renders_non_blank() {
-    let Ok(out) = std::process::Command::new("rsvg-convert").arg("--version").output() else {
-        eprintln!("SKIPPED svg_renders_non_blank: rsvg-convert is not installed (apt-get install librsvg2-bin)");
-        return;
-    };
-    assert!(out.status.success());
-    let dir = tempfile::tempdir().unwrap();
-    // hairlines are too thin to show at a small scale: thicken them for the check
-    let svg = pattern("cone_ellipses.json").replace("stroke-width=\"0.010\"", "stroke-width=\"4\"");
-    let src = dir.path().join("p.svg");
-    std::fs::write(&src, svg).unwrap();
-    let png = dir.path().join("p.png");
-    let st = std::process::Command::new("rsvg-convert")
-        .args(["-w", "400", "-b", "white", "-o"])
-        .arg(&png)
-        .arg(&src)
-        .status()
-        .unwrap();
-    assert!(st.success());
-    let bytes = std::fs::read(&png).unwrap();
-    assert!(
-        bytes.starts_with(b"\x89PNG") && bytes.len() > 2000,
-        "a PNG with content ({} bytes)",
-        bytes.len()
-    );
 }

@@ -1,0 +1,269 @@
+//! DXF cutting files, written as R12 (AC1009) text directly rather than through the dxf crate,
+//! whose R12 output carries code-100 subclass markers and zero handles that strict readers
+//! reject, and drops LWPOLYLINE silently (../shared/research/formats-and-service.md §2).
+//! Two layouts:
+//!
+//! - [`write_astm`]: ASTM D6673 / AAMA for apparel CAD, "Gerber-safe": empty HEADER, no
+//!   TABLES, one BLOCK per piece plus an INSERT, 7-bit ASCII, POLYLINE/VERTEX/SEQEND, layers 1
+//!   (cut line and piece text), 4 (notches), 7 (grain line), 8 (internal lines), 14 (sew line).
+//! - [`write_plate`]: flat entities in millimetres for shipyard plate cutting and marking,
+//!   layers CUT, MARK, BEND, PARTDATA; the marked plate id is stroked geometry (machines mark
+//!   lines, not fonts), PARTDATA holds `KEY: VALUE` text for people.
+//!
+//! Numbers have 6 fixed decimals, lines end in CRLF, so the files are byte-stable.
+
+use std::io::{self, Write};
+
+use super::font::{self, Anchor};
+use super::sheet::{Polyline, Sheet};
+
+/// Group-code/value pairs.
+struct Groups<W: Write> {
+    w: W,
+}
+
+fn ascii(s: &str) -> String {
+    s.chars()
+        .map(|c| if c.is_ascii_graphic() || c == ' ' { c } else { '_' })
+        .collect()
+}
+
+fn num(v: f64) -> String {
+    let s = format!("{v:.6}");
+    if s.trim_start_matches('-').bytes().all(|b| b == b'0' || b == b'.') {
+        "0.000000".into()
+    } else {
+        s
+    }
+}
+
+impl<W: Write> Groups<W> {
+    fn pair(&mut self, code: u16, value: &str) -> io::Result<()> {
+        write!(self.w, "{code:>3}\r\n{}\r\n", ascii(value))
+    }
+    fn real(&mut self, code: u16, v: f64) -> io::Result<()> {
+        self.pair(code, &num(v))
+    }
+    fn int(&mut self, code: u16, v: i64) -> io::Result<()> {
+        write!(self.w, "{code:>3}\r\n{v:>6}\r\n")
+    }
+    fn point(&mut self, base: u16, p: [f64; 2]) -> io::Result<()> {
+        self.real(base, p[0])?;
+        self.real(base + 10, p[1])?;
+        self.real(base + 20, 0.0)
+    }
+    fn section(&mut self, name: &str) -> io::Result<()> {
+        self.pair(0, "SECTION")?;
+        self.pair(2, name)
+    }
+    fn end_section(&mut self) -> io::Result<()> {
+        self.pair(0, "ENDSEC")
+    }
+    /// POLYLINE + VERTEX… + SEQEND, every part on `layer`.
+    fn polyline(&mut self, layer: &str, pts: &[[f64; 2]], closed: bool) -> io::Result<()> {
+        self.pair(0, "POLYLINE")?;
+        self.pair(8, layer)?;
+        self.int(66, 1)?;
+        self.point(10, [0.0, 0.0])?;
+        self.int(70, if closed { 1 } else { 0 })?;
+        for &p in pts {
+            self.pair(0, "VERTEX")?;
+            self.pair(8, layer)?;
+            self.point(10, p)?;
+        }
+        self.pair(0, "SEQEND")?;
+        self.pair(8, layer)
+    }
+    fn line(&mut self, layer: &str, s: [[f64; 2]; 2]) -> io::Result<()> {
+        self.pair(0, "LINE")?;
+        self.pair(8, layer)?;
+        self.point(10, s[0])?;
+        self.point(11, s[1])
+    }
+    fn text(&mut self, layer: &str, at: [f64; 2], height: f64, value: &str) -> io::Result<()> {
+        self.pair(0, "TEXT")?;
+        self.pair(8, layer)?;
+        self.point(10, at)?;
+        self.real(40, height)?;
+        self.pair(1, value)
+    }
+    fn eof(&mut self) -> io::Result<()> {
+        self.pair(0, "EOF")
+    }
+}
+
+/// What the garment file says about the job.
+#[derive(Clone, Debug)]
+pub struct Style {
+    /// `Style Name:` (the job).
+    pub name: String,
+    /// `Quantity:` of every piece.
+    pub quantity: u32,
+    /// The tool, for `Author:`.
+    pub author: String,
+}
+
+/// Block name of a piece: `[A-Z0-9_]`, at most 20 characters (Gerber's limit).
+fn block_name(id: &str) -> String {
+    let mut s: String = id
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_uppercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    s.truncate(20);
+    s
+}
+
+/// Garment DXF (ASTM D6673 / AAMA, Gerber-safe R12).
+pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()> {
+    let mut g = Groups { w };
+    g.section("HEADER")?;
+    g.end_section()?;
+    g.section("BLOCKS")?;
+    for p in &sheet.pieces {
+        let name = block_name(&p.id);
+        g.pair(0, "BLOCK")?;
+        g.pair(8, "1")?;
+        g.pair(2, &name)?;
+        g.int(70, 0)?;
+        g.point(10, [0.0, 0.0])?;
+        g.pair(3, &name)?;
+        let sewn = p.cut != p.outline;
+        g.polyline("1", &p.cut, true)?;
+        if sewn {
+            g.polyline("14", &p.outline, true)?;
+        }
+        for m in &p.marks {
+            g.line("4", *m)?;
+        }
+        g.line("7", p.grain)?;
+        for r in &p.rulings {
+            g.line("8", *r)?;
+        }
+        let h = p.label_height;
+        g.text("1", [p.grain[0][0], p.label_at[1]], h, &format!("Piece Name: {}", p.id))?;
+        g.text(
+            "1",
+            [p.grain[0][0], p.label_at[1] - 1.6 * h],
+            h,
+            &format!("Quantity: {}", style.quantity),
+        )?;
+        g.pair(0, "ENDBLK")?;
+        g.pair(8, "1")?;
+    }
+    g.end_section()?;
+    g.section("ENTITIES")?;
+    let top = sheet.height + 10.0;
+    let lines = [
+        format!("Style Name: {}", style.name),
+        format!("Author: {}", style.author),
+        "Sample Size: 1".to_string(),
+        "Grade Rule Table: ".to_string(),
+        "Units: METRIC".to_string(),
+        "ASTM/D13 Proposal 1 Version: D6673-10".to_string(),
+    ];
+    for (i, t) in lines.iter().enumerate() {
+        g.text("1", [10.0, top + 8.0 * (lines.len() - i) as f64], 5.0, t)?;
+    }
+    for p in &sheet.pieces {
+        g.pair(0, "INSERT")?;
+        g.pair(8, "1")?;
+        g.pair(2, &block_name(&p.id))?;
+        g.point(10, [0.0, 0.0])?;
+    }
+    g.end_section()?;
+    g.eof()
+}
+
+/// Plate DXF: one entry of PARTDATA text per piece, `(KEY, VALUE)` in order.
+pub type PartData = Vec<(String, String)>;
+
+const PLATE_LAYERS: [(&str, i64); 4] = [("CUT", 1), ("MARK", 3), ("BEND", 5), ("PARTDATA", 7)];
+
+/// Shipyard plate DXF (R12, flat entities, mm).
+pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::Result<()> {
+    let mut g = Groups { w };
+    let (lo, hi) = ([0.0, 0.0], [sheet.width, sheet.height]);
+    g.section("HEADER")?;
+    g.pair(9, "$ACADVER")?;
+    g.pair(1, "AC1009")?;
+    g.pair(9, "$INSBASE")?;
+    g.point(10, lo)?;
+    for (var, p) in [("$EXTMIN", lo), ("$EXTMAX", hi), ("$LIMMIN", lo), ("$LIMMAX", hi)] {
+        g.pair(9, var)?;
+        g.real(10, p[0])?;
+        g.real(20, p[1])?;
+        if var.starts_with("$EXT") {
+            g.real(30, 0.0)?;
+        }
+    }
+    g.pair(9, "$INSUNITS")?;
+    g.int(70, 4)?;
+    g.end_section()?;
+    g.section("TABLES")?;
+    g.pair(0, "TABLE")?;
+    g.pair(2, "LTYPE")?;
+    g.int(70, 1)?;
+    g.pair(0, "LTYPE")?;
+    g.pair(2, "CONTINUOUS")?;
+    g.int(70, 0)?;
+    g.pair(3, "Solid line")?;
+    g.int(72, 65)?;
+    g.int(73, 0)?;
+    g.real(40, 0.0)?;
+    g.pair(0, "ENDTAB")?;
+    g.pair(0, "TABLE")?;
+    g.pair(2, "LAYER")?;
+    g.int(70, PLATE_LAYERS.len() as i64 + 1)?;
+    for (name, color) in [("0", 7)].into_iter().chain(PLATE_LAYERS) {
+        g.pair(0, "LAYER")?;
+        g.pair(2, name)?;
+        g.int(70, 0)?;
+        g.int(62, color)?;
+        g.pair(6, "CONTINUOUS")?;
+    }
+    g.pair(0, "ENDTAB")?;
+    g.end_section()?;
+    g.section("ENTITIES")?;
+    for (i, p) in sheet.pieces.iter().enumerate() {
+        for r in &p.rulings {
+            g.line("BEND", *r)?;
+        }
+        for m in &p.marks {
+            g.line("MARK", *m)?;
+        }
+        let label: Vec<Polyline> = font::strokes(&p.id, p.label_at, p.label_height, Anchor::Middle);
+        for s in &label {
+            g.polyline("MARK", s, false)?;
+        }
+        g.line("MARK", p.grain)?;
+        let h = (p.label_height * 0.4).max(1.0);
+        let x = p.grain[0][0];
+        let mut y = p.grain[0][1] - 1.8 * h;
+        for (k, v) in part_data.get(i).into_iter().flatten() {
+            g.text("PARTDATA", [x, y], h, &format!("{k}: {v}"))?;
+            y -= 1.6 * h;
+        }
+        g.polyline("CUT", &p.cut, true)?;
+    }
+    g.end_section()?;
+    g.eof()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_are_ascii_and_numbers_fixed() {
+        assert_eq!(ascii("Piece Name: Ärmel-1"), "Piece Name: _rmel-1");
+        assert_eq!(num(-0.0000001), "0.000000");
+        assert_eq!(num(12.5), "12.500000");
+        assert_eq!(block_name("piece-12 long name that goes on"), "PIECE_12_LONG_NAME_T");
+    }
+}

@@ -1,0 +1,306 @@
+//! Output profiles: what one cutting machine wants, as data. A profile is a TOML file
+//! (templates/profiles/*.toml ships the built-in ones, which are also compiled in); users add
+//! their own and select them with `--profile NAME|FILE.toml` or per hot folder. Unknown keys
+//! are refused, and an error names the key and the line.
+
+use serde::Deserialize;
+
+/// The file format a profile writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Format {
+    /// DXF R12 in the ASTM D6673 / AAMA layout, Gerber-safe (see [`super::dxf::write_astm`]).
+    DxfAstm,
+    /// DXF R12 with flat entities on CUT/MARK/BEND/PARTDATA layers (see [`super::dxf::write_plate`]).
+    DxfPlate,
+    /// SVG in mm for laser cutters (see [`super::svg::write`]).
+    Svg,
+    /// HP-GL for pen plotters and cutters (see [`super::hpgl::write`]).
+    Hpgl,
+}
+
+impl Format {
+    /// The name used in TOML and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::DxfAstm => "dxf-astm",
+            Format::DxfPlate => "dxf-plate",
+            Format::Svg => "svg",
+            Format::Hpgl => "hpgl",
+        }
+    }
+}
+
+/// Colours of the SVG operations (shop-specific: red cut / blue mark is common, some shops cut blue).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Colors {
+    /// Cut lines.
+    pub cut: String,
+    /// Marking lines: match marks, grain line, bending lines.
+    pub mark: String,
+    /// Engraved text.
+    pub engrave: String,
+}
+
+impl Default for Colors {
+    fn default() -> Self {
+        Colors {
+            cut: "#ff0000".into(),
+            mark: "#0000ff".into(),
+            engrave: "#000000".into(),
+        }
+    }
+}
+
+/// Pens (tools) of an HP-GL plotter or cutter.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Pens {
+    /// Tool for cut lines.
+    pub cut: u8,
+    /// Tool for marking lines.
+    pub mark: u8,
+    /// Tool for text.
+    pub text: u8,
+    /// Plotter units per mm (40 for HP-GL's 0.025 mm unit).
+    pub units_per_mm: f64,
+    /// End with `PG;` (some cutters need the page command to lift the pen and finish).
+    pub page_feed: bool,
+}
+
+impl Default for Pens {
+    fn default() -> Self {
+        Pens {
+            cut: 1,
+            mark: 2,
+            text: 2,
+            units_per_mm: 40.0,
+            page_feed: false,
+        }
+    }
+}
+
+/// One output profile.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Name used with `--profile` and in reports.
+    pub name: String,
+    /// What the profile is for.
+    #[serde(default)]
+    pub description: String,
+    /// File format.
+    pub format: Format,
+    /// Output file name inside the job folder.
+    pub file: String,
+    /// Sheet (material roll or plate stock) width, mm.
+    #[serde(default = "defaults::sheet_width")]
+    pub sheet_width_mm: f64,
+    /// Space between pieces and around the sheet, mm.
+    #[serde(default = "defaults::spacing")]
+    pub spacing_mm: f64,
+    /// Turn each piece so its long axis runs along the sheet.
+    #[serde(default = "defaults::yes")]
+    pub rotate_to_fit: bool,
+    /// Arc length between match marks (notches) along shared seams, mm (0: none).
+    #[serde(default = "defaults::mark_spacing")]
+    pub mark_spacing_mm: f64,
+    /// Length of a match mark, mm.
+    #[serde(default = "defaults::mark_length")]
+    pub mark_length_mm: f64,
+    /// Label height, mm.
+    #[serde(default = "defaults::text_height")]
+    pub text_height_mm: f64,
+    /// Seam allowance, mm: the cut line is offset outward by it and the piece's own outline
+    /// becomes the sew line (0: cut on the outline).
+    #[serde(default)]
+    pub seam_allowance_mm: f64,
+    /// Draw the rulings (bending or roll lines) at least this far apart, mm (0: none).
+    #[serde(default)]
+    pub ruling_spacing_mm: f64,
+    /// Pieces to cut of each pattern (garment `Quantity:`).
+    #[serde(default = "defaults::quantity")]
+    pub quantity: u32,
+    /// SVG colours.
+    #[serde(default)]
+    pub colors: Colors,
+    /// HP-GL pens.
+    #[serde(default)]
+    pub pens: Pens,
+}
+
+mod defaults {
+    pub fn sheet_width() -> f64 {
+        1200.0
+    }
+    pub fn spacing() -> f64 {
+        10.0
+    }
+    pub fn yes() -> bool {
+        true
+    }
+    pub fn mark_spacing() -> f64 {
+        100.0
+    }
+    pub fn mark_length() -> f64 {
+        5.0
+    }
+    pub fn text_height() -> f64 {
+        8.0
+    }
+    pub fn quantity() -> u32 {
+        1
+    }
+}
+
+/// The built-in profiles, compiled in from templates/profiles/.
+pub const BUILT_IN: [(&str, &str); 4] = [
+    (
+        "garment-astm",
+        include_str!("../../templates/profiles/garment-astm.toml"),
+    ),
+    (
+        "shipyard-plate",
+        include_str!("../../templates/profiles/shipyard-plate.toml"),
+    ),
+    ("laser-svg", include_str!("../../templates/profiles/laser-svg.toml")),
+    (
+        "plotter-hpgl",
+        include_str!("../../templates/profiles/plotter-hpgl.toml"),
+    ),
+];
+
+/// A profile that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[error("{origin}: {message}")]
+pub struct ProfileError {
+    /// Where the profile came from (a file or `built-in NAME`).
+    pub origin: String,
+    /// What is wrong, naming the key.
+    pub message: String,
+}
+
+impl Profile {
+    /// Parse and check a profile's TOML text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Profile, ProfileError> {
+        let err = |message: String| ProfileError {
+            origin: origin.to_string(),
+            message,
+        };
+        let p: Profile = toml::from_str(text).map_err(|e| err(e.to_string().trim_end().to_string()))?;
+        let positive = [
+            ("sheet_width_mm", p.sheet_width_mm),
+            ("text_height_mm", p.text_height_mm),
+            ("mark_length_mm", p.mark_length_mm),
+            ("pens.units_per_mm", p.pens.units_per_mm),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(err(format!("key `{key}` must be a positive number of mm, found {v}")));
+            }
+        }
+        let non_negative = [
+            ("spacing_mm", p.spacing_mm),
+            ("mark_spacing_mm", p.mark_spacing_mm),
+            ("seam_allowance_mm", p.seam_allowance_mm),
+            ("ruling_spacing_mm", p.ruling_spacing_mm),
+        ];
+        for (key, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(err(format!("key `{key}` must be 0 or more, found {v}")));
+            }
+        }
+        let name_ok = |s: &str| !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+        if !name_ok(&p.name) {
+            return Err(err(format!(
+                "key `name` must be letters, digits, `-`, `_` or `.`, found {:?}",
+                p.name
+            )));
+        }
+        if !name_ok(&p.file) || p.file.starts_with('.') || p.file == "report.json" || p.file == "surface.obj" {
+            return Err(err(format!(
+                "key `file` must be a plain file name (letters, digits, `-`, `_`, `.`) other than the job's own files, found {:?}",
+                p.file
+            )));
+        }
+        if p.quantity == 0 {
+            return Err(err("key `quantity` must be at least 1".into()));
+        }
+        for (key, c) in [
+            ("colors.cut", &p.colors.cut),
+            ("colors.mark", &p.colors.mark),
+            ("colors.engrave", &p.colors.engrave),
+        ] {
+            let hex = c.len() == 7 && c.starts_with('#') && c[1..].chars().all(|h| h.is_ascii_hexdigit());
+            if !hex {
+                return Err(err(format!(
+                    "key `{key}` must be a colour like \"#ff0000\", found {c:?}"
+                )));
+            }
+        }
+        Ok(p)
+    }
+
+    /// The built-in profile called `name`.
+    pub fn built_in(name: &str) -> Option<Profile> {
+        BUILT_IN
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(n, t)| Profile::parse(t, &format!("built-in profile {n}")).expect("built-in profiles are valid"))
+    }
+
+    /// Every built-in profile, in the order of [`BUILT_IN`].
+    pub fn all_built_in() -> Vec<Profile> {
+        BUILT_IN.iter().filter_map(|(n, _)| Profile::built_in(n)).collect()
+    }
+}
+
+/// Check that a set of profiles writes distinct files.
+pub fn check_distinct(profiles: &[Profile]) -> Result<(), ProfileError> {
+    for (i, p) in profiles.iter().enumerate() {
+        if let Some(q) = profiles[..i].iter().find(|q| q.file == p.file) {
+            return Err(ProfileError {
+                origin: format!("profile {}", p.name),
+                message: format!(
+                    "writes `{}`, as profile {} does; give one of them another `file`",
+                    p.file, q.name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_profiles_parse_and_write_distinct_files() {
+        let all = Profile::all_built_in();
+        assert_eq!(all.len(), 4);
+        for (p, (n, _)) in all.iter().zip(BUILT_IN) {
+            assert_eq!(p.name, n);
+        }
+        check_distinct(&all).unwrap();
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let base = "name = \"x\"\nformat = \"svg\"\nfile = \"x.svg\"\n";
+        let e = Profile::parse(&format!("{base}sheet_widht_mm = 3\n"), "my.toml").unwrap_err();
+        assert!(
+            e.to_string().contains("sheet_widht_mm") && e.to_string().contains("my.toml"),
+            "{e}"
+        );
+        let e = Profile::parse(&format!("{base}sheet_width_mm = -3\n"), "my.toml").unwrap_err();
+        assert!(e.to_string().contains("`sheet_width_mm`"), "{e}");
+        let e = Profile::parse(&format!("{base}[colors]\ncut = \"red\"\n"), "my.toml").unwrap_err();
+        assert!(e.to_string().contains("colors.cut"), "{e}");
+        let e = Profile::parse("name = \"x\"\nformat = \"pdf\"\nfile = \"x.pdf\"\n", "my.toml").unwrap_err();
+        assert!(e.to_string().contains("format"), "{e}");
+        let e = Profile::parse("name = \"x\"\nformat = \"svg\"\nfile = \"../x.svg\"\n", "my.toml").unwrap_err();
+        assert!(e.to_string().contains("`file`"), "{e}");
+    }
+}

@@ -1,0 +1,326 @@
+//! The drawing every cutting file is written from: the pieces laid out on a sheet with their
+//! outline, cut line (outline offset by the seam allowance), match marks, grain line, rulings
+//! and label, all in sheet millimetres (x right, y up from the sheet's bottom edge). Writers
+//! only translate this into their format, so every format shows the same geometry.
+
+use super::layout::{self, Placed};
+use super::profile::Profile;
+use crate::flatten::strip::StripPiece;
+
+/// A polyline in sheet millimetres.
+pub type Polyline = Vec<[f64; 2]>;
+
+/// One piece on the sheet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PieceDrawing {
+    /// `piece-K`.
+    pub id: String,
+    /// Strip K (between curves K and K + 1).
+    pub strip: usize,
+    /// The piece's 2D mesh boundary, closed implicitly, counter-clockwise: the sew line when
+    /// there is a seam allowance, the cut line otherwise.
+    pub outline: Polyline,
+    /// The cut line: `outline` offset outward by the seam allowance (equal to it when 0).
+    pub cut: Polyline,
+    /// Match marks (notches) along the seams shared with neighbouring pieces, from the
+    /// outline into the piece.
+    pub marks: Vec<[[f64; 2]; 2]>,
+    /// The grain / long-axis direction line, inside the piece.
+    pub grain: [[f64; 2]; 2],
+    /// Rulings (bending or roll lines), thinned to the profile's spacing.
+    pub rulings: Vec<[[f64; 2]; 2]>,
+    /// Label baseline centre and cap height (the label fits inside the piece).
+    pub label_at: [f64; 2],
+    /// Label cap height, mm.
+    pub label_height: f64,
+    /// How the piece's own plane maps onto the sheet.
+    pub placement: Placed,
+}
+
+/// The pieces laid out on a sheet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sheet {
+    /// Sheet width, mm.
+    pub width: f64,
+    /// Sheet height, mm (as long as the layout needs).
+    pub height: f64,
+    /// In strip order.
+    pub pieces: Vec<PieceDrawing>,
+}
+
+/// Why a sheet cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum SheetError {
+    /// The seam allowance makes the cut line cross itself (a concave part too tight for it).
+    #[error(
+        "piece-{strip}: a seam allowance of {allowance_mm} mm makes the cut line cross itself {crossings} time(s); lower `seam_allowance_mm`"
+    )]
+    Allowance {
+        /// The strip.
+        strip: usize,
+        /// The allowance asked for.
+        allowance_mm: f64,
+        /// Crossings found.
+        crossings: usize,
+    },
+}
+
+/// Signed area of a closed polygon (positive counter-clockwise).
+pub fn signed_area(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// Perimeter of a closed polygon.
+pub fn perimeter(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n).map(|i| dist(p[i], p[(i + 1) % n])).sum()
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Offset a counter-clockwise polygon outward by `d` ≥ 0: each edge moves out along its
+/// normal; consecutive offset edges meet at their intersection (mitre), cut off by a bevel
+/// where the mitre would reach farther than 2d (sharp convex corners). Concave corners meet
+/// at the intersection, which trims the overlap. Points closer than 1e-9·d apart are merged.
+pub fn offset_outward(p: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
+    let n = p.len();
+    if d <= 0.0 || n < 3 {
+        return p.to_vec();
+    }
+    // drop repeated points so that every edge has a direction
+    let mut q: Vec<[f64; 2]> = Vec::with_capacity(n);
+    for &v in p {
+        if q.last().is_none_or(|&l| dist(l, v) > 1e-12) {
+            q.push(v);
+        }
+    }
+    while q.len() > 1 && dist(q[0], *q.last().expect("non-empty")) <= 1e-12 {
+        q.pop();
+    }
+    let n = q.len();
+    let normal = |i: usize| {
+        let (a, b) = (q[i], q[(i + 1) % n]);
+        let l = dist(a, b);
+        // outward of a counter-clockwise polygon is to the right of the edge
+        [(b[1] - a[1]) / l, -(b[0] - a[0]) / l]
+    };
+    let mut out = Vec::with_capacity(n + 8);
+    for (i, &v) in q.iter().enumerate() {
+        let (np, nn) = (normal((i + n - 1) % n), normal(i));
+        let cos = (np[0] * nn[0] + np[1] * nn[1]).clamp(-1.0, 1.0);
+        let cross = np[0] * nn[1] - np[1] * nn[0];
+        // mitre point: v + d (np + nn) / (1 + cos)
+        let mitre_len = d * (2.0 / (1.0 + cos)).sqrt();
+        if cross > 0.0 && mitre_len > 2.0 * d {
+            // sharp convex corner: bevel
+            out.push([v[0] + d * np[0], v[1] + d * np[1]]);
+            out.push([v[0] + d * nn[0], v[1] + d * nn[1]]);
+        } else {
+            let k = d / (1.0 + cos).max(1e-12);
+            out.push([v[0] + k * (np[0] + nn[0]), v[1] + k * (np[1] + nn[1])]);
+        }
+    }
+    out
+}
+
+/// Count properly crossing pairs of edges of a closed polygon.
+pub fn self_crossings(p: &[[f64; 2]]) -> usize {
+    let idx: Vec<u32> = (0..p.len() as u32).collect();
+    crate::flatten::metrics::crossings(&idx, p)
+}
+
+/// Distance from `x` to the closed polygon `p`.
+fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            let ab = [b[0] - a[0], b[1] - a[1]];
+            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+            let t = if l2 > 0.0 {
+                (((x[0] - a[0]) * ab[0] + (x[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            dist(x, [a[0] + t * ab[0], a[1] + t * ab[1]])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The interior point of a piece farthest from its outline (among at most ~400 of its mesh
+/// vertices, evenly chosen), and that distance: where the label and grain line go.
+fn roomiest_point(uv: &[[f64; 2]], outline: &[[f64; 2]]) -> ([f64; 2], f64) {
+    let step = (uv.len() / 400).max(1);
+    uv.iter()
+        .step_by(step)
+        .map(|&x| (x, distance_to_polygon(x, outline)))
+        .fold(([0.0, 0.0], -1.0), |best, c| if c.1 > best.1 { c } else { best })
+}
+
+/// Keep rulings whose midpoints lie at least `spacing` from the last one kept (in their order
+/// along the strip); 0 keeps none.
+fn thin_rulings(rulings: &[[[f64; 2]; 2]], spacing: f64) -> Vec<[[f64; 2]; 2]> {
+    if spacing <= 0.0 {
+        return Vec::new();
+    }
+    let mid = |r: &[[f64; 2]; 2]| [(r[0][0] + r[1][0]) / 2.0, (r[0][1] + r[1][1]) / 2.0];
+    let mut out: Vec<[[f64; 2]; 2]> = Vec::new();
+    for r in rulings {
+        if out.last().is_none_or(|l| dist(mid(l), mid(r)) >= spacing) {
+            out.push(*r);
+        }
+    }
+    out
+}
+
+/// Lay out the pieces for one profile.
+pub fn build(pieces: &[StripPiece], profile: &Profile) -> Result<Sheet, SheetError> {
+    let count = pieces.len();
+    let mut drawn = Vec::with_capacity(count);
+    for (i, p) in pieces.iter().enumerate() {
+        let uv = &p.flat.uv;
+        let mut outline: Polyline = p.flat.disk.boundary.iter().map(|&v| uv[v as usize]).collect();
+        if signed_area(&outline) < 0.0 {
+            outline.reverse();
+        }
+        let cut = offset_outward(&outline, profile.seam_allowance_mm);
+        let crossings = if profile.seam_allowance_mm > 0.0 {
+            self_crossings(&cut)
+        } else {
+            0
+        };
+        if crossings > 0 {
+            return Err(SheetError::Allowance {
+                strip: p.strip,
+                allowance_mm: profile.seam_allowance_mm,
+                crossings,
+            });
+        }
+        let k = p.strip as u32;
+        let shared = [(i > 0).then_some(k), (i + 1 < count).then_some(k + 1)];
+        let marks = if profile.mark_spacing_mm > 0.0 {
+            shared
+                .into_iter()
+                .flatten()
+                .flat_map(|c| p.match_marks(c, profile.mark_spacing_mm, profile.mark_length_mm))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        drawn.push(PieceDrawing {
+            id: format!("piece-{}", p.strip),
+            strip: p.strip,
+            outline,
+            cut,
+            marks,
+            grain: [[0.0; 2]; 2],
+            rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
+            label_at: [0.0; 2],
+            label_height: profile.text_height_mm,
+            placement: Placed {
+                index: i,
+                angle: 0.0,
+                offset: [0.0; 2],
+                bbox: [[0.0; 2]; 2],
+            },
+        });
+    }
+    // lay out by the cut lines, then move everything onto the sheet
+    let cuts: Vec<Polyline> = drawn.iter().map(|d| d.cut.clone()).collect();
+    let (placed, height) = if profile.rotate_to_fit {
+        layout::layout(&cuts, profile.sheet_width_mm, profile.spacing_mm)
+    } else {
+        layout::layout_unturned(&cuts, profile.sheet_width_mm, profile.spacing_mm)
+    };
+    let width = placed
+        .iter()
+        .map(|p| p.bbox[1][0] + profile.spacing_mm)
+        .fold(profile.sheet_width_mm, f64::max);
+    for ((d, at), p) in drawn.iter_mut().zip(&placed).zip(pieces) {
+        place(d, at);
+        // label and grain line: around the roomiest interior point, horizontal on the sheet,
+        // which is the piece's principal (long) axis when the layout turned it
+        let uv: Vec<[f64; 2]> = p.flat.uv.iter().map(|&x| at.map(x)).collect();
+        let (c, r) = roomiest_point(&uv, &d.outline);
+        let r = r.max(0.0);
+        let h = profile
+            .text_height_mm
+            .min(0.4 * r)
+            .min(1.6 * r / (super::font::width(&d.id, 1.0)).max(1e-9));
+        d.label_height = h;
+        d.label_at = [c[0], c[1] + 0.25 * h];
+        let half = 0.9 * r;
+        d.grain = [[c[0] - half, c[1] - 0.1 * r], [c[0] + half, c[1] - 0.1 * r]];
+    }
+    Ok(Sheet {
+        width,
+        height,
+        pieces: drawn,
+    })
+}
+
+fn place(d: &mut PieceDrawing, at: &Placed) {
+    d.placement = at.clone();
+    let m = |v: &mut [f64; 2]| *v = at.map(*v);
+    d.outline.iter_mut().for_each(m);
+    d.cut.iter_mut().for_each(m);
+    for s in d.marks.iter_mut().chain(d.rulings.iter_mut()) {
+        s.iter_mut().for_each(m);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsetting_a_square_adds_the_allowance_all_round() {
+        let sq = [[0.0, 0.0], [100.0, 0.0], [100.0, 50.0], [0.0, 50.0]];
+        let o = offset_outward(&sq, 10.0);
+        // 90° corners: mitre length d√2 < 2d, so a mitre
+        assert_eq!(o.len(), 4);
+        assert!((signed_area(&o) - 120.0 * 70.0).abs() < 1e-9);
+        assert_eq!(self_crossings(&o), 0);
+    }
+
+    #[test]
+    fn offsetting_a_circle_grows_its_radius() {
+        let n = 400;
+        let circle: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64 * std::f64::consts::TAU;
+                [50.0 * t.cos(), 50.0 * t.sin()]
+            })
+            .collect();
+        let o = offset_outward(&circle, 5.0);
+        let expected = perimeter(&circle) * 55.0 / 50.0;
+        assert!((perimeter(&o) / expected - 1.0).abs() < 1e-4);
+        // a concave ring offset inward-facing: the same circle clockwise as a hole is not our
+        // case; a crescent's concave side stays simple for a small allowance
+    }
+
+    #[test]
+    fn sharp_corners_are_bevelled() {
+        let spike = [[0.0, 0.0], [100.0, 0.0], [0.0, 5.0]];
+        let o = offset_outward(&spike, 2.0);
+        assert_eq!(o.len(), 4, "the 3° tip is bevelled: {o:?}");
+        assert!(o.iter().all(|p| p[0] < 104.0));
+    }
+
+    #[test]
+    fn rulings_are_thinned_to_the_spacing() {
+        let r: Vec<[[f64; 2]; 2]> = (0..100).map(|i| [[i as f64, 0.0], [i as f64, 10.0]]).collect();
+        let t = thin_rulings(&r, 10.0);
+        assert_eq!(t.len(), 10);
+        assert!(thin_rulings(&r, 0.0).is_empty());
+    }
+}

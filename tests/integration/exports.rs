@@ -1,0 +1,537 @@
+//! The cutting files and reports, checked by outside readers: ezdxf (strict read + audit) for
+//! DXF, rsvg-convert and the svg crate for SVG, a small HP-GL reader, the PNG decoder, JSON
+//! Schema validation (Python jsonschema) and headless Chromium for the HTML. Outside tools
+//! that are missing make a test skip with a notice, except under CI (`CI` set), where
+//! .ci/run installs them and a missing tool is a failure.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use flatloft::pipeline::JobOutput;
+use serde_json::Value;
+
+use crate::common::{process_example, root};
+
+const EXAMPLES: [&str; 7] = [
+    "cone_ellipses.json",
+    "duct.obj",
+    "naca0012_wing.json",
+    "oblique_cylinder.csv",
+    "skiff_offsets.csv",
+    "wigley_hull.dxf",
+    "wigley_stations.csv",
+];
+
+/// Run an example through the pipeline and write its files into a temporary folder.
+fn written(example: &str) -> (tempfile::TempDir, JobOutput) {
+    let out = if example == "naca0012_wing.json" {
+        // the wing names its airfoil files beside it
+        use flatloft::contour::Source;
+        use flatloft::pipeline::{self, NoClock, PipelineConfig};
+        let path = root().join("watch/examples").join(example);
+        let bytes = std::fs::read(&path).unwrap();
+        let mut inc = flatloft::daemon::fs::FsIncludes::beside(&path, 1 << 26);
+        pipeline::process(
+            &bytes,
+            &Source::new(example),
+            &mut inc,
+            &PipelineConfig::default(),
+            &mut NoClock,
+        )
+        .unwrap()
+    } else {
+        process_example(example)
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in &out.files {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    (dir, out)
+}
+
+/// A Python with `module`, or None (with a notice; a failure under CI).
+fn python_with(module: &str, test: &str) -> Option<&'static str> {
+    let ok = Command::new("python3")
+        .args(["-c", &format!("import {module}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some("python3");
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "{test}: python3 cannot import {module} under CI (.ci/run installs it with pip)"
+    );
+    eprintln!("SKIPPED {test}: python3 cannot import {module} (pip install {module})");
+    None
+}
+
+fn check_dxf(files: &[PathBuf]) -> Vec<Value> {
+    let out = Command::new("python3")
+        .arg(root().join("scripts/check_dxf.py"))
+        .args(files)
+        .output()
+        .unwrap();
+    let v: Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("check_dxf.py: {e}: {}", String::from_utf8_lossy(&out.stderr)));
+    v.as_array().unwrap().clone()
+}
+
+/// Millimetres per unit of the job's model.
+fn to_mm(out: &JobOutput) -> f64 {
+    let u = &out.report.input.units;
+    flatloft::geom::LengthUnit::ALL
+        .iter()
+        .find(|l| l.name() == u)
+        .unwrap()
+        .mm_per_unit()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+#[test]
+fn every_profile_writes_its_file_for_every_example() {
+    for ex in EXAMPLES {
+        let (_dir, out) = written(ex);
+        let names: Vec<&str> = out.files.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "surface.obj",
+                "pattern-astm.dxf",
+                "plates.dxf",
+                "pattern.svg",
+                "pattern.plt",
+                "strain.png",
+                "report.html",
+                "report.json"
+            ],
+            "{ex}"
+        );
+        let listed: Vec<&str> = out.report.outputs.iter().map(|o| o.file.as_str()).collect();
+        assert_eq!(listed, names[..6], "{ex}: the report lists what was written");
+        assert_eq!(out.report.input.hash.len(), 64);
+    }
+}
+
+#[test]
+fn dxf_files_pass_ezdxf_strict_read_and_audit() {
+    let Some(_) = python_with("ezdxf", "dxf_files_pass_ezdxf_strict_read_and_audit") else {
+        return;
+    };
+    for ex in EXAMPLES {
+        let (dir, out) = written(ex);
+        let to_mm = to_mm(&out);
+        let r = check_dxf(&[dir.path().join("pattern-astm.dxf"), dir.path().join("plates.dxf")]);
+        for f in &r {
+            assert!(f.get("error").is_none(), "{ex}: {f}");
+            assert_eq!(f["version"], "AC1009", "{ex}: R12");
+            assert_eq!(f["audit_errors"], 0, "{ex}: {}", f["audit_messages"]);
+            assert_eq!(f["audit_fixes"], 0, "{ex}: {}", f["audit_messages"]);
+        }
+        let (astm, plate) = (&r[0], &r[1]);
+        // ASTM layout: one block per piece, one insert each, the ASTM layers only
+        let ids: Vec<String> = out
+            .report
+            .pieces
+            .iter()
+            .map(|p| p.id.to_uppercase().replace('-', "_"))
+            .collect();
+        let blocks: Vec<String> = astm["blocks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b.as_str().unwrap().to_string())
+            .collect();
+        let mut sorted = ids.clone();
+        sorted.sort();
+        assert_eq!(blocks, sorted, "{ex}");
+        assert_eq!(astm["inserts"], astm["blocks"], "{ex}");
+        for l in astm["layers"].as_array().unwrap() {
+            assert!(
+                ["1", "4", "7", "8", "14"].contains(&l.as_str().unwrap()),
+                "{ex}: layer {l}"
+            );
+        }
+        let texts: Vec<(&str, &str)> = astm["texts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| (t["block"].as_str().unwrap(), t["text"].as_str().unwrap()))
+            .collect();
+        assert!(
+            texts.contains(&("", "ASTM/D13 Proposal 1 Version: D6673-10")) && texts.contains(&("", "Units: METRIC"))
+        );
+        for b in &blocks {
+            assert!(
+                texts.iter().any(|(k, t)| k == b && t.starts_with("Piece Name: ")),
+                "{ex} {b}"
+            );
+            assert!(
+                texts.iter().any(|(k, t)| k == b && t.starts_with("Quantity: ")),
+                "{ex} {b}"
+            );
+        }
+        // outlines: the sew line (garment) and the CUT line (plate) are the piece's 2D mesh
+        // boundary: area and perimeter to 1e-6
+        let polys = |f: &Value, layer: &str| -> Vec<Value> {
+            f["polylines"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|p| p["layer"] == layer)
+                .cloned()
+                .collect()
+        };
+        let sew = polys(astm, "14");
+        let cut = polys(plate, "CUT");
+        let garment_cut = polys(astm, "1");
+        assert_eq!(sew.len(), out.report.pieces.len(), "{ex}");
+        assert_eq!(cut.len(), out.report.pieces.len(), "{ex}");
+        for (i, p) in out.report.pieces.iter().enumerate() {
+            let (area, per) = (p.area_2d * to_mm * to_mm, p.perimeter_2d * to_mm);
+            let block = &ids[i];
+            let s = sew.iter().find(|s| s["block"] == block.as_str()).unwrap();
+            for (what, poly) in [("sew line", s), ("plate CUT", &cut[i])] {
+                assert_eq!(poly["closed"], true, "{ex} {what}");
+                let (a, l) = (poly["area"].as_f64().unwrap(), poly["perimeter"].as_f64().unwrap());
+                assert!(rel(a, area) < 1e-6, "{ex} {} {what}: area {a} vs {area}", p.id);
+                assert!(rel(l, per) < 1e-6, "{ex} {} {what}: perimeter {l} vs {per}", p.id);
+            }
+            // the garment cut line lies the seam allowance (10 mm) outside: longer and larger
+            let g = garment_cut.iter().find(|s| s["block"] == block.as_str()).unwrap();
+            let (ga, gl) = (g["area"].as_f64().unwrap(), g["perimeter"].as_f64().unwrap());
+            assert!(ga > area + 0.9 * 10.0 * per && gl > per, "{ex} {}: allowance", p.id);
+        }
+        assert_eq!(plate["insunits"], 4, "{ex}: millimetres");
+        for l in plate["layers"].as_array().unwrap() {
+            assert!(
+                ["CUT", "MARK", "BEND", "PARTDATA"].contains(&l.as_str().unwrap()),
+                "{ex}: layer {l}"
+            );
+        }
+        let partdata: Vec<&str> = plate["texts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["layer"] == "PARTDATA")
+            .map(|t| t["text"].as_str().unwrap())
+            .collect();
+        for key in [
+            "PLATE: ",
+            "JOB: ",
+            "STRAKE: ",
+            "AREA: ",
+            "MAX_STRAIN: ",
+            "STRAIN_FLOOR: ",
+            "FORMING: ",
+        ] {
+            assert_eq!(
+                partdata.iter().filter(|t| t.starts_with(key)).count(),
+                out.report.pieces.len(),
+                "{ex}: {key}"
+            );
+        }
+        // the plate id is marked as stroked geometry on MARK, not as font text
+        assert!(
+            polys(plate, "MARK").len() >= out.report.pieces.len() * 5,
+            "{ex}: stroked ids"
+        );
+        assert!(
+            plate["texts"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|t| t["layer"] == "PARTDATA")
+        );
+    }
+}
+
+/// HP-GL read back: the polylines drawn with each pen, in mm.
+fn read_hpgl(text: &str, per_mm: f64) -> Vec<(u32, Vec<[f64; 2]>)> {
+    let mut out: Vec<(u32, Vec<[f64; 2]>)> = Vec::new();
+    let mut pen = 0;
+    let mut at = [0.0, 0.0];
+    for cmd in text.split(';').map(str::trim).filter(|c| !c.is_empty()) {
+        let (op, args) = cmd.split_at(2);
+        let raw: Vec<f64> = args
+            .split(',')
+            .filter(|a| !a.is_empty())
+            .map(|a| a.trim().parse::<f64>().unwrap())
+            .collect();
+        let nums: Vec<f64> = raw.iter().map(|v| v / per_mm).collect();
+        match op {
+            "IN" | "PA" | "PG" => {}
+            "SP" => pen = raw.first().map(|&p| p as u32).unwrap_or(0),
+            "PU" => {
+                if nums.len() >= 2 {
+                    at = [nums[nums.len() - 2], nums[nums.len() - 1]];
+                }
+            }
+            "PD" => {
+                let mut line = vec![at];
+                for c in nums.chunks(2) {
+                    at = [c[0], c[1]];
+                    line.push(at);
+                }
+                out.push((pen, line));
+            }
+            other => panic!("unexpected HP-GL command {other}"),
+        }
+    }
+    out
+}
+
+#[test]
+fn hpgl_reads_back_to_the_same_outlines() {
+    for ex in ["skiff_offsets.csv", "cone_ellipses.json"] {
+        let (_dir, out) = written(ex);
+        let plt = String::from_utf8(out.files.iter().find(|(n, _)| n == "pattern.plt").unwrap().1.clone()).unwrap();
+        assert!(plt.starts_with("IN;PA;") && plt.trim_end().ends_with("PU;SP0;"), "{ex}");
+        let cuts: Vec<Vec<[f64; 2]>> = read_hpgl(&plt, 40.0)
+            .into_iter()
+            .filter(|(pen, _)| *pen == 1)
+            .map(|(_, l)| l)
+            .collect();
+        assert_eq!(cuts.len(), out.report.pieces.len(), "{ex}: one cut per piece");
+        let to_mm = to_mm(&out);
+        for (c, p) in cuts.iter().zip(&out.report.pieces) {
+            assert_eq!(c.first(), c.last(), "{ex}: closed");
+            let ring = &c[..c.len() - 1];
+            let area = flatloft::export::sheet::signed_area(ring).abs();
+            let per = flatloft::export::sheet::perimeter(ring);
+            // 0.025 mm plotter steps
+            let (a, l) = (p.area_2d * to_mm * to_mm, p.perimeter_2d * to_mm);
+            assert!((area - a).abs() < 0.0125 * l * 2.0, "{ex} {}: area {area} vs {a}", p.id);
+            assert!(
+                (per - l).abs() < 0.0125 * ring.len() as f64 * 2.0,
+                "{ex} {}: perimeter {per} vs {l}",
+                p.id
+            );
+        }
+    }
+}
+
+#[test]
+fn svg_parses_with_the_svg_crate_and_is_sized_in_mm() {
+    for ex in EXAMPLES {
+        let (dir, out) = written(ex);
+        let text = std::fs::read_to_string(dir.path().join("pattern.svg")).unwrap();
+        let mut polygons = 0;
+        let mut size = (String::new(), String::new(), String::new());
+        for ev in svg::read(&text).unwrap() {
+            if let svg::parser::Event::Tag(name, kind, attrs) = ev {
+                if name == "svg" && kind != svg::node::element::tag::Type::End {
+                    let get = |k: &str| attrs.get(k).map(|v| v.to_string()).unwrap_or_default();
+                    size = (get("width"), get("height"), get("viewBox"));
+                }
+                if name == "polygon" {
+                    polygons += 1;
+                    assert_eq!(attrs.get("fill").map(|v| v.to_string()).as_deref(), Some("none"));
+                }
+            }
+        }
+        assert_eq!(polygons, out.report.pieces.len(), "{ex}");
+        let (w, h, vb) = size;
+        assert_eq!(
+            vb,
+            format!("0 0 {} {}", w.trim_end_matches("mm"), h.trim_end_matches("mm")),
+            "{ex}"
+        );
+    }
+}
+
+/// Non-white pixels of a PNG, and whether it has strongly red and blue ones.
+fn ink(png: &[u8]) -> (usize, bool, bool) {
+    let pm = tiny_skia::Pixmap::decode_png(png).unwrap();
+    let (mut n, mut red, mut blue) = (0, false, false);
+    for p in pm.pixels() {
+        let (r, g, b) = (p.red(), p.green(), p.blue());
+        if (r, g, b) != (255, 255, 255) {
+            n += 1;
+        }
+        red |= r > 150 && g < 120 && b < 120;
+        blue |= b > 150 && r < 120;
+    }
+    (n, red, blue)
+}
+
+#[test]
+fn strain_map_shows_the_pieces_and_the_legend() {
+    let (_dir, out) = written("skiff_offsets.csv");
+    let png = &out.files.iter().find(|(n, _)| n == "strain.png").unwrap().1;
+    let (n, red, blue) = ink(png);
+    let pm = tiny_skia::Pixmap::decode_png(png).unwrap();
+    assert!(pm.width() >= 420 && pm.width() <= 1600, "{}", pm.width());
+    assert!(n > (pm.width() * pm.height()) as usize / 10, "drawn: {n} pixels");
+    assert!(red && blue, "the legend's ramp has both ends");
+}
+
+#[test]
+fn pattern_svg_renders_non_blank_in_rsvg() {
+    if Command::new("rsvg-convert").arg("--version").output().is_err() {
+        assert!(std::env::var_os("CI").is_none(), "rsvg-convert missing under CI");
+        eprintln!("SKIPPED pattern_svg_renders_non_blank_in_rsvg: rsvg-convert is not installed (librsvg2-bin)");
+        return;
+    }
+    for ex in ["wigley_hull.dxf", "duct.obj"] {
+        let (dir, _) = written(ex);
+        // hairlines are invisible at a small scale: thicken them for the check
+        let svg = std::fs::read_to_string(dir.path().join("pattern.svg"))
+            .unwrap()
+            .replace("stroke-width=\"0.010\"", "stroke-width=\"3\"");
+        let src = dir.path().join("thick.svg");
+        std::fs::write(&src, svg).unwrap();
+        let png = dir.path().join("p.png");
+        let st = Command::new("rsvg-convert")
+            .args(["-w", "800", "-b", "white", "-o"])
+            .arg(&png)
+            .arg(&src)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let (n, _, _) = ink(&std::fs::read(&png).unwrap());
+        assert!(n > 2000, "{ex}: {n} inked pixels");
+    }
+}
+
+#[test]
+fn report_html_is_self_contained() {
+    let (_dir, out) = written("wigley_stations.csv");
+    let html = String::from_utf8(out.files.iter().find(|(n, _)| n == "report.html").unwrap().1.clone()).unwrap();
+    assert!(!html.contains("{{"), "every placeholder filled");
+    for bad in ["src=\"http", "href=\"http", "@import", "url(http"] {
+        assert!(!html.contains(bad), "external asset: {bad}");
+    }
+    assert!(html.contains("data:image/png;base64,") && html.contains("<svg"));
+    for p in &out.report.pieces {
+        assert!(html.contains(&format!("<td>{}</td>", p.id)), "{}", p.id);
+    }
+    assert!(html.contains("joint (all strips together)") && html.contains("arc-length (plain loft)"));
+}
+
+#[test]
+fn report_html_loads_in_headless_chromium() {
+    let chromium = ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|c| {
+        Command::new(c)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    });
+    let Some(chromium) = chromium else {
+        eprintln!(
+            "SKIPPED report_html_loads_in_headless_chromium: chromium is not installed (apt-get install chromium)"
+        );
+        return;
+    };
+    let (dir, _) = written("skiff_offsets.csv");
+    let shot = dir.path().join("shot.png");
+    let profile = tempfile::tempdir().unwrap();
+    let st = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--window-size=1200,1600",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("file://{}", dir.path().join("report.html").display()))
+        .output()
+        .unwrap();
+    assert!(shot.exists(), "no screenshot: {}", String::from_utf8_lossy(&st.stderr));
+    let (n, red, _) = ink(&std::fs::read(&shot).unwrap());
+    assert!(n > 20_000, "the page shows content: {n} pixels");
+    assert!(red, "the strain map shows on the page");
+}
+
+/// Golden outputs of two examples, byte for byte. `FLATLOFT_UPDATE_GOLDEN=1` rewrites them
+/// (review the diff).
+#[test]
+fn outputs_match_the_golden_files() {
+    for ex in ["skiff_offsets.csv", "cone_ellipses.json"] {
+        let (_dir, out) = written(ex);
+        let golden = root().join("tests/golden").join(Path::new(ex).file_stem().unwrap());
+        if std::env::var_os("FLATLOFT_UPDATE_GOLDEN").is_some() {
+            let _ = std::fs::remove_dir_all(&golden);
+            std::fs::create_dir_all(&golden).unwrap();
+            for (name, bytes) in &out.files {
+                std::fs::write(golden.join(name), bytes).unwrap();
+            }
+        }
+        let mut expected: Vec<String> = std::fs::read_dir(&golden)
+            .unwrap_or_else(|e| panic!("{}: {e} (FLATLOFT_UPDATE_GOLDEN=1 writes it)", golden.display()))
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        expected.sort();
+        let mut names: Vec<String> = out.files.iter().map(|(n, _)| n.clone()).collect();
+        names.sort();
+        assert_eq!(names, expected, "{ex}");
+        for (name, bytes) in &out.files {
+            let want = std::fs::read(golden.join(name)).unwrap();
+            assert!(
+                *bytes == want,
+                "{ex}: {name} differs from tests/golden (FLATLOFT_UPDATE_GOLDEN=1 rewrites it)"
+            );
+        }
+    }
+}
+
+#[test]
+fn report_schema_is_current_and_every_report_validates() {
+    for (file, schema) in [
+        (
+            "schema/report.schema.json",
+            schemars::schema_for!(flatloft::report::skin::Report),
+        ),
+        (
+            "schema/flatten-report.schema.json",
+            schemars::schema_for!(flatloft::report::flatten::FlattenReport),
+        ),
+    ] {
+        let text = serde_json::to_string_pretty(&schema).unwrap() + "\n";
+        let path = root().join(file);
+        if std::env::var_os("FLATLOFT_UPDATE_SCHEMA").is_some() {
+            std::fs::write(&path, &text).unwrap();
+        }
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(on_disk == text, "{file} is stale: run with FLATLOFT_UPDATE_SCHEMA=1");
+    }
+    let Some(py) = python_with("jsonschema", "report_schema_is_current_and_every_report_validates") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut reports = Vec::new();
+    for ex in EXAMPLES {
+        let (_d, out) = written(ex);
+        let p = dir.path().join(format!("{ex}.json"));
+        std::fs::write(&p, &out.files.last().unwrap().1).unwrap();
+        reports.push(p);
+    }
+    let script = "import json, sys, jsonschema\n\
+                  schema = json.load(open(sys.argv[1]))\n\
+                  jsonschema.Draft202012Validator.check_schema(schema)\n\
+                  v = jsonschema.Draft202012Validator(schema)\n\
+                  bad = [(f, e.message) for f in sys.argv[2:] for e in v.iter_errors(json.load(open(f)))]\n\
+                  print(bad[:5]); sys.exit(1 if bad else 0)\n";
+    let st = Command::new(py)
+        .args(["-c", script])
+        .arg(root().join("schema/report.schema.json"))
+        .args(&reports)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&st.stdout),
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
