@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use flatloft::contour::{self, Format, Limits, ReadOptions, Source};
+use flatloft::daemon::config::{Config, ConfigError, LogFormat, WatchMode, resolve_profiles};
 use flatloft::daemon::fs::{FsIncludes, read_limited};
 use flatloft::flatten::{self, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
@@ -33,73 +34,156 @@ enum Command {
     /// Watch a hot folder: files dropped in DIR/inbox are processed into DIR/out/<job>-<hash>/
     /// and moved to DIR/done (or DIR/failed with an error report).
     Watch(WatchArgs),
+    /// (internal) One job of the hot-folder service, told on stdin.
+    #[command(name = "__job", hide = true)]
+    Job,
 }
 
 #[derive(Args, Debug)]
 struct WatchArgs {
-    /// The hot folder (inbox/, processing/, out/, done/, failed/ are created in it).
-    #[arg(default_value = "watch")]
-    dir: PathBuf,
+    /// The hot folder (inbox/, processing/, out/, done/, failed/ are created in it); default
+    /// `watch.dir` of the config, or ./watch.
+    dir: Option<PathBuf>,
+    /// Configuration file (TOML; see deploy/flatloft.toml). Flags override it.
+    #[arg(long, env = "FLATLOFT_CONFIG")]
+    config: Option<PathBuf>,
     /// Process what is in the inbox now, then exit (for cron, CI and demos).
     #[arg(long)]
     once: bool,
-    /// How often to look at the inbox, milliseconds.
-    #[arg(long, default_value_t = 500)]
-    poll_ms: u64,
-    /// A file is taken once its size and time have not changed for this long, milliseconds.
-    #[arg(long, default_value_t = 1000)]
-    quiet_ms: u64,
-    #[command(flatten)]
-    input: InputArgs,
+    /// auto (native events, polling on network file systems), native or poll.
+    #[arg(long, value_parser = parse_mode)]
+    mode: Option<WatchMode>,
+    /// Rescan interval, milliseconds.
+    #[arg(long)]
+    poll_ms: Option<u64>,
+    /// A file not closed by its writer is taken once unchanged this long, milliseconds.
+    #[arg(long)]
+    quiet_ms: Option<u64>,
+    /// Jobs at once (0: one per core).
+    #[arg(long)]
+    workers: Option<usize>,
+    /// Per-job timeout, seconds.
+    #[arg(long)]
+    timeout_s: Option<u64>,
+    /// Cutting-file profile (built-in name, NAME in the profiles folder, or a .toml file);
+    /// repeat for several. Default: the config's, or every built-in profile.
+    #[arg(long = "profile", value_name = "PROFILE")]
+    profiles: Vec<String>,
+    /// Process a file again even when its content was processed before.
+    #[arg(long)]
+    no_skip_duplicates: bool,
+    /// Copy this folder's files (and subfolders, e.g. airfoil files) into the inbox first:
+    /// `flatloft watch out/hot --seed watch/examples --once` is the demo on the examples.
+    #[arg(long, value_name = "DIR")]
+    seed: Option<PathBuf>,
+}
+
+/// Copy `from`'s tree into `to` (existing files are kept), each file by a temporary name
+/// renamed into place, so the service never sees a half-copied file.
+fn seed(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<usize> {
+    std::fs::create_dir_all(to)?;
+    let mut n = 0;
+    let mut entries: Vec<_> = std::fs::read_dir(from)?.collect::<Result<_, _>>()?;
+    entries.sort_by_key(|e| e.file_name());
+    for e in entries {
+        let target = to.join(e.file_name());
+        if e.file_type()?.is_dir() {
+            n += seed(&e.path(), &target)?;
+        } else if !target.exists() {
+            let tmp = to.join(format!(".{}.part", e.file_name().to_string_lossy()));
+            std::fs::copy(e.path(), &tmp)?;
+            std::fs::rename(&tmp, &target)?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+fn parse_mode(s: &str) -> Result<WatchMode, String> {
+    match s {
+        "auto" => Ok(WatchMode::Auto),
+        "native" => Ok(WatchMode::Native),
+        "poll" => Ok(WatchMode::Poll),
+        o => Err(format!("unknown mode '{o}'; accepted: auto, native, poll")),
+    }
+}
+
+/// The config file (if any) with the command line's overrides, checked.
+fn watch_config(args: &WatchArgs) -> Result<Config, ConfigError> {
+    let mut c = match &args.config {
+        Some(p) => Config::load(p)?,
+        None => Config::default(),
+    };
+    if let Some(d) = &args.dir {
+        c.watch.dir = d.clone();
+    }
+    c.watch.mode = args.mode.unwrap_or(c.watch.mode);
+    c.watch.poll_ms = args.poll_ms.unwrap_or(c.watch.poll_ms);
+    c.watch.quiet_ms = args.quiet_ms.unwrap_or(c.watch.quiet_ms);
+    c.jobs.workers = args.workers.unwrap_or(c.jobs.workers);
+    c.jobs.timeout_s = args.timeout_s.unwrap_or(c.jobs.timeout_s);
+    if !args.profiles.is_empty() {
+        c.output.profiles = args.profiles.clone();
+    }
+    if args.no_skip_duplicates {
+        c.watch.skip_duplicates = false;
+    }
+    c.check("command line")?;
+    // profiles and template must load now, not at the first job
+    c.pipeline().map_err(|e| match &args.config {
+        Some(p) => ConfigError {
+            origin: format!("{}: {}", p.display(), e.origin),
+            message: e.message,
+        },
+        None => e,
+    })?;
+    Ok(c)
 }
 
 fn watch(args: &WatchArgs) -> ExitCode {
-    use flatloft::daemon::hotfolder::{self, Outcome};
-    let layout = match hotfolder::Layout::create(&args.dir) {
-        Ok(l) => l,
+    let cfg = match watch_config(args) {
+        Ok(c) => c,
         Err(e) => {
-            eprintln!("error: hot folder {}: {e}", args.dir.display());
-            return ExitCode::from(1);
+            init_logging("info", LogFormat::Text);
+            eprintln!("error: configuration: {e}");
+            return ExitCode::from(2);
         }
     };
-    let mut cfg = PipelineConfig::default();
-    cfg.read = args.input.options();
-    let run = || -> Result<(), hotfolder::Critical> {
-        let back = hotfolder::requeue(&layout, std::time::Duration::from_secs(3600))?;
-        if back > 0 {
-            tracing::warn!(
-                files = back,
-                "put back into the inbox what an earlier run left in processing/"
-            );
+    init_logging(&cfg.log.level, cfg.log.format);
+    let root = cfg.watch.dir.clone();
+    if let Some(from) = &args.seed {
+        match seed(from, &root.join("inbox")) {
+            Ok(n) => println!(
+                "seeded {n} file(s) from {} into {}",
+                from.display(),
+                root.join("inbox").display()
+            ),
+            Err(e) => {
+                eprintln!(
+                    "error: cannot seed {} from {}: {e}",
+                    root.join("inbox").display(),
+                    from.display()
+                );
+                return ExitCode::from(1);
+            }
         }
-        if args.once {
-            let results = hotfolder::drain(&layout, &cfg)?;
-            let _ = std::fs::remove_dir(hotfolder::claim_dir(&layout));
-            let count = |f: fn(&Outcome) -> bool| results.iter().filter(|(_, o)| f(o)).count();
-            println!(
-                "{} file(s): {} done, {} already done, {} failed; outputs in {}, failures in {}",
-                results.len(),
-                count(|o| matches!(o, Outcome::Done(_))),
-                count(|o| matches!(o, Outcome::Duplicate(_))),
-                count(|o| matches!(o, Outcome::Failed(_))),
-                layout.out.display(),
-                layout.failed.display()
-            );
-            Ok(())
-        } else {
-            tracing::info!(dir = %args.dir.display(), "watching (poll)");
-            hotfolder::poll(
-                &layout,
-                &cfg,
-                std::time::Duration::from_millis(args.poll_ms),
-                std::time::Duration::from_millis(args.quiet_ms),
-                || false,
-            )
+    }
+    match flatloft::daemon::service::run(cfg, args.config.clone(), args.once) {
+        Ok(s) => {
+            if args.once {
+                println!(
+                    "{} done, {} already done, {} failed; outputs in {}, failures in {}",
+                    s.done,
+                    s.duplicate,
+                    s.failed,
+                    root.join("out").display(),
+                    root.join("failed").display()
+                );
+            }
+            ExitCode::SUCCESS
         }
-    };
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            tracing::error!(error = %e, "critical: stopping");
             eprintln!("error: {e}");
             ExitCode::from(1)
         }
@@ -233,6 +317,10 @@ struct RunArgs {
     /// Largest ratio of sample counts on neighbouring curves.
     #[arg(long, default_value_t = 3.0)]
     max_ratio: f64,
+    /// Cutting-file profile (built-in name or a .toml file); repeat for several. Default:
+    /// every built-in profile (garment-astm, shipyard-plate, laser-svg, plotter-hpgl).
+    #[arg(long = "profile", value_name = "PROFILE")]
+    profiles: Vec<String>,
     #[command(flatten)]
     input: InputArgs,
 }
@@ -274,6 +362,15 @@ fn run(args: &RunArgs) -> ExitCode {
     cfg.skin = SkinOptions::default()
         .with_correspondence(args.correspondence)
         .with_sampling(sampling);
+    if !args.profiles.is_empty() {
+        match resolve_profiles(&args.profiles, None) {
+            Ok(p) => cfg.export.profiles = p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
     let mut failed = false;
     for input in &args.inputs {
         let display = input.display().to_string();
@@ -435,19 +532,48 @@ fn inspect(args: &InspectArgs) -> ExitCode {
     if failed { ExitCode::from(1) } else { ExitCode::SUCCESS }
 }
 
+/// Logging to stderr (text or JSON lines), or to the journal when run by systemd with its
+/// socket present (`JOURNAL_STREAM`). `FLATLOFT_LOG` overrides the level filter.
+fn init_logging(level: &str, format: LogFormat) {
+    use tracing_subscriber::prelude::*;
+    let filter = tracing_subscriber::EnvFilter::try_from_env("FLATLOFT_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    if std::env::var_os("JOURNAL_STREAM").is_some()
+        && let Ok(journald) = tracing_journald::layer()
+    {
+        let _ = tracing_subscriber::registry().with(filter).with(journald).try_init();
+        return;
+    }
+    let _ = match format {
+        LogFormat::Json => tracing_subscriber::fmt()
+            .json()
+            .with_writer(std::io::stderr)
+            .with_env_filter(filter)
+            .try_init(),
+        LogFormat::Text => tracing_subscriber::fmt()
+            .with_writer(std::io::stderr)
+            .with_env_filter(filter)
+            .try_init(),
+    };
+}
+
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_env("FLATLOFT_LOG")
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .init();
     let cli = Cli::parse();
     match &cli.command {
-        Command::Inspect(a) => inspect(a),
-        Command::Run(a) => run(a),
-        Command::Flatten(a) => flatten_cmd(a),
         Command::Watch(a) => watch(a),
+        Command::Job => {
+            let json = std::env::var("FLATLOFT_LOG_FORMAT").is_ok_and(|f| f == "json");
+            init_logging("info", if json { LogFormat::Json } else { LogFormat::Text });
+            ExitCode::from(flatloft::daemon::worker::main())
+        }
+        other => {
+            init_logging("info", LogFormat::Text);
+            match other {
+                Command::Inspect(a) => inspect(a),
+                Command::Run(a) => run(a),
+                Command::Flatten(a) => flatten_cmd(a),
+                Command::Watch(_) | Command::Job => unreachable!("handled above"),
+            }
+        }
     }
 }

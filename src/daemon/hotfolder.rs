@@ -33,17 +33,29 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// The layout under `root`, created if missing.
-    pub fn create(root: &Path) -> std::io::Result<Layout> {
-        let l = Layout {
+    /// The layout under `root` (nothing is created).
+    pub fn open(root: &Path) -> Layout {
+        Layout {
             inbox: root.join("inbox"),
             processing: root.join("processing"),
             out: root.join("out"),
             done: root.join("done"),
             failed: root.join("failed"),
-        };
+        }
+    }
+
+    /// The layout under `root`, created if missing.
+    pub fn create(root: &Path) -> Result<Layout, Critical> {
+        let l = Layout::open(root);
         for d in [&l.inbox, &l.processing, &l.out, &l.done, &l.failed] {
-            fs::create_dir_all(d)?;
+            let made = fs::create_dir_all(d).and_then(|_| {
+                if d.is_dir() {
+                    Ok(())
+                } else {
+                    Err(std::io::Error::other("it is not a folder"))
+                }
+            });
+            made.map_err(|e| critical(d, format!("cannot create or use this folder: {e}")))?;
         }
         Ok(l)
     }
@@ -67,8 +79,10 @@ pub enum Outcome {
     Duplicate(PathBuf),
     /// Failed in a stage; the error report is beside the input in `failed/`.
     Failed(String),
-    /// Another daemon claimed it first.
+    /// Another daemon claimed it first (or it vanished).
     Taken,
+    /// Put back into the inbox (the daemon stopped before the job finished).
+    Requeued,
 }
 
 /// A critical error: the hot folder itself cannot be used (exit non-zero, let systemd restart).
@@ -190,27 +204,46 @@ fn commit(target: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
     fs::rename(&tmp, target)
 }
 
-/// Claim and process one input file of the inbox.
-pub fn process_one(l: &Layout, input: &Path, cfg: &PipelineConfig) -> Result<Outcome, Critical> {
+/// Claim an inbox file by renaming it into this daemon's claim folder. `None` when it is gone
+/// (another daemon took it, or its writer removed it).
+pub fn claim(l: &Layout, input: &Path) -> Result<Option<PathBuf>, Critical> {
     let name = input
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
     let mine = claim_dir(l);
     fs::create_dir_all(&mine).map_err(|e| critical(&mine, e))?;
-    let claimed = mine.join(&name);
-    if fs::rename(input, &claimed).is_err() {
-        return Ok(Outcome::Taken); // gone: another daemon claimed it
-    }
-    let bytes = match read_limited(&claimed, cfg.read.limits.max_file_bytes) {
+    let claimed = free_name(&mine, &name);
+    Ok(fs::rename(input, &claimed).is_ok().then_some(claimed))
+}
+
+/// The name an input had in the inbox (its claimed copy may carry a `.N` suffix).
+fn original_name(claimed: &Path) -> String {
+    claimed
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default()
+}
+
+/// Process a claimed input: read it, skip it when its content was done before (unless
+/// `skip_duplicates` is off), run the pipeline, commit the outputs, move the input on. A panic
+/// in the pipeline fails the job (stage `internal`), never the caller.
+pub fn run_claimed(
+    l: &Layout,
+    claimed: &Path,
+    cfg: &PipelineConfig,
+    skip_duplicates: bool,
+) -> Result<Outcome, Critical> {
+    let name = original_name(claimed);
+    let bytes = match read_limited(claimed, cfg.read.limits.max_file_bytes) {
         Ok(b) => b,
-        Err(e) => return fail(l, &claimed, &name, "", "read", &e.to_string()),
+        Err(e) => return fail(l, claimed, &name, "", "read", &e.to_string()),
     };
     let hash = blake3::hash(&bytes).to_hex().to_string();
     let short = &hash[..12];
     // the same content was done before: not processed twice
-    if let Some(existing) = committed_with_hash(&l.out, short) {
-        move_to(&claimed, &l.done, &name)?;
+    if skip_duplicates && let Some(existing) = committed_with_hash(&l.out, short) {
+        move_to(claimed, &l.done, &name)?;
         return Ok(Outcome::Duplicate(existing));
     }
     // includes (airfoil files of a wing JSON) resolve beside the file as it was dropped
@@ -218,22 +251,86 @@ pub fn process_one(l: &Layout, input: &Path, cfg: &PipelineConfig) -> Result<Out
     let mut clock = WallClock(std::time::Instant::now());
     let span = tracing::info_span!("job", file = name.as_str(), hash = short);
     let _g = span.enter();
-    match pipeline::process(&bytes, &Source::new(name.clone()), &mut includes, cfg, &mut clock) {
-        Ok(out) => {
-            let target = l.out.join(format!("{}-{short}", out.job));
-            let files = out.files; // the report records the content hash itself
-            commit(&target, &files).map_err(|e| critical(&l.out, e))?;
-            move_to(&claimed, &l.done, &name)?;
+    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        pipeline::process(&bytes, &Source::new(name.clone()), &mut includes, cfg, &mut clock)
+    }));
+    match run {
+        Ok(Ok(out)) => {
+            let mut target = l.out.join(format!("{}-{short}", out.job));
+            if !skip_duplicates && target.exists() {
+                target = free_name(&l.out, &format!("{}-{short}", out.job));
+            }
+            commit(&target, &out.files).map_err(|e| critical(&l.out, e))?;
+            move_to(claimed, &l.done, &name)?;
             tracing::info!(out = %target.display(), "done");
             Ok(Outcome::Done(target))
         }
-        Err(e) => fail(l, &claimed, &name, &hash, e.stage(), &e.to_string()),
+        Ok(Err(e)) => fail(l, claimed, &name, &hash, e.stage(), &e.to_string()),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("a panic");
+            let message = format!("{name}: internal error: {what} (please report it with the input file)");
+            fail(l, claimed, &name, &hash, "internal", &message)
+        }
     }
+}
+
+/// Settle a claimed input whose worker was stopped before it finished: if its outputs were
+/// committed it goes to done/; if the daemon is stopping it goes back to the inbox; otherwise
+/// to failed/ with `stage` (`timeout`, `memory`, `crash`) and `message`.
+pub fn settle_stopped(
+    l: &Layout,
+    claimed: &Path,
+    stopping: bool,
+    stage: &str,
+    message: &str,
+) -> Result<Outcome, Critical> {
+    let name = original_name(claimed);
+    let hash = fs::read(claimed)
+        .map(|b| blake3::hash(&b).to_hex().to_string())
+        .unwrap_or_default();
+    if !claimed.exists() {
+        return Ok(Outcome::Taken); // the worker moved it on before it was stopped
+    }
+    if hash.len() >= 12
+        && let Some(existing) = committed_with_hash(&l.out, &hash[..12])
+    {
+        move_to(claimed, &l.done, &name)?;
+        return Ok(Outcome::Done(existing));
+    }
+    if stopping {
+        move_to(claimed, &l.inbox, &name)?;
+        return Ok(Outcome::Requeued);
+    }
+    fail(l, claimed, &name, &hash, stage, message)
+}
+
+/// Remove temporary output folders a killed worker left in out/ (`.tmp-*`; never visible as
+/// jobs, since a job folder appears only by the final rename).
+pub fn clean_temporaries(l: &Layout) -> usize {
+    let Ok(rd) = fs::read_dir(&l.out) else {
+        return 0;
+    };
+    rd.filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".tmp-"))
+        .filter(|e| fs::remove_dir_all(e.path()).is_ok())
+        .count()
+}
+
+/// Check that out/ can be written (a probe file is created and removed).
+pub fn check_writable(l: &Layout) -> Result<(), Critical> {
+    let probe = l.out.join(format!(".probe-{}", std::process::id()));
+    fs::write(&probe, b"").map_err(|e| critical(&l.out, format!("cannot write: {e}")))?;
+    let _ = fs::remove_file(&probe);
+    Ok(())
 }
 
 /// A committed job folder of `out/` for content hash `short` (its name ends in `-<short>`),
 /// whatever the input file was called.
-fn committed_with_hash(out: &Path, short: &str) -> Option<PathBuf> {
+pub fn committed_with_hash(out: &Path, short: &str) -> Option<PathBuf> {
     let suffix = format!("-{short}");
     fs::read_dir(out)
         .ok()?
@@ -248,10 +345,16 @@ fn move_to(from: &Path, dir: &Path, name: &str) -> Result<(), Critical> {
     fs::rename(from, free_name(dir, name)).map_err(|e| critical(from, e))
 }
 
-fn fail(l: &Layout, claimed: &Path, name: &str, hash: &str, stage: &str, message: &str) -> Result<Outcome, Critical> {
+pub fn fail(
+    l: &Layout,
+    claimed: &Path,
+    name: &str,
+    hash: &str,
+    stage: &str,
+    message: &str,
+) -> Result<Outcome, Critical> {
     let dest = free_name(&l.failed, name);
-    fs::rename(claimed, &dest).map_err(|e| critical(claimed, e))?;
-    let time = SystemTime::now()
+    let secs = SystemTime::now()
         .duration_since(SystemTime::UNIX_EPOCH)
         .map(|d| d.as_secs())
         .unwrap_or(0);
@@ -260,60 +363,55 @@ fn fail(l: &Layout, claimed: &Path, name: &str, hash: &str, stage: &str, message
         "hash": if hash.is_empty() { serde_json::Value::Null } else { format!("blake3:{hash}").into() },
         "stage": stage,
         "message": message,
-        "time_unix": time,
+        "time": iso8601(secs),
+        "time_unix": secs,
     });
+    // the error report first, then the input: a failed input always has its report
     let err_path = PathBuf::from(format!("{}.error.json", dest.display()));
     fs::write(&err_path, serde_json::to_vec_pretty(&report).unwrap_or_default()).map_err(|e| critical(&err_path, e))?;
+    fs::rename(claimed, &dest).map_err(|e| critical(claimed, e))?;
     tracing::warn!(stage, message, "failed");
     Ok(Outcome::Failed(message.to_string()))
 }
 
-/// Process everything in the inbox once.
-pub fn drain(l: &Layout, cfg: &PipelineConfig) -> Result<Vec<(PathBuf, Outcome)>, Critical> {
-    let mut out = Vec::new();
-    for f in waiting(l)? {
-        let o = process_one(l, &f, cfg)?;
-        out.push((f, o));
-    }
-    Ok(out)
+/// UTC date and time of a Unix time, `YYYY-MM-DDTHH:MM:SSZ` (days to civil date after
+/// H. Hinnant, "chrono-Compatible Low-Level Date Algorithms").
+pub fn iso8601(secs: u64) -> String {
+    let days = (secs / 86_400) as i64;
+    let rem = secs % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
 }
 
-/// Poll the inbox every `poll`, taking a file once its size and modification time have not
-/// changed for `quiet` (a slow writer is never read early). Runs until `stop()` says so.
-pub fn poll(
-    l: &Layout,
-    cfg: &PipelineConfig,
-    poll: Duration,
-    quiet: Duration,
-    stop: impl Fn() -> bool,
-) -> Result<(), Critical> {
-    let mut seen: std::collections::BTreeMap<PathBuf, (u64, Option<SystemTime>, std::time::Instant)> =
-        Default::default();
-    while !stop() {
-        if !l.inbox.is_dir() {
-            return Err(critical(&l.inbox, "the inbox vanished"));
-        }
-        let now = std::time::Instant::now();
-        let files = waiting(l)?;
-        seen.retain(|p, _| files.contains(p));
-        for f in files {
-            let Ok(meta) = fs::metadata(&f) else {
-                continue;
-            };
-            let sig = (meta.len(), meta.modified().ok());
-            match seen.get(&f) {
-                Some(&(len, mtime, since)) if (len, mtime) == sig => {
-                    if now.duration_since(since) >= quiet {
-                        seen.remove(&f);
-                        process_one(l, &f, cfg)?;
-                    }
-                }
-                _ => {
-                    seen.insert(f.clone(), (sig.0, sig.1, now));
-                }
-            }
-        }
-        std::thread::sleep(poll);
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso8601_dates() {
+        assert_eq!(iso8601(0), "1970-01-01T00:00:00Z");
+        assert_eq!(iso8601(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(iso8601(1_797_151_061), "2026-12-13T08:37:41Z");
     }
-    Ok(())
+
+    #[test]
+    fn partial_and_hidden_names_are_ignored() {
+        for n in [".x.json", "x.part", "x.tmp", "~x.csv", ".x.swp", "x.csv.error.json"] {
+            assert!(ignored(n), "{n}");
+        }
+        assert!(!ignored("hull stations (v2).csv"));
+    }
 }

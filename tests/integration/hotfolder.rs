@@ -1,5 +1,7 @@
 //! The hot folder with the real binary: claim, process, commit, done/failed, duplicates,
-//! crash recovery, safe names, poll mode.
+//! crash recovery, safe names, poll mode, slow writers, `.part` renames, 300 files at once,
+//! kill -9 and restart, SIGTERM with work in flight, timeouts, memory limits, config errors
+//! and an unwritable out/. Every wait is bounded.
 
 use std::path::Path;
 use std::process::Command;
@@ -7,6 +9,94 @@ use std::time::{Duration, Instant};
 
 fn flatloft() -> Command {
     Command::new(env!("CARGO_BIN_EXE_flatloft"))
+}
+
+/// A running `flatloft watch`, killed when dropped.
+struct Daemon(std::process::Child);
+
+impl Daemon {
+    fn start(dir: &Path, extra: &[&str]) -> Daemon {
+        let child = flatloft()
+            .arg("watch")
+            .arg(dir)
+            .args(extra)
+            .env("FLATLOFT_LOG", "warn")
+            .spawn()
+            .unwrap();
+        let d = Daemon(child);
+        assert!(
+            wait_for(Duration::from_secs(20), || dir.join("inbox").is_dir()),
+            "the daemon made its folders"
+        );
+        // it scans after installing its watch; give it a moment to be watching
+        std::thread::sleep(Duration::from_millis(200));
+        d
+    }
+
+    fn signal(&self, sig: &str) {
+        let st = Command::new("kill")
+            .arg(format!("-{sig}"))
+            .arg(self.0.id().to_string())
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+
+    /// Wait for the exit (bounded); its status.
+    fn wait(&mut self, limit: Duration) -> Option<std::process::ExitStatus> {
+        let end = Instant::now() + limit;
+        while Instant::now() < end {
+            if let Some(st) = self.0.try_wait().unwrap() {
+                return Some(st);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        None
+    }
+}
+
+impl Drop for Daemon {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Poll `cond` until it holds or `limit` passes.
+fn wait_for(limit: Duration, mut cond: impl FnMut() -> bool) -> bool {
+    let end = Instant::now() + limit;
+    while Instant::now() < end {
+        if cond() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(25));
+    }
+    cond()
+}
+
+/// A copy of an example whose content differs (so it is its own job): a comment line for CSV,
+/// an extra key for JSON.
+fn distinct(src: &str, k: usize) -> Vec<u8> {
+    let body = example(src);
+    if src.ends_with(".json") {
+        String::from_utf8(body)
+            .unwrap()
+            .replacen('{', &format!("{{\"_copy\": {k},"), 1)
+            .into_bytes()
+    } else {
+        [format!("# copy {k}\n").into_bytes(), body].concat()
+    }
+}
+
+/// Every committed job folder is complete: it has report.json and no temporary files.
+fn assert_outputs_complete(root: &Path) {
+    for j in names(&root.join("out")) {
+        assert!(!j.starts_with('.'), "a temporary folder is visible in out/: {j}");
+        let job = root.join("out").join(&j);
+        let files = names(&job);
+        assert!(files.contains(&"report.json".to_string()), "{j}: {files:?}");
+        assert!(files.iter().all(|f| !f.starts_with('.')), "{j}: {files:?}");
+    }
 }
 
 fn example(name: &str) -> Vec<u8> {
@@ -33,7 +123,7 @@ fn once_processes_good_and_bad_files_and_skips_partial_ones() {
     std::fs::write(inbox.join(".hidden.json"), "{}").unwrap();
     let out = flatloft().arg("watch").arg(d.path()).arg("--once").output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("2 file(s): 1 done, 0 already done, 1 failed"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("1 done, 0 already done, 1 failed"));
     assert_eq!(names(&d.path().join("done")), ["cone.json"]);
     assert_eq!(names(&d.path().join("failed")), ["bad.csv", "bad.csv.error.json"]);
     assert!(
@@ -78,7 +168,7 @@ fn the_same_content_twice_is_processed_once_and_crashes_are_recovered() {
     let out = flatloft().arg("watch").arg(d.path()).arg("--once").output().unwrap();
     assert!(out.status.success());
     assert!(
-        String::from_utf8_lossy(&out.stdout).contains("2 file(s): 1 done, 1 already done, 0 failed"),
+        String::from_utf8_lossy(&out.stdout).contains("1 done, 1 already done, 0 failed"),
         "{}",
         String::from_utf8_lossy(&out.stdout)
     );
@@ -108,7 +198,7 @@ fn poll_mode_takes_a_file_once_it_is_quiet() {
     let mut child = flatloft()
         .arg("watch")
         .arg(d.path())
-        .args(["--poll-ms", "50", "--quiet-ms", "300"])
+        .args(["--mode", "poll", "--poll-ms", "50", "--quiet-ms", "300"])
         .spawn()
         .unwrap();
     let inbox = d.path().join("inbox");
@@ -116,7 +206,7 @@ fn poll_mode_takes_a_file_once_it_is_quiet() {
     while !inbox.is_dir() && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(20));
     }
-    // a slow writer: the file grows for a while; it must not be read early
+    // a writer that closes and reopens: with no events, only the quiet time tells
     let data = example("wigley_stations.csv");
     let (first, rest) = data.split_at(data.len() / 2);
     std::fs::write(inbox.join("w.csv"), first).unwrap();
@@ -137,6 +227,289 @@ fn poll_mode_takes_a_file_once_it_is_quiet() {
     assert!(
         names(&d.path().join("failed")).is_empty(),
         "the half-written file was not read"
+    );
+}
+
+#[test]
+fn a_slow_writer_is_never_read_early() {
+    let d = tempfile::tempdir().unwrap();
+    let _daemon = Daemon::start(d.path(), &["--mode", "native", "--quiet-ms", "800"]);
+    // the file grows over 2 seconds with the writer holding it open
+    let data = example("skiff_offsets.csv");
+    let path = d.path().join("inbox/slow.csv");
+    let mut f = std::fs::File::create(&path).unwrap();
+    for chunk in data.chunks(data.len() / 8 + 1) {
+        std::io::Write::write_all(&mut f, chunk).unwrap();
+        f.sync_data().unwrap();
+        std::thread::sleep(Duration::from_millis(250));
+        assert!(path.exists(), "taken while still being written");
+    }
+    drop(f);
+    assert!(wait_for(Duration::from_secs(30), || d
+        .path()
+        .join("done/slow.csv")
+        .exists()));
+    assert!(
+        names(&d.path().join("failed")).is_empty(),
+        "{:?}",
+        names(&d.path().join("failed"))
+    );
+}
+
+#[test]
+fn a_part_file_renamed_in_is_taken_once() {
+    let d = tempfile::tempdir().unwrap();
+    let _daemon = Daemon::start(d.path(), &["--mode", "native", "--quiet-ms", "5000"]);
+    let part = d.path().join("inbox/w.csv.part");
+    std::fs::write(&part, example("wigley_stations.csv")).unwrap();
+    std::thread::sleep(Duration::from_millis(400));
+    assert!(part.exists(), "a .part file is left alone");
+    let t = Instant::now();
+    std::fs::rename(&part, d.path().join("inbox/w.csv")).unwrap();
+    assert!(wait_for(Duration::from_secs(30), || d
+        .path()
+        .join("done/w.csv")
+        .exists()));
+    // taken on the rename event, long before the 5 s quiet time
+    assert!(t.elapsed() < Duration::from_secs(4), "{:?}", t.elapsed());
+    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(names(&d.path().join("done")), ["w.csv"]);
+    assert_eq!(names(&d.path().join("out")).len(), 1, "once");
+}
+
+#[test]
+fn three_hundred_files_at_once_none_lost_none_twice() {
+    let d = tempfile::tempdir().unwrap();
+    let staging = d.path().join("staging");
+    std::fs::create_dir_all(&staging).unwrap();
+    let (mut good, mut bad) = (Vec::new(), Vec::new());
+    for k in 0..300 {
+        let name = format!("{k:03}.csv");
+        if k % 3 == 0 {
+            std::fs::write(staging.join(&name), distinct("skiff_offsets.csv", k)).unwrap();
+            good.push(name);
+        } else {
+            let junk = match k % 3 {
+                1 => format!("curve,x,y,z\nA,0,0,{k}\n"),
+                _ => format!("this is not a contour file {k}\n\u{0}\u{1}"),
+            };
+            std::fs::write(staging.join(&name), junk).unwrap();
+            bad.push(name);
+        }
+    }
+    let mut daemon = Daemon::start(d.path(), &["--quiet-ms", "300"]);
+    // dropped at once: one rename each
+    for e in std::fs::read_dir(&staging).unwrap() {
+        let e = e.unwrap();
+        std::fs::rename(e.path(), d.path().join("inbox").join(e.file_name())).unwrap();
+    }
+    let settled = wait_for(Duration::from_secs(240), || {
+        names(&d.path().join("done")).len() + names(&d.path().join("failed")).len() / 2 == 300
+    });
+    daemon.signal("TERM");
+    assert!(daemon.wait(Duration::from_secs(30)).is_some_and(|s| s.success()));
+    assert!(settled, "all 300 settled");
+    let done = names(&d.path().join("done"));
+    let failed: Vec<String> = names(&d.path().join("failed"))
+        .into_iter()
+        .filter(|n| !n.ends_with(".error.json"))
+        .collect();
+    assert_eq!(done, good, "every good file done, once");
+    assert_eq!(failed, bad, "every bad file failed");
+    for b in &bad {
+        let err: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d.path().join("failed").join(format!("{b}.error.json"))).unwrap())
+                .unwrap();
+        assert_eq!(err["file"], b.as_str());
+        assert!(err["message"].as_str().unwrap().contains(b.as_str()), "{err}");
+        assert!(err["time"].as_str().unwrap().ends_with('Z'));
+    }
+    assert_eq!(
+        names(&d.path().join("out")).len(),
+        good.len(),
+        "one job folder per good file"
+    );
+    assert_outputs_complete(d.path());
+    assert!(names(&d.path().join("inbox")).is_empty());
+}
+
+#[test]
+fn kill_9_then_restart_loses_nothing_and_repeats_nothing() {
+    for (round, wait_ms) in [300u64, 1200, 2500].into_iter().enumerate() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(d.path().join("inbox")).unwrap();
+        let mut inputs = vec!["duct.obj".to_string()];
+        std::fs::write(d.path().join("inbox/duct.obj"), example("duct.obj")).unwrap();
+        for k in 0..6 {
+            let name = format!("s{k}.csv");
+            std::fs::write(d.path().join("inbox").join(&name), distinct("skiff_offsets.csv", k)).unwrap();
+            inputs.push(name);
+        }
+        std::fs::write(d.path().join("inbox/bad.csv"), "curve,x\n").unwrap();
+        inputs.push("bad.csv".into());
+        inputs.sort();
+        let mut first = Daemon::start(d.path(), &["--workers", "2"]);
+        std::thread::sleep(Duration::from_millis(wait_ms));
+        first.signal("KILL");
+        assert!(first.wait(Duration::from_secs(10)).is_some());
+        // what was committed before the kill must not be processed again
+        let committed_before: Vec<String> = names(&d.path().join("out"))
+            .into_iter()
+            .filter(|n| !n.starts_with('.'))
+            .collect();
+        let out = flatloft()
+            .arg("watch")
+            .arg(d.path())
+            .arg("--once")
+            .env("FLATLOFT_LOG", "warn")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "round {round}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut settled: Vec<String> = names(&d.path().join("done"));
+        settled.extend(
+            names(&d.path().join("failed"))
+                .into_iter()
+                .filter(|n| !n.ends_with(".error.json")),
+        );
+        settled.sort();
+        assert_eq!(settled, inputs, "round {round}: every input in done/ or failed/");
+        assert_outputs_complete(d.path());
+        let jobs = names(&d.path().join("out"));
+        assert_eq!(jobs.len(), 7, "round {round}: one job folder per good input: {jobs:?}");
+        for c in committed_before {
+            assert!(jobs.contains(&c), "round {round}: {c} kept");
+        }
+        assert!(names(&d.path().join("processing")).is_empty(), "round {round}");
+    }
+}
+
+#[test]
+fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = d.path().join("flatloft.toml");
+    std::fs::write(&cfg, "[jobs]\nstop_timeout_s = 1\nworkers = 2\n").unwrap();
+    let root = d.path().join("hot");
+    let mut daemon = Daemon::start(&root, &["--config", cfg.to_str().unwrap()]);
+    std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
+    std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
+    assert!(wait_for(Duration::from_secs(20), || root
+        .join("done/skiff.csv")
+        .exists()));
+    assert!(
+        root.join("processing").read_dir().unwrap().next().is_some(),
+        "the duct is being processed"
+    );
+    let t = Instant::now();
+    daemon.signal("TERM");
+    let st = daemon
+        .wait(Duration::from_secs(15))
+        .expect("exits within the stop timeout");
+    assert!(st.success(), "{st}");
+    assert!(t.elapsed() < Duration::from_secs(8), "{:?}", t.elapsed());
+    // the unfinished job went back to the inbox, nothing is half-written
+    assert_eq!(names(&root.join("inbox")), ["duct.obj"]);
+    assert_eq!(names(&root.join("done")), ["skiff.csv"]);
+    assert_outputs_complete(&root);
+    assert_eq!(names(&root.join("out")).len(), 1);
+}
+
+#[test]
+fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = d.path().join("flatloft.toml");
+    std::fs::write(&cfg, "[jobs]\ntimeout_s = 1\n").unwrap();
+    let root = d.path().join("t");
+    std::fs::create_dir_all(root.join("inbox")).unwrap();
+    std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
+    std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
+    let out = flatloft()
+        .arg("watch")
+        .arg(&root)
+        .args(["--once", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(names(&root.join("done")), ["skiff.csv"]);
+    let err: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("failed/duct.obj.error.json")).unwrap()).unwrap();
+    assert_eq!(err["stage"], "timeout", "{err}");
+    // memory
+    std::fs::write(&cfg, "[jobs]\nmax_memory_mb = 1\n").unwrap();
+    let root = d.path().join("m");
+    std::fs::create_dir_all(root.join("inbox")).unwrap();
+    std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
+    let out = flatloft()
+        .arg("watch")
+        .arg(&root)
+        .args(["--once", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("failed/duct.obj.error.json")).unwrap()).unwrap();
+    assert_eq!(err["stage"], "memory", "{err}");
+    assert_outputs_complete(&root);
+}
+
+#[test]
+fn config_errors_and_an_unwritable_out_exit_non_zero_clearly() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = d.path().join("bad.toml");
+    for (text, key) in [
+        ("[watch]\nquiet_ms = -5\n", "quiet_ms"),
+        ("[jobs]\nworkerz = 2\n", "workerz"),
+        ("[output]\nprofiles = [\"dxf-for-my-cutter\"]\n", "dxf-for-my-cutter"),
+        ("[log]\nlevel = \"loud=?=\"\n", "log.level"),
+    ] {
+        std::fs::write(&cfg, text).unwrap();
+        let out = flatloft()
+            .arg("watch")
+            .arg(d.path().join("h"))
+            .args(["--once", "--config"])
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(key) && err.contains("bad.toml"), "{text}: {err}");
+    }
+    assert!(!d.path().join("h").exists(), "nothing created for a bad config");
+    // out/ is not a writable folder
+    let root = d.path().join("r");
+    std::fs::create_dir_all(root.join("inbox")).unwrap();
+    std::fs::write(root.join("out"), "not a folder").unwrap();
+    std::fs::write(root.join("inbox/a.csv"), example("skiff_offsets.csv")).unwrap();
+    let out = flatloft().arg("watch").arg(&root).arg("--once").output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("out"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(names(&root.join("inbox")), ["a.csv"], "the input is not moved");
+}
+
+#[test]
+fn very_long_names_stay_inside_out() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(d.path().join("inbox")).unwrap();
+    let long = format!("{}.csv", "ü-..-".repeat(40));
+    assert!(long.len() < 255);
+    std::fs::write(d.path().join("inbox").join(&long), example("skiff_offsets.csv")).unwrap();
+    let out = flatloft().arg("watch").arg(d.path()).arg("--once").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(names(&d.path().join("done")), [long]);
+    let jobs = names(&d.path().join("out"));
+    assert_eq!(jobs.len(), 1);
+    assert!(
+        !jobs[0].contains('/') && !jobs[0].starts_with('.') && jobs[0].chars().count() <= 140,
+        "{jobs:?}"
     );
 }
 
@@ -172,4 +545,65 @@ fn two_daemons_on_one_folder_do_each_job_once() {
     assert_eq!(names(&d.path().join("done")).len(), 12, "every input once in done/");
     assert_eq!(names(&d.path().join("out")).len(), 12, "every job once in out/");
     assert!(names(&d.path().join("failed")).is_empty());
+}
+
+#[test]
+fn systemd_hears_ready_status_watchdog_reload_and_stopping() {
+    use std::os::unix::net::UnixDatagram;
+    let d = tempfile::tempdir().unwrap();
+    let sock_path = d.path().join("notify.sock");
+    let sock = UnixDatagram::bind(&sock_path).unwrap();
+    sock.set_read_timeout(Some(Duration::from_millis(200))).unwrap();
+    let cfg = d.path().join("flatloft.toml");
+    std::fs::write(&cfg, "[log]\nformat = \"json\"\nlevel = \"info\"\n").unwrap();
+    let root = d.path().join("hot");
+    let child = flatloft()
+        .arg("watch")
+        .arg(&root)
+        .arg("--config")
+        .arg(&cfg)
+        .env("NOTIFY_SOCKET", &sock_path)
+        .env("WATCHDOG_USEC", "400000")
+        .env_remove("FLATLOFT_LOG")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut seen = String::new();
+    let recv_until = |what: &str, seen: &mut String| {
+        let end = Instant::now() + Duration::from_secs(20);
+        let mut buf = [0u8; 4096];
+        while !seen.contains(what) && Instant::now() < end {
+            if let Ok(n) = sock.recv(&mut buf) {
+                seen.push_str(&String::from_utf8_lossy(&buf[..n]));
+                seen.push('\n');
+            }
+        }
+        seen.contains(what)
+    };
+    assert!(recv_until("READY=1", &mut seen), "{seen}");
+    assert!(seen.contains("STATUS=watching"), "{seen}");
+    std::fs::write(root.join("inbox/s.csv"), example("skiff_offsets.csv")).unwrap();
+    assert!(recv_until("1 done", &mut seen), "STATUS counts the job: {seen}");
+    assert!(recv_until("WATCHDOG=1", &mut seen), "{seen}");
+    let kill = |sig: &str| {
+        Command::new("kill")
+            .arg(format!("-{sig}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap()
+    };
+    kill("HUP");
+    assert!(recv_until("RELOADING=1", &mut seen), "{seen}");
+    kill("TERM");
+    assert!(recv_until("STOPPING=1", &mut seen), "{seen}");
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    // JSON log lines, as configured
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert!(!lines.is_empty());
+    for l in lines {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}"));
+        assert!(v.get("level").is_some(), "{l}");
+    }
 }

@@ -3,6 +3,7 @@
 //! and fuzzing of every reader.
 
 mod common;
+mod deploy;
 mod examples;
 mod exports;
 mod flatten;

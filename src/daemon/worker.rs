@@ -1,0 +1,92 @@
+//! The worker process: one job per process, so that the service can stop a job that runs too
+//! long or grows too large (kill), and a crash in one job never takes the service down.
+//!
+//! Protocol: the service starts `flatloft __job`, writes one JSON line ([`Request`]) on its
+//! stdin and keeps stdin open; the worker processes the claimed file (commit, then move the
+//! input on) and prints one JSON line ([`Reply`]) on stdout. When stdin reaches end of file
+//! before the job is done, the service is gone (killed, crashed): the worker exits at once
+//! without committing, and the next service start puts the claimed input back.
+
+use std::io::{BufRead, Read};
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::config::Config;
+use super::hotfolder::{self, Layout, Outcome};
+
+/// What the service asks a worker to do.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Request {
+    /// The hot folder's root.
+    pub root: PathBuf,
+    /// The claimed input (inside processing/<host>-<pid>/ of the service).
+    pub claimed: PathBuf,
+    /// The configuration in force.
+    pub config: Config,
+}
+
+/// What the worker did.
+#[derive(Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase", tag = "outcome", content = "detail")]
+pub enum Reply {
+    /// Outputs committed in this folder.
+    Done(String),
+    /// Content seen before; outputs in this folder.
+    Duplicate(String),
+    /// Failed; the message.
+    Failed(String),
+    /// The input was gone.
+    Taken,
+    /// The hot folder cannot be used (unwritable out/ …): the service must stop.
+    Critical(String),
+}
+
+impl From<Outcome> for Reply {
+    fn from(o: Outcome) -> Reply {
+        match o {
+            Outcome::Done(p) => Reply::Done(p.display().to_string()),
+            Outcome::Duplicate(p) => Reply::Duplicate(p.display().to_string()),
+            Outcome::Failed(m) => Reply::Failed(m),
+            Outcome::Taken | Outcome::Requeued => Reply::Taken,
+        }
+    }
+}
+
+/// Exit status of a worker whose service went away.
+pub const ORPHANED: u8 = 75;
+
+/// Run one job as told on stdin; returns the process exit status.
+pub fn main() -> u8 {
+    let stdin = std::io::stdin();
+    let mut line = String::new();
+    if stdin.lock().read_line(&mut line).is_err() {
+        return 2;
+    }
+    let req: Request = match serde_json::from_str(&line) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("flatloft __job: bad request on stdin: {e}");
+            return 2;
+        }
+    };
+    // the service holds our stdin open while it lives
+    std::thread::spawn(|| {
+        let mut sink = Vec::new();
+        let _ = std::io::stdin().lock().read_to_end(&mut sink);
+        std::process::exit(i32::from(ORPHANED));
+    });
+    let reply = match run(&req) {
+        Ok(o) => Reply::from(o),
+        Err(e) => Reply::Critical(e),
+    };
+    let critical = matches!(reply, Reply::Critical(_));
+    println!("{}", serde_json::to_string(&reply).unwrap_or_default());
+    if critical { 2 } else { 0 }
+}
+
+fn run(req: &Request) -> Result<Outcome, String> {
+    let layout = Layout::open(&req.root);
+    let cfg = req.config.pipeline().map_err(|e| e.to_string())?;
+    hotfolder::run_claimed(&layout, &req.claimed, &cfg, req.config.watch.skip_duplicates).map_err(|e| e.to_string())
+}
