@@ -205,11 +205,12 @@ pub fn process(
             files.push((profile.file.clone(), buf, Some(&profile.name), profile.format.name()));
         }
     }
+    lap(clock, "cutting_files", &mut timings);
     let preview_sheet = export::sheet::build(&pieces, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
     let (png, strain_end) =
         export::heatmap::render(&pieces, &preview_sheet).map_err(|e| export_err("strain.png", e))?;
     files.push(("strain.png".into(), png, None, "png"));
-    lap(clock, "export", &mut timings);
+    lap(clock, "strain_map", &mut timings);
     let input = skin_report::JobInput {
         file: &source.display,
         bytes,

@@ -482,7 +482,9 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                         Ok(o) => {
                             tracing::debug!(file = %f.claimed.display(), outcome = ?o, "job finished");
                             state.inflight.remove(&f.hash);
-                            state.record(&o)
+                            state.record(&o);
+                            // a worker is free: look for the next job now, not at the next tick
+                            tick.reset_immediately();
                         }
                         Err(e) => { failure = Some(e); break; }
                     },

@@ -72,6 +72,23 @@ fn percent(v: f64) -> String {
     if p > 0.0 { format!("+{s}%") } else { format!("{s}%") }
 }
 
+/// PNG of an opaque pixmap as 8-bit RGB with fast compression (the map is mostly flat colour,
+/// so this costs little size and most of the time of the default settings).
+fn encode_rgb(pm: &Pixmap) -> Result<Vec<u8>, png::EncodingError> {
+    let rgb: Vec<u8> = pm
+        .pixels()
+        .iter()
+        .flat_map(|p| [p.red(), p.green(), p.blue()])
+        .collect();
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, pm.width(), pm.height());
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Fast);
+    enc.write_header()?.write_image_data(&rgb)?;
+    Ok(out)
+}
+
 /// Render the heat map of `pieces` laid out as `sheet` (which must come from the same pieces).
 /// Returns the PNG bytes and the ramp's end value (the strain drawn full red or blue).
 pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), String> {
@@ -171,7 +188,7 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
         11.0,
         Anchor::Start,
     );
-    let png = pm.encode_png().map_err(|e| e.to_string())?;
+    let png = encode_rgb(&pm).map_err(|e| e.to_string())?;
     Ok((png, end))
 }
 

@@ -126,10 +126,19 @@ pub fn seam_mismatch(pieces: &[StripPiece], i: usize) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// A piece cut open: its mesh, global vertex ids, curve labels, flattening and cut length.
-type CutPiece = (TriMesh, Vec<u32>, Vec<Option<u32>>, Flat, f64);
+/// An annular strip cut open: its mesh, global vertex ids, curve labels, triangle weights and
+/// the cut's 3D length.
+type Cut = (TriMesh, Vec<u32>, Vec<Option<u32>>, Vec<f64>, f64);
 
-/// Flatten every strip of the skin mesh.
+/// A screened cut: flipped triangles and max strain after the short solve, and where it got.
+type Screened = (usize, f64, Vec<[f64; 2]>);
+
+/// Local/global steps of the short solve that ranks the candidate cuts of an annular strip.
+const SCREEN_ITERATIONS: usize = 120;
+/// Candidate cuts (the best after screening) solved fully; the lower max strain is kept.
+const FULL_SOLVES: usize = 2;
+
+/// Flatten every strip of the mesh into one piece (strips in parallel).
 pub fn flatten_strips(mesh: &Mesh, opts: &FlattenOptions) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
     let strips = mesh.strips.len();
     (0..strips)
@@ -194,34 +203,68 @@ fn piece(
                 starts.push(Some(v));
             }
         }
-        let mut best: Option<CutPiece> = None;
+        // screen every cut with a short solve (SCREEN_ITERATIONS local/global steps), rank by
+        // (flipped triangles, max strain), then solve the best one fully from where it got
+        let candidates: Vec<Cut> = starts
+            .into_iter()
+            .filter_map(|start| {
+                let (path, len) = cut_path(&tm0, start)?;
+                let (mut tm, mut gl, mut oc) = (tm0.clone(), global.clone(), on_curve0.clone());
+                cut_along(&mut tm, &mut gl, &mut oc, &path);
+                let w = weights_of(&tm, &oc);
+                Some((tm, gl, oc, w, len))
+            })
+            .collect();
+        let screened: Vec<Option<Screened>> = candidates
+            .par_iter()
+            .map(|(tm, _, _, w, _)| {
+                let disk = tm.disk().ok()?;
+                let start = super::arap::tutte(tm, &disk.boundary).ok()?;
+                let s = super::arap::solve(tm, &start, w, SCREEN_ITERATIONS, opts.tolerance).ok()?;
+                let d = super::metrics::distortion(tm, &disk, &s.uv);
+                Some((d.flipped_triangles, d.max_abs, s.uv))
+            })
+            .collect();
+        let mut ranked: Vec<(usize, usize, f64)> = screened
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.as_ref().map(|s| (i, s.0, s.1)))
+            .collect();
+        ranked.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.cmp(&b.0)));
+        ranked.truncate(FULL_SOLVES);
+        if ranked.is_empty() {
+            return Err(FlattenError::NotADisk(
+                "an annular strip with no interior path between its two boundaries to cut along".into(),
+            ));
+        }
+        let solved: Vec<(usize, Result<Flat, FlattenError>)> = ranked
+            .par_iter()
+            .map(|&(i, _, _)| {
+                let (tm, _, _, w, _) = &candidates[i];
+                let init = screened[i].as_ref().map(|s| s.2.clone());
+                (i, flatten_weighted(tm, init, w.clone(), opts))
+            })
+            .collect();
+        let mut best: Option<(usize, Flat)> = None;
         let mut last_err = None;
-        for start in starts {
-            let Some((path, len)) = cut_path(&tm0, start) else {
-                continue;
-            };
-            let (mut tm, mut gl, mut oc) = (tm0.clone(), global.clone(), on_curve0.clone());
-            cut_along(&mut tm, &mut gl, &mut oc, &path);
-            let w = weights_of(&tm, &oc);
-            match flatten_weighted(&tm, None, w, opts) {
-                Ok(f) => {
+        for (i, r) in solved {
+            match r {
+                Ok(f)
                     if best
                         .as_ref()
-                        .is_none_or(|b| f.distortion.max_abs < b.3.distortion.max_abs)
-                    {
-                        best = Some((tm, gl, oc, f, len));
-                    }
+                        .is_none_or(|b| f.distortion.max_abs < b.1.distortion.max_abs) =>
+                {
+                    best = Some((i, f))
                 }
+                Ok(_) => {}
                 Err(e) => last_err = Some(e),
             }
         }
-        best.ok_or_else(|| {
-            last_err.unwrap_or_else(|| {
-                FlattenError::NotADisk(
-                    "an annular strip with no interior path between its two boundaries to cut along".into(),
-                )
-            })
-        })?
+        let Some((i, f)) = best else {
+            return Err(last_err.expect("a solve failed"));
+        };
+        let (tm, gl, oc, _, len) = candidates.into_iter().nth(i).expect("picked");
+        (tm, gl, oc, f, len)
     } else {
         let w = weights_of(&tm0, &on_curve0);
         let f = flatten_weighted(&tm0, None, w, opts)?;
