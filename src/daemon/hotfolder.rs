@@ -187,10 +187,12 @@ pub fn waiting(l: &Layout) -> Result<Vec<PathBuf>, Critical> {
 /// to `target` (report.json is the last file written).
 fn commit(target: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
     let parent = target.parent().unwrap_or(Path::new("."));
+    // .tmp-<host>-<pid>-<job>: a later start removes it only if that process is gone
     let tmp = parent.join(format!(
-        ".tmp-{}-{}",
+        ".tmp-{}-{}-{}",
+        host(),
+        std::process::id(),
         target.file_name().and_then(|n| n.to_str()).unwrap_or("job"),
-        std::process::id()
     ));
     if tmp.exists() {
         fs::remove_dir_all(&tmp)?;
@@ -201,7 +203,10 @@ fn commit(target: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
         f.write_all(bytes)?;
         f.sync_all()?;
     }
-    fs::rename(&tmp, target)
+    fs::File::open(&tmp)?.sync_all()?;
+    fs::rename(&tmp, target)?;
+    // the rename itself is durable once the parent folder is
+    fs::File::open(parent)?.sync_all()
 }
 
 /// Claim an inbox file by renaming it into this daemon's claim folder. `None` when it is gone
@@ -262,7 +267,8 @@ pub fn run_claimed(
             }
             commit(&target, &out.files).map_err(|e| critical(&l.out, e))?;
             move_to(claimed, &l.done, &name)?;
-            tracing::info!(out = %target.display(), "done");
+            let t = &out.report.timings_ms;
+            tracing::info!(out = %target.display(), timings_ms = ?t, total_ms = t.values().sum::<f64>(), "done");
             Ok(Outcome::Done(target))
         }
         Ok(Err(e)) => fail(l, claimed, &name, &hash, e.stage(), &e.to_string()),
@@ -308,14 +314,28 @@ pub fn settle_stopped(
     fail(l, claimed, &name, &hash, stage, message)
 }
 
-/// Remove temporary output folders a killed worker left in out/ (`.tmp-*`; never visible as
-/// jobs, since a job folder appears only by the final rename).
-pub fn clean_temporaries(l: &Layout) -> usize {
+/// Remove temporary output folders killed workers left in out/ (`.tmp-<host>-<pid>-…`; never
+/// visible as jobs, since a job folder appears only by the final rename): those of this
+/// host whose process is gone, and other hosts' untouched for `stale` (a daemon sharing the
+/// folder may be writing its own right now).
+pub fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
     let Ok(rd) = fs::read_dir(&l.out) else {
         return 0;
     };
+    let me = format!(".tmp-{}-", host());
     rd.filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with(".tmp-"))
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            if let Some(rest) = name.strip_prefix(&me) {
+                let pid = rest.split('-').next().unwrap_or("");
+                !pid.is_empty() && !Path::new("/proc").join(pid).exists()
+            } else {
+                name.starts_with(".tmp-")
+                    && fs::metadata(e.path())
+                        .and_then(|m| m.modified())
+                        .is_ok_and(|t| t.elapsed().is_ok_and(|a| a > stale))
+            }
+        })
         .filter(|e| fs::remove_dir_all(e.path()).is_ok())
         .count()
 }

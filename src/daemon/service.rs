@@ -376,7 +376,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
     let root = config.watch.dir.clone();
     let layout = Layout::create(&root)?;
     hotfolder::check_writable(&layout)?;
-    let cleaned = hotfolder::clean_temporaries(&layout);
+    let cleaned = hotfolder::clean_temporaries(&layout, Duration::from_secs(config.watch.stale_claim_s));
     if cleaned > 0 {
         tracing::warn!(
             folders = cleaned,
