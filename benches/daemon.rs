@@ -183,9 +183,9 @@ fn main() {
         "wigley_hull.dxf",
         "wigley_stations.csv",
     ];
-    throughput("(all 7 examples × 4)", &all, 4);
+    throughput("(all 7 examples × 6)", &all, 6);
     let light: Vec<&str> = all.iter().copied().filter(|n| *n != "duct.obj").collect();
-    throughput("(6 examples without the duct × 6)", &light, 6);
+    throughput("(6 examples without the duct × 12)", &light, 12);
     let jobs = std::env::var("FLATLOFT_BENCH_JOBS")
         .ok()
         .and_then(|v| v.parse().ok())

@@ -177,12 +177,14 @@ pub fn process(
     let preview = export::Profile::built_in("laser-svg").expect("built in");
     let mut pattern: Option<(String, String)> = None;
     let plates = part_data(&job, &parsed.set, &pieces, &figures);
+    let anchors = export::sheet::anchors(&pieces);
     for profile in cfg.export.profiles.iter().chain(std::iter::once(&preview)) {
         let is_preview = std::ptr::eq(profile, &preview);
         if is_preview && pattern.is_some() {
             break;
         }
-        let sheet = export::sheet::build(&pieces, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
+        let sheet =
+            export::sheet::build(&pieces, &anchors, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
         let mut buf = Vec::new();
         let written = match profile.format {
             export::Format::DxfAstm => {
@@ -206,7 +208,8 @@ pub fn process(
         }
     }
     lap(clock, "cutting_files", &mut timings);
-    let preview_sheet = export::sheet::build(&pieces, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
+    let preview_sheet =
+        export::sheet::build(&pieces, &anchors, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
     let (png, strain_end) =
         export::heatmap::render(&pieces, &preview_sheet).map_err(|e| export_err("strain.png", e))?;
     files.push(("strain.png".into(), png, None, "png"));

@@ -183,7 +183,20 @@ fn thin_rulings(rulings: &[[[f64; 2]; 2]], spacing: f64) -> Vec<[[f64; 2]; 2]> {
 }
 
 /// Lay out the pieces for one profile.
-pub fn build(pieces: &[StripPiece], profile: &Profile) -> Result<Sheet, SheetError> {
+/// Where each piece's label and grain line go, in its own plane: its roomiest interior point
+/// and that point's distance from the outline (the same for every profile, so computed once).
+pub fn anchors(pieces: &[StripPiece]) -> Vec<([f64; 2], f64)> {
+    pieces
+        .iter()
+        .map(|p| {
+            let outline: Polyline = p.flat.disk.boundary.iter().map(|&v| p.flat.uv[v as usize]).collect();
+            roomiest_point(&p.flat.uv, &outline)
+        })
+        .collect()
+}
+
+/// Lay out the pieces for one profile; `anchors` from [`anchors`] of the same pieces.
+pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profile) -> Result<Sheet, SheetError> {
     let count = pieces.len();
     let mut drawn = Vec::with_capacity(count);
     for (i, p) in pieces.iter().enumerate() {
@@ -245,12 +258,11 @@ pub fn build(pieces: &[StripPiece], profile: &Profile) -> Result<Sheet, SheetErr
         .iter()
         .map(|p| p.bbox[1][0] + profile.spacing_mm)
         .fold(profile.sheet_width_mm, f64::max);
-    for ((d, at), p) in drawn.iter_mut().zip(&placed).zip(pieces) {
+    for ((d, at), &(c, r)) in drawn.iter_mut().zip(&placed).zip(anchors) {
         place(d, at);
         // label and grain line: around the roomiest interior point, horizontal on the sheet,
         // which is the piece's principal (long) axis when the layout turned it
-        let uv: Vec<[f64; 2]> = p.flat.uv.iter().map(|&x| at.map(x)).collect();
-        let (c, r) = roomiest_point(&uv, &d.outline);
+        let c = at.map(c);
         let r = r.max(0.0);
         let h = profile
             .text_height_mm

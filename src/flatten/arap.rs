@@ -43,10 +43,14 @@ fn cot_weights(x: &[[f64; 2]; 3]) -> [f64; 3] {
     w
 }
 
-/// The closest rotation to a 2×2 matrix `[[a, b], [c, d]]` (its polar factor), as (cos, sin).
+/// The closest rotation to a 2×2 matrix `[[a, b], [c, d]]` (its polar factor), as (cos, sin):
+/// the angle θ maximising tr(Rᵀ M) satisfies (cos θ, sin θ) ∥ (a + d, c − b), so the pair is
+/// that vector normalised (no trigonometry; the identity when M has no rotational part).
 pub fn closest_rotation(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
-    let th = (c - b).atan2(a + d);
-    (th.cos(), th.sin())
+    let (x, y) = (a + d, c - b);
+    // sqrt rather than hypot: the entries are bounded lengths², far from overflow
+    let r = (x * x + y * y).sqrt();
+    if r > 0.0 { (x / r, y / r) } else { (1.0, 0.0) }
 }
 
 /// Result of a solve.
@@ -111,7 +115,7 @@ pub fn solve(
     let mut uv = init.to_vec();
     // ‖J − R‖² summed with cotangent weights is 2·Σ A‖J − R‖²: stop when it is negligible
     let area: f64 = (0..m.faces.len()).map(|f| m.face_area(f)).sum();
-    let negligible = 1e-20 * area;
+    let negligible = 1e-18 * area;
     let mut accepted = f64::INFINITY;
     let mut energy = f64::INFINITY;
     let mut iterations = 0;
@@ -120,22 +124,37 @@ pub fn solve(
     // "Anderson acceleration for geometry optimization and physics simulation", SIGGRAPH
     // 2018), with their safeguard: an accelerated point that raises the energy is replaced by
     // the plain step and the history is cleared.
-    let mut hist: std::collections::VecDeque<(Vec<f64>, Vec<f64>)> = std::collections::VecDeque::new();
+    let mut hist = History::default();
     let mut last: Option<(Vec<f64>, Vec<f64>)> = None; // previous (g, f)
     let mut plain: Option<Vec<[f64; 2]>> = None;
+    // per half-edge (t, k): the rest edge vector x_p − x_q, its cotangent weight and the
+    // weighted one, and the reduced indices of its ends (usize::MAX for the pinned vertex)
+    let ex: Vec<[[f64; 2]; 3]> = x
+        .iter()
+        .map(|xt| {
+            std::array::from_fn(|k| {
+                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
+                [xt[p][0] - xt[q][0], xt[p][1] - xt[q][1]]
+            })
+        })
+        .collect();
+    let ww: Vec<[f64; 3]> = cw
+        .iter()
+        .zip(weights)
+        .map(|(c, w)| [c[0] * w, c[1] * w, c[2] * w])
+        .collect();
+    let red: Vec<usize> = (0..n).map(|v| idx(v).unwrap_or(usize::MAX)).collect();
+    let mut rhs = Mat::<f64>::zeros(nn, 2);
     for it in 0..max_iters {
         iterations = it + 1;
-        // local step
+        // local step: the best rotation of each triangle
         for (t, f) in m.faces.iter().enumerate() {
             let (mut a, mut b, mut c, mut d) = (0.0, 0.0, 0.0, 0.0);
             for k in 0..3 {
-                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
+                let (p, q) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
                 let w = cw[t][k];
-                let du = [
-                    uv[f[p] as usize][0] - uv[f[q] as usize][0],
-                    uv[f[p] as usize][1] - uv[f[q] as usize][1],
-                ];
-                let dx = [x[t][p][0] - x[t][q][0], x[t][p][1] - x[t][q][1]];
+                let du = [uv[p][0] - uv[q][0], uv[p][1] - uv[q][1]];
+                let dx = ex[t][k];
                 a += w * du[0] * dx[0];
                 b += w * du[0] * dx[1];
                 c += w * du[1] * dx[0];
@@ -143,19 +162,41 @@ pub fn solve(
             }
             rots[t] = closest_rotation(a, b, c, d);
         }
-        // energy of the current layout with these rotations
+        // the energy of the current layout with these rotations, and the global step's
+        // right-hand side, in one pass
         energy = 0.0;
+        let pinned = uv[pin];
+        for col in 0..2 {
+            for a in 0..nn {
+                rhs[(a, col)] = 0.0;
+            }
+        }
         for (t, f) in m.faces.iter().enumerate() {
             let (cs, sn) = rots[t];
             for k in 0..3 {
-                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
-                let dx = [x[t][p][0] - x[t][q][0], x[t][p][1] - x[t][q][1]];
+                let (i, j) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
+                let dx = ex[t][k];
                 let r = [cs * dx[0] - sn * dx[1], sn * dx[0] + cs * dx[1]];
-                let du = [
-                    uv[f[p] as usize][0] - uv[f[q] as usize][0],
-                    uv[f[p] as usize][1] - uv[f[q] as usize][1],
-                ];
-                energy += weights[t] * cw[t][k] * ((du[0] - r[0]).powi(2) + (du[1] - r[1]).powi(2));
+                let du = [uv[i][0] - uv[j][0], uv[i][1] - uv[j][1]];
+                let w = ww[t][k];
+                energy += w * ((du[0] - r[0]).powi(2) + (du[1] - r[1]).powi(2));
+                let (ri, rj) = (red[i], red[j]);
+                if ri != usize::MAX {
+                    rhs[(ri, 0)] += w * r[0];
+                    rhs[(ri, 1)] += w * r[1];
+                    if rj == usize::MAX {
+                        rhs[(ri, 0)] += w * pinned[0];
+                        rhs[(ri, 1)] += w * pinned[1];
+                    }
+                }
+                if rj != usize::MAX {
+                    rhs[(rj, 0)] -= w * r[0];
+                    rhs[(rj, 1)] -= w * r[1];
+                    if ri == usize::MAX {
+                        rhs[(rj, 0)] += w * pinned[0];
+                        rhs[(rj, 1)] += w * pinned[1];
+                    }
+                }
             }
         }
         if energy > accepted * (1.0 + 1e-12)
@@ -170,35 +211,6 @@ pub fn solve(
             break;
         }
         accepted = energy;
-        // global step: L u = b
-        let mut rhs = Mat::<f64>::zeros(nn, 2);
-        let pinned = uv[pin];
-        for (t, f) in m.faces.iter().enumerate() {
-            let (cs, sn) = rots[t];
-            for k in 0..3 {
-                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
-                let (i, j) = (f[p] as usize, f[q] as usize);
-                let w = cw[t][k] * weights[t];
-                let dx = [x[t][p][0] - x[t][q][0], x[t][p][1] - x[t][q][1]];
-                let r = [cs * dx[0] - sn * dx[1], sn * dx[0] + cs * dx[1]];
-                if let Some(a) = idx(i) {
-                    rhs[(a, 0)] += w * r[0];
-                    rhs[(a, 1)] += w * r[1];
-                    if j == pin {
-                        rhs[(a, 0)] += w * pinned[0];
-                        rhs[(a, 1)] += w * pinned[1];
-                    }
-                }
-                if let Some(b) = idx(j) {
-                    rhs[(b, 0)] -= w * r[0];
-                    rhs[(b, 1)] -= w * r[1];
-                    if i == pin {
-                        rhs[(b, 0)] += w * pinned[0];
-                        rhs[(b, 1)] += w * pinned[1];
-                    }
-                }
-            }
-        }
         let sol = llt.solve(&rhs);
         let g: Vec<f64> = (0..n)
             .flat_map(|v| match idx(v) {
@@ -211,12 +223,9 @@ pub fn solve(
         if let Some((lg, lf)) = last.take() {
             let dg: Vec<f64> = g.iter().zip(&lg).map(|(a, b)| a - b).collect();
             let df: Vec<f64> = f.iter().zip(&lf).map(|(a, b)| a - b).collect();
-            hist.push_back((dg, df));
-            if hist.len() > ANDERSON_DEPTH {
-                hist.pop_front();
-            }
+            hist.push(dg, df, ANDERSON_DEPTH);
         }
-        let next = anderson(&g, &f, &hist);
+        let next = hist.step(&g, &f);
         plain = Some(g.chunks(2).map(|c| [c[0], c[1]]).collect());
         uv = next.chunks(2).map(|c| [c[0], c[1]]).collect();
         last = Some((g, f));
@@ -227,50 +236,93 @@ pub fn solve(
 /// Residual pairs kept by the Anderson acceleration.
 const ANDERSON_DEPTH: usize = 5;
 
-/// The Anderson step `g − ΔG γ` with `γ = argmin ‖f − ΔF γ‖` (normal equations, regularised).
-fn anderson(g: &[f64], f: &[f64], hist: &std::collections::VecDeque<(Vec<f64>, Vec<f64>)>) -> Vec<f64> {
-    let k = hist.len();
-    if k == 0 {
-        return g.to_vec();
+/// The Anderson history: the last few (Δg, Δf) pairs and the Gram matrix of the Δf, kept up
+/// to date as pairs come and go (each step costs one new row of dot products, not all).
+#[derive(Default)]
+struct History {
+    pairs: std::collections::VecDeque<(Vec<f64>, Vec<f64>)>,
+    gram: std::collections::VecDeque<std::collections::VecDeque<f64>>,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
+}
+
+impl History {
+    fn clear(&mut self) {
+        self.pairs.clear();
+        self.gram.clear();
     }
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let mut a = vec![vec![0.0; k + 1]; k];
-    for i in 0..k {
-        for j in 0..k {
-            a[i][j] = dot(&hist[i].1, &hist[j].1);
-        }
-        a[i][i] += 1e-12 * a[i][i].max(1e-300);
-        a[i][k] = dot(&hist[i].1, f);
-    }
-    // Gaussian elimination with partial pivoting on the k × k system
-    for c in 0..k {
-        let piv = (c..k)
-            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
-            .unwrap_or(c);
-        a.swap(c, piv);
-        if a[c][c].abs() < 1e-300 {
-            return g.to_vec();
-        }
-        let pivot_row = a[c].clone();
-        for row in a.iter_mut().take(k).skip(c + 1) {
-            let fct = row[c] / pivot_row[c];
-            for (x, p) in row.iter_mut().zip(&pivot_row).skip(c) {
-                *x -= fct * p;
+
+    fn push(&mut self, dg: Vec<f64>, df: Vec<f64>, depth: usize) {
+        if self.pairs.len() == depth {
+            self.pairs.pop_front();
+            self.gram.pop_front();
+            for row in &mut self.gram {
+                row.pop_front();
             }
         }
-    }
-    let mut gamma = vec![0.0; k];
-    for r in (0..k).rev() {
-        let s: f64 = (r + 1..k).map(|x| a[r][x] * gamma[x]).sum();
-        gamma[r] = (a[r][k] - s) / a[r][r];
-    }
-    let mut out = g.to_vec();
-    for (i, (dg, _)) in hist.iter().enumerate() {
-        for (o, d) in out.iter_mut().zip(dg) {
-            *o -= gamma[i] * d;
+        let row: std::collections::VecDeque<f64> = self
+            .pairs
+            .iter()
+            .map(|(_, f)| dot(f, &df))
+            .chain(std::iter::once(dot(&df, &df)))
+            .collect();
+        for (r, v) in self.gram.iter_mut().zip(&row) {
+            r.push_back(*v);
         }
+        self.gram.push_back(row);
+        self.pairs.push_back((dg, df));
     }
-    out
+
+    /// The Anderson step `g − ΔG γ` with `γ = argmin ‖f − ΔF γ‖` (normal equations, regularised).
+    fn step(&self, g: &[f64], f: &[f64]) -> Vec<f64> {
+        let k = self.pairs.len();
+        if k == 0 {
+            return g.to_vec();
+        }
+        let mut a: Vec<Vec<f64>> = self
+            .gram
+            .iter()
+            .zip(&self.pairs)
+            .enumerate()
+            .map(|(i, (row, (_, df)))| {
+                let mut r: Vec<f64> = row.iter().copied().collect();
+                r[i] += 1e-12 * r[i].max(1e-300);
+                r.push(dot(df, f));
+                r
+            })
+            .collect();
+        // Gaussian elimination with partial pivoting on the k × k system
+        for c in 0..k {
+            let piv = (c..k)
+                .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+                .unwrap_or(c);
+            a.swap(c, piv);
+            if a[c][c].abs() < 1e-300 {
+                return g.to_vec();
+            }
+            let pivot_row = a[c].clone();
+            for row in a.iter_mut().take(k).skip(c + 1) {
+                let fct = row[c] / pivot_row[c];
+                for (x, p) in row.iter_mut().zip(&pivot_row).skip(c) {
+                    *x -= fct * p;
+                }
+            }
+        }
+        let mut gamma = vec![0.0; k];
+        for r in (0..k).rev() {
+            let s: f64 = (r + 1..k).map(|x| a[r][x] * gamma[x]).sum();
+            gamma[r] = (a[r][k] - s) / a[r][r];
+        }
+        let mut out = g.to_vec();
+        for (i, (dg, _)) in self.pairs.iter().enumerate() {
+            for (o, d) in out.iter_mut().zip(dg) {
+                *o -= gamma[i] * d;
+            }
+        }
+        out
+    }
 }
 
 /// Tutte's embedding (uniform weights, boundary on a circle by arc length), a flip-free start

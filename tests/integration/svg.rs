@@ -80,7 +80,7 @@ fn pieces_never_overlap_on_any_profile_sheet() {
         let mesh = flatloft::skin::tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
         let pieces = flatloft::flatten::strip::flatten_strips(&mesh, &Default::default()).unwrap();
         for profile in Profile::all_built_in() {
-            let s = sheet::build(&pieces, &profile).unwrap();
+            let s = sheet::build(&pieces, &sheet::anchors(&pieces), &profile).unwrap();
             for (i, a) in s.pieces.iter().enumerate() {
                 for p in &a.cut {
                     assert!(
