@@ -145,6 +145,7 @@ pub fn solve(
         .collect();
     let red: Vec<usize> = (0..n).map(|v| idx(v).unwrap_or(usize::MAX)).collect();
     let mut rhs = Mat::<f64>::zeros(nn, 2);
+    let mut window = f64::INFINITY;
     for it in 0..max_iters {
         iterations = it + 1;
         // local step: the best rotation of each triangle
@@ -210,6 +211,15 @@ pub fn solve(
         if (accepted.is_finite() && (accepted - energy).abs() <= tol * accepted) || energy <= negligible {
             break;
         }
+        // stagnation: over the last STALL_WINDOW steps the energy fell by less than
+        // STALL_WINDOW × tol × 10 relative (Anderson's steps keep single-step changes above
+        // tol long after the layout has stopped changing visibly)
+        if it % STALL_WINDOW == 0 {
+            if window.is_finite() && window - energy <= (STALL_WINDOW as f64) * tol * 10.0 * window {
+                break;
+            }
+            window = energy;
+        }
         accepted = energy;
         let sol = llt.solve(&rhs);
         let g: Vec<f64> = (0..n)
@@ -232,6 +242,9 @@ pub fn solve(
     }
     Ok(Solved { uv, iterations, energy })
 }
+
+/// Steps over which progress is checked for stagnation.
+const STALL_WINDOW: usize = 100;
 
 /// Residual pairs kept by the Anderson acceleration.
 const ANDERSON_DEPTH: usize = 5;
