@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use flatloft::contour::{NoIncludes, Source};
 use flatloft::flatten::{self, FlattenOptions, TriMesh};
 use flatloft::geom::Point3;
-use flatloft::pipeline::{self, NoClock, PipelineConfig};
+use flatloft::pipeline::{self, PipelineConfig};
 
 fn band(nu: usize, nv: usize) -> TriMesh {
     let (lat0, lat1, lon) = (20f64.to_radians(), 30f64.to_radians(), 90f64.to_radians());
@@ -63,22 +63,38 @@ fn main() {
     let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/series60_cb060_stations.csv");
     match std::fs::read(&shared) {
         Ok(bytes) => {
+            struct Wall(Instant);
+            impl flatloft::pipeline::Clock for Wall {
+                fn now_ms(&mut self) -> f64 {
+                    self.0.elapsed().as_secs_f64() * 1e3
+                }
+            }
             let mut t = Vec::new();
+            let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
             for _ in 0..5 {
                 let s = Instant::now();
-                pipeline::process(
+                let out = pipeline::process(
                     &bytes,
                     &Source::new("s60.csv"),
                     &mut NoIncludes,
                     &PipelineConfig::default(),
-                    &mut NoClock,
+                    &mut Wall(Instant::now()),
                 )
                 .expect("processes");
                 t.push(s.elapsed());
+                for (k, v) in out.report.timings_ms {
+                    stages.entry(k).or_default().push(v);
+                }
             }
+            let med = |mut v: Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            let parts: Vec<String> = stages.into_iter().map(|(k, v)| format!("{k} {:.0}", med(v))).collect();
             println!(
-                "Series 60 end to end (read, skin, flatten, write)  {:>8.1} ms",
-                median(t)
+                "Series 60 end to end (read, skin, flatten, write)  {:>8.1} ms  (median ms per stage: {})",
+                median(t),
+                parts.join(", ")
             );
         }
         Err(_) => println!("(../shared/data absent: Series 60 end to end skipped)"),

@@ -211,6 +211,8 @@ fn fan_targets(lat: &Lattice, k: usize, path: &StripPath, lower: bool) -> Vec<Op
             if lower { (up, uq) } else { (uq, up) }
         })
         .collect();
+    let mut pairs = pairs;
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable; nearly always sorted already
     let own_u: Vec<f64> = (0..n_own).map(|a| lat.u(own, a)).collect();
     range
         .into_iter()
@@ -234,15 +236,29 @@ fn fan_targets(lat: &Lattice, k: usize, path: &StripPath, lower: bool) -> Vec<Op
 /// Triangles used by the local fit of the correspondence.
 const FIT_PAIRS: usize = 6;
 
-/// y at `x0` from the linear least-squares fit of the `count` pairs nearest in x.
+/// y at `x0` from the linear least-squares fit of the `count` pairs nearest in x; `pairs`
+/// sorted by x (the nearest ones are then a window around x0: O(log n + count)).
 fn local_fit(pairs: &[(f64, f64)], x0: f64, count: usize) -> Option<f64> {
-    let mut near: Vec<&(f64, f64)> = pairs.iter().collect();
-    near.sort_by(|a, b| (a.0 - x0).abs().total_cmp(&(b.0 - x0).abs()));
-    near.truncate(count);
-    let n = near.len() as f64;
-    if near.len() < 2 {
+    let n_all = pairs.len();
+    let count = count.min(n_all);
+    if count < 2 {
         return None;
     }
+    // grow [lo, hi) from the insertion point, taking the nearer side (the lower on ties)
+    let at = pairs.partition_point(|p| p.0 < x0);
+    let (mut lo, mut hi) = (at, at);
+    while hi - lo < count {
+        let left = (lo > 0).then(|| (x0 - pairs[lo - 1].0).abs());
+        let right = (hi < n_all).then(|| (pairs[hi].0 - x0).abs());
+        match (left, right) {
+            (Some(l), Some(r)) if l <= r => lo -= 1,
+            (Some(_), None) => lo -= 1,
+            (_, Some(_)) => hi += 1,
+            (None, None) => break,
+        }
+    }
+    let near = &pairs[lo..hi];
+    let n = near.len() as f64;
     let (mx, my) = (
         near.iter().map(|p| p.0).sum::<f64>() / n,
         near.iter().map(|p| p.1).sum::<f64>() / n,
