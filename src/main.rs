@@ -64,7 +64,7 @@ struct WatchArgs {
     workers: Option<usize>,
     /// Per-job timeout, seconds.
     #[arg(long)]
-    timeout_s: Option<u64>,
+    timeout_s: Option<f64>,
     /// Cutting-file profile (built-in name, NAME in the profiles folder, or a .toml file);
     /// repeat for several. Default: the config's, or every built-in profile.
     #[arg(long = "profile", value_name = "PROFILE")]

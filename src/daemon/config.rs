@@ -64,16 +64,17 @@ pub struct Jobs {
     pub workers: usize,
     /// Most inbox files tracked at once; the rest wait in the inbox (never lost).
     pub queue: usize,
-    /// A job running longer is stopped and its input moved to failed/, s.
-    pub timeout_s: u64,
+    /// A job running longer is stopped and its input moved to failed/, s (fractions allowed).
+    pub timeout_s: f64,
     /// A job using more memory is stopped and its input moved to failed/, MiB.
     pub max_memory_mb: u64,
     /// Largest input file, bytes.
     pub max_file_bytes: usize,
     /// Most points in one input.
     pub max_points: usize,
-    /// On SIGTERM, running jobs get this long to finish before they are put back, s.
-    pub stop_timeout_s: u64,
+    /// On SIGTERM, running jobs get this long to finish before they are put back, s
+    /// (fractions allowed).
+    pub stop_timeout_s: f64,
 }
 
 impl Default for Jobs {
@@ -81,11 +82,11 @@ impl Default for Jobs {
         Jobs {
             workers: 0,
             queue: 1000,
-            timeout_s: 300,
+            timeout_s: 300.0,
             max_memory_mb: 4096,
             max_file_bytes: Limits::DEFAULT.max_file_bytes,
             max_points: Limits::DEFAULT.max_points,
-            stop_timeout_s: 20,
+            stop_timeout_s: 20.0,
         }
     }
 }
@@ -213,7 +214,6 @@ impl Config {
         let positive = [
             ("watch.poll_ms", self.watch.poll_ms),
             ("jobs.queue", self.jobs.queue as u64),
-            ("jobs.timeout_s", self.jobs.timeout_s),
             ("jobs.max_memory_mb", self.jobs.max_memory_mb),
             ("jobs.max_file_bytes", self.jobs.max_file_bytes as u64),
             ("jobs.max_points", self.jobs.max_points as u64),
@@ -222,6 +222,18 @@ impl Config {
             if v == 0 {
                 return Err(err(key, "must be at least 1".into()));
             }
+        }
+        if !(self.jobs.timeout_s.is_finite() && self.jobs.timeout_s > 0.0) {
+            return Err(err(
+                "jobs.timeout_s",
+                format!("must be a positive number of seconds, found {}", self.jobs.timeout_s),
+            ));
+        }
+        if !(self.jobs.stop_timeout_s.is_finite() && self.jobs.stop_timeout_s >= 0.0) {
+            return Err(err(
+                "jobs.stop_timeout_s",
+                format!("must be 0 or more seconds, found {}", self.jobs.stop_timeout_s),
+            ));
         }
         if self.watch.dir.as_os_str().is_empty() {
             return Err(err("watch.dir", "must name a folder".into()));
@@ -329,6 +341,12 @@ mod tests {
         d.watch.dir = "/srv/flatloft".into();
         d.output.profiles_dir = Some("/etc/flatloft/profiles".into());
         assert_eq!(c, d);
+    }
+
+    #[test]
+    fn seconds_may_be_integers_or_fractions() {
+        let c = Config::parse("[jobs]\ntimeout_s = 300\nstop_timeout_s = 0.5\n", "f.toml").unwrap();
+        assert_eq!((c.jobs.timeout_s, c.jobs.stop_timeout_s), (300.0, 0.5));
     }
 
     #[test]

@@ -135,7 +135,7 @@ async fn work(
     config: Config,
     mut hard_stop: watch::Receiver<bool>,
 ) -> Finished {
-    let timeout = Duration::from_secs(config.jobs.timeout_s);
+    let timeout = Duration::from_secs_f64(config.jobs.timeout_s);
     let max_mem = config.jobs.max_memory_mb * 1024 * 1024;
     let request = Request {
         root,
@@ -214,7 +214,7 @@ async fn work(
                 return done(result);
             }
             _ = tokio::time::sleep(timeout.saturating_sub(started.elapsed())) => {
-                break ("timeout", format!("stopped after the job timeout of {} s", timeout.as_secs()), false);
+                break ("timeout", format!("stopped after the job timeout of {} s", timeout.as_secs_f64()), false);
             }
             _ = probe.tick() => {
                 if let Some(rss) = resident_bytes(pid) && rss > max_mem {
@@ -574,7 +574,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
             Err(e) => failure = failure.or(Some(e)),
         }
     }
-    let grace = Duration::from_secs(state.config.jobs.stop_timeout_s);
+    let grace = Duration::from_secs_f64(state.config.jobs.stop_timeout_s);
     if !running.is_empty() {
         tracing::info!(
             running = running.len(),

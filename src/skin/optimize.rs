@@ -329,18 +329,38 @@ impl Band {
 
 /// Shortest lattice path from `start` over `rows × cols` steps (A moves rows, B columns).
 fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize) -> (f64, StripPath) {
+    shortest_within(costs, start, rows, cols, None)
+}
+
+/// [`shortest`] restricted, when `bounds` is given, to the columns `lo[r] ..= hi[r]` of each
+/// local row r (0 ..= rows).
+fn shortest_within(
+    costs: &StripCosts,
+    start: (usize, usize),
+    rows: usize,
+    cols: usize,
+    bounds: Option<(&[usize], &[usize])>,
+) -> (f64, StripPath) {
     let w = cols + 1;
     let mut d = vec![f64::INFINITY; (rows + 1) * w];
     let mut from = vec![0u8; (rows + 1) * w]; // 1 = came by A, 2 = by B
+    let range = |r: usize| match bounds {
+        Some((lo, hi)) => (lo[r], hi[r].min(cols)),
+        None => (0, cols),
+    };
     d[0] = 0.0;
     for r in 0..=rows {
-        for c in 0..=cols {
+        let (c_lo, c_hi) = range(r);
+        let next = if r < rows { Some(range(r + 1)) } else { None };
+        for c in c_lo..=c_hi {
             let here = d[r * w + c];
             if !here.is_finite() {
                 continue;
             }
             let (i, j) = (start.0 + r, start.1 + c);
-            if r < rows {
+            if let Some((n_lo, n_hi)) = next
+                && (n_lo..=n_hi).contains(&c)
+            {
                 let v = here + costs.cost(Tri { step: Step::A, i, j });
                 let slot = (r + 1) * w + c;
                 if v < d[slot] {
@@ -348,7 +368,7 @@ fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize)
                     from[slot] = 1;
                 }
             }
-            if c < cols {
+            if c < c_hi {
                 let v = here + costs.cost(Tri { step: Step::B, i, j });
                 let slot = r * w + c + 1;
                 if v < d[slot] {
@@ -376,15 +396,97 @@ fn shortest(costs: &StripCosts, start: (usize, usize), rows: usize, cols: usize)
     (d[rows * w + cols], StripPath { start, steps })
 }
 
+/// Per absolute row i of `p` (from its start row to start + rows), the columns it visits:
+/// (row → (min, max)).
+fn visited(p: &StripPath) -> Vec<(usize, usize)> {
+    let (mut i, mut j) = (0usize, 0usize);
+    let mut out = vec![(0usize, 0usize)];
+    for s in &p.steps {
+        match s {
+            Step::A => {
+                i += 1;
+                out.push((j, j));
+            }
+            Step::B => {
+                j += 1;
+                out[i].1 = j;
+            }
+        }
+    }
+    out
+}
+
+/// A start row and the columns its optimal path visits per row (see [`visited`]).
+type Bound = (usize, Vec<(usize, usize)>);
+
 /// The exact optimum of one strip for the given costs.
+///
+/// Closed strips: the optimum over every start row r of the path (r, 0) → (r + m, n).
+/// Optimal paths from different start rows need not cross (exchange argument: the costs
+/// depend only on the cell), so the path from a row between a and b can be sought between
+/// the optimal paths from a and b; solving the middle row first and recursing on both halves
+/// costs O(m n log m) instead of O(m² n) (Maes, "On a cyclic string-to-string correction
+/// problem", IPL 35, 1990).
 pub fn dp(costs: &StripCosts) -> (f64, StripPath) {
     let (m, n) = (costs.m, costs.n);
     if !costs.closed {
         return shortest(costs, (0, 0), m - 1, n - 1);
     }
+    let first = shortest(costs, (0, 0), m, n);
+    let mut best = first.clone();
+    let last = StripPath {
+        start: (m, 0),
+        steps: first.1.steps.clone(),
+    };
+    // (start row a, its path's visited columns per row), for the two ends of each interval
+    let mut stack: Vec<(Bound, Bound)> = vec![((0, visited(&first.1)), (m, visited(&last)))];
+    while let Some(((a, va), (b, vb))) = stack.pop() {
+        if b - a <= 1 {
+            continue;
+        }
+        let r = (a + b) / 2;
+        // at absolute row i the path from r lies right of (or on) b's leftmost column and left
+        // of (or on) a's rightmost column
+        let lo: Vec<usize> = (0..=m)
+            .map(|k| {
+                let i = r + k;
+                if i >= b { vb[i - b].0 } else { 0 }
+            })
+            .collect();
+        let hi: Vec<usize> = (0..=m)
+            .map(|k| {
+                let i = r + k;
+                if i <= a + m { va[i - a].1 } else { n }
+            })
+            .collect();
+        let cand = shortest_within(costs, (r, 0), m, n, Some((&lo, &hi)));
+        if !cand.0.is_finite() {
+            // cannot happen for optimal bounding paths; fall back to the full search
+            let full = shortest(costs, (r, 0), m, n);
+            if full.0 < best.0 {
+                best = full.clone();
+            }
+            let vr = visited(&full.1);
+            stack.push(((a, va), (r, vr.clone())));
+            stack.push(((r, vr), (b, vb)));
+            continue;
+        }
+        if cand.0 < best.0 {
+            best = cand.clone();
+        }
+        let vr = visited(&cand.1);
+        stack.push(((a, va), (r, vr.clone())));
+        stack.push(((r, vr), (b, vb)));
+    }
+    best
+}
+
+/// The closed-strip optimum by trying every start row in full (O(m² n)), for testing [`dp`].
+pub fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
+    let m = costs.m;
     let mut best: Option<(f64, StripPath)> = None;
     for r in 0..m {
-        let cand = shortest(costs, (r, 0), m, n);
+        let cand = shortest(costs, (r, 0), m, costs.n);
         if best.as_ref().is_none_or(|b| cand.0 < b.0) {
             best = Some(cand);
         }

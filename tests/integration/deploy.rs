@@ -94,5 +94,5 @@ fn the_sample_config_and_snippets_are_consistent() {
         .find_map(|l| l.strip_prefix("TimeoutStopSec="))
         .and_then(|v| v.trim_end_matches('s').parse().ok())
         .unwrap();
-    assert!(cfg.jobs.stop_timeout_s < stop, "jobs stop before systemd kills");
+    assert!(cfg.jobs.stop_timeout_s < stop as f64, "jobs stop before systemd kills");
 }

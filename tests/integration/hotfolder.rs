@@ -391,7 +391,8 @@ fn kill_9_then_restart_loses_nothing_and_repeats_nothing() {
 fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    std::fs::write(&cfg, "[jobs]\nstop_timeout_s = 1\nworkers = 2\n").unwrap();
+    // a grace far shorter than the duct's ~0.8 s
+    std::fs::write(&cfg, "[jobs]\nstop_timeout_s = 0.05\nworkers = 2\n").unwrap();
     let root = d.path().join("hot");
     let mut daemon = Daemon::start(&root, &["--config", cfg.to_str().unwrap()]);
     std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
@@ -421,7 +422,8 @@ fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
 fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    std::fs::write(&cfg, "[jobs]\ntimeout_s = 1\n").unwrap();
+    // the duct takes about 0.8 s on this machine
+    std::fs::write(&cfg, "[jobs]\ntimeout_s = 0.6\n").unwrap();
     let root = d.path().join("t");
     std::fs::create_dir_all(root.join("inbox")).unwrap();
     std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();

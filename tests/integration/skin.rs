@@ -353,3 +353,29 @@ fn shared_data_skins() {
         );
     }
 }
+
+#[test]
+fn closed_dp_by_divide_and_conquer_equals_trying_every_start() {
+    use flatloft::skin::optimize::dp_every_start;
+    for (counts, rot, turn) in [
+        (vec![20, 16], 0.2, 0.6),
+        (vec![31, 17], 0.9, 0.4),
+        (vec![24, 40], -0.5, 0.7),
+        (vec![13, 13], 1.3, 0.55),
+    ] {
+        let set = synth::elliptic_cone(400.0, 250.0, 600.0, turn, 2, &counts, rot);
+        let s = skin_at(&set, 1.0);
+        let lat = &s.lattice;
+        for normals in [frames::geometric(lat), s.chosen.normals.clone()] {
+            let ok = Admissible::new(lat, 0, &normals, std::f64::consts::PI / 3.0);
+            let costs = StripCosts::new(lat, 0, &normals.above[0], &normals.below[1], &ok);
+            let (fast, path) = dp(&costs);
+            let (slow, _) = dp_every_start(&costs);
+            assert!(
+                (fast - slow).abs() <= 1e-12 * slow.max(1.0),
+                "{counts:?}: divide and conquer {fast}, every start {slow}"
+            );
+            assert!((costs.path_cost(&path) - fast).abs() <= 1e-12 * fast.max(1.0));
+        }
+    }
+}
