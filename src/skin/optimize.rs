@@ -6,7 +6,8 @@
 //!   tangents), so the DP's inner loop is a table look-up.
 //! - [`dp`] is the exact shortest path over monotone lattice paths with edge weights
 //!   `|∫∫_T K dA|`: open curves from (0,0) to (m−1,n−1); closed curves from every start row
-//!   `(r, 0)` to `(r+m, n)` (every closed tiling has a bridge at q₀), O(m·mn).
+//!   `(r, 0)` to `(r+m, n)` (every closed tiling has a bridge at q₀), by divide and conquer
+//!   over r (optimal paths from different starts need not cross), O(mn log m).
 //! - [`joint`] is block-coordinate descent with triangulation-dependent tangent planes (N2):
 //!   each strip is re-solved with the normals of the current assembly and the move is kept only
 //!   when the true total energy (normals recomputed from the new assembly) decreases. It
