@@ -173,16 +173,10 @@ pub fn process(
     export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
         .map_err(|e| export_err("surface.obj", e.to_string()))?;
     files.push(("surface.obj".into(), obj, None, "obj"));
-    // the HTML shows the first SVG profile's pattern, or the built-in laser-svg drawing
-    let preview = export::Profile::built_in("laser-svg").expect("built in");
-    let mut pattern: Option<(String, String)> = None;
     let plates = part_data(&job, &parsed.set, &pieces, &figures);
     let anchors = export::sheet::anchors(&pieces);
-    for profile in cfg.export.profiles.iter().chain(std::iter::once(&preview)) {
-        let is_preview = std::ptr::eq(profile, &preview);
-        if is_preview && pattern.is_some() {
-            break;
-        }
+    let mut pattern: Option<(String, String)> = None; // the first SVG written, for the HTML
+    for profile in &cfg.export.profiles {
         let sheet =
             export::sheet::build(&pieces, &anchors, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
         let mut buf = Vec::new();
@@ -203,13 +197,20 @@ pub fn process(
         if profile.format == export::Format::Svg && pattern.is_none() {
             pattern = Some((String::from_utf8_lossy(&buf).into_owned(), profile.name.clone()));
         }
-        if !is_preview {
-            files.push((profile.file.clone(), buf, Some(&profile.name), profile.format.name()));
-        }
+        files.push((profile.file.clone(), buf, Some(&profile.name), profile.format.name()));
     }
     lap(clock, "cutting_files", &mut timings);
+    // the strain map (and, when no SVG profile was chosen, the HTML's pattern) use the
+    // built-in laser-svg drawing
+    let preview = export::Profile::built_in("laser-svg").expect("built in");
     let preview_sheet =
         export::sheet::build(&pieces, &anchors, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
+    if pattern.is_none() {
+        let mut buf = Vec::new();
+        export::svg::write(&mut buf, &preview_sheet, &preview.colors, &format!("flatloft {job}"))
+            .map_err(|e| export_err("report.html", e.to_string()))?;
+        pattern = Some((String::from_utf8_lossy(&buf).into_owned(), preview.name.clone()));
+    }
     let (png, strain_end) =
         export::heatmap::render(&pieces, &preview_sheet).map_err(|e| export_err("strain.png", e))?;
     files.push(("strain.png".into(), png, None, "png"));

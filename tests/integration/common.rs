@@ -43,14 +43,16 @@ pub fn fmt(f: Format) -> ReadOptions {
     ReadOptions::default().with_format(f)
 }
 
-/// Run the whole pipeline on a bundled example (no file access beyond reading it).
+/// Run the whole pipeline on a bundled example (the files it names, such as a wing's airfoils,
+/// resolve beside it).
 pub fn process_example(file: &str) -> flatloft::pipeline::JobOutput {
     use flatloft::pipeline::{self, NoClock, PipelineConfig};
-    let bytes = std::fs::read(root().join("watch/examples").join(file)).unwrap();
+    let path = root().join("watch/examples").join(file);
+    let bytes = std::fs::read(&path).unwrap();
     pipeline::process(
         &bytes,
         &Source::new(file),
-        &mut contour::NoIncludes,
+        &mut FsIncludes::beside(&path, 1 << 26),
         &PipelineConfig::default(),
         &mut NoClock,
     )

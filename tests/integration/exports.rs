@@ -24,24 +24,7 @@ const EXAMPLES: [&str; 7] = [
 
 /// Run an example through the pipeline and write its files into a temporary folder.
 fn written(example: &str) -> (tempfile::TempDir, JobOutput) {
-    let out = if example == "naca0012_wing.json" {
-        // the wing names its airfoil files beside it
-        use flatloft::contour::Source;
-        use flatloft::pipeline::{self, NoClock, PipelineConfig};
-        let path = root().join("watch/examples").join(example);
-        let bytes = std::fs::read(&path).unwrap();
-        let mut inc = flatloft::daemon::fs::FsIncludes::beside(&path, 1 << 26);
-        pipeline::process(
-            &bytes,
-            &Source::new(example),
-            &mut inc,
-            &PipelineConfig::default(),
-            &mut NoClock,
-        )
-        .unwrap()
-    } else {
-        process_example(example)
-    };
+    let out = process_example(example);
     let dir = tempfile::tempdir().unwrap();
     for (name, bytes) in &out.files {
         std::fs::write(dir.path().join(name), bytes).unwrap();
@@ -79,12 +62,8 @@ fn check_dxf(files: &[PathBuf]) -> Vec<Value> {
 
 /// Millimetres per unit of the job's model.
 fn to_mm(out: &JobOutput) -> f64 {
-    let u = &out.report.input.units;
-    flatloft::geom::LengthUnit::ALL
-        .iter()
-        .find(|l| l.name() == u)
-        .unwrap()
-        .mm_per_unit()
+    let unit: flatloft::geom::LengthUnit = out.report.input.units.parse().unwrap();
+    unit.mm_per_unit()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
