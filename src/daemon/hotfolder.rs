@@ -133,6 +133,22 @@ fn host() -> String {
         .unwrap_or_else(|_| "host".into())
 }
 
+/// Whether process `pid` (decimal) of this host still runs. A zombie — dead, but not yet
+/// reaped by its new parent, which in a container may never happen — counts as gone
+/// (proc(5): the state field of /proc/<pid>/stat, after the parenthesised name).
+fn alive(pid: &str) -> bool {
+    if pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+        return false;
+    }
+    match fs::read_to_string(Path::new("/proc").join(pid).join("stat")) {
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.trim_start().chars().next())
+            .is_some_and(|state| !matches!(state, 'Z' | 'X' | 'x')),
+        Err(_) => false,
+    }
+}
+
 /// Put back into the inbox what dead daemons left in `processing/`: claim folders of this
 /// host whose process is gone, files directly in `processing/`, and claim folders of other
 /// hosts untouched for `stale` (a shared folder whose other daemon died).
@@ -149,7 +165,7 @@ pub fn requeue(l: &Layout, stale: Duration) -> Result<usize, Critical> {
             continue;
         }
         let dead = match name.rsplit_once('-') {
-            Some((h, pid)) if h == me => !Path::new("/proc").join(pid).exists(),
+            Some((h, pid)) if h == me => !alive(pid),
             _ => fs::metadata(&path)
                 .and_then(|m| m.modified())
                 .is_ok_and(|t| t.elapsed().is_ok_and(|a| a > stale)),
@@ -328,7 +344,7 @@ pub fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
             let name = e.file_name().to_string_lossy().to_string();
             if let Some(rest) = name.strip_prefix(&me) {
                 let pid = rest.split('-').next().unwrap_or("");
-                !pid.is_empty() && !Path::new("/proc").join(pid).exists()
+                !pid.is_empty() && !alive(pid)
             } else {
                 name.starts_with(".tmp-")
                     && fs::metadata(e.path())
@@ -419,6 +435,14 @@ pub fn iso8601(secs: u64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn this_process_is_alive_and_nonsense_pids_are_not() {
+        assert!(alive(&std::process::id().to_string()));
+        for pid in ["", "x1", "-1", "999999999"] {
+            assert!(!alive(pid), "{pid:?}");
+        }
+    }
 
     #[test]
     fn iso8601_dates() {

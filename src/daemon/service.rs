@@ -152,6 +152,7 @@ async fn work(
     let mut cmd = tokio::process::Command::new(&exe);
     let log = (request.config.log.level.clone(), request.config.log.format);
     cmd.arg("__job")
+        .env(super::worker::SERVICE_PID, std::process::id().to_string())
         .env("FLATLOFT_LOG", std::env::var("FLATLOFT_LOG").unwrap_or(log.0))
         .env(
             "FLATLOFT_LOG_FORMAT",
@@ -376,14 +377,15 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
     let root = config.watch.dir.clone();
     let layout = Layout::create(&root)?;
     hotfolder::check_writable(&layout)?;
-    let cleaned = hotfolder::clean_temporaries(&layout, Duration::from_secs(config.watch.stale_claim_s));
+    let stale = Duration::from_secs(config.watch.stale_claim_s);
+    let cleaned = hotfolder::clean_temporaries(&layout, stale);
     if cleaned > 0 {
         tracing::warn!(
             folders = cleaned,
             "removed unfinished output folders an earlier run left in out/"
         );
     }
-    let back = hotfolder::requeue(&layout, Duration::from_secs(config.watch.stale_claim_s))?;
+    let back = hotfolder::requeue(&layout, stale)?;
     if back > 0 {
         tracing::warn!(
             files = back,
@@ -502,6 +504,9 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                 let every = if mode == WatchMode::Native && _watcher.is_some() { poll_every * 10 } else { poll_every };
                 if once || last_scan.elapsed() >= every {
                     if let Err(e) = state.scan() { failure = Some(e); break; }
+                    // what a worker killed meanwhile (timeout, memory) or a predecessor's
+                    // dying worker left in out/
+                    hotfolder::clean_temporaries(&layout, Duration::from_secs(state.config.watch.stale_claim_s));
                     last_scan = Instant::now();
                 }
                 // claimed inputs that waited for the same content go first
@@ -603,6 +608,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         }
     }
     let _ = std::fs::remove_dir(hotfolder::claim_dir(&layout));
+    hotfolder::clean_temporaries(&layout, Duration::from_secs(state.config.watch.stale_claim_s));
     match failure {
         Some(e) => Err(e),
         None => Ok(state.summary),

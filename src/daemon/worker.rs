@@ -5,7 +5,9 @@
 //! stdin and keeps stdin open; the worker processes the claimed file (commit, then move the
 //! input on) and prints one JSON line ([`Reply`]) on stdout. When stdin reaches end of file
 //! before the job is done, the service is gone (killed, crashed): the worker exits at once
-//! without committing, and the next service start puts the claimed input back.
+//! without committing, and the next service start puts the claimed input back. The kernel
+//! also kills the worker when the service dies (`PR_SET_PDEATHSIG`), so no orphan goes on
+//! writing into out/ while the next service starts.
 
 use std::io::{BufRead, Read};
 use std::path::PathBuf;
@@ -56,8 +58,28 @@ impl From<Outcome> for Reply {
 /// Exit status of a worker whose service went away.
 pub const ORPHANED: u8 = 75;
 
+/// The environment variable that carries the service's process id to its workers.
+pub const SERVICE_PID: &str = "FLATLOFT_SERVICE_PID";
+
+/// Ask the kernel to kill this worker the moment its service dies (prctl(2),
+/// `PR_SET_PDEATHSIG`), so that an orphan never goes on writing beside the service's
+/// successor. Returns false when the service is already gone (it died before the call).
+fn die_with_service() -> bool {
+    use rustix::process::{Signal, set_parent_process_death_signal};
+    if let Err(e) = set_parent_process_death_signal(Some(Signal::KILL)) {
+        eprintln!("flatloft __job: cannot ask to die with the service: {e}");
+    }
+    match std::env::var(SERVICE_PID).ok().and_then(|p| p.parse::<u32>().ok()) {
+        Some(service) => std::os::unix::process::parent_id() == service,
+        None => true,
+    }
+}
+
 /// Run one job as told on stdin; returns the process exit status.
 pub fn main() -> u8 {
+    if !die_with_service() {
+        return ORPHANED;
+    }
     let stdin = std::io::stdin();
     let mut line = String::new();
     if stdin.lock().read_line(&mut line).is_err() {

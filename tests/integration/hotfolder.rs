@@ -99,6 +99,27 @@ fn assert_outputs_complete(root: &Path) {
     }
 }
 
+/// The live (not zombie) worker processes started by service `pid`: they carry
+/// FLATLOFT_SERVICE_PID=<pid> in their environment.
+fn workers_of(pid: u32) -> Vec<u32> {
+    let tag = format!("FLATLOFT_SERVICE_PID={pid}");
+    let Ok(rd) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    rd.filter_map(|e| e.ok())
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|p| {
+            let dir = Path::new("/proc").join(p.to_string());
+            let env = std::fs::read(dir.join("environ")).unwrap_or_default();
+            let zombie = std::fs::read_to_string(dir.join("stat"))
+                .ok()
+                .and_then(|s| s.rsplit_once(')').map(|(_, r)| r.trim_start().starts_with('Z')))
+                .unwrap_or(true);
+            !zombie && env.split(|&b| b == 0).any(|kv| kv == tag.as_bytes())
+        })
+        .collect()
+}
+
 fn example(name: &str) -> Vec<u8> {
     std::fs::read(crate::common::root().join("watch/examples").join(name)).unwrap()
 }
@@ -334,6 +355,36 @@ fn three_hundred_files_at_once_none_lost_none_twice() {
 }
 
 #[test]
+fn a_worker_never_outlives_its_service_even_a_stopped_one() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(d.path().join("inbox")).unwrap();
+    let mut daemon = Daemon::start(d.path(), &["--workers", "1"]);
+    std::fs::write(d.path().join("inbox/duct.obj"), example("duct.obj")).unwrap();
+    let service = daemon.0.id();
+    assert!(
+        wait_for(Duration::from_secs(10), || !workers_of(service).is_empty()),
+        "a worker started"
+    );
+    let worker = workers_of(service)[0];
+    // a stopped worker cannot notice anything itself: the kernel ends it (the parent-death
+    // signal; the orphaned process group rule would too)
+    let sh = |sig: &str, pid: u32| {
+        Command::new("kill")
+            .arg(format!("-{sig}"))
+            .arg(pid.to_string())
+            .status()
+    };
+    assert!(sh("STOP", worker).unwrap().success());
+    daemon.signal("KILL");
+    assert!(daemon.wait(Duration::from_secs(10)).is_some());
+    let gone = wait_for(Duration::from_secs(2), || workers_of(service).is_empty());
+    if !gone {
+        let _ = sh("KILL", worker);
+    }
+    assert!(gone, "worker {worker} outlived its service {service}");
+}
+
+#[test]
 fn kill_9_then_restart_loses_nothing_and_repeats_nothing() {
     for (round, wait_ms) in [300u64, 1200, 2500].into_iter().enumerate() {
         let d = tempfile::tempdir().unwrap();
@@ -350,8 +401,15 @@ fn kill_9_then_restart_loses_nothing_and_repeats_nothing() {
         inputs.sort();
         let mut first = Daemon::start(d.path(), &["--workers", "2"]);
         std::thread::sleep(Duration::from_millis(wait_ms));
+        let service = first.0.id();
         first.signal("KILL");
         assert!(first.wait(Duration::from_secs(10)).is_some());
+        // its workers die with it (not one goes on writing beside the next service)
+        assert!(
+            wait_for(Duration::from_secs(2), || workers_of(service).is_empty()),
+            "round {round}: workers outlived their service: {:?}",
+            workers_of(service)
+        );
         // what was committed before the kill must not be processed again
         let committed_before: Vec<String> = names(&d.path().join("out"))
             .into_iter()
