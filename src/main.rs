@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use flatloft::contour::{self, Format, Limits, ReadOptions, Source};
 use flatloft::daemon::config::{Config, ConfigError, LogFormat, WatchMode, resolve_profiles};
 use flatloft::daemon::fs::{FsIncludes, read_limited};
-use flatloft::flatten::{self, FlattenOptions, Objective};
+use flatloft::flatten::{self, CutChoice, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
 use flatloft::pipeline::{self, Clock, PipelineConfig};
 use flatloft::report::inspect::FileSummary;
@@ -209,6 +209,10 @@ fn parse_objective(s: &str) -> Result<Objective, String> {
     s.parse()
 }
 
+fn parse_cut(s: &str) -> Result<CutChoice, String> {
+    s.parse()
+}
+
 fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
     let display = args.mesh.display().to_string();
     let bytes = match read_limited(&args.mesh, Limits::DEFAULT.max_file_bytes) {
@@ -258,10 +262,7 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
         },
         input: display.clone(),
         units: args.units.name().into(),
-        objective: match args.objective {
-            Objective::L2 => "l2".into(),
-            Objective::Minimax => "minimax".into(),
-        },
+        objective: args.objective.name().into(),
         pieces: vec![flatloft::report::flatten::piece(
             "piece-0".into(),
             None,
@@ -317,6 +318,14 @@ struct RunArgs {
     /// Largest ratio of sample counts on neighbouring curves.
     #[arg(long, default_value_t = 3.0)]
     max_ratio: f64,
+    /// Flattening: l2 (the ARAP fit) or minimax (lower the largest strain).
+    #[arg(long, default_value = "l2", value_parser = parse_objective)]
+    objective: Objective,
+    /// Where strips between closed contours are cut open, along a bridge: auto (the least
+    /// distorted of a few), or a fraction 0 <= f < 1 of the lower contour's length from its
+    /// first point.
+    #[arg(long, default_value = "auto", value_parser = parse_cut)]
+    cut: CutChoice,
     /// Cutting-file profile (built-in name or a .toml file); repeat for several. Default:
     /// every built-in profile (garment-astm, shipyard-plate, laser-svg, plotter-hpgl).
     #[arg(long = "profile", value_name = "PROFILE")]
@@ -362,6 +371,8 @@ fn run(args: &RunArgs) -> ExitCode {
     cfg.skin = SkinOptions::default()
         .with_correspondence(args.correspondence)
         .with_sampling(sampling);
+    cfg.flatten.objective = args.objective;
+    cfg.flatten.cut = args.cut;
     if !args.profiles.is_empty() {
         match resolve_profiles(&args.profiles, None) {
             Ok(p) => cfg.export.profiles = p,

@@ -218,6 +218,7 @@ pub fn process(
     let input = skin_report::JobInput {
         file: &source.display,
         bytes,
+        flatten: &cfg.flatten,
     };
     let mut report = skin_report::build(input, &parsed, &skinned, &mesh, &pieces, &figures, timings);
     report.outputs = files

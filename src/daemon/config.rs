@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::contour::{Limits, ReadOptions};
 use crate::export::{self, Profile};
+use crate::flatten::{CutChoice, Objective};
 use crate::pipeline::PipelineConfig;
 use crate::skin::{Correspondence, SkinOptions};
 
@@ -129,6 +130,26 @@ impl Default for Skin {
     }
 }
 
+/// `[flatten]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Flatten {
+    /// l2 (the ARAP fit) or minimax (lower the largest strain).
+    pub objective: String,
+    /// Where annular strips are cut open: auto, or a fraction of the lower contour's length
+    /// from its first point (0 ≤ f < 1).
+    pub cut: String,
+}
+
+impl Default for Flatten {
+    fn default() -> Self {
+        Flatten {
+            objective: "l2".into(),
+            cut: "auto".into(),
+        }
+    }
+}
+
 /// Log line format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -170,6 +191,8 @@ pub struct Config {
     pub output: Output,
     /// Skinning.
     pub skin: Skin,
+    /// Flattening.
+    pub flatten: Flatten,
     /// Logging.
     pub log: Log,
 }
@@ -242,6 +265,14 @@ impl Config {
             .correspondence
             .parse::<Correspondence>()
             .map_err(|e| err("skin.correspondence", format!("is wrong: {e}")))?;
+        self.flatten
+            .objective
+            .parse::<Objective>()
+            .map_err(|e| err("flatten.objective", format!("is wrong: {e}")))?;
+        self.flatten
+            .cut
+            .parse::<CutChoice>()
+            .map_err(|e| err("flatten.cut", format!("is wrong: {e}")))?;
         tracing_subscriber::EnvFilter::try_new(&self.log.level).map_err(|e| {
             err(
                 "log.level",
@@ -277,6 +308,14 @@ impl Config {
             message: e,
         })?;
         cfg.skin = SkinOptions::default().with_correspondence(corr);
+        fn wrong(key: &'static str) -> impl Fn(String) -> ConfigError {
+            move |message| ConfigError {
+                origin: key.into(),
+                message,
+            }
+        }
+        cfg.flatten.objective = self.flatten.objective.parse().map_err(wrong("flatten.objective"))?;
+        cfg.flatten.cut = self.flatten.cut.parse().map_err(wrong("flatten.cut"))?;
         cfg.export.profiles = resolve_profiles(&self.output.profiles, self.output.profiles_dir.as_deref())?;
         if let Some(t) = &self.output.report_template {
             cfg.export.report_template = std::fs::read_to_string(t).map_err(|e| ConfigError {
@@ -362,6 +401,17 @@ mod tests {
         assert!(e.to_string().contains("`jobs.timeout_s`"), "{e}");
         let e = Config::parse("[skin]\ncorrespondence = \"best\"\n", "f.toml").unwrap_err();
         assert!(e.to_string().contains("`skin.correspondence`"), "{e}");
+        let e = Config::parse("[flatten]\ncut = \"1.2\"\n", "f.toml").unwrap_err();
+        assert!(
+            e.to_string().contains("`flatten.cut`") && e.to_string().contains("0 <= f < 1"),
+            "{e}"
+        );
+        let e = Config::parse("[flatten]\nobjective = \"l1\"\n", "f.toml").unwrap_err();
+        assert!(e.to_string().contains("`flatten.objective`"), "{e}");
+        let c = Config::parse("[flatten]\nobjective = \"minimax\"\ncut = \"0.25\"\n", "f.toml").unwrap();
+        let p = c.pipeline().unwrap();
+        assert_eq!(p.flatten.objective, crate::flatten::Objective::Minimax);
+        assert_eq!(p.flatten.cut, crate::flatten::CutChoice::At(0.25));
         let e = Config::parse("[watch]\nmode = \"inotify\"\n", "f.toml").unwrap_err();
         assert!(e.to_string().contains("mode"), "{e}");
         let e = resolve_profiles(&["nope".into()], None).unwrap_err();

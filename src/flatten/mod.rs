@@ -22,6 +22,16 @@ pub enum Objective {
     Minimax,
 }
 
+impl Objective {
+    /// Its name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::L2 => "l2",
+            Objective::Minimax => "minimax",
+        }
+    }
+}
+
 impl std::str::FromStr for Objective {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -29,6 +39,34 @@ impl std::str::FromStr for Objective {
             "l2" => Ok(Objective::L2),
             "minimax" => Ok(Objective::Minimax),
             o => Err(format!("unknown objective '{o}'; accepted: l2, minimax")),
+        }
+    }
+}
+
+/// Where an annular strip (between closed contours) is cut open: always along one of its
+/// bridges, so the seam is a ruling — a straight line on a developable piece.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CutChoice {
+    /// Compare `cut_candidates` bridges evenly spaced around the strip, and the bridges
+    /// through the most strained places of the best two (a cut there relieves the strain),
+    /// and keep the one whose flattening has the lowest max strain (flipped triangles first).
+    Auto,
+    /// The bridge whose lower end is nearest this fraction (0 ≤ f < 1) of the lower contour's
+    /// length from its first sample: 0 puts the seam where the contours start.
+    At(f64),
+}
+
+impl std::str::FromStr for CutChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "auto" {
+            return Ok(CutChoice::Auto);
+        }
+        match s.parse::<f64>() {
+            Ok(f) if (0.0..1.0).contains(&f) => Ok(CutChoice::At(f)),
+            _ => Err(format!(
+                "unknown cut '{s}'; accepted: auto, or a fraction of the contour's length from its start, 0 <= f < 1"
+            )),
         }
     }
 }
@@ -48,19 +86,23 @@ pub struct FlattenOptions {
     /// ARAP weight of triangles on a seam shared with a neighbouring piece, relative to 1
     /// elsewhere: seams keep their 3D lengths on both pieces, the strain goes inside.
     pub seam_weight: f64,
-    /// An annular strip is cut open along the shortest path between its boundaries and along
-    /// paths from this many evenly spaced samples; the cut with the lowest max strain is kept.
+    /// Where an annular strip is cut open.
+    pub cut: CutChoice,
+    /// With [`CutChoice::Auto`], how many evenly spaced bridges are compared (up to two
+    /// more are added where those leave the most strain).
     pub cut_candidates: usize,
 }
 
 impl FlattenOptions {
-    /// L2, 2000 iterations, relative tolerance 1e-12, 12 minimax rounds, seam weight 100.
+    /// L2, 2000 iterations, relative tolerance 1e-12, 12 minimax rounds, seam weight 100, the
+    /// cut chosen among 4 bridges.
     pub const DEFAULT: FlattenOptions = FlattenOptions {
         objective: Objective::L2,
         max_iterations: 2000,
         tolerance: 1e-12,
         minimax_rounds: 12,
         seam_weight: 100.0,
+        cut: CutChoice::Auto,
         cut_candidates: 4,
     };
 }

@@ -1,14 +1,15 @@
 //! Pattern pieces from the skinned surface: each strip's faces become one piece; an annular
-//! strip (closed contours) is first cut open along the shortest path between its two
-//! boundary loops through interior vertices (on a developable strip, a ruling).
+//! strip (closed contours) is first cut open along one of its bridges (a ruling: straight on
+//! a developable strip), chosen by [`CutChoice`].
 
-use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
+use std::collections::{BTreeMap, BTreeSet};
 
+use crate::geom::Point3;
 use crate::skin::tessellate::Mesh;
 
 use rayon::prelude::*;
 
-use super::{Flat, FlattenError, FlattenOptions, TriMesh, flatten_weighted};
+use super::{CutChoice, Flat, FlattenError, FlattenOptions, TriMesh, flatten_weighted};
 
 /// One flattened strip.
 #[derive(Clone, Debug)]
@@ -23,8 +24,8 @@ pub struct StripPiece {
     pub on_curve: Vec<Option<u32>>,
     /// The flattening.
     pub flat: Flat,
-    /// 3D length of the cut, mm (0 for open strips).
-    pub cut_length: f64,
+    /// Where an annular strip was cut open (None for open strips).
+    pub cut: Option<CutMade>,
     /// The rulings (bridges between the two contours' samples) as straight 2D segments: the
     /// bending or roll lines of a plate, the grain references of a panel.
     pub rulings: Vec<[[f64; 2]; 2]>,
@@ -128,10 +129,27 @@ pub fn seam_mismatch(pieces: &[StripPiece], i: usize) -> f64 {
 
 /// An annular strip cut open: its mesh, global vertex ids, curve labels, triangle weights and
 /// the cut's 3D length.
-type Cut = (TriMesh, Vec<u32>, Vec<Option<u32>>, Vec<f64>, f64);
+type Cut = (TriMesh, Vec<u32>, Vec<Option<u32>>, Vec<f64>, CutMade);
 
-/// A screened cut: flipped triangles and max strain after the short solve, and where it got.
-type Screened = (usize, f64, Vec<[f64; 2]>);
+/// The bridge an annular strip was cut open along.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CutMade {
+    /// The bridge as (lower sample, upper sample).
+    pub bridge: (u32, u32),
+    /// Where its lower end lies: fraction of the lower contour's length from its first
+    /// sample (by the samples' chords).
+    pub at: f64,
+    /// 3D length of the cut, mm.
+    pub length: f64,
+    /// How many cuts were compared to choose it (1 when the option fixed it).
+    pub compared: usize,
+    /// Chosen by comparison ([`CutChoice::Auto`]) rather than given.
+    pub auto: bool,
+}
+
+/// A screened cut: flipped triangles and max strain after the short solve, where it got, and
+/// the 3D centroid of its most strained triangle.
+type Screened = (usize, f64, Vec<[f64; 2]>, Point3);
 
 /// Local/global steps of the short solve that ranks the candidate cuts of an annular strip.
 const SCREEN_ITERATIONS: usize = 120;
@@ -191,84 +209,22 @@ fn piece(
             })
             .collect()
     };
-    let (tm, global, on_curve, flat, cut_length) = if let Err(FlattenError::NotADisk(_)) = tm0.disk() {
-        // an annulus: try the shortest cut overall and cuts starting at evenly spaced samples
-        // of the lower contour; keep the flattening with the lowest max strain
-        let lower: Vec<u32> = (0..tm0.positions.len() as u32)
-            .filter(|&v| on_curve0[v as usize] == Some(k as u32))
-            .collect();
-        let mut starts: Vec<Option<u32>> = vec![None];
-        for c in 0..opts.cut_candidates {
-            if let Some(&v) = lower.get(c * lower.len() / opts.cut_candidates.max(1)) {
-                starts.push(Some(v));
-            }
-        }
-        // screen every cut with a short solve (SCREEN_ITERATIONS local/global steps), rank by
-        // (flipped triangles, max strain), then solve the best one fully from where it got
-        let candidates: Vec<Cut> = starts
-            .into_iter()
-            .filter_map(|start| {
-                let (path, len) = cut_path(&tm0, start)?;
-                let (mut tm, mut gl, mut oc) = (tm0.clone(), global.clone(), on_curve0.clone());
-                cut_along(&mut tm, &mut gl, &mut oc, &path);
-                let w = weights_of(&tm, &oc);
-                Some((tm, gl, oc, w, len))
-            })
-            .collect();
-        let screened: Vec<Option<Screened>> = candidates
-            .par_iter()
-            .map(|(tm, _, _, w, _)| {
-                let disk = tm.disk().ok()?;
-                let start = super::arap::tutte(tm, &disk.boundary).ok()?;
-                let s = super::arap::solve(tm, &start, w, SCREEN_ITERATIONS, opts.tolerance).ok()?;
-                let d = super::metrics::distortion(tm, &disk, &s.uv);
-                Some((d.flipped_triangles, d.max_abs, s.uv))
-            })
-            .collect();
-        let mut ranked: Vec<(usize, usize, f64)> = screened
-            .iter()
-            .enumerate()
-            .filter_map(|(i, s)| s.as_ref().map(|s| (i, s.0, s.1)))
-            .collect();
-        ranked.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.cmp(&b.0)));
-        ranked.truncate(FULL_SOLVES);
-        if ranked.is_empty() {
-            return Err(FlattenError::NotADisk(
-                "an annular strip with no interior path between its two boundaries to cut along".into(),
-            ));
-        }
-        let solved: Vec<(usize, Result<Flat, FlattenError>)> = ranked
-            .par_iter()
-            .map(|&(i, _, _)| {
-                let (tm, _, _, w, _) = &candidates[i];
-                let init = screened[i].as_ref().map(|s| s.2.clone());
-                (i, flatten_weighted(tm, init, w.clone(), opts))
-            })
-            .collect();
-        let mut best: Option<(usize, Flat)> = None;
-        let mut last_err = None;
-        for (i, r) in solved {
-            match r {
-                Ok(f)
-                    if best
-                        .as_ref()
-                        .is_none_or(|b| f.distortion.max_abs < b.1.distortion.max_abs) =>
-                {
-                    best = Some((i, f))
-                }
-                Ok(_) => {}
-                Err(e) => last_err = Some(e),
-            }
-        }
-        let Some((i, f)) = best else {
-            return Err(last_err.expect("a solve failed"));
+    let (tm, global, on_curve, flat, cut) = if let Err(FlattenError::NotADisk(_)) = tm0.disk() {
+        let strip = Annulus {
+            mesh,
+            k,
+            tm: &tm0,
+            global: &global,
+            on_curve: &on_curve0,
+            local: &local,
+            weights_of: &weights_of,
         };
-        let (tm, gl, oc, _, len) = candidates.into_iter().nth(i).expect("picked");
-        (tm, gl, oc, f, len)
+        let (c, f) = strip.open(opts)?;
+        (c.0, c.1, c.2, f, Some(c.4))
     } else {
         let w = weights_of(&tm0, &on_curve0);
         let f = flatten_weighted(&tm0, None, w, opts)?;
-        (tm0, global, on_curve0, f, 0.0)
+        (tm0, global, on_curve0, f, None)
     };
     // a vertex on the cut has two copies: take, for each ruling, the pair of copies that lie
     // on the same side (the pair whose flat length is nearest the 3D length)
@@ -301,131 +257,216 @@ fn piece(
         global,
         on_curve,
         flat,
-        cut_length,
+        cut,
         rulings,
     })
 }
 
-/// Boundary loops' vertex sets of a mesh (edges on one face).
-fn boundary_edges(m: &TriMesh) -> BTreeMap<[u32; 2], usize> {
-    let mut count: BTreeMap<[u32; 2], usize> = BTreeMap::new();
-    for f in &m.faces {
-        for e in 0..3 {
-            let (a, b) = (f[e], f[(e + 1) % 3]);
-            *count.entry([a.min(b), a.max(b)]).or_default() += 1;
-        }
-    }
-    count
+/// An annular strip of the skin mesh (strip `k`, in the piece's local indexing) to be cut
+/// open along one of its bridges.
+struct Annulus<'a> {
+    mesh: &'a Mesh,
+    k: usize,
+    tm: &'a TriMesh,
+    global: &'a [u32],
+    on_curve: &'a [Option<u32>],
+    /// Skin-mesh vertex → piece vertex.
+    local: &'a BTreeMap<u32, u32>,
+    weights_of: &'a WeightsOf<'a>,
 }
 
-/// The shortest edge path from one boundary loop (from vertex `start` on it, or from anywhere
-/// on it) to the other through interior vertices.
-fn cut_path(m: &TriMesh, start: Option<u32>) -> Option<(Vec<u32>, f64)> {
-    let counts = boundary_edges(m);
-    let n = m.positions.len();
-    let mut adj: Vec<BTreeSet<u32>> = vec![BTreeSet::new(); n];
-    let mut on_b = vec![false; n];
-    for (e, c) in &counts {
-        adj[e[0] as usize].insert(e[1]);
-        adj[e[1] as usize].insert(e[0]);
-        if *c == 1 {
-            on_b[e[0] as usize] = true;
-            on_b[e[1] as usize] = true;
-        }
+/// Per-face ARAP weights of a (cut) piece mesh from its vertices' curves.
+type WeightsOf<'a> = dyn Fn(&TriMesh, &[Option<u32>]) -> Vec<f64> + 'a;
+
+impl Annulus<'_> {
+    /// The strip opened along bridge `b` (index in `mesh.bridges[k]`), lower end at `at`.
+    fn cut(&self, b: usize, at: f64, auto: bool) -> Option<Cut> {
+        let path: Vec<u32> = self.mesh.bridge_chains[self.k][b]
+            .iter()
+            .map(|g| self.local.get(g).copied())
+            .collect::<Option<_>>()?;
+        let length = path
+            .windows(2)
+            .map(|w| self.tm.positions[w[0] as usize].distance(self.tm.positions[w[1] as usize]))
+            .sum();
+        let (mut tm, mut gl, mut oc) = (self.tm.clone(), self.global.to_vec(), self.on_curve.to_vec());
+        cut_along(&mut tm, &mut gl, &mut oc, &path);
+        let w = (self.weights_of)(&tm, &oc);
+        let made = CutMade {
+            bridge: self.mesh.bridges[self.k][b],
+            at,
+            length,
+            compared: 1,
+            auto,
+        };
+        Some((tm, gl, oc, w, made))
     }
-    // label the boundary loops by flood fill along boundary edges
-    let mut label = vec![usize::MAX; n];
-    let mut loops = 0;
-    for s in 0..n {
-        if !on_b[s] || label[s] != usize::MAX {
-            continue;
+
+    /// Cut and flatten: along the bridge the option names, or ([`CutChoice::Auto`]) the best
+    /// of the evenly spaced bridges and of the bridges nearest the worst strain the best two
+    /// of those left — a cut through the most strained place relieves it. Candidates are
+    /// ranked by a short solve (flipped triangles, then max strain); the best
+    /// [`FULL_SOLVES`] are solved fully and the lowest max strain is kept.
+    fn open(&self, opts: &FlattenOptions) -> Result<(Cut, Flat), FlattenError> {
+        let sites = BridgeSites::of(self.mesh, self.k);
+        let none = || FlattenError::NotADisk("an annular strip that no bridge cuts open into a disk".into());
+        if let CutChoice::At(f) = opts.cut {
+            let (b, at) = sites.nearest(f).ok_or_else(none)?;
+            let c = self.cut(b, at, false).ok_or_else(none)?;
+            let flat = flatten_weighted(&c.0, None, c.3.clone(), opts)?;
+            return Ok((c, flat));
         }
-        let mut stack = vec![s];
-        label[s] = loops;
-        while let Some(v) = stack.pop() {
-            for &w in &adj[v] {
-                let e = [(v as u32).min(w), (v as u32).max(w)];
-                if counts.get(&e) == Some(&1) && label[w as usize] == usize::MAX {
-                    label[w as usize] = loops;
-                    stack.push(w as usize);
+        let screen = |c: &Cut| -> Option<Screened> {
+            let tm = &c.0;
+            let disk = tm.disk().ok()?;
+            let start = super::arap::tutte(tm, &disk.boundary).ok()?;
+            let s = super::arap::solve(tm, &start, &c.3, SCREEN_ITERATIONS, opts.tolerance).ok()?;
+            let d = super::metrics::distortion(tm, &disk, &s.uv);
+            let worst = (0..tm.faces.len()).max_by(|&x, &y| {
+                let m = |f: usize| d.principal[f][0].abs().max(d.principal[f][1].abs());
+                m(x).total_cmp(&m(y))
+            })?;
+            let f = tm.faces[worst];
+            let centroid = Point3::affine(&f.map(|v| tm.positions[v as usize]), &[1.0 / 3.0; 3]);
+            Some((d.flipped_triangles, d.max_abs, s.uv, centroid))
+        };
+        let n = opts.cut_candidates.max(1);
+        let mut tried: Vec<usize> = Vec::new();
+        for t in 0..n {
+            if let Some((b, _)) = sites.nearest(t as f64 / n as f64)
+                && !tried.contains(&b)
+            {
+                tried.push(b);
+            }
+        }
+        let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(b, sites.at[b], true)).collect();
+        let mut screened: Vec<Option<Screened>> = candidates.par_iter().map(screen).collect();
+        let rank = |screened: &[Option<Screened>]| {
+            let mut r: Vec<(usize, usize, f64)> = screened
+                .iter()
+                .enumerate()
+                .filter_map(|(i, s)| s.as_ref().map(|s| (i, s.0, s.1)))
+                .collect();
+            r.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.cmp(&b.0)));
+            r
+        };
+        // the bridges through the worst places of the two best
+        let mut targeted = Vec::new();
+        for (i, _, _) in rank(&screened).into_iter().take(FULL_SOLVES) {
+            if let Some(s) = &screened[i]
+                && let Some(b) = sites.nearest_point(self.mesh, self.k, s.3)
+                && !tried.contains(&b)
+            {
+                tried.push(b);
+                targeted.push(b);
+            }
+        }
+        let more: Vec<Cut> = targeted
+            .iter()
+            .filter_map(|&b| self.cut(b, sites.at[b], true))
+            .collect();
+        screened.extend(more.par_iter().map(screen).collect::<Vec<_>>());
+        candidates.extend(more);
+        let ranked: Vec<usize> = rank(&screened).into_iter().take(FULL_SOLVES).map(|r| r.0).collect();
+        if ranked.is_empty() {
+            return Err(none());
+        }
+        let solved: Vec<(usize, Result<Flat, FlattenError>)> = ranked
+            .par_iter()
+            .map(|&i| {
+                let c = &candidates[i];
+                let init = screened[i].as_ref().map(|s| s.2.clone());
+                (i, flatten_weighted(&c.0, init, c.3.clone(), opts))
+            })
+            .collect();
+        let mut best: Option<(usize, Flat)> = None;
+        let mut last_err = None;
+        for (i, r) in solved {
+            match r {
+                Ok(f)
+                    if best
+                        .as_ref()
+                        .is_none_or(|b| f.distortion.max_abs < b.1.distortion.max_abs) =>
+                {
+                    best = Some((i, f))
                 }
+                Ok(_) => {}
+                Err(e) => last_err = Some(e),
             }
         }
-        loops += 1;
+        let Some((i, f)) = best else {
+            return Err(last_err.unwrap_or_else(none));
+        };
+        let compared = candidates.len();
+        let mut c = candidates.swap_remove(i);
+        c.4.compared = compared;
+        Ok((c, f))
     }
-    if loops != 2 {
-        return None;
-    }
-    // Dijkstra from loop 0; intermediate vertices must be interior
-    #[derive(PartialEq)]
-    struct Item(f64, usize);
-    impl Eq for Item {}
-    impl PartialOrd for Item {
-        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(o))
+}
+
+/// Where the bridges of one strip lie: the lower end's fraction of the lower contour's length
+/// (by the samples' chords) and the 3D length of each bridge's chain.
+struct BridgeSites {
+    at: Vec<f64>,
+    length: Vec<f64>,
+}
+
+impl BridgeSites {
+    fn of(mesh: &Mesh, k: usize) -> BridgeSites {
+        let c = k as u32;
+        let samples: Vec<Point3> = (0u32..)
+            .map_while(|i| mesh.corners.get(&(c, i)).map(|&v| mesh.positions[v as usize]))
+            .collect();
+        let mut frac = vec![0.0; samples.len()];
+        let mut total = 0.0;
+        for i in 0..samples.len() {
+            frac[i] = total;
+            total += samples[i].distance(samples[(i + 1) % samples.len()]);
+        }
+        let frac_of = |i: u32| {
+            frac.get(i as usize)
+                .map_or(0.0, |a| if total > 0.0 { a / total } else { 0.0 })
+        };
+        BridgeSites {
+            at: mesh.bridges[k].iter().map(|&(i, _)| frac_of(i)).collect(),
+            length: mesh.bridge_chains[k]
+                .iter()
+                .map(|ch| {
+                    ch.windows(2)
+                        .map(|w| mesh.positions[w[0] as usize].distance(mesh.positions[w[1] as usize]))
+                        .sum()
+                })
+                .collect(),
         }
     }
-    impl Ord for Item {
-        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-            o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-        }
+
+    /// The bridge whose lower end is nearest fraction `target` (around the closed contour),
+    /// ties to the shorter bridge and then the lower index; with its fraction.
+    fn nearest(&self, target: f64) -> Option<(usize, f64)> {
+        (0..self.at.len())
+            .map(|b| {
+                let d = (self.at[b] - target).rem_euclid(1.0);
+                (d.min(1.0 - d), self.length[b], b)
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)))
+            .map(|x| (x.2, self.at[x.2]))
     }
-    let mut dist = vec![f64::INFINITY; n];
-    let mut prev = vec![usize::MAX; n];
-    let mut heap = BinaryHeap::new();
-    // the loop the start vertex is on becomes loop 0
-    if let Some(s0) = start
-        && label[s0 as usize] == 1
-    {
-        for l in label.iter_mut() {
-            *l = match *l {
-                0 => 1,
-                1 => 0,
-                o => o,
-            };
-        }
+
+    /// The bridge whose chain passes nearest point `p` (by its vertices), ties to the lower index.
+    fn nearest_point(&self, mesh: &Mesh, k: usize, p: Point3) -> Option<usize> {
+        mesh.bridge_chains[k]
+            .iter()
+            .enumerate()
+            .map(|(b, ch)| {
+                let d = ch
+                    .iter()
+                    .map(|&v| mesh.positions[v as usize].distance(p))
+                    .fold(f64::INFINITY, f64::min);
+                (d, b)
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
+            .map(|x| x.1)
     }
-    for v in 0..n {
-        if label[v] == 0 && start.is_none_or(|s0| s0 as usize == v) {
-            dist[v] = 0.0;
-            heap.push(Item(0.0, v));
-        }
-    }
-    let mut best: Option<(f64, usize)> = None;
-    while let Some(Item(d, v)) = heap.pop() {
-        if d > dist[v] {
-            continue;
-        }
-        if label[v] == 1 {
-            best = Some((d, v));
-            break;
-        }
-        if label[v] == 0 && d > 0.0 {
-            continue;
-        }
-        for &w in &adj[v] {
-            let w = w as usize;
-            let e = [(v as u32).min(w as u32), (v as u32).max(w as u32)];
-            if counts[&e] == 1 || label[w] == 0 {
-                continue; // along a boundary, or back to the start loop
-            }
-            let nd = d + m.positions[v].distance(m.positions[w]);
-            if nd < dist[w] {
-                dist[w] = nd;
-                prev[w] = v;
-                heap.push(Item(nd, w));
-            }
-        }
-    }
-    let (len, end) = best?;
-    let mut path = vec![end as u32];
-    let mut v = end;
-    while prev[v] != usize::MAX {
-        v = prev[v];
-        path.push(v as u32);
-    }
-    path.reverse();
-    Some((path, len))
 }
 
 /// Duplicate the path's vertices for the faces on its left, so the annulus opens into a disk.

@@ -81,6 +81,9 @@ pub struct Piece {
     pub seam_mismatch: Option<f64>,
     /// 3D length of the cut that opened an annular strip (0 when none was needed).
     pub cut_length: f64,
+    /// The bridge an annular strip was cut open along (absent when none was needed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cut: Option<Cut>,
     /// Rulings (bending lines) kept on the piece.
     pub rulings: usize,
     /// Largest distance of the piece's mesh from the G1 surface (face centroids), model unit.
@@ -111,6 +114,22 @@ pub struct Check {
     pub rms: f64,
     /// |check max − solver max|.
     pub max_abs_difference: f64,
+}
+
+/// Where an annular strip was cut open: along one bridge (a ruling) between its contours.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct Cut {
+    /// The bridge's sample on the lower contour (index in `curves[K].samples`).
+    pub lower_sample: u32,
+    /// The bridge's sample on the upper contour.
+    pub upper_sample: u32,
+    /// Its lower end as a fraction of the lower contour's length from the first sample.
+    pub at: f64,
+    /// `auto` (the lowest max strain of `compared` evenly spaced bridges) or `option`
+    /// (the fraction given with `--cut`).
+    pub chosen: String,
+    /// How many bridges were compared.
+    pub compared: usize,
 }
 
 /// What physics allows (see `flatten::floor`).
@@ -181,6 +200,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
         faces,
         seam_mismatch: None,
         cut_length: 0.0,
+        cut: None,
         rulings: 0,
         surface_deviation_max: None,
         floor: None,

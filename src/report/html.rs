@@ -135,6 +135,10 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
                 pct(p.strain.max_compression),
                 pct(p.strain.rms),
                 p.seam_mismatch.map(pct).unwrap_or_else(|| "—".into()),
+                p.cut
+                    .as_ref()
+                    .map(|c| format!("{} → {} ({})", c.lower_sample, c.upper_sample, e(&c.chosen)))
+                    .unwrap_or_else(|| "—".into()),
                 floor,
                 over,
                 bad(p.flipped_triangles),

@@ -25,6 +25,8 @@ pub struct Report {
     pub skin: SkinReport,
     /// Per curve.
     pub curves: Vec<CurveReport>,
+    /// How the strips were flattened.
+    pub flatten: FlattenSettings,
     /// The flattened pattern pieces, one per strip.
     pub pieces: Vec<super::flatten::Piece>,
     /// The files written for the job, in writing order (report.json, written last, is not listed).
@@ -33,6 +35,29 @@ pub struct Report {
     pub timings_ms: BTreeMap<String, f64>,
     /// Warnings from reading.
     pub warnings: Vec<String>,
+}
+
+/// The flattening options of a job.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct FlattenSettings {
+    /// l2 or minimax.
+    pub objective: String,
+    /// auto, or the fraction of the lower contour's length where annular strips are cut.
+    pub cut: String,
+}
+
+impl FlattenSettings {
+    /// The report's view of `o`.
+    pub fn of(o: &crate::flatten::FlattenOptions) -> FlattenSettings {
+        use crate::flatten::CutChoice;
+        FlattenSettings {
+            objective: o.objective.name().into(),
+            cut: match o.cut {
+                CutChoice::Auto => "auto".into(),
+                CutChoice::At(f) => format!("{f}"),
+            },
+        }
+    }
 }
 
 /// One output file.
@@ -138,13 +163,15 @@ pub struct CurveReport {
     pub length: f64,
 }
 
-/// The input as given: its name and bytes.
+/// The input as given: its name and bytes, and how it was flattened.
 #[derive(Clone, Copy, Debug)]
 pub struct JobInput<'a> {
     /// File name as given.
     pub file: &'a str,
     /// Its bytes.
     pub bytes: &'a [u8],
+    /// The flattening options in force.
+    pub flatten: &'a crate::flatten::FlattenOptions,
 }
 
 /// Build the report (lengths converted to the model's unit, figures rounded to fixed decimals).
@@ -209,6 +236,7 @@ pub fn build(
                 length: round(c.length() * to_unit, 6),
             })
             .collect(),
+        flatten: FlattenSettings::of(input.flatten),
         pieces: pieces_report(pieces, figures, to_unit),
         outputs: Vec::new(),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
@@ -232,7 +260,16 @@ fn pieces_report(pieces: &[StripPiece], figures: &[PieceFigures], to_unit: f64) 
             );
             let g = &f.geometry;
             entry.seam_mismatch = Some(round(f.seam_mismatch, 9));
-            entry.cut_length = round(p.cut_length * to_unit, 6);
+            if let Some(c) = &p.cut {
+                entry.cut_length = round(c.length * to_unit, 6);
+                entry.cut = Some(super::flatten::Cut {
+                    lower_sample: c.bridge.0,
+                    upper_sample: c.bridge.1,
+                    at: round(c.at, 6),
+                    chosen: if c.auto { "auto" } else { "option" }.into(),
+                    compared: c.compared,
+                });
+            }
             entry.rulings = p.rulings.len();
             entry.surface_deviation_max = Some(round(g.surface_deviation * to_unit, 9));
             entry.floor = Some(super::flatten::Floor {

@@ -35,6 +35,9 @@ pub struct Mesh {
     pub corners: std::collections::BTreeMap<(u32, u32), u32>,
     /// The bridges (rulings) of each strip as (lower sample, upper sample), in path order.
     pub bridges: Vec<Vec<(u32, u32)>>,
+    /// Each bridge's mesh vertices from its lower corner to its upper corner (parallel to
+    /// `bridges`): the edge chain an annular strip can be cut open along.
+    pub bridge_chains: Vec<Vec<Vec<u32>>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -78,6 +81,7 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         on_curve: Vec::new(),
         corners: std::collections::BTreeMap::new(),
         bridges: Vec::new(),
+        bridge_chains: Vec::new(),
     };
     for (k, path) in s.paths.iter().enumerate() {
         let (m, n) = (lat.count(k), lat.count(k + 1));
@@ -127,7 +131,18 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         if lat.closed() {
             bridges.pop(); // a closed path ends on the bridge it started from
         }
+        let chains = bridges
+            .iter()
+            .map(|&(i, j)| {
+                let inner = (1..r).map(|s| index[&Key::Bridge(k as u32, i, j, s as u32)]);
+                std::iter::once(mesh.corners[&(k as u32, i)])
+                    .chain(inner)
+                    .chain(std::iter::once(mesh.corners[&(k as u32 + 1, j)]))
+                    .collect()
+            })
+            .collect();
         mesh.bridges.push(bridges);
+        mesh.bridge_chains.push(chains);
         mesh.face_params.push(params);
     }
     mesh

@@ -46,14 +46,19 @@ pub fn fmt(f: Format) -> ReadOptions {
 /// Run the whole pipeline on a bundled example (the files it names, such as a wing's airfoils,
 /// resolve beside it).
 pub fn process_example(file: &str) -> flatloft::pipeline::JobOutput {
-    use flatloft::pipeline::{self, NoClock, PipelineConfig};
+    process_example_with(file, &flatloft::pipeline::PipelineConfig::default())
+}
+
+/// [`process_example`] with other options.
+pub fn process_example_with(file: &str, cfg: &flatloft::pipeline::PipelineConfig) -> flatloft::pipeline::JobOutput {
+    use flatloft::pipeline::{self, NoClock};
     let path = root().join("watch/examples").join(file);
     let bytes = std::fs::read(&path).unwrap();
     pipeline::process(
         &bytes,
         &Source::new(file),
         &mut FsIncludes::beside(&path, 1 << 26),
-        &PipelineConfig::default(),
+        cfg,
         &mut NoClock,
     )
     .unwrap()

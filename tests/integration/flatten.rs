@@ -166,6 +166,43 @@ fn skinned_developable_examples_flatten_without_strain() {
 }
 
 #[test]
+fn annular_strips_are_cut_along_a_bridge_where_the_option_says() {
+    use flatloft::flatten::CutChoice;
+    let auto = crate::common::process_example("duct.obj");
+    for p in &auto.report.pieces {
+        let c = p.cut.as_ref().expect("a duct's strips are annular");
+        // four evenly spaced, and up to two more through the worst places they leave
+        assert_eq!(c.chosen, "auto", "{}", p.id);
+        assert!((4..=6).contains(&c.compared), "{}: {}", p.id, c.compared);
+        assert!(p.cut_length > 0.0);
+    }
+    let curves = &auto.report.curves;
+    for f in [0.0, 0.37] {
+        let mut cfg = flatloft::pipeline::PipelineConfig::default();
+        cfg.flatten.cut = CutChoice::At(f);
+        let out = crate::common::process_example_with("duct.obj", &cfg);
+        assert_eq!(out.report.flatten.cut, format!("{f}"));
+        for (k, p) in out.report.pieces.iter().enumerate() {
+            let c = p.cut.as_ref().unwrap();
+            assert_eq!((c.chosen.as_str(), c.compared), ("option", 1), "{}", p.id);
+            // the nearest sample of the lower contour: within one sample spacing of f
+            let spacing = 1.0 / curves[k].samples as f64;
+            let off = (c.at - f).rem_euclid(1.0).min((f - c.at).rem_euclid(1.0));
+            assert!(off <= spacing, "{}: cut at {} for {f}", p.id, c.at);
+            assert!((c.lower_sample as usize) < curves[k].samples);
+            assert!((c.upper_sample as usize) < curves[k + 1].samples);
+            assert_eq!((p.flipped_triangles, p.boundary_self_intersections), (0, 0));
+        }
+    }
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_flatloft"))
+        .args(["run", "--cut", "1.5", "x.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("0 <= f < 1"));
+}
+
+#[test]
 fn every_example_flattens_into_cuttable_pieces_with_vt() {
     let dir = tempfile::tempdir().unwrap();
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_flatloft"))
