@@ -87,49 +87,63 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
-/// Offset a counter-clockwise polygon outward by `d` ≥ 0: each edge moves out along its
-/// normal; consecutive offset edges meet at their intersection (mitre), cut off by a bevel
-/// where the mitre would reach farther than 2d (sharp convex corners). Concave corners meet
-/// at the intersection, which trims the overlap. Points closer than 1e-9·d apart are merged.
+/// Offset a counter-clockwise polygon outward by `d` ≥ 0: the boundary of its Minkowski sum
+/// with a disk of radius `d`, with mitre joins, bevelled at corners sharper than 60° (where a
+/// mitre would reach farther than 2d). i_overlay's outline (exact on its i64 grid) resolves
+/// the overlaps that concave stretches of short edges produce, so the result is simple; a
+/// notch narrower than 2d closes over. The outer contour is returned, counter-clockwise.
 pub fn offset_outward(p: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
-    let n = p.len();
-    if d <= 0.0 || n < 3 {
+    use i_overlay::mesh::float::outline::offset::OutlineOffset;
+    use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
+    if d <= 0.0 || p.len() < 3 {
         return p.to_vec();
     }
-    // drop repeated points so that every edge has a direction
-    let mut q: Vec<[f64; 2]> = Vec::with_capacity(n);
-    for &v in p {
-        if q.last().is_none_or(|&l| dist(l, v) > 1e-12) {
-            q.push(v);
+    let style = OutlineStyle::new(d).line_join(LineJoin::Miter(std::f64::consts::FRAC_PI_3));
+    let shapes = p.to_vec().outline_as::<i64>(&style);
+    let mut outer = shapes
+        .into_iter()
+        .filter_map(|s| s.into_iter().next())
+        .max_by(|a, b| signed_area(a).abs().total_cmp(&signed_area(b).abs()))
+        .unwrap_or_else(|| p.to_vec());
+    if signed_area(&outer) < 0.0 {
+        outer.reverse();
+    }
+    // the outline bevels near-straight turns (two points a fraction of a millimetre apart
+    // where a mitre has one): drop the points that lie on their neighbours' chord
+    simplify_closed(&outer, OFFSET_TOLERANCE_MM)
+}
+
+/// Largest distance a point of an offset cut line may be dropped from (mm): well below a
+/// cutting table's resolution.
+pub const OFFSET_TOLERANCE_MM: f64 = 0.005;
+
+/// Drop, in one pass, each vertex of a closed polygon that lies within `tol` of the chord
+/// from the last kept vertex to the next one; corners and curvature stay.
+fn simplify_closed(p: &[[f64; 2]], tol: f64) -> Vec<[f64; 2]> {
+    let n = p.len();
+    if n < 4 {
+        return p.to_vec();
+    }
+    let mut kept = vec![p[0]];
+    for i in 1..n {
+        let (a, b) = (*kept.last().expect("non-empty"), p[(i + 1) % n]);
+        if distance_to_segment(p[i], a, b) >= tol {
+            kept.push(p[i]);
         }
     }
-    while q.len() > 1 && dist(q[0], *q.last().expect("non-empty")) <= 1e-12 {
-        q.pop();
-    }
-    let n = q.len();
-    let normal = |i: usize| {
-        let (a, b) = (q[i], q[(i + 1) % n]);
-        let l = dist(a, b);
-        // outward of a counter-clockwise polygon is to the right of the edge
-        [(b[1] - a[1]) / l, -(b[0] - a[0]) / l]
+    if kept.len() < 3 { p.to_vec() } else { kept }
+}
+
+/// Distance from `x` to segment `a`–`b`.
+fn distance_to_segment(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if l2 > 0.0 {
+        (((x[0] - a[0]) * ab[0] + (x[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
     };
-    let mut out = Vec::with_capacity(n + 8);
-    for (i, &v) in q.iter().enumerate() {
-        let (np, nn) = (normal((i + n - 1) % n), normal(i));
-        let cos = (np[0] * nn[0] + np[1] * nn[1]).clamp(-1.0, 1.0);
-        let cross = np[0] * nn[1] - np[1] * nn[0];
-        // mitre point: v + d (np + nn) / (1 + cos)
-        let mitre_len = d * (2.0 / (1.0 + cos)).sqrt();
-        if cross > 0.0 && mitre_len > 2.0 * d {
-            // sharp convex corner: bevel
-            out.push([v[0] + d * np[0], v[1] + d * np[1]]);
-            out.push([v[0] + d * nn[0], v[1] + d * nn[1]]);
-        } else {
-            let k = d / (1.0 + cos).max(1e-12);
-            out.push([v[0] + k * (np[0] + nn[0]), v[1] + k * (np[1] + nn[1])]);
-        }
-    }
-    out
+    dist(x, [a[0] + t * ab[0], a[1] + t * ab[1]])
 }
 
 /// Count properly crossing pairs of edges of a closed polygon.
@@ -142,17 +156,7 @@ pub fn self_crossings(p: &[[f64; 2]]) -> usize {
 fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
     let n = p.len();
     (0..n)
-        .map(|i| {
-            let (a, b) = (p[i], p[(i + 1) % n]);
-            let ab = [b[0] - a[0], b[1] - a[1]];
-            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-            let t = if l2 > 0.0 {
-                (((x[0] - a[0]) * ab[0] + (x[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            dist(x, [a[0] + t * ab[0], a[1] + t * ab[1]])
-        })
+        .map(|i| distance_to_segment(x, p[i], p[(i + 1) % n]))
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -324,8 +328,35 @@ mod tests {
     fn sharp_corners_are_bevelled() {
         let spike = [[0.0, 0.0], [100.0, 0.0], [0.0, 5.0]];
         let o = offset_outward(&spike, 2.0);
-        assert_eq!(o.len(), 4, "the 3° tip is bevelled: {o:?}");
-        assert!(o.iter().all(|p| p[0] < 104.0));
+        assert!(o.iter().all(|p| p[0] < 104.0), "the 3° tip is bevelled: {o:?}");
+        assert!(o.iter().any(|p| p[0] > 100.0));
+        assert_eq!(self_crossings(&o), 0);
+    }
+
+    #[test]
+    fn a_concave_stretch_of_short_edges_offsets_to_a_simple_outline() {
+        // a 200 × 30 band whose lower side dents upward in a 6-wide, 8-deep notch drawn with
+        // 0.5-long edges, offset by 10: vertex mitres would cross there; the outline must not
+        let mut p: Vec<[f64; 2]> = Vec::new();
+        for i in 0..=400 {
+            let x = i as f64 * 0.5;
+            let dent = if (97.0..=103.0).contains(&x) {
+                8.0 * (1.0 - ((x - 100.0) / 3.0).powi(2))
+            } else {
+                0.0
+            };
+            p.push([x, dent]);
+        }
+        p.push([200.0, 30.0]);
+        p.push([0.0, 30.0]);
+        assert!(signed_area(&p) > 0.0);
+        let o = offset_outward(&p, 10.0);
+        assert_eq!(self_crossings(&o), 0);
+        assert!(signed_area(&o) > signed_area(&p) + 0.8 * 10.0 * perimeter(&p));
+        // every offset point is at least the allowance from the band (to the grid's precision)
+        for &x in &o {
+            assert!(distance_to_polygon(x, &p) > 10.0 - 1e-6, "{x:?}");
+        }
     }
 
     #[test]
