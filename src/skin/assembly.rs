@@ -3,6 +3,7 @@
 
 use crate::geom::{Point3, Vec3};
 
+use super::curvature::{EdgeQuad, gauss_bonnet_with};
 use super::curve::SmoothCurve;
 use super::patch::{Corner, Edge, Patch};
 use super::sampling::Sample;
@@ -53,6 +54,25 @@ impl StripPath {
             .collect()
     }
 
+    /// The one representation of a closed strip's tiling (`m` samples on the lower curve):
+    /// several start bridges describe the same triangles when the path begins or ends with a
+    /// fan of A triangles at q₀; start at the first bridge of that fan, with the start row
+    /// reduced mod m. Open paths are returned as they are.
+    pub fn canonical_closed(mut self, m: usize) -> StripPath {
+        let ends_at_q0 =
+            |p: &StripPath| p.steps.last() == Some(&Step::A) && p.steps.iter().filter(|&&s| s == Step::B).count() > 0;
+        let mut turns = 0;
+        while ends_at_q0(&self) && turns < m {
+            // the last triangle is (start + m − 1, n) → (start + m, n), a fan triangle at q_n ≡ q₀
+            self.steps.pop();
+            self.steps.insert(0, Step::A);
+            self.start.0 = (self.start.0 + m - 1) % m;
+            turns += 1;
+        }
+        self.start.0 %= m;
+        self
+    }
+
     /// The bridges (nodes) in path order, first and last included.
     pub fn bridges(&self) -> Vec<(usize, usize)> {
         let (mut i, mut j) = self.start;
@@ -79,6 +99,9 @@ pub struct Lattice {
     pub unwrapped: Vec<Vec<f64>>,
     /// Curves where the strips on either side meet at an angle (G0, not G1).
     pub creases: Vec<bool>,
+    /// Per curve, per contour edge (sample i → i + 1): its quadrature forward and backward,
+    /// computed once (it depends only on the curve and the two samples, not on normals).
+    quad: Vec<Vec<(EdgeQuad, EdgeQuad)>>,
 }
 
 impl Lattice {
@@ -100,11 +123,62 @@ impl Lattice {
             })
             .collect();
         let creases = vec![false; curves.len()];
-        Lattice {
+        let mut lat = Lattice {
             curves,
             samples,
             unwrapped,
             creases,
+            quad: Vec::new(),
+        };
+        lat.quad = (0..lat.len())
+            .map(|c| {
+                let n = lat.count(c);
+                let edges = if lat.closed() { n } else { n.saturating_sub(1) };
+                (0..edges)
+                    .map(|i| {
+                        let corner = |x: usize| Corner {
+                            p: lat.p(c, x),
+                            n: Vec3::ZERO,
+                        };
+                        let e = Edge::Contour {
+                            curve: &lat.curves[c],
+                            u0: lat.u(c, i),
+                            u1: lat.u(c, i + 1),
+                            a: corner(i),
+                            b: corner(i + 1),
+                        };
+                        let back = Edge::Contour {
+                            curve: &lat.curves[c],
+                            u0: lat.u(c, i + 1),
+                            u1: lat.u(c, i),
+                            a: corner(i + 1),
+                            b: corner(i),
+                        };
+                        (EdgeQuad::of(&e), EdgeQuad::of(&back))
+                    })
+                    .collect()
+            })
+            .collect();
+        lat
+    }
+
+    /// The quadrature of contour edge `i → i + 1` (unwrapped `i`) of curve `c`, forward.
+    pub fn contour_quad(&self, c: usize, i: usize) -> &EdgeQuad {
+        &self.quad[c][i % self.quad[c].len()].0
+    }
+
+    /// `∫∫ K dA` of triangle `t` of strip `k` with the given corner normals (as
+    /// [`Lattice::patch_with`]), by Gauss–Bonnet with the cached contour-edge quadrature.
+    pub fn gauss_bonnet(&self, k: usize, t: Tri, normals: [Vec3; 3]) -> f64 {
+        let p = self.patch_with(k, t, normals);
+        match t.step {
+            // E2 = p_i → p_{i+1} on curve k
+            Step::A => gauss_bonnet_with(&p, Some((2, self.contour_quad(k, t.i)))),
+            // E0 = q_{j+1} → q_j on curve k + 1, backwards
+            Step::B => {
+                let e = &self.quad[k + 1][t.j % self.quad[k + 1].len()].1;
+                gauss_bonnet_with(&p, Some((0, e)))
+            }
         }
     }
 
@@ -151,12 +225,17 @@ impl Lattice {
     /// on the lower and `nu` on the upper curve. Vertices run counter-clockwise about the
     /// normals `t × d` (curve direction × towards the upper curve).
     pub fn patch<'a>(&'a self, k: usize, t: Tri, nl: &[Vec3], nu: &[Vec3]) -> Patch<'a> {
+        self.patch_with(k, t, self.corner_normals(k, t, nl, nu))
+    }
+
+    /// The normals at the corners V0, V1, V2 of triangle `t` of strip `k` from per-sample
+    /// normals `nl` (lower curve) and `nu` (upper curve).
+    pub fn corner_normals(&self, k: usize, t: Tri, nl: &[Vec3], nu: &[Vec3]) -> [Vec3; 3] {
         let (m, n) = (self.count(k), self.count(k + 1));
-        let normals = match t.step {
+        match t.step {
             Step::A => [nl[t.i % m], nl[(t.i + 1) % m], nu[t.j % n]],
             Step::B => [nl[t.i % m], nu[(t.j + 1) % n], nu[t.j % n]],
-        };
-        self.patch_with(k, t, normals)
+        }
     }
 
     /// The patch of triangle `t` in strip `k` with the given normals at its corners V0, V1, V2

@@ -10,9 +10,9 @@
 //!    barycentric grid, summed solid angles `Ω(a,b,c) = 2·atan2(a·(b×c), 1 + a·b + b·c + c·a)`
 //!    (Van Oosterom & Strackee 1983).
 
-use crate::geom::{V3, Vec3};
+use crate::geom::Vec3;
 
-use super::patch::{Edge, Patch, fence_with};
+use super::patch::{Edge, Patch};
 
 /// Gauss–Legendre nodes and weights on [0, 1], 8 points.
 const GL8: [(f64, f64); 8] = {
@@ -40,37 +40,82 @@ const GL8: [(f64, f64); 8] = {
     ]
 };
 
-/// `∫ κ_g ds` along an edge in its direction, against its fence.
-pub fn edge_geodesic_curvature(e: &Edge) -> f64 {
-    // contour edges: integrate piece by piece between the spline's knots (C'' jumps there)
-    let mut breaks = vec![0.0, 1.0];
-    if let Edge::Contour { u0, u1, .. } = *e {
-        let (lo, hi) = (u0.min(u1), u0.max(u1));
-        let mut k = lo.floor() + 1.0;
-        while k < hi {
-            breaks.push((k - u0) / (u1 - u0));
-            k += 1.0;
+/// Quadrature of an edge in its direction: nodes `(t, weight, C'(t), C''(t))` of 8-point
+/// Gauss–Legendre on each piece between the spline's knots (C'' jumps there), and the
+/// derivatives at the two ends. A contour edge's quadrature depends only on the curve and
+/// its two samples, so the lattice computes it once per edge ([`super::assembly::Lattice`]).
+#[derive(Clone, Debug)]
+pub struct EdgeQuad {
+    nodes: Vec<(f64, f64, Vec3, Vec3)>,
+    /// C'(0) and C'(1).
+    pub ends: (Vec3, Vec3),
+}
+
+impl EdgeQuad {
+    /// The quadrature of edge `e`.
+    pub fn of(e: &Edge) -> EdgeQuad {
+        let mut breaks = vec![0.0, 1.0];
+        if let Edge::Contour { u0, u1, .. } = *e {
+            let (lo, hi) = (u0.min(u1), u0.max(u1));
+            let mut k = lo.floor() + 1.0;
+            while k < hi {
+                breaks.push((k - u0) / (u1 - u0));
+                k += 1.0;
+            }
+            breaks.sort_by(f64::total_cmp);
         }
-        breaks.sort_by(f64::total_cmp);
-    }
-    let (c0, c1) = e.fence_ends();
-    let mut sum = 0.0;
-    for w in breaks.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        if b - a <= 0.0 {
-            continue;
-        }
-        for (x, wt) in GL8 {
-            let t = a + (b - a) * x;
-            let (_, d1, d2) = e.derivs(t);
-            let n = fence_with(c0, c1, t, V3::<f64>::cst(d1)).val();
-            let l2 = d1.length_squared();
-            if l2 > 0.0 {
-                sum += wt * (b - a) * d1.cross(d2).dot(n) / l2;
+        let mut nodes = Vec::with_capacity(8 * (breaks.len() - 1));
+        for w in breaks.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if b - a <= 0.0 {
+                continue;
+            }
+            for (x, wt) in GL8 {
+                let t = a + (b - a) * x;
+                let (_, d1, d2) = e.derivs(t);
+                nodes.push((t, wt * (b - a), d1, d2));
             }
         }
+        EdgeQuad {
+            nodes,
+            ends: (e.derivs(0.0).1, e.derivs(1.0).1),
+        }
     }
-    sum
+
+    /// The same edge traversed the other way (t → 1 − t: C' changes sign, C'' does not).
+    pub fn reversed(&self) -> EdgeQuad {
+        EdgeQuad {
+            nodes: self
+                .nodes
+                .iter()
+                .rev()
+                .map(|&(t, w, d1, d2)| (1.0 - t, w, -d1, d2))
+                .collect(),
+            ends: (-self.ends.1, -self.ends.0),
+        }
+    }
+
+    /// `∫ κ_g ds` against the fence of end normals `n0`, `n1`:
+    /// `κ_g ds = ((C' × C'')·N / |C'|²) dt`, `N = normalize(C' × [c0 (1 − t) + c1 t])`,
+    /// `c0 = n0 × C'(0)`, `c1 = n1 × C'(1)`.
+    pub fn geodesic_curvature(&self, n0: Vec3, n1: Vec3) -> f64 {
+        let (c0, c1) = (n0.cross(self.ends.0), n1.cross(self.ends.1));
+        let mut sum = 0.0;
+        for &(t, w, d1, d2) in &self.nodes {
+            let n = d1.cross(c0 * (1.0 - t) + c1 * t).normalize();
+            let l2 = d1.length_squared();
+            if l2 > 0.0 {
+                sum += w * d1.cross(d2).dot(n) / l2;
+            }
+        }
+        sum
+    }
+}
+
+/// `∫ κ_g ds` along an edge in its direction, against its fence.
+pub fn edge_geodesic_curvature(e: &Edge) -> f64 {
+    let (a, b) = e.ends();
+    EdgeQuad::of(e).geodesic_curvature(a.n, b.n)
 }
 
 /// Interior angle at a corner between the outgoing edge direction `out` and the direction of
@@ -86,13 +131,28 @@ pub fn edge_end_tangents(e: &Edge) -> (Vec3, Vec3) {
 
 /// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
 pub fn gauss_bonnet(p: &Patch) -> f64 {
+    gauss_bonnet_with(p, None)
+}
+
+/// [`gauss_bonnet`], with the quadrature of edge slot `known.0` given (`known.1`, in that
+/// edge's direction) instead of computed.
+pub fn gauss_bonnet_with(p: &Patch, known: Option<(usize, &EdgeQuad)>) -> f64 {
     // boundary V0 → V1 (E2), V1 → V2 (E0), V2 → V0 (E1)
     let order = [2usize, 0, 1];
     let mut kg = 0.0;
     let mut tangents = [(Vec3::ZERO, Vec3::ZERO); 3];
     for (slot, &e) in order.iter().enumerate() {
-        kg += edge_geodesic_curvature(&p.edges[e]);
-        tangents[slot] = edge_end_tangents(&p.edges[e]);
+        let (a, b) = p.edges[e].ends();
+        let own;
+        let q = match known {
+            Some((k, q)) if k == e => q,
+            _ => {
+                own = EdgeQuad::of(&p.edges[e]);
+                &own
+            }
+        };
+        kg += q.geodesic_curvature(a.n, b.n);
+        tangents[slot] = q.ends;
     }
     // corner V_c: leaving along boundary edge c, arriving from boundary edge c − 1
     let mut theta = 0.0;
@@ -161,6 +221,37 @@ mod tests {
         let (signed, abs) = gauss_image(&patch, 24);
         assert!((signed - FRAC_PI_2).abs() < 5e-3, "{signed}");
         assert!((abs - FRAC_PI_2).abs() < 5e-3, "{abs}");
+    }
+
+    #[test]
+    fn cached_quadrature_equals_the_fence_formula_both_ways() {
+        use crate::geom::V3;
+        use crate::skin::patch::fence_with;
+        // ∫κ_g by the fence of the patch module (jets), node by node, against EdgeQuad
+        let (a, b) = (
+            corner(Vec3::new(1.0, 0.1, 0.0)),
+            Corner {
+                p: Point3::new(0.2, 1.0, 0.4),
+                n: Vec3::new(0.1, 0.9, 0.3).normalize(),
+            },
+        );
+        for e in [Edge::bridge(a, b), Edge::bridge(b, a)] {
+            let (c0, c1) = e.fence_ends();
+            let mut direct = 0.0;
+            for (x, w) in GL8 {
+                let (_, d1, d2) = e.derivs(x);
+                let n = fence_with(c0, c1, x, V3::<f64>::cst(d1)).val();
+                direct += w * d1.cross(d2).dot(n) / d1.length_squared();
+            }
+            let q = EdgeQuad::of(&e);
+            assert!((q.geodesic_curvature(e.ends().0.n, e.ends().1.n) - direct).abs() < 1e-14);
+        }
+        // reversing the quadrature is traversing the edge the other way
+        let (f, r) = (Edge::bridge(a, b), Edge::bridge(b, a));
+        let (qf, qr) = (EdgeQuad::of(&f), EdgeQuad::of(&r));
+        let flipped = qf.reversed();
+        assert!((flipped.geodesic_curvature(b.n, a.n) - qr.geodesic_curvature(b.n, a.n)).abs() < 1e-12);
+        assert!((flipped.ends.0 + qf.ends.1).length() < 1e-15);
     }
 
     #[test]

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use crate::geom::Vec3;
 
 use super::assembly::{Lattice, Step, StripPath, Tri};
-use super::curvature::{corner_angle, edge_end_tangents, edge_geodesic_curvature, gauss_bonnet};
+use super::curvature::{corner_angle, edge_end_tangents, edge_geodesic_curvature};
 use super::frames;
 use super::patch::{Corner, Edge};
 
@@ -117,16 +117,10 @@ impl StripCosts {
             let edges = if closed { count } else { count - 1 };
             (0..edges)
                 .map(|i| {
-                    let e = Edge::Contour {
-                        curve: &lat.curves[c],
-                        u0: lat.u(c, i),
-                        u1: lat.u(c, i + 1),
-                        a: corner(i),
-                        b: corner(i + 1),
-                    };
-                    let (t0, t1) = edge_end_tangents(&e);
+                    let q = lat.contour_quad(c, i);
+                    let (t0, t1) = q.ends;
                     (
-                        edge_geodesic_curvature(&e),
+                        q.geodesic_curvature(corner(i).n, corner(i + 1).n),
                         t0.normalize_or_zero(),
                         t1.normalize_or_zero(),
                     )
@@ -223,7 +217,7 @@ impl StripCosts {
             (Some(x), Some(y)) => (x + y).try_normalize(),
             (x, y) => x.or(y),
         };
-        let cost_of = |t: Tri, normals: [Vec3; 3]| gauss_bonnet(&lat.patch_with(k, t, normals));
+        let cost_of = |t: Tri, normals: [Vec3; 3]| lat.gauss_bonnet(k, t, normals);
         // inadmissible candidates carry the fold penalty anyway: skip their quadrature
         let a: Vec<f64> = (0..rows_a * n)
             .into_par_iter()
@@ -479,7 +473,7 @@ pub fn dp(costs: &StripCosts) -> (f64, StripPath) {
         stack.push(((a, va), (r, vr.clone())));
         stack.push(((r, vr), (b, vb)));
     }
-    best
+    (best.0, best.1.canonical_closed(m))
 }
 
 /// The closed-strip optimum by trying every start row in full (O(m² n)), for testing [`dp`].
@@ -492,7 +486,8 @@ pub fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
             best = Some(cand);
         }
     }
-    best.expect("m ≥ 3 start rows")
+    let (c, p) = best.expect("m ≥ 3 start rows");
+    (c, p.canonical_closed(m))
 }
 
 /// Every monotone path of an open strip (for testing the DP): C(m+n−2, m−1) of them.
@@ -658,6 +653,16 @@ fn score_strips(
     strips: &[usize],
     prev: Option<&Scored>,
 ) -> Scored {
+    // one representation per closed tiling, whatever produced it
+    let paths: Vec<StripPath> = if lat.closed() {
+        paths
+            .into_iter()
+            .enumerate()
+            .map(|(k, p)| p.canonical_closed(lat.count(k)))
+            .collect()
+    } else {
+        paths
+    };
     let normals = frames::from_assembly(lat, &paths, fallback);
     let folds = paths
         .iter()
@@ -668,7 +673,10 @@ fn score_strips(
         paths[k]
             .triangles()
             .into_iter()
-            .map(|t| gauss_bonnet(&lat.patch(k, t, &normals.above[k], &normals.below[k + 1])).abs())
+            .map(|t| {
+                lat.gauss_bonnet(k, t, lat.corner_normals(k, t, &normals.above[k], &normals.below[k + 1]))
+                    .abs()
+            })
             .sum()
     };
     let fresh: Vec<(usize, f64)> = strips.par_iter().map(|&k| (k, strip_cost(k))).collect();
@@ -811,6 +819,31 @@ pub fn joint(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_closed_tiling_has_one_representation() {
+        use Step::{A, B};
+        // m = 4, n = 3: the fan at q0 split between the end and the start of the path
+        let p = StripPath {
+            start: (1, 0),
+            steps: vec![A, B, A, B, B, A, A],
+        };
+        let q = StripPath {
+            start: (3, 0),
+            steps: vec![A, A, A, B, A, B, B],
+        };
+        let tris = |p: &StripPath| {
+            let mut t: Vec<(u8, usize, usize)> =
+                p.triangles().iter().map(|t| (t.step as u8, t.i % 4, t.j % 3)).collect();
+            t.sort();
+            t
+        };
+        assert_eq!(tris(&p), tris(&q), "the same triangles");
+        let (cp, cq) = (p.clone().canonical_closed(4), q.clone().canonical_closed(4));
+        assert_eq!(cp, cq);
+        assert_eq!(tris(&cp), tris(&p));
+        assert_eq!(cp.steps.last(), Some(&B));
+    }
 
     #[test]
     fn band_holds_its_path_and_sees_its_edges() {

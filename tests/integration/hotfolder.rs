@@ -480,11 +480,20 @@ fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
 fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    // the duct takes about 0.8 s on this machine
-    std::fs::write(&cfg, "[jobs]\ntimeout_s = 0.6\n").unwrap();
+    // 40 twisted closed sections take about 4 s on this machine, the skiff 0.1 s
+    std::fs::write(&cfg, "[jobs]\ntimeout_s = 1.0\n").unwrap();
     let root = d.path().join("t");
     std::fs::create_dir_all(root.join("inbox")).unwrap();
-    std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
+    let mut heavy = String::from("curve,x,y,z,closed\n");
+    for c in 0..40 {
+        let r = 200.0 + 50.0 * (c as f64 / 5.0).sin();
+        for i in 0..300 {
+            let t = std::f64::consts::TAU * i as f64 / 300.0 + 0.05 * c as f64;
+            let (x, y) = (r * t.cos() * (1.0 + 0.2 * (3.0 * t).cos()), r * t.sin());
+            heavy.push_str(&format!("{c},{x:.6},{y:.6},{:.1},1\n", c as f64 * 30.0));
+        }
+    }
+    std::fs::write(root.join("inbox/duct.csv"), heavy).unwrap();
     std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
     let out = flatloft()
         .arg("watch")
@@ -496,7 +505,7 @@ fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(names(&root.join("done")), ["skiff.csv"]);
     let err: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(root.join("failed/duct.obj.error.json")).unwrap()).unwrap();
+        serde_json::from_slice(&std::fs::read(root.join("failed/duct.csv.error.json")).unwrap()).unwrap();
     assert_eq!(err["stage"], "timeout", "{err}");
     // memory
     std::fs::write(&cfg, "[jobs]\nmax_memory_mb = 1\n").unwrap();
