@@ -125,16 +125,42 @@ struct Finished {
     result: Result<Outcome, Critical>,
 }
 
-/// Run one claimed job in a worker process, stopping it on timeout, memory or a hard stop.
-async fn work(
+/// What every worker of this service is started with.
+#[derive(Clone)]
+struct Launch {
     exe: PathBuf,
     layout: Layout,
     root: PathBuf,
-    claimed: PathBuf,
-    hash: String,
-    config: Config,
-    mut hard_stop: watch::Receiver<bool>,
-) -> Finished {
+    hard_stop: watch::Receiver<bool>,
+    cores: usize,
+}
+
+impl Launch {
+    /// The task that runs `claimed` in a worker while `running` others run: the cores are
+    /// shared among the jobs in flight (`RAYON_NUM_THREADS`), so a lone job uses them all
+    /// and busy workers do not oversubscribe the machine with spinning threads.
+    fn job(
+        &self,
+        claimed: PathBuf,
+        hash: String,
+        config: Config,
+        running: usize,
+    ) -> impl Future<Output = Finished> + use<> {
+        let threads = (self.cores / (running + 1)).max(1);
+        work(self.clone(), claimed, hash, config, threads)
+    }
+}
+
+/// Run one claimed job in a worker process (with `threads` threads), stopping it on timeout,
+/// memory or a hard stop.
+async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, threads: usize) -> Finished {
+    let Launch {
+        exe,
+        layout,
+        root,
+        mut hard_stop,
+        ..
+    } = launch;
     let timeout = Duration::from_secs_f64(config.jobs.timeout_s);
     let max_mem = config.jobs.max_memory_mb * 1024 * 1024;
     let request = Request {
@@ -153,6 +179,11 @@ async fn work(
     let log = (request.config.log.level.clone(), request.config.log.format);
     cmd.arg("__job")
         .env(super::worker::SERVICE_PID, std::process::id().to_string())
+        // the service's own setting wins
+        .env(
+            "RAYON_NUM_THREADS",
+            std::env::var("RAYON_NUM_THREADS").unwrap_or(threads.to_string()),
+        )
         .env("FLATLOFT_LOG", std::env::var("FLATLOFT_LOG").unwrap_or(log.0))
         .env(
             "FLATLOFT_LOG_FORMAT",
@@ -447,6 +478,13 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
     let watchdog = sd_notify::watchdog_enabled().map(|d| d / 2);
     let mut watchdog_tick = tokio::time::interval(watchdog.unwrap_or(Duration::from_secs(3600)));
     let (stop_tx, stop_rx) = watch::channel(false);
+    let launch = Launch {
+        exe,
+        layout: layout.clone(),
+        root: root.clone(),
+        hard_stop: stop_rx,
+        cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+    };
     let mut running: JoinSet<Finished> = JoinSet::new();
     let mut tick = tokio::time::interval(Duration::from_millis(tick_ms));
     let mut last_scan = Instant::now();
@@ -516,15 +554,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                         return true;
                     }
                     state.inflight.insert(hash.clone());
-                    running.spawn(work(
-                        exe.clone(),
-                        layout.clone(),
-                        root.clone(),
-                        claimed.clone(),
-                        hash.clone(),
-                        state.config.clone(),
-                        stop_rx.clone(),
-                    ));
+                    running.spawn(launch.job(claimed.clone(), hash.clone(), state.config.clone(), running.len()));
                     false
                 });
                 state.deferred = waiting;
@@ -543,15 +573,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                                 continue;
                             }
                             state.inflight.insert(hash.clone());
-                            running.spawn(work(
-                                exe.clone(),
-                                layout.clone(),
-                                root.clone(),
-                                claimed,
-                                hash,
-                                state.config.clone(),
-                                stop_rx.clone(),
-                            ));
+                            running.spawn(launch.job(claimed, hash, state.config.clone(), running.len()));
                         }
                         Ok(None) => {}
                         Err(e) => { failure = Some(e); break; }
