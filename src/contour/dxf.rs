@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use dxf::entities::{Entity, EntityType};
 
 use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
-use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Vec3};
+use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, SplineCurve, Vec3};
 
 /// Most samples per bulge arc or spline span refinement depth (2^12 pieces).
 const MAX_DEPTH: u32 = 12;
@@ -130,7 +130,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             continue;
         }
         let p3 = |p: &dxf::Point| Point3::new(p.x, p.y, p.z);
-        let mut push = |kind: &str, pts: Vec<Point3>, closed: bool, spline: Option<BSpline>| -> ReadResult<()> {
+        let mut push = |kind: &str, pts: Vec<Point3>, closed: bool, spline: Option<SplineCurve>| -> ReadResult<()> {
             let at = entity_at(e, kind, index);
             budget.take(pts.len(), || at.clone())?;
             if let Some(i) = pts.iter().position(|p| !p.is_finite()) {
@@ -211,7 +211,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                         weights,
                     )
                     .map_err(|err| Located::new(at.clone(), ErrorKind::Syntax(format!("invalid spline: {err}"))))?;
-                    let mut pts: Vec<Point3> = sp.sample(tol, MAX_DEPTH).into_iter().map(|(_, p)| p).collect();
+                    let (mut params, mut pts): (Vec<f64>, Vec<Point3>) = sp.sample(tol, MAX_DEPTH).into_iter().unzip();
                     let closed = pts.len() > 3
                         && pts
                             .first()
@@ -219,8 +219,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                             .is_some_and(|(a, b)| a.distance(*b) <= tol * 1e-3);
                     if closed {
                         pts.pop();
+                        params.pop();
                     }
-                    push("SPLINE", pts, closed, Some(sp))?;
+                    push("SPLINE", pts, closed, Some(SplineCurve { spline: sp, params }))?;
                 } else if !s.fit_points.is_empty() {
                     let mut pts: Vec<Point3> = s.fit_points.iter().map(p3).collect();
                     let closed = s.is_closed() || (pts.len() > 3 && pts.first() == pts.last());

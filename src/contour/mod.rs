@@ -34,7 +34,7 @@ pub use error::{ContourError, ErrorKind, Located, Location, ReadResult, Warning}
 pub use model::{ContourSet, Curve};
 pub use validate::ValidateOptions;
 
-use crate::geom::{BSpline, LengthUnit, Point3};
+use crate::geom::{LengthUnit, Point3, SplineCurve};
 
 /// A curve as a reader found it: coordinates in the file's unit, closure possibly unknown.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,8 +47,9 @@ pub struct RawCurve {
     pub points: Vec<Point3>,
     /// The line each point came from (empty when the format is not line-based).
     pub lines: Vec<usize>,
-    /// The exact definition, in the file's unit, when the file has one.
-    pub spline: Option<BSpline>,
+    /// The exact definition, in the file's unit, when the file has one, with the parameter of
+    /// each of `points`.
+    pub spline: Option<SplineCurve>,
     /// Where the curve starts in the file.
     pub origin: Location,
 }

@@ -3,7 +3,7 @@
 use crate::geom::{Aabb3, CurveId, LengthUnit, Point3};
 
 use super::Location;
-use crate::geom::BSpline;
+use crate::geom::SplineCurve;
 
 /// One contour curve: a polyline of 3D points in millimetres, open or closed.
 ///
@@ -19,8 +19,9 @@ pub struct Curve {
     /// The points, millimetres, in order along the curve.
     pub points: Vec<Point3>,
     /// The exact curve definition when the file carried one (a DXF SPLINE with control points),
-    /// in millimetres; `points` then holds its samples, including the knot points.
-    pub spline: Option<BSpline>,
+    /// in millimetres; `points` then holds its samples, including the knot points, and the
+    /// definition the parameter of each.
+    pub spline: Option<SplineCurve>,
     /// Where in the file the curve came from.
     pub origin: Location,
 }

@@ -6,7 +6,7 @@
 //! (reversed with a warning, as VTK does not); the point limit.
 
 use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
-use crate::geom::{Aabb3, BSpline, LengthUnit, Point3, Tolerance, Vec3};
+use crate::geom::{Aabb3, LengthUnit, Point3, SplineCurve, Tolerance, Vec3};
 
 /// Tolerances of validation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -156,16 +156,23 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
                 ErrorKind::TooFewPoints { distinct: pts.len() },
             ));
         }
-        let mut curve = Curve {
+        // the exact definition follows the points that were kept
+        let spline = rc.spline.as_ref().and_then(|sc| {
+            let params: Option<Vec<f64>> = kept_idx.iter().map(|&k| sc.params.get(k).copied()).collect();
+            let mut spline = sc.spline.clone();
+            spline.map_points(|p| p.scaled(scale));
+            Some(SplineCurve {
+                spline,
+                params: params?,
+            })
+        });
+        let curve = Curve {
             name,
             closed,
             points: pts,
-            spline: rc.spline.clone(),
+            spline,
             origin: curve_at(i, &rc_named, None),
         };
-        if let Some(sp) = &mut curve.spline {
-            sp.map_points(|p| p.scaled(scale));
-        }
         if let Some((a, b)) = self_intersection(&curve, tol) {
             let n = curve.points.len();
             return Err(Located::new(
@@ -446,7 +453,13 @@ fn orient(curves: &mut [Curve], warnings: &mut Vec<Warning>) {
                     }
                 ),
             });
-            b.spline = b.spline.as_ref().map(BSpline::reversed);
+            b.spline = b.spline.as_ref().map(|sc| {
+                let mut r = sc.reversed();
+                if b.closed {
+                    r.params.rotate_right(1);
+                }
+                r
+            });
         }
     }
 }

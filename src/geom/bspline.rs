@@ -16,6 +16,28 @@ pub struct BSpline {
     weights: Vec<f64>,
 }
 
+/// An exact curve definition (a DXF SPLINE) with the parameter of each point of the curve's
+/// polyline, so that the smooth contour can follow the spline itself between the points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SplineCurve {
+    /// The B-spline.
+    pub spline: BSpline,
+    /// Parameter of each polyline point, in order.
+    pub params: Vec<f64>,
+}
+
+impl SplineCurve {
+    /// The same curve traversed backwards (points reversed: parameters reversed and mapped to
+    /// the reversed spline's `a + b − u`).
+    pub fn reversed(&self) -> SplineCurve {
+        let (a, b) = self.spline.domain();
+        SplineCurve {
+            spline: self.spline.reversed(),
+            params: self.params.iter().rev().map(|u| a + b - u).collect(),
+        }
+    }
+}
+
 /// Why a B-spline definition was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum BSplineError {
@@ -125,6 +147,34 @@ impl BSpline {
             control: self.control.iter().rev().copied().collect(),
             weights: self.weights.iter().rev().copied().collect(),
         }
+    }
+
+    /// True for a rational curve (weights not all equal).
+    pub fn is_rational(&self) -> bool {
+        !self.weights.is_empty()
+    }
+
+    /// The derivative curve dC/du of a polynomial curve of degree ≥ 2, with control "points"
+    /// holding the derivative vectors (NURBS Book §3.3, eq. 3.4:
+    /// `Q_i = p (P_{i+1} − P_i) / (u_{i+p+1} − u_{i+1})` on the knots without the end ones).
+    /// None for rational or degree-1 curves (a line's derivative is its chord per span).
+    pub fn derivative(&self) -> Option<BSpline> {
+        let p = self.degree;
+        if self.is_rational() || p < 2 {
+            return None;
+        }
+        let q: Vec<Point3> = (0..self.control.len() - 1)
+            .map(|i| {
+                let du = self.knots[i + p + 1] - self.knots[i + 1];
+                let d = if du > 0.0 {
+                    (self.control[i + 1].0 - self.control[i].0) * (p as f64 / du)
+                } else {
+                    Vec3::ZERO
+                };
+                Point3(d)
+            })
+            .collect();
+        BSpline::new(p - 1, self.knots[1..self.knots.len() - 1].to_vec(), q, Vec::new()).ok()
     }
 
     /// Apply `f` to every control point (a change of unit or a rigid motion).
@@ -244,6 +294,28 @@ pub fn distance_to_segment(p: Point3, a: Point3, b: Point3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_derivative_curve_matches_central_differences() {
+        let sp = BSpline::new(
+            3,
+            vec![0., 0., 0., 0., 0.7, 1.5, 1.5, 2., 2., 2., 2.],
+            (0..7)
+                .map(|i| Point3::new(i as f64 * 10.0, ((i * 7) % 5) as f64, (i * i) as f64))
+                .collect(),
+            vec![],
+        )
+        .unwrap();
+        let d = sp.derivative().expect("polynomial, degree 3");
+        assert_eq!(d.degree(), 2);
+        for k in 1..40 {
+            let u = k as f64 * 0.05;
+            let h = 1e-6;
+            let fd = (sp.eval(u + h).0 - sp.eval(u - h).0) / (2.0 * h);
+            assert!((d.eval(u).0 - fd).length() < 1e-5 * (1.0 + fd.length()), "{u}");
+        }
+        assert!(quarter_circle().derivative().is_none(), "rational");
+    }
 
     fn quarter_circle() -> BSpline {
         // Exact rational quadratic quarter circle of radius 2 (NURBS Book Ex. 7.1).

@@ -12,7 +12,7 @@ mod tolerance;
 mod units;
 
 pub use aabb::Aabb3;
-pub use bspline::{BSpline, BSplineError, distance_to_segment};
+pub use bspline::{BSpline, BSplineError, SplineCurve, distance_to_segment};
 pub use jet::{Dual, Jet, Scalar, V3};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;

@@ -33,6 +33,9 @@ pub struct SmoothCurve {
 impl SmoothCurve {
     /// The curve through `c`'s points; nodes turning more than `corner_angle` radians are corners.
     pub fn new(c: &Curve, corner_angle: f64) -> Self {
+        if let Some(exact) = c.spline.as_ref().and_then(|sc| Self::from_spline(c, sc, corner_angle)) {
+            return exact;
+        }
         let p: Vec<Vec3> = c.points.iter().map(|q| q.0).collect();
         let n = p.len();
         let closed = c.closed;
@@ -96,6 +99,73 @@ impl SmoothCurve {
             corners,
             points: c.points.clone(),
         }
+    }
+
+    /// The curve that is the file's spline itself (a DXF SPLINE "used as it is"): between
+    /// consecutive points — which include every knot — a polynomial B-spline of degree ≤ 3 is
+    /// one cubic, which the Hermite segment with the spline's end derivatives reproduces
+    /// exactly. Corners are where the one-sided derivatives turn by more than `corner_angle`.
+    /// None (the Catmull–Rom fallback) for rational splines, degree above 3, or parameters that
+    /// do not match the points.
+    fn from_spline(c: &Curve, sc: &crate::geom::SplineCurve, corner_angle: f64) -> Option<Self> {
+        let sp = &sc.spline;
+        let n = c.points.len();
+        if sp.is_rational() || sp.degree() > 3 || sc.params.len() != n || n < 2 {
+            return None;
+        }
+        let (a, b) = sp.domain();
+        let period = b - a;
+        let nseg = if c.closed { n } else { n - 1 };
+        let d = sp.derivative();
+        // dC/du just inside [u0, u1] at its start (or end), for u past the domain on the
+        // closing segment of a closed curve
+        let wrap = |u: f64| if c.closed && u > b { u - period } else { u };
+        let deriv = |u0: f64, u1: f64, at_end: bool| -> Vec3 {
+            let h = u1 - u0;
+            match &d {
+                Some(d) => {
+                    let u = if at_end { u1 - 1e-9 * h } else { u0 + 1e-9 * h };
+                    d.eval(wrap(u)).0
+                }
+                None => (sp.eval(wrap(u1)).0 - sp.eval(wrap(u0)).0) / h,
+            }
+        };
+        let mut segs = Vec::with_capacity(nseg);
+        let mut ends = Vec::with_capacity(nseg);
+        for i in 0..nseg {
+            let j = (i + 1) % n;
+            let (u0, mut u1) = (sc.params[i], sc.params[j]);
+            if u1 <= u0 {
+                if !c.closed {
+                    return None;
+                }
+                u1 += period; // the closing segment runs on to the domain's end
+            }
+            let h = u1 - u0;
+            let (d0, d1) = (deriv(u0, u1, false), deriv(u0, u1, true));
+            segs.push(Segment {
+                p0: c.points[i].0,
+                p1: c.points[j].0,
+                m0: d0 * h,
+                m1: d1 * h,
+            });
+            ends.push((d0, d1));
+        }
+        let mut corners = vec![false; n];
+        for (k, corner) in corners.iter_mut().enumerate() {
+            let interior = c.closed || (k > 0 && k + 1 < n);
+            if interior {
+                let before = ends[(k + nseg - 1) % nseg].1;
+                let after = ends[k % nseg].0;
+                *corner = before.angle_between(after) > corner_angle;
+            }
+        }
+        Some(SmoothCurve {
+            segs,
+            closed: c.closed,
+            corners,
+            points: c.points.clone(),
+        })
     }
 
     /// Number of segments; the parameter domain is `[0, segments]`.

@@ -231,7 +231,34 @@ fn dxf_spline_with_control_points_is_exact() {
     });
     let p = read_bytes("s.dxf", &bytes, &ReadOptions::default()).unwrap();
     let c = &p.set.curves[0];
-    let sp = c.spline.as_ref().expect("exact spline kept");
+    let sc = c.spline.as_ref().expect("exact spline kept");
+    let sp = &sc.spline;
+    assert_eq!(sc.params.len(), c.points.len());
+    for (u, q) in sc.params.iter().zip(&c.points) {
+        assert!(close(sp.eval(*u), *q), "each point carries its parameter");
+    }
+    // the smooth contour is the spline itself, between the points too; Catmull–Rom through
+    // the same points is not
+    use flatloft::skin::curve::SmoothCurve;
+    let exact = SmoothCurve::new(c, 0.5);
+    let fallback = SmoothCurve::new(
+        &flatloft::contour::Curve {
+            spline: None,
+            ..c.clone()
+        },
+        0.5,
+    );
+    let (mut worst_exact, mut worst_fallback) = (0.0f64, 0.0f64);
+    for i in 0..c.points.len() - 1 {
+        for s in [0.25, 0.5, 0.75] {
+            let truth = sp.eval(sc.params[i] + s * (sc.params[i + 1] - sc.params[i]));
+            let at = |curve: &SmoothCurve| curve.point(i as f64 + s).distance(truth);
+            worst_exact = worst_exact.max(at(&exact));
+            worst_fallback = worst_fallback.max(at(&fallback));
+        }
+    }
+    assert!(worst_exact < 1e-9, "exact: {worst_exact}");
+    assert!(worst_fallback > 1e-6, "fallback: {worst_fallback}");
     assert!(close(c.points[0], Point3::new(0.0, 0.0, 0.0)));
     assert!(close(*c.points.last().unwrap(), Point3::new(40.0, 1.0, 0.0)));
     // the samples lie on the spline and their chords are within the curve tolerance
