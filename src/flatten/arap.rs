@@ -145,6 +145,7 @@ pub fn solve(
         .collect();
     let red: Vec<usize> = (0..n).map(|v| idx(v).unwrap_or(usize::MAX)).collect();
     let mut rhs = Mat::<f64>::zeros(nn, 2);
+    let mut acc = vec![[0.0f64; 2]; nn];
     let mut window = f64::INFINITY;
     for it in 0..max_iters {
         iterations = it + 1;
@@ -167,11 +168,8 @@ pub fn solve(
         // right-hand side, in one pass
         energy = 0.0;
         let pinned = uv[pin];
-        for col in 0..2 {
-            for a in 0..nn {
-                rhs[(a, col)] = 0.0;
-            }
-        }
+        // accumulated in a plain buffer (no matrix indexing in the hot loop), copied once
+        acc.fill([0.0, 0.0]);
         for (t, f) in m.faces.iter().enumerate() {
             let (cs, sn) = rots[t];
             for k in 0..3 {
@@ -183,22 +181,28 @@ pub fn solve(
                 energy += w * ((du[0] - r[0]).powi(2) + (du[1] - r[1]).powi(2));
                 let (ri, rj) = (red[i], red[j]);
                 if ri != usize::MAX {
-                    rhs[(ri, 0)] += w * r[0];
-                    rhs[(ri, 1)] += w * r[1];
+                    let e = &mut acc[ri];
+                    e[0] += w * r[0];
+                    e[1] += w * r[1];
                     if rj == usize::MAX {
-                        rhs[(ri, 0)] += w * pinned[0];
-                        rhs[(ri, 1)] += w * pinned[1];
+                        e[0] += w * pinned[0];
+                        e[1] += w * pinned[1];
                     }
                 }
                 if rj != usize::MAX {
-                    rhs[(rj, 0)] -= w * r[0];
-                    rhs[(rj, 1)] -= w * r[1];
+                    let e = &mut acc[rj];
+                    e[0] -= w * r[0];
+                    e[1] -= w * r[1];
                     if ri == usize::MAX {
-                        rhs[(rj, 0)] += w * pinned[0];
-                        rhs[(rj, 1)] += w * pinned[1];
+                        e[0] += w * pinned[0];
+                        e[1] += w * pinned[1];
                     }
                 }
             }
+        }
+        for (a, e) in acc.iter().enumerate() {
+            rhs[(a, 0)] = e[0];
+            rhs[(a, 1)] = e[1];
         }
         if energy > accepted * (1.0 + 1e-12)
             && let Some(p) = plain.take()
