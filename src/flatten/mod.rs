@@ -94,11 +94,12 @@ pub struct FlattenOptions {
 }
 
 impl FlattenOptions {
-    /// L2, 2000 iterations, relative tolerance 1e-12, 12 minimax rounds, seam weight 100, the
-    /// cut chosen among 4 bridges.
+    /// L2, at most 5000 iterations (slowly converging pieces such as the torso's hips need
+    /// more than 2000 to bring their seams within 5e-4), relative tolerance 1e-12, 12 minimax
+    /// rounds, seam weight 100 (300 and 1000 converge worse), the cut chosen among 4 bridges.
     pub const DEFAULT: FlattenOptions = FlattenOptions {
         objective: Objective::L2,
-        max_iterations: 2000,
+        max_iterations: 5000,
         tolerance: 1e-12,
         minimax_rounds: 12,
         seam_weight: 100.0,

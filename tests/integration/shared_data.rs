@@ -79,3 +79,44 @@ fn series60_dxf_layers_agree() {
         assert!(p.points[0].distance(s.points[0]) < 0.1);
     }
 }
+
+/// Issue 4: the skinned Series 60, Wigley and torso flatten into pieces with no flipped
+/// triangle, no crossing outline and seams matching within 5e-4, each with a floor; every
+/// cutting file is written (the torso's garment cut line included).
+#[test]
+fn shared_hulls_and_torso_flatten_into_matching_pieces() {
+    let Some(d) = shared_data("shared_hulls_and_torso_flatten_into_matching_pieces") else {
+        return;
+    };
+    use flatloft::contour::Source;
+    use flatloft::daemon::fs::FsIncludes;
+    use flatloft::pipeline::{self, NoClock, PipelineConfig};
+    for file in [
+        "series60_cb060_stations.csv",
+        "wigley_hull_stations.csv",
+        "makehuman_torso_sections.csv",
+    ] {
+        let path = d.join(file);
+        let bytes = std::fs::read(&path).unwrap();
+        let out = pipeline::process(
+            &bytes,
+            &Source::new(file),
+            &mut FsIncludes::beside(&path, 1 << 26),
+            &PipelineConfig::default(),
+            &mut NoClock,
+        )
+        .unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(out.files.iter().any(|(n, _)| n == "pattern-astm.dxf"), "{file}");
+        for p in &out.report.pieces {
+            assert_eq!(
+                (p.flipped_triangles, p.boundary_self_intersections),
+                (0, 0),
+                "{file} {}",
+                p.id
+            );
+            let seam = p.seam_mismatch.expect("a strip piece has seams");
+            assert!(seam <= 5e-4, "{file} {}: seam mismatch {seam}", p.id);
+            assert!(p.floor.is_some(), "{file} {}", p.id);
+        }
+    }
+}
