@@ -128,7 +128,7 @@ pub fn seam_mismatch(pieces: &[StripPiece], i: usize) -> f64 {
 }
 
 /// An annular strip cut open: its mesh, global vertex ids, curve labels, triangle weights and
-/// the cut's 3D length.
+/// the bridge it was cut along.
 type Cut = (TriMesh, Vec<u32>, Vec<Option<u32>>, Vec<f64>, CutMade);
 
 /// The bridge an annular strip was cut open along.
@@ -279,27 +279,39 @@ struct Annulus<'a> {
 type WeightsOf<'a> = dyn Fn(&TriMesh, &[Option<u32>]) -> Vec<f64> + 'a;
 
 impl Annulus<'_> {
-    /// The strip opened along bridge `b` (index in `mesh.bridges[k]`), lower end at `at`.
-    fn cut(&self, b: usize, at: f64, auto: bool) -> Option<Cut> {
+    /// The strip opened along bridge `b` (index in `mesh.bridges[k]`).
+    fn cut(&self, sites: &BridgeSites, b: usize, auto: bool) -> Option<Cut> {
         let path: Vec<u32> = self.mesh.bridge_chains[self.k][b]
             .iter()
             .map(|g| self.local.get(g).copied())
             .collect::<Option<_>>()?;
-        let length = path
-            .windows(2)
-            .map(|w| self.tm.positions[w[0] as usize].distance(self.tm.positions[w[1] as usize]))
-            .sum();
         let (mut tm, mut gl, mut oc) = (self.tm.clone(), self.global.to_vec(), self.on_curve.to_vec());
         cut_along(&mut tm, &mut gl, &mut oc, &path);
         let w = (self.weights_of)(&tm, &oc);
         let made = CutMade {
             bridge: self.mesh.bridges[self.k][b],
-            at,
-            length,
+            at: sites.at[b],
+            length: sites.length[b],
             compared: 1,
             auto,
         };
         Some((tm, gl, oc, w, made))
+    }
+
+    /// The bridge whose chain passes nearest point `p` (by its vertices), ties to the lower index.
+    fn bridge_nearest(&self, p: Point3) -> Option<usize> {
+        self.mesh.bridge_chains[self.k]
+            .iter()
+            .enumerate()
+            .map(|(b, ch)| {
+                let d = ch
+                    .iter()
+                    .map(|&v| self.mesh.positions[v as usize].distance(p))
+                    .fold(f64::INFINITY, f64::min);
+                (d, b)
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
+            .map(|x| x.1)
     }
 
     /// Cut and flatten: along the bridge the option names, or ([`CutChoice::Auto`]) the best
@@ -311,8 +323,8 @@ impl Annulus<'_> {
         let sites = BridgeSites::of(self.mesh, self.k);
         let none = || FlattenError::NotADisk("an annular strip that no bridge cuts open into a disk".into());
         if let CutChoice::At(f) = opts.cut {
-            let (b, at) = sites.nearest(f).ok_or_else(none)?;
-            let c = self.cut(b, at, false).ok_or_else(none)?;
+            let b = sites.nearest(f).ok_or_else(none)?;
+            let c = self.cut(&sites, b, false).ok_or_else(none)?;
             let flat = flatten_weighted(&c.0, None, c.3.clone(), opts)?;
             return Ok((c, flat));
         }
@@ -333,13 +345,13 @@ impl Annulus<'_> {
         let n = opts.cut_candidates.max(1);
         let mut tried: Vec<usize> = Vec::new();
         for t in 0..n {
-            if let Some((b, _)) = sites.nearest(t as f64 / n as f64)
+            if let Some(b) = sites.nearest(t as f64 / n as f64)
                 && !tried.contains(&b)
             {
                 tried.push(b);
             }
         }
-        let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(b, sites.at[b], true)).collect();
+        let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
         let mut screened: Vec<Option<Screened>> = candidates.par_iter().map(screen).collect();
         let rank = |screened: &[Option<Screened>]| {
             let mut r: Vec<(usize, usize, f64)> = screened
@@ -354,17 +366,14 @@ impl Annulus<'_> {
         let mut targeted = Vec::new();
         for (i, _, _) in rank(&screened).into_iter().take(FULL_SOLVES) {
             if let Some(s) = &screened[i]
-                && let Some(b) = sites.nearest_point(self.mesh, self.k, s.3)
+                && let Some(b) = self.bridge_nearest(s.3)
                 && !tried.contains(&b)
             {
                 tried.push(b);
                 targeted.push(b);
             }
         }
-        let more: Vec<Cut> = targeted
-            .iter()
-            .filter_map(|&b| self.cut(b, sites.at[b], true))
-            .collect();
+        let more: Vec<Cut> = targeted.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
         screened.extend(more.par_iter().map(screen).collect::<Vec<_>>());
         candidates.extend(more);
         let ranked: Vec<usize> = rank(&screened).into_iter().take(FULL_SOLVES).map(|r| r.0).collect();
@@ -441,31 +450,15 @@ impl BridgeSites {
     }
 
     /// The bridge whose lower end is nearest fraction `target` (around the closed contour),
-    /// ties to the shorter bridge and then the lower index; with its fraction.
-    fn nearest(&self, target: f64) -> Option<(usize, f64)> {
+    /// ties to the shorter bridge and then the lower index.
+    fn nearest(&self, target: f64) -> Option<usize> {
         (0..self.at.len())
             .map(|b| {
                 let d = (self.at[b] - target).rem_euclid(1.0);
                 (d.min(1.0 - d), self.length[b], b)
             })
             .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)))
-            .map(|x| (x.2, self.at[x.2]))
-    }
-
-    /// The bridge whose chain passes nearest point `p` (by its vertices), ties to the lower index.
-    fn nearest_point(&self, mesh: &Mesh, k: usize, p: Point3) -> Option<usize> {
-        mesh.bridge_chains[k]
-            .iter()
-            .enumerate()
-            .map(|(b, ch)| {
-                let d = ch
-                    .iter()
-                    .map(|&v| mesh.positions[v as usize].distance(p))
-                    .fold(f64::INFINITY, f64::min);
-                (d, b)
-            })
-            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
-            .map(|x| x.1)
+            .map(|x| x.2)
     }
 }
 

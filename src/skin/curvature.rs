@@ -82,19 +82,6 @@ impl EdgeQuad {
         }
     }
 
-    /// The same edge traversed the other way (t → 1 − t: C' changes sign, C'' does not).
-    pub fn reversed(&self) -> EdgeQuad {
-        EdgeQuad {
-            nodes: self
-                .nodes
-                .iter()
-                .rev()
-                .map(|&(t, w, d1, d2)| (1.0 - t, w, -d1, d2))
-                .collect(),
-            ends: (-self.ends.1, -self.ends.0),
-        }
-    }
-
     /// `∫ κ_g ds` against the fence of end normals `n0`, `n1`:
     /// `κ_g ds = ((C' × C'')·N / |C'|²) dt`, `N = normalize(C' × [c0 (1 − t) + c1 t])`,
     /// `c0 = n0 × C'(0)`, `c1 = n1 × C'(1)`.
@@ -112,21 +99,10 @@ impl EdgeQuad {
     }
 }
 
-/// `∫ κ_g ds` along an edge in its direction, against its fence.
-pub fn edge_geodesic_curvature(e: &Edge) -> f64 {
-    let (a, b) = e.ends();
-    EdgeQuad::of(e).geodesic_curvature(a.n, b.n)
-}
-
 /// Interior angle at a corner between the outgoing edge direction `out` and the direction of
 /// the other edge leaving the corner `back`, measured counter-clockwise about `n`.
 pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
     out.cross(back).dot(n).atan2(out.dot(back))
-}
-
-/// Tangent directions of an edge at its start (leaving) and at its end (arriving).
-pub fn edge_end_tangents(e: &Edge) -> (Vec3, Vec3) {
-    (e.derivs(0.0).1, e.derivs(1.0).1)
 }
 
 /// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
@@ -246,12 +222,6 @@ mod tests {
             let q = EdgeQuad::of(&e);
             assert!((q.geodesic_curvature(e.ends().0.n, e.ends().1.n) - direct).abs() < 1e-14);
         }
-        // reversing the quadrature is traversing the edge the other way
-        let (f, r) = (Edge::bridge(a, b), Edge::bridge(b, a));
-        let (qf, qr) = (EdgeQuad::of(&f), EdgeQuad::of(&r));
-        let flipped = qf.reversed();
-        assert!((flipped.geodesic_curvature(b.n, a.n) - qr.geodesic_curvature(b.n, a.n)).abs() < 1e-12);
-        assert!((flipped.ends.0 + qf.ends.1).length() < 1e-15);
     }
 
     #[test]

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use crate::geom::Vec3;
 
 use super::assembly::{Lattice, Step, StripPath, Tri};
-use super::curvature::{corner_angle, edge_end_tangents, edge_geodesic_curvature};
+use super::curvature::{EdgeQuad, corner_angle};
 use super::frames;
 use super::patch::{Corner, Edge};
 
@@ -133,12 +133,12 @@ impl StripCosts {
         let br: Vec<(f64, Vec3, Vec3)> = (0..m * n)
             .into_par_iter()
             .map(|x| {
-                let e = Edge::bridge(cl(x / n), cu(x % n));
-                let (t0, t1) = edge_end_tangents(&e);
+                let (a, b) = (cl(x / n), cu(x % n));
+                let q = EdgeQuad::of(&Edge::bridge(a, b));
                 (
-                    edge_geodesic_curvature(&e),
-                    t0.normalize_or_zero(),
-                    t1.normalize_or_zero(),
+                    q.geodesic_curvature(a.n, b.n),
+                    q.ends.0.normalize_or_zero(),
+                    q.ends.1.normalize_or_zero(),
                 )
             })
             .collect();
