@@ -10,9 +10,10 @@ use super::font::{self, Anchor};
 use super::sheet::Sheet;
 use crate::flatten::strip::StripPiece;
 
-/// Largest image side, pixels.
-const MAX_WIDTH_PX: f64 = 1600.0;
-const MAX_HEIGHT_PX: f64 = 2400.0;
+/// Largest image sides, pixels (a 1200-pixel-wide map shows every triangle of a piece on a
+/// screen or an A4 print; each doubling of the side costs 4× the drawing and PNG time).
+const MAX_WIDTH_PX: f64 = 1200.0;
+const MAX_HEIGHT_PX: f64 = 1800.0;
 /// Space around the drawing and height of the legend band, pixels.
 const MARGIN_PX: f64 = 20.0;
 const LEGEND_PX: f64 = 110.0;

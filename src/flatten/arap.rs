@@ -119,7 +119,6 @@ pub fn solve(
     let mut accepted = f64::INFINITY;
     let mut energy = f64::INFINITY;
     let mut iterations = 0;
-    let mut rots = vec![(1.0, 0.0); m.faces.len()];
     // Anderson acceleration of the local/global fixed-point map (Peng, Deng, Zhang, Liu,
     // "Anderson acceleration for geometry optimization and physics simulation", SIGGRAPH
     // 2018), with their safeguard: an accelerated point that raises the energy is replaced by
@@ -128,7 +127,7 @@ pub fn solve(
     let mut last: Option<(Vec<f64>, Vec<f64>)> = None; // previous (g, f)
     let mut plain: Option<Vec<[f64; 2]>> = None;
     // per half-edge (t, k): the rest edge vector x_p − x_q, its cotangent weight and the
-    // weighted one, and the reduced indices of its ends (usize::MAX for the pinned vertex)
+    // weighted one
     let ex: Vec<[[f64; 2]; 3]> = x
         .iter()
         .map(|xt| {
@@ -143,64 +142,70 @@ pub fn solve(
         .zip(weights)
         .map(|(c, w)| [c[0] * w, c[1] * w, c[2] * w])
         .collect();
-    let red: Vec<usize> = (0..n).map(|v| idx(v).unwrap_or(usize::MAX)).collect();
+    // each face's corners as right-hand-side slots: the reduced index, or `nn` (a slot that
+    // is never read) for the pinned vertex, so the hot loop has no branch
+    let slots: Vec<[usize; 3]> = m
+        .faces
+        .iter()
+        .map(|f| f.map(|v| idx(v as usize).unwrap_or(nn)))
+        .collect();
+    // the pinned vertex's constant part of the right-hand side: its Laplacian terms moved
+    // across (the pinned position never changes during a solve)
+    let pinned = init[pin];
+    let mut pin_rhs = vec![[0.0f64; 2]; nn + 1];
+    for (t, f) in m.faces.iter().enumerate() {
+        for k in 0..3 {
+            let (i, j) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
+            let (si, sj) = (slots[t][(k + 1) % 3], slots[t][(k + 2) % 3]);
+            let w = ww[t][k];
+            if j == pin {
+                pin_rhs[si][0] += w * pinned[0];
+                pin_rhs[si][1] += w * pinned[1];
+            }
+            if i == pin {
+                pin_rhs[sj][0] += w * pinned[0];
+                pin_rhs[sj][1] += w * pinned[1];
+            }
+        }
+    }
     let mut rhs = Mat::<f64>::zeros(nn, 2);
-    let mut acc = vec![[0.0f64; 2]; nn];
+    let mut acc = vec![[0.0f64; 2]; nn + 1];
     let mut window = f64::INFINITY;
     for it in 0..max_iters {
         iterations = it + 1;
-        // local step: the best rotation of each triangle
+        // one pass per face: the best rotation of its Jacobian (the local step), then its
+        // energy with that rotation and its part of the global step's right-hand side
+        energy = 0.0;
+        acc.copy_from_slice(&pin_rhs);
         for (t, f) in m.faces.iter().enumerate() {
+            let u = f.map(|v| uv[v as usize]);
+            let du: [[f64; 2]; 3] = std::array::from_fn(|k| {
+                let (p, q) = (u[(k + 1) % 3], u[(k + 2) % 3]);
+                [p[0] - q[0], p[1] - q[1]]
+            });
+            let (w, dx) = (cw[t], ex[t]);
             let (mut a, mut b, mut c, mut d) = (0.0, 0.0, 0.0, 0.0);
             for k in 0..3 {
-                let (p, q) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
-                let w = cw[t][k];
-                let du = [uv[p][0] - uv[q][0], uv[p][1] - uv[q][1]];
-                let dx = ex[t][k];
-                a += w * du[0] * dx[0];
-                b += w * du[0] * dx[1];
-                c += w * du[1] * dx[0];
-                d += w * du[1] * dx[1];
+                a += w[k] * du[k][0] * dx[k][0];
+                b += w[k] * du[k][0] * dx[k][1];
+                c += w[k] * du[k][1] * dx[k][0];
+                d += w[k] * du[k][1] * dx[k][1];
             }
-            rots[t] = closest_rotation(a, b, c, d);
-        }
-        // the energy of the current layout with these rotations, and the global step's
-        // right-hand side, in one pass
-        energy = 0.0;
-        let pinned = uv[pin];
-        // accumulated in a plain buffer (no matrix indexing in the hot loop), copied once
-        acc.fill([0.0, 0.0]);
-        for (t, f) in m.faces.iter().enumerate() {
-            let (cs, sn) = rots[t];
+            let (cs, sn) = closest_rotation(a, b, c, d);
+            let (wt, sl) = (ww[t], slots[t]);
             for k in 0..3 {
-                let (i, j) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
-                let dx = ex[t][k];
-                let r = [cs * dx[0] - sn * dx[1], sn * dx[0] + cs * dx[1]];
-                let du = [uv[i][0] - uv[j][0], uv[i][1] - uv[j][1]];
-                let w = ww[t][k];
-                energy += w * ((du[0] - r[0]).powi(2) + (du[1] - r[1]).powi(2));
-                let (ri, rj) = (red[i], red[j]);
-                if ri != usize::MAX {
-                    let e = &mut acc[ri];
-                    e[0] += w * r[0];
-                    e[1] += w * r[1];
-                    if rj == usize::MAX {
-                        e[0] += w * pinned[0];
-                        e[1] += w * pinned[1];
-                    }
-                }
-                if rj != usize::MAX {
-                    let e = &mut acc[rj];
-                    e[0] -= w * r[0];
-                    e[1] -= w * r[1];
-                    if ri == usize::MAX {
-                        e[0] += w * pinned[0];
-                        e[1] += w * pinned[1];
-                    }
-                }
+                let r = [cs * dx[k][0] - sn * dx[k][1], sn * dx[k][0] + cs * dx[k][1]];
+                energy += wt[k] * ((du[k][0] - r[0]).powi(2) + (du[k][1] - r[1]).powi(2));
+                let (wr0, wr1) = (wt[k] * r[0], wt[k] * r[1]);
+                let e = &mut acc[sl[(k + 1) % 3]];
+                e[0] += wr0;
+                e[1] += wr1;
+                let e = &mut acc[sl[(k + 2) % 3]];
+                e[0] -= wr0;
+                e[1] -= wr1;
             }
         }
-        for (a, e) in acc.iter().enumerate() {
+        for (a, e) in acc.iter().take(nn).enumerate() {
             rhs[(a, 0)] = e[0];
             rhs[(a, 1)] = e[1];
         }
@@ -216,19 +221,19 @@ pub fn solve(
             break;
         }
         // stagnation: over the last STALL_WINDOW steps the energy fell by less than
-        // STALL_WINDOW × tol × 10 relative (Anderson's steps keep single-step changes above
-        // tol long after the layout has stopped changing visibly)
+        // STALL_FRACTION (Anderson's steps keep single-step changes above tol long after the
+        // layout has stopped changing visibly)
         if it % STALL_WINDOW == 0 {
-            if window.is_finite() && window - energy <= (STALL_WINDOW as f64) * tol * 10.0 * window {
+            if window.is_finite() && window - energy <= STALL_FRACTION * window {
                 break;
             }
             window = energy;
         }
         accepted = energy;
-        let sol = llt.solve(&rhs);
+        llt.solve_in_place(rhs.as_mut());
         let g: Vec<f64> = (0..n)
             .flat_map(|v| match idx(v) {
-                Some(a) => [sol[(a, 0)], sol[(a, 1)]],
+                Some(a) => [rhs[(a, 0)], rhs[(a, 1)]],
                 None => uv[v],
             })
             .collect();
@@ -249,6 +254,11 @@ pub fn solve(
 
 /// Steps over which progress is checked for stagnation.
 const STALL_WINDOW: usize = 100;
+
+/// Stagnation: the energy fell by less than this fraction over the last [`STALL_WINDOW`]
+/// steps. Strain goes with the square root of the energy, so 1e-6 of energy is about 5e-7 of
+/// the strain figures: far below anything a cutter or the report's decimals can see.
+const STALL_FRACTION: f64 = 1e-6;
 
 /// Residual pairs kept by the Anderson acceleration.
 const ANDERSON_DEPTH: usize = 5;

@@ -9,6 +9,7 @@ pub mod mesh;
 pub mod metrics;
 pub mod obj;
 pub mod strip;
+pub mod unroll;
 
 pub use mesh::{Disk, TriMesh};
 pub use metrics::Distortion;

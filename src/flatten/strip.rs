@@ -9,6 +9,7 @@ use crate::skin::tessellate::Mesh;
 
 use rayon::prelude::*;
 
+use super::unroll::unrolled_start;
 use super::{CutChoice, Flat, FlattenError, FlattenOptions, TriMesh, flatten_weighted};
 
 /// One flattened strip.
@@ -209,10 +210,12 @@ fn piece(
             })
             .collect()
     };
+    let params = &mesh.face_params[k];
     let (tm, global, on_curve, flat, cut) = if let Err(FlattenError::NotADisk(_)) = tm0.disk() {
         let strip = Annulus {
             mesh,
             k,
+            params,
             tm: &tm0,
             global: &global,
             on_curve: &on_curve0,
@@ -223,7 +226,7 @@ fn piece(
         (c.0, c.1, c.2, f, Some(c.4))
     } else {
         let w = weights_of(&tm0, &on_curve0);
-        let f = flatten_weighted(&tm0, None, w, opts)?;
+        let f = flatten_unrolled(&tm0, params, w, opts)?;
         (tm0, global, on_curve0, f, None)
     };
     // a vertex on the cut has two copies: take, for each ruling, the pair of copies that lie
@@ -262,11 +265,30 @@ fn piece(
     })
 }
 
+/// Flatten a piece from the unrolling of its ruling triangulation ([`unrolled_start`]); when
+/// that start cannot be laid out or ends in a piece that cannot be cut, from Tutte's embedding.
+fn flatten_unrolled(
+    tm: &TriMesh,
+    params: &[(u32, [[f64; 2]; 3])],
+    weights: Vec<f64>,
+    opts: &FlattenOptions,
+) -> Result<Flat, FlattenError> {
+    match unrolled_start(tm, params) {
+        Some(start) => match flatten_weighted(tm, Some(start), weights.clone(), opts) {
+            Err(FlattenError::Uncuttable { .. }) => flatten_weighted(tm, None, weights, opts),
+            r => r,
+        },
+        None => flatten_weighted(tm, None, weights, opts),
+    }
+}
+
 /// An annular strip of the skin mesh (strip `k`, in the piece's local indexing) to be cut
 /// open along one of its bridges.
 struct Annulus<'a> {
     mesh: &'a Mesh,
     k: usize,
+    /// Each face's patch and barycentric parameters (`Mesh::face_params[k]`).
+    params: &'a [(u32, [[f64; 2]; 3])],
     tm: &'a TriMesh,
     global: &'a [u32],
     on_curve: &'a [Option<u32>],
@@ -325,13 +347,16 @@ impl Annulus<'_> {
         if let CutChoice::At(f) = opts.cut {
             let b = sites.nearest(f).ok_or_else(none)?;
             let c = self.cut(&sites, b, false).ok_or_else(none)?;
-            let flat = flatten_weighted(&c.0, None, c.3.clone(), opts)?;
+            let flat = flatten_unrolled(&c.0, self.params, c.3.clone(), opts)?;
             return Ok((c, flat));
         }
         let screen = |c: &Cut| -> Option<Screened> {
             let tm = &c.0;
             let disk = tm.disk().ok()?;
-            let start = super::arap::tutte(tm, &disk.boundary).ok()?;
+            let start = match unrolled_start(tm, self.params) {
+                Some(u) => u,
+                None => super::arap::tutte(tm, &disk.boundary).ok()?,
+            };
             let s = super::arap::solve(tm, &start, &c.3, SCREEN_ITERATIONS, opts.tolerance).ok()?;
             let d = super::metrics::distortion(tm, &disk, &s.uv);
             let worst = (0..tm.faces.len()).max_by(|&x, &y| {

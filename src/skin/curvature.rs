@@ -99,6 +99,25 @@ impl EdgeQuad {
     }
 }
 
+/// A bridge's `∫ κ_g ds` against its own fence and its end derivatives C'(0), C'(1): the
+/// same quadrature as [`EdgeQuad::of`] then [`EdgeQuad::geodesic_curvature`] (a bridge is one
+/// polynomial piece), without storing the nodes — the hot loop of the DP's patch costs.
+pub fn bridge_terms(e: &Edge) -> (f64, Vec3, Vec3) {
+    let (a, b) = e.ends();
+    let (e0, e1) = (e.derivs(0.0).1, e.derivs(1.0).1);
+    let (c0, c1) = (a.n.cross(e0), b.n.cross(e1));
+    let mut sum = 0.0;
+    for (t, w) in GL8 {
+        let (_, d1, d2) = e.derivs(t);
+        let n = d1.cross(c0 * (1.0 - t) + c1 * t).normalize();
+        let l2 = d1.length_squared();
+        if l2 > 0.0 {
+            sum += w * d1.cross(d2).dot(n) / l2;
+        }
+    }
+    (sum, e0, e1)
+}
+
 /// Interior angle at a corner between the outgoing edge direction `out` and the direction of
 /// the other edge leaving the corner `back`, measured counter-clockwise about `n`.
 pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
@@ -118,17 +137,24 @@ pub fn gauss_bonnet_with(p: &Patch, known: Option<(usize, &EdgeQuad)>) -> f64 {
     let mut kg = 0.0;
     let mut tangents = [(Vec3::ZERO, Vec3::ZERO); 3];
     for (slot, &e) in order.iter().enumerate() {
-        let (a, b) = p.edges[e].ends();
-        let own;
-        let q = match known {
-            Some((k, q)) if k == e => q,
-            _ => {
-                own = EdgeQuad::of(&p.edges[e]);
-                &own
+        let edge = &p.edges[e];
+        let (a, b) = edge.ends();
+        match (known, edge) {
+            (Some((k, q)), _) if k == e => {
+                kg += q.geodesic_curvature(a.n, b.n);
+                tangents[slot] = q.ends;
             }
-        };
-        kg += q.geodesic_curvature(a.n, b.n);
-        tangents[slot] = q.ends;
+            (_, Edge::Bridge { .. }) => {
+                let (g, t0, t1) = bridge_terms(edge);
+                kg += g;
+                tangents[slot] = (t0, t1);
+            }
+            _ => {
+                let q = EdgeQuad::of(edge);
+                kg += q.geodesic_curvature(a.n, b.n);
+                tangents[slot] = q.ends;
+            }
+        }
     }
     // corner V_c: leaving along boundary edge c, arriving from boundary edge c − 1
     let mut theta = 0.0;

@@ -67,28 +67,48 @@ impl Normals {
     ) -> Normals {
         let side = |above: bool| -> Vec<Vec<Vec3>> {
             (0..lat.len())
-                .map(|k| {
-                    lat.samples[k]
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| {
-                            let fb = fallback
-                                .map(|f| if above { f.above[k][i] } else { f.below[k][i] })
-                                .unwrap_or_else(|| any_perpendicular(s.t));
-                            let (u, d) = match (lat.creases[k], above) {
-                                (false, _) => (up[k][i], down[k][i]),
-                                (true, true) => (up[k][i], None),
-                                (true, false) => (None, down[k][i]),
-                            };
-                            normal(s.t, u, d, fb)
-                        })
-                        .collect()
-                })
+                .map(|k| Self::curve_side(lat, k, above, up, down, fallback))
                 .collect()
         };
         Normals {
             above: side(true),
             below: side(false),
+        }
+    }
+
+    /// One side of curve `k` from the fan directions (the only inputs it depends on are
+    /// `up[k]`, `down[k]` and the fallback of curve `k`).
+    fn curve_side(
+        lat: &Lattice,
+        k: usize,
+        above: bool,
+        up: &[Vec<Option<Vec3>>],
+        down: &[Vec<Option<Vec3>>],
+        fallback: Option<&Normals>,
+    ) -> Vec<Vec3> {
+        lat.samples[k]
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let fb = fallback
+                    .map(|f| if above { f.above[k][i] } else { f.below[k][i] })
+                    .unwrap_or_else(|| any_perpendicular(s.t));
+                let (u, d) = match (lat.creases[k], above) {
+                    (false, _) => (up[k][i], down[k][i]),
+                    (true, true) => (up[k][i], None),
+                    (true, false) => (None, down[k][i]),
+                };
+                normal(s.t, u, d, fb)
+            })
+            .collect()
+    }
+
+    /// Recompute curves `k` and `k + 1` (the two a change of strip `k`'s path moves) from
+    /// `fans`; every other curve is unchanged.
+    pub fn update_strip(&mut self, lat: &Lattice, k: usize, fans: &Fans, fallback: &Normals) {
+        for c in [k, k + 1] {
+            self.above[c] = Self::curve_side(lat, c, true, &fans.up, &fans.down, Some(fallback));
+            self.below[c] = Self::curve_side(lat, c, false, &fans.up, &fans.down, Some(fallback));
         }
     }
 }
@@ -283,23 +303,34 @@ pub struct Fans {
 
 /// The fan directions of an assembly.
 pub fn fans(lat: &Lattice, paths: &[StripPath]) -> Fans {
-    let mut up: Vec<Vec<Option<Vec3>>> = (0..lat.len()).map(|k| vec![None; lat.count(k)]).collect();
-    let mut down = up.clone();
+    let mut f = Fans {
+        up: (0..lat.len()).map(|k| vec![None; lat.count(k)]).collect(),
+        down: (0..lat.len()).map(|k| vec![None; lat.count(k)]).collect(),
+    };
     for (k, path) in paths.iter().enumerate() {
+        f.set_strip(lat, k, path);
+    }
+    f
+}
+
+impl Fans {
+    /// Replace strip `k`'s fans (`up[k]` and `down[k + 1]`: no other entry depends on its
+    /// path) with those of `path`.
+    pub fn set_strip(&mut self, lat: &Lattice, k: usize, path: &StripPath) {
         for (i, q) in fan_targets(lat, k, path, true).into_iter().enumerate() {
-            up[k][i] = q.and_then(|q| (q - lat.p(k, i)).try_normalize());
+            self.up[k][i] = q.and_then(|q| (q - lat.p(k, i)).try_normalize());
         }
         for (j, q) in fan_targets(lat, k, path, false).into_iter().enumerate() {
-            down[k + 1][j] = q.and_then(|q| (q - lat.p(k + 1, j)).try_normalize());
+            self.down[k + 1][j] = q.and_then(|q| (q - lat.p(k + 1, j)).try_normalize());
         }
     }
-    Fans { up, down }
 }
 
 /// N2: normals from the assembly (the fans of both neighbouring strips on interior curves,
 /// one-sided on creases). `fallback` supplies the normal where a sample's directions are
 /// degenerate.
-pub fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &Normals) -> Normals {
+pub fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &Normals) -> (Fans, Normals) {
     let f = fans(lat, paths);
-    Normals::from_dirs(lat, &f.up, &f.down, Some(fallback))
+    let n = Normals::from_dirs(lat, &f.up, &f.down, Some(fallback));
+    (f, n)
 }

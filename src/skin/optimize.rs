@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use crate::geom::Vec3;
 
 use super::assembly::{Lattice, Step, StripPath, Tri};
-use super::curvature::{EdgeQuad, corner_angle};
+use super::curvature::{bridge_terms, corner_angle};
 use super::frames;
 use super::patch::{Corner, Edge};
 
@@ -37,6 +37,16 @@ pub struct StripCosts {
     b: Vec<f64>,
     /// Which candidates are admissible (see [`Admissible`]).
     ok: Admissible,
+}
+
+/// The costs of one strip's last [`StripCosts::local`] call and the neighbouring fans they
+/// were computed with (∞ marks a triangle that was outside the band, not computed).
+#[derive(Clone, Debug, Default)]
+pub struct LocalCache {
+    down: Vec<Option<Vec3>>,
+    up: Vec<Option<Vec3>>,
+    a: Vec<f64>,
+    b: Vec<f64>,
 }
 
 /// Added to the DP weight of an inadmissible triangle: more than any patch's |∫∫K| can be
@@ -134,12 +144,8 @@ impl StripCosts {
             .into_par_iter()
             .map(|x| {
                 let (a, b) = (cl(x / n), cu(x % n));
-                let q = EdgeQuad::of(&Edge::bridge(a, b));
-                (
-                    q.geodesic_curvature(a.n, b.n),
-                    q.ends.0.normalize_or_zero(),
-                    q.ends.1.normalize_or_zero(),
-                )
+                let (g, t0, t1) = bridge_terms(&Edge::bridge(a, b));
+                (g, t0.normalize_or_zero(), t1.normalize_or_zero())
             })
             .collect();
         let bidx = |i: usize, j: usize| (i % m) * n + (j % n);
@@ -182,6 +188,11 @@ impl StripCosts {
     /// Costs of strip `k` where each triangle's corner normals come from its own bridges (the
     /// local rulings) combined with the neighbouring strips' current fan directions
     /// (`fans`): a strip re-solved this way sees the coupling through the curves it shares.
+    ///
+    /// A triangle's cost depends on the strip's geometry and on the fans of the neighbouring
+    /// strips at its corners (`f.down[k]` at its lower samples, `f.up[k + 1]` at its upper
+    /// ones); `cache` keeps an earlier call's costs with those fans, and each triangle whose
+    /// fans are unchanged takes its cost from there (exactly the value it would compute).
     pub fn local(
         lat: &Lattice,
         k: usize,
@@ -189,6 +200,7 @@ impl StripCosts {
         fallback: &frames::Normals,
         ok: &Admissible,
         band: Option<&Band>,
+        cache: &mut Option<LocalCache>,
     ) -> Self {
         let inside = |i: usize, j: usize| band.is_none_or(|b| b.contains(i, j));
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
@@ -218,6 +230,14 @@ impl StripCosts {
             (x, y) => x.or(y),
         };
         let cost_of = |t: Tri, normals: [Vec3; 3]| lat.gauss_bonnet(k, t, normals);
+        let prev = cache.take().filter(|c| c.down.len() == m && c.up.len() == n);
+        // the cached cost of a triangle whose neighbouring fans are unchanged
+        let (down, up) = (&f.down[k], &f.up[k + 1]);
+        let same = |lower: &[usize], upper: &[usize]| {
+            prev.as_ref().filter(|c| {
+                lower.iter().all(|&i| c.down[i % m] == down[i % m]) && upper.iter().all(|&j| c.up[j % n] == up[j % n])
+            })
+        };
         // inadmissible candidates carry the fold penalty anyway: skip their quadrature
         let a: Vec<f64> = (0..rows_a * n)
             .into_par_iter()
@@ -229,6 +249,11 @@ impl StripCosts {
                 }
                 if !ok.get(t) {
                     return 0.0;
+                }
+                if let Some(c) = same(&[i, i + 1], &[j])
+                    && c.a[x].is_finite()
+                {
+                    return c.a[x];
                 }
                 let (p0, p1, q) = (lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j));
                 let n0 = lower_n(i, dir(p0, q));
@@ -248,6 +273,11 @@ impl StripCosts {
                 if !ok.get(t) {
                     return 0.0;
                 }
+                if let Some(c) = same(&[i], &[j, j + 1])
+                    && c.b[x].is_finite()
+                {
+                    return c.b[x];
+                }
                 let (p, q0, q1) = (lat.p(k, i), lat.p(k + 1, j), lat.p(k + 1, j + 1));
                 let np = lower_n(i, mean(dir(p, q0), dir(p, q1)));
                 let n0 = upper_n(j, dir(q0, p));
@@ -255,6 +285,12 @@ impl StripCosts {
                 cost_of(t, [np, n1, n0])
             })
             .collect();
+        *cache = Some(LocalCache {
+            down: down.clone(),
+            up: up.clone(),
+            a: a.clone(),
+            b: b.clone(),
+        });
         StripCosts {
             m,
             n,
@@ -617,6 +653,8 @@ pub struct Scored {
     pub paths: Vec<StripPath>,
     /// N2 normals of this assembly, per curve and sample, both sides.
     pub normals: frames::Normals,
+    /// The fan directions these normals come from.
+    pub fans: frames::Fans,
     /// Σ over patches of |∫∫K dA| with those normals.
     pub energy: f64,
     /// Per strip.
@@ -639,59 +677,91 @@ impl Scored {
 
 /// Score an assembly with the normals derived from it (the "true" energy).
 pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &frames::Normals, ok: &[Admissible]) -> Scored {
-    let all: Vec<usize> = (0..paths.len()).collect();
-    score_strips(lat, paths, fallback, ok, &all, None)
+    // one representation per closed tiling, whatever produced it
+    let paths: Vec<StripPath> = paths
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| canonical(lat, k, p))
+        .collect();
+    let (fans, normals) = frames::from_assembly(lat, &paths, fallback);
+    let strip_energy = (0..paths.len())
+        .into_par_iter()
+        .map(|k| strip_energy(lat, k, &paths[k], &normals))
+        .collect();
+    Scored::new(paths, fans, normals, strip_energy, ok)
 }
 
-/// Score an assembly, recomputing the energy of `strips` only and taking the others from
-/// `prev` (valid when only those strips' patches can have changed).
-fn score_strips(
+/// `prev` with strip `k`'s path replaced by `path`, rescored: only the fans of strip `k`,
+/// the normals of curves `k` and `k + 1` and the energies of strips `k − 1 ..= k + 1` can
+/// change, so only those are recomputed (the result equals [`score`] of the new paths).
+fn rescore_strip(
     lat: &Lattice,
-    paths: Vec<StripPath>,
+    prev: &Scored,
+    k: usize,
+    path: StripPath,
     fallback: &frames::Normals,
     ok: &[Admissible],
-    strips: &[usize],
-    prev: Option<&Scored>,
 ) -> Scored {
-    // one representation per closed tiling, whatever produced it
-    let paths: Vec<StripPath> = if lat.closed() {
-        paths
-            .into_iter()
-            .enumerate()
-            .map(|(k, p)| p.canonical_closed(lat.count(k)))
-            .collect()
-    } else {
-        paths
-    };
-    let normals = frames::from_assembly(lat, &paths, fallback);
-    let folds = paths
-        .iter()
-        .enumerate()
-        .map(|(k, p)| p.triangles().into_iter().filter(|t| !ok[k].get(*t)).count())
-        .sum();
-    let strip_cost = |k: usize| -> f64 {
-        paths[k]
-            .triangles()
-            .into_iter()
-            .map(|t| {
-                lat.gauss_bonnet(k, t, lat.corner_normals(k, t, &normals.above[k], &normals.below[k + 1]))
-                    .abs()
-            })
-            .sum()
-    };
-    let fresh: Vec<(usize, f64)> = strips.par_iter().map(|&k| (k, strip_cost(k))).collect();
-    let mut strip_energy = prev
-        .map(|p| p.strip_energy.clone())
-        .unwrap_or_else(|| vec![0.0; paths.len()]);
-    for (k, e) in fresh {
-        strip_energy[k] = e;
+    let mut paths = prev.paths.clone();
+    paths[k] = canonical(lat, k, path);
+    let mut fans = prev.fans.clone();
+    fans.set_strip(lat, k, &paths[k]);
+    let mut normals = prev.normals.clone();
+    normals.update_strip(lat, k, &fans, fallback);
+    let near: Vec<usize> = (k.saturating_sub(1)..=(k + 1).min(paths.len() - 1)).collect();
+    let fresh: Vec<(usize, f64)> = near
+        .par_iter()
+        .map(|&s| (s, strip_energy(lat, s, &paths[s], &normals)))
+        .collect();
+    let mut energies = prev.strip_energy.clone();
+    for (s, e) in fresh {
+        energies[s] = e;
     }
-    Scored {
-        energy: strip_energy.iter().sum(),
-        strip_energy,
-        paths,
-        normals,
-        folds,
+    Scored::new(paths, fans, normals, energies, ok)
+}
+
+/// The one representation of a closed tiling ([`StripPath::canonical_closed`]); open paths
+/// as they are.
+fn canonical(lat: &Lattice, k: usize, p: StripPath) -> StripPath {
+    if lat.closed() {
+        p.canonical_closed(lat.count(k))
+    } else {
+        p
+    }
+}
+
+/// Σ |∫∫K dA| over strip `k`'s patches with `normals`.
+fn strip_energy(lat: &Lattice, k: usize, path: &StripPath, normals: &frames::Normals) -> f64 {
+    path.triangles()
+        .into_iter()
+        .map(|t| {
+            lat.gauss_bonnet(k, t, lat.corner_normals(k, t, &normals.above[k], &normals.below[k + 1]))
+                .abs()
+        })
+        .sum()
+}
+
+impl Scored {
+    fn new(
+        paths: Vec<StripPath>,
+        fans: frames::Fans,
+        normals: frames::Normals,
+        strip_energy: Vec<f64>,
+        ok: &[Admissible],
+    ) -> Scored {
+        let folds = paths
+            .iter()
+            .enumerate()
+            .map(|(k, p)| p.triangles().into_iter().filter(|t| !ok[k].get(*t)).count())
+            .sum();
+        Scored {
+            energy: strip_energy.iter().sum(),
+            strip_energy,
+            paths,
+            normals,
+            fans,
+            folds,
+        }
     }
 }
 
@@ -704,7 +774,9 @@ pub fn independent(lat: &Lattice, n1: &frames::Normals, ok: &[Admissible]) -> Ve
 
 /// The local-ruling move for strip `k`: the exact DP, or, with `band = Some(w)` on an open
 /// strip, the DP restricted to a band of half-width `w` around the current path, doubled while
-/// the optimum runs along the band's edge.
+/// the optimum runs along the band's edge. `cache` carries the strip's costs from one call
+/// to the next.
+#[allow(clippy::too_many_arguments)]
 fn local_move(
     lat: &Lattice,
     k: usize,
@@ -713,14 +785,15 @@ fn local_move(
     ok: &Admissible,
     current: &StripPath,
     band: Option<usize>,
+    cache: &mut Option<LocalCache>,
 ) -> StripPath {
     let (m, n) = (lat.count(k), lat.count(k + 1));
     let Some(mut w) = band.filter(|_| !lat.closed()) else {
-        return dp(&StripCosts::local(lat, k, fan, fallback, ok, None)).1;
+        return dp(&StripCosts::local(lat, k, fan, fallback, ok, None, cache)).1;
     };
     loop {
         let b = Band::around(current, m, n, w);
-        let (cost, path) = dp(&StripCosts::local(lat, k, fan, fallback, ok, Some(&b)));
+        let (cost, path) = dp(&StripCosts::local(lat, k, fan, fallback, ok, Some(&b), cache));
         if cost.is_finite() && !b.touched_by(&path) || w >= n {
             return path;
         }
@@ -756,6 +829,8 @@ pub fn joint(
     let mut clock = 1usize;
     let mut changed_at = vec![1usize; strips];
     let mut solved_at = vec![0usize; strips];
+    // each strip's last local-ruling costs, reused where the neighbouring fans did not change
+    let mut local_cache: Vec<Option<LocalCache>> = vec![None; strips];
     while sweeps < max_sweeps {
         sweeps += 1;
         let mut improved = false;
@@ -780,17 +855,14 @@ pub fn joint(
                 &ok[k],
             ))
             .1;
-            let fan = frames::fans(lat, &cur.paths);
-            let local = local_move(lat, k, &fan, fallback, &ok[k], &cur.paths[k], band);
-            let affected: Vec<usize> = near.clone().collect();
+            let fan = &cur.fans;
+            let local = local_move(lat, k, fan, fallback, &ok[k], &cur.paths[k], band, &mut local_cache[k]);
             let mut best: Option<Scored> = None;
             for path in [fixed, local] {
                 if path == cur.paths[k] || best.as_ref().is_some_and(|b| b.paths[k] == path) {
                     continue;
                 }
-                let mut paths = cur.paths.clone();
-                paths[k] = path;
-                let cand = score_strips(lat, paths, fallback, ok, &affected, Some(&cur));
+                let cand = rescore_strip(lat, &cur, k, path, fallback, ok);
                 if best.as_ref().is_none_or(|b| cand.better_than(b)) {
                     best = Some(cand);
                 }
