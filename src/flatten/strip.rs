@@ -153,9 +153,13 @@ pub struct CutMade {
 type Screened = (usize, f64, Vec<[f64; 2]>, Point3);
 
 /// Local/global steps of the short solve that ranks the candidate cuts of an annular strip.
-const SCREEN_ITERATIONS: usize = 120;
-/// Candidate cuts (the best after screening) solved fully; the lower max strain is kept.
-const FULL_SOLVES: usize = 2;
+const SCREEN_ITERATIONS: usize = 60;
+/// Candidate cuts kept after screening (and whose worst places suggest more candidates): each
+/// runs [`REFINE_ITERATIONS`] more steps, and the one with the lower max strain then is
+/// solved to convergence.
+const FINALISTS: usize = 2;
+/// Further local/global steps of the finalists before the last choice.
+const REFINE_ITERATIONS: usize = 200;
 
 /// Flatten every strip of the mesh into one piece (strips in parallel).
 pub fn flatten_strips(mesh: &Mesh, opts: &FlattenOptions) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
@@ -339,8 +343,8 @@ impl Annulus<'_> {
     /// Cut and flatten: along the bridge the option names, or ([`CutChoice::Auto`]) the best
     /// of the evenly spaced bridges and of the bridges nearest the worst strain the best two
     /// of those left — a cut through the most strained place relieves it. Candidates are
-    /// ranked by a short solve (flipped triangles, then max strain); the best
-    /// [`FULL_SOLVES`] are solved fully and the lowest max strain is kept.
+    /// ranked by a short solve (flipped triangles, then max strain); the best [`FINALISTS`]
+    /// run [`REFINE_ITERATIONS`] further, and the better of them then is solved fully.
     fn open(&self, opts: &FlattenOptions) -> Result<(Cut, Flat), FlattenError> {
         let sites = BridgeSites::of(self.mesh, self.k);
         let none = || FlattenError::NotADisk("an annular strip that no bridge cuts open into a disk".into());
@@ -350,14 +354,18 @@ impl Annulus<'_> {
             let flat = flatten_unrolled(&c.0, self.params, c.3.clone(), opts)?;
             return Ok((c, flat));
         }
-        let screen = |c: &Cut| -> Option<Screened> {
+        // a short solve from `init` (else the unrolled start), measured
+        let short = |c: &Cut, init: Option<&[[f64; 2]]>, steps: usize| -> Option<Screened> {
             let tm = &c.0;
             let disk = tm.disk().ok()?;
-            let start = match unrolled_start(tm, self.params) {
-                Some(u) => u,
-                None => super::arap::tutte(tm, &disk.boundary).ok()?,
+            let start = match init {
+                Some(u) => u.to_vec(),
+                None => match unrolled_start(tm, self.params) {
+                    Some(u) => u,
+                    None => super::arap::tutte(tm, &disk.boundary).ok()?,
+                },
             };
-            let s = super::arap::solve(tm, &start, &c.3, SCREEN_ITERATIONS, opts.tolerance).ok()?;
+            let s = super::arap::solve(tm, &start, &c.3, steps, opts.tolerance).ok()?;
             let d = super::metrics::distortion(tm, &disk, &s.uv);
             let worst = (0..tm.faces.len()).max_by(|&x, &y| {
                 let m = |f: usize| d.principal[f][0].abs().max(d.principal[f][1].abs());
@@ -367,6 +375,7 @@ impl Annulus<'_> {
             let centroid = Point3::affine(&f.map(|v| tm.positions[v as usize]), &[1.0 / 3.0; 3]);
             Some((d.flipped_triangles, d.max_abs, s.uv, centroid))
         };
+        let screen = |c: &Cut| short(c, None, SCREEN_ITERATIONS);
         let n = opts.cut_candidates.max(1);
         let mut tried: Vec<usize> = Vec::new();
         for t in 0..n {
@@ -389,7 +398,7 @@ impl Annulus<'_> {
         };
         // the bridges through the worst places of the two best
         let mut targeted = Vec::new();
-        for (i, _, _) in rank(&screened).into_iter().take(FULL_SOLVES) {
+        for (i, _, _) in rank(&screened).into_iter().take(FINALISTS) {
             if let Some(s) = &screened[i]
                 && let Some(b) = self.bridge_nearest(s.3)
                 && !tried.contains(&b)
@@ -401,30 +410,36 @@ impl Annulus<'_> {
         let more: Vec<Cut> = targeted.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
         screened.extend(more.par_iter().map(screen).collect::<Vec<_>>());
         candidates.extend(more);
-        let ranked: Vec<usize> = rank(&screened).into_iter().take(FULL_SOLVES).map(|r| r.0).collect();
+        let ranked: Vec<usize> = rank(&screened).into_iter().take(FINALISTS).map(|r| r.0).collect();
         if ranked.is_empty() {
             return Err(none());
         }
-        let solved: Vec<(usize, Result<Flat, FlattenError>)> = ranked
+        // the finalists run REFINE_ITERATIONS further and are ranked again; then only the
+        // better is solved to convergence (the other only if that one cannot be cut)
+        let refined: Vec<Option<Screened>> = ranked
             .par_iter()
-            .map(|&i| {
-                let c = &candidates[i];
-                let init = screened[i].as_ref().map(|s| s.2.clone());
-                (i, flatten_weighted(&c.0, init, c.3.clone(), opts))
-            })
+            .map(|&i| short(&candidates[i], screened[i].as_ref().map(|s| s.2.as_slice()), REFINE_ITERATIONS))
             .collect();
-        let mut best: Option<(usize, Flat)> = None;
+        let mut order: Vec<(usize, usize, f64)> = ranked
+            .iter()
+            .zip(&refined)
+            .filter_map(|(&i, r)| r.as_ref().map(|r| (i, r.0, r.1)))
+            .collect();
+        order.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.cmp(&b.0)));
         let mut last_err = None;
-        for (i, r) in solved {
-            match r {
-                Ok(f)
-                    if best
-                        .as_ref()
-                        .is_none_or(|b| f.distortion.max_abs < b.1.distortion.max_abs) =>
-                {
-                    best = Some((i, f))
+        let mut best: Option<(usize, Flat)> = None;
+        for &(i, _, _) in &order {
+            let c = &candidates[i];
+            let init = ranked
+                .iter()
+                .position(|&r| r == i)
+                .and_then(|x| refined[x].as_ref())
+                .map(|r| r.2.clone());
+            match flatten_weighted(&c.0, init, c.3.clone(), opts) {
+                Ok(f) => {
+                    best = Some((i, f));
+                    break;
                 }
-                Ok(_) => {}
                 Err(e) => last_err = Some(e),
             }
         }
