@@ -315,7 +315,8 @@ pub fn piece_figures(
             let p = &pieces[i];
             let k = p.strip;
             let geometry = skinned.strip_geometry(mesh, k);
-            let lift = |f: usize, b: [f64; 3]| skinned.lift(mesh, k, f, b);
+            let triangles = skinned.chosen.paths[k].triangles();
+            let lift = |f: usize, b: [f64; 3]| skinned.lift(mesh, k, &triangles, f, b);
             let check = flatten::cdt::check(
                 &p.flat.uv,
                 &p.mesh.faces,

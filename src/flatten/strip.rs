@@ -418,7 +418,13 @@ impl Annulus<'_> {
         // better is solved to convergence (the other only if that one cannot be cut)
         let refined: Vec<Option<Screened>> = ranked
             .par_iter()
-            .map(|&i| short(&candidates[i], screened[i].as_ref().map(|s| s.2.as_slice()), REFINE_ITERATIONS))
+            .map(|&i| {
+                short(
+                    &candidates[i],
+                    screened[i].as_ref().map(|s| s.2.as_slice()),
+                    REFINE_ITERATIONS,
+                )
+            })
             .collect();
         let mut order: Vec<(usize, usize, f64)> = ranked
             .iter()

@@ -382,8 +382,16 @@ impl Skin {
 impl Skin {
     /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
     /// `k` of `mesh`: the surface point closest to the face's point (a few Gauss–Newton steps on
-    /// the face's patch from the interpolated patch parameters).
-    pub fn lift(&self, mesh: &tessellate::Mesh, k: usize, face: usize, bary: [f64; 3]) -> crate::geom::Point3 {
+    /// the face's patch from the interpolated patch parameters). `triangles` are strip `k`'s
+    /// (`chosen.paths[k].triangles()`, computed once by the caller).
+    pub fn lift(
+        &self,
+        mesh: &tessellate::Mesh,
+        k: usize,
+        triangles: &[Tri],
+        face: usize,
+        bary: [f64; 3],
+    ) -> crate::geom::Point3 {
         let (ti, uv) = mesh.face_params[k][face];
         let corners = mesh.strips[k][face].map(|i| mesh.positions[i as usize]);
         let target = crate::geom::Point3::affine(&corners, &bary);
@@ -391,7 +399,7 @@ impl Skin {
             bary[0] * uv[0][0] + bary[1] * uv[1][0] + bary[2] * uv[2][0],
             bary[0] * uv[0][1] + bary[1] * uv[1][1] + bary[2] * uv[2][1],
         );
-        let t = self.chosen.paths[k].triangles()[ti as usize];
+        let t = triangles[ti as usize];
         let patch = self.chosen.patch(&self.lattice, k, t);
         let near_corner = |u: f64, v: f64| {
             let w = 1.0 - u - v;
