@@ -1,13 +1,13 @@
 //! An independent check of a flattening: spade's constrained Delaunay triangulation with
 //! refinement (angle and area limits) meshes the flat piece inside its outline; every node is
 //! mapped back onto the 3D design surface through the patch under it; the distortion of that
-//! new mesh is computed with the same metrics. It shares no triangle with the solver's mesh,
+//! new mesh is computed with the same metrics, its edges measured along the surface. It shares no triangle with the solver's mesh,
 //! so agreement of the two figures says the reported strain is not an artefact of the mesh.
 //! The only module that uses spade.
 
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
 
-use crate::geom::Point3;
+use crate::geom::{Point3, Vec3};
 
 use super::{Distortion, FlattenError, TriMesh, metrics};
 
@@ -46,12 +46,21 @@ pub struct CdtCheck {
 }
 
 /// Mesh the flat piece (`uv`, `faces`, its `boundary` loop) with a refined CDT and measure it;
-/// `lift(face, barycentric)` gives the 3D surface point under a point of a solver face.
+/// `lift(face, barycentric)` gives the 3D surface point under a point of a solver face and
+/// the unit surface normal there.
+///
+/// Each check edge's 3D length is its length along the surface, not its chord: a check
+/// triangle may span a curved place that the solver's mesh resolves with smaller triangles
+/// (a developable strip's solver mesh runs along the rulings), and a chord there is shorter
+/// than the surface by (Lκ)²/24 — a strain of the check mesh, not of the flattening. The arc
+/// is estimated from the chord c and the end normals as a circular arc:
+/// `s = c · (θ/2) / sin(θ/2)` with θ the turn of the normals in the plane of the chord,
+/// `θ = asin(n_a·d) − asin(n_b·d)`, d = chord / c (error O((cκ)⁴)).
 pub fn check(
     uv: &[[f64; 2]],
     faces: &[[u32; 3]],
     boundary: &[u32],
-    lift: impl Fn(usize, [f64; 3]) -> Point3,
+    lift: impl Fn(usize, [f64; 3]) -> (Point3, Vec3),
     opts: &CdtOptions,
 ) -> Result<CdtCheck, FlattenError> {
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
@@ -82,17 +91,19 @@ pub fn check(
         .with_angle_limit(AngleLimit::from_deg(opts.min_angle_deg))
         .with_max_allowed_area(area / faces.len().max(1) as f64 * opts.max_area_factor)
         .with_max_additional_vertices(opts.max_added_vertices);
-    let result = cdt.refine(params);
-    let excluded: std::collections::HashSet<_> = result.excluded_faces.iter().copied().collect();
-    // locate every CDT vertex in the solver's flat mesh (uniform grid of face boxes)
+    let excluded: std::collections::HashSet<_> = cdt.refine(params).excluded_faces.into_iter().collect();
+    // locate every CDT vertex in the solver's flat mesh (uniform grid of face boxes) and lift it
     let locator = Locator::new(uv, faces);
     let mut pos3 = Vec::with_capacity(cdt.num_vertices());
+    let mut nrm3 = Vec::with_capacity(cdt.num_vertices());
     let mut pos2 = Vec::with_capacity(cdt.num_vertices());
     for v in cdt.vertices() {
         let p = v.position();
         let q = [p.x, p.y];
         let (f, bary) = locator.locate(q);
-        pos3.push(lift(f, bary));
+        let (x, n) = lift(f, bary);
+        pos3.push(x);
+        nrm3.push(n);
         pos2.push(q);
     }
     let mut tri = Vec::new();
@@ -105,12 +116,13 @@ pub fn check(
     }
     // drop vertices no face uses (outside the outline)
     let mut used = vec![u32::MAX; pos3.len()];
-    let (mut p3, mut p2) = (Vec::new(), Vec::new());
+    let (mut p3, mut n3, mut p2) = (Vec::new(), Vec::new(), Vec::new());
     for f in tri.iter_mut() {
         for v in f.iter_mut() {
             if used[*v as usize] == u32::MAX {
                 used[*v as usize] = p3.len() as u32;
                 p3.push(pos3[*v as usize]);
+                n3.push(nrm3[*v as usize]);
                 p2.push(pos2[*v as usize]);
             }
             *v = used[*v as usize];
@@ -121,12 +133,27 @@ pub fn check(
         faces: tri,
     };
     let disk = mesh.disk()?;
-    let distortion = metrics::distortion(&mesh, &disk, &p2);
+    let along = |i: usize, j: usize| arc_length(mesh.positions[i], n3[i], mesh.positions[j], n3[j]);
+    let distortion = metrics::distortion_with(&mesh, &disk, &p2, Some(&along));
     Ok(CdtCheck {
         vertices: mesh.positions.len(),
         faces: mesh.faces.len(),
         distortion,
     })
+}
+
+/// Length along the surface between `a` and `b` (unit normals `na`, `nb`), as the circular
+/// arc through them whose tangents turn with the normals (see [`check`]).
+pub fn arc_length(a: Point3, na: Vec3, b: Point3, nb: Vec3) -> f64 {
+    let chord = b - a;
+    let c = chord.length();
+    if c <= 0.0 {
+        return 0.0;
+    }
+    let d = chord / c;
+    let theta = na.dot(d).clamp(-1.0, 1.0).asin() - nb.dot(d).clamp(-1.0, 1.0).asin();
+    let half = 0.5 * theta.abs();
+    if half < 1e-8 { c } else { c * half / half.sin() }
 }
 
 /// Point location in a 2D triangle mesh through a uniform grid of face bounding boxes.

@@ -59,6 +59,17 @@ pub fn singular_values(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
 
 /// Distortion of `uv` as a flattening of `m`.
 pub fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
+    distortion_with(m, disk, uv, None)
+}
+
+/// [`distortion`] with the 3D length of each edge given by `length3(i, j)` instead of the
+/// chord between its end vertices (the CDT check measures its edges along the surface).
+pub fn distortion_with(
+    m: &TriMesh,
+    disk: &Disk,
+    uv: &[[f64; 2]],
+    length3: Option<&dyn Fn(usize, usize) -> f64>,
+) -> Distortion {
     let nf = m.faces.len();
     let a3: Vec<f64> = (0..nf).map(|f| m.face_area(f)).collect();
     let a2s: Vec<f64> = m
@@ -88,7 +99,10 @@ pub fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
     d.max_compression = f64::NEG_INFINITY;
     for (e, faces) in &disk.edges {
         let (i, j) = (e[0] as usize, e[1] as usize);
-        let l3 = m.positions[i].distance(m.positions[j]);
+        let l3 = match length3 {
+            Some(f) => f(i, j),
+            None => m.positions[i].distance(m.positions[j]),
+        };
         let l2 = ((uv[i][0] - uv[j][0]).powi(2) + (uv[i][1] - uv[j][1]).powi(2)).sqrt();
         let s = l2 / l3 - 1.0;
         d.max_stretch = d.max_stretch.max(s);

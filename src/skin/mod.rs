@@ -379,10 +379,14 @@ impl Skin {
     }
 }
 
+/// How far (in barycentric units) the lift may follow a patch beyond its edges.
+const LIFT_MARGIN: f64 = 0.05;
+
 impl Skin {
     /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
     /// `k` of `mesh`: the surface point closest to the face's point (a few Gauss–Newton steps on
-    /// the face's patch from the interpolated patch parameters). `triangles` are strip `k`'s
+    /// the face's patch from the interpolated patch parameters), with the unit surface normal
+    /// there. `triangles` are strip `k`'s
     /// (`chosen.paths[k].triangles()`, computed once by the caller).
     pub fn lift(
         &self,
@@ -391,7 +395,7 @@ impl Skin {
         triangles: &[Tri],
         face: usize,
         bary: [f64; 3],
-    ) -> crate::geom::Point3 {
+    ) -> (crate::geom::Point3, Vec3) {
         let (ti, uv) = mesh.face_params[k][face];
         let corners = mesh.strips[k][face].map(|i| mesh.positions[i as usize]);
         let target = crate::geom::Point3::affine(&corners, &bary);
@@ -422,14 +426,25 @@ impl Skin {
             if !(du.is_finite() && dv.is_finite()) {
                 break;
             }
-            // stay inside the patch (a point on its edge may not leave it)
-            let (nu, nv) = ((u + du).max(0.0), (v + dv).max(0.0));
+            // the closest point may lie just across an edge, on the neighbouring patch: follow
+            // the patch's formula a little beyond its domain (G1 neighbours agree there to
+            // second order) rather than clamp onto the edge, which made nearby nodes in
+            // different faces lift inconsistently
+            let m = LIFT_MARGIN;
+            let (nu, nv) = ((u + du).max(-m), (v + dv).max(-m));
             let sum = nu + nv;
-            (u, v) = if sum > 1.0 { (nu / sum, nv / sum) } else { (nu, nv) };
+            (u, v) = if sum > 1.0 + m {
+                (nu * (1.0 + m) / sum, nv * (1.0 + m) / sum)
+            } else {
+                (nu, nv)
+            };
             if du.abs() + dv.abs() < 1e-14 {
                 break;
             }
         }
-        patch.point(u, v)
+        // the normal, on the side of the face's own orientation (counter-clockwise about it)
+        let face_n = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+        let n = patch.normal(u, v);
+        (patch.point(u, v), if n.dot(face_n) < 0.0 { -n } else { n })
     }
 }

@@ -305,7 +305,10 @@ fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
     let band = band();
     for (name, m) in [("cylinder", cyl), ("band", band)] {
         let f = flatten::flatten(&m, None, &FlattenOptions::default()).unwrap();
-        let lift = |face: usize, b: [f64; 3]| Point3::affine(&m.faces[face].map(|i| m.positions[i as usize]), &b);
+        let lift = |face: usize, b: [f64; 3]| {
+            let c = m.faces[face].map(|i| m.positions[i as usize]);
+            (Point3::affine(&c, &b), (c[1] - c[0]).cross(c[2] - c[0]).normalize())
+        };
         let c = flatten::cdt::check(&f.uv, &m.faces, &f.disk.boundary, lift, &Default::default()).unwrap();
         eprintln!(
             "{name}: solver max {:.3e} rms {:.3e}; check max {:.3e} rms {:.3e} ({} faces)",
@@ -339,5 +342,39 @@ fn rulings_of_a_developable_piece_keep_their_length() {
             "ruling {i}-{j}: {l2} vs {} ({e:.2e} > tol {tol:.2e})",
             a.distance(b)
         );
+    }
+}
+
+#[test]
+fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
+    // the pipeline's check: the CDT nodes lifted onto the G1 surface, its edges measured along
+    // it. It differs from the solver's figures by the tessellation's own chord effect (the
+    // solver measures against its flat triangles, the check against the surface), which on
+    // these examples stays within 1.5e-3 of strain (measured: cylinder 9.1e-4, cone 7.1e-4,
+    // duct 1.5e-3) and within 3.3e-3 on the Wigley hull, whose pieces are meshed with 30 to
+    // 70 triangles; a chord-measured check differed by up to 2.7e-2 on the same pieces
+    for (file, tol) in [
+        ("oblique_cylinder.csv", 1.5e-3),
+        ("cone_ellipses.json", 1.5e-3),
+        ("duct.obj", 2e-3),
+        ("wigley_hull.dxf", 4e-3),
+    ] {
+        let out = crate::common::process_example(file);
+        for p in &out.report.pieces {
+            let c = p
+                .check
+                .as_ref()
+                .unwrap_or_else(|| panic!("{file}: {} has a check", p.id));
+            eprintln!(
+                "{file} {}: solver {:.3e}, check {:.3e} ({} faces)",
+                p.id, p.strain.max_abs, c.max_abs, c.faces
+            );
+            assert!(
+                c.max_abs_difference <= tol,
+                "{file} {}: {:.3e}",
+                p.id,
+                c.max_abs_difference
+            );
+        }
     }
 }
