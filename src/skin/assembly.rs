@@ -18,7 +18,7 @@ pub enum Step {
 }
 
 /// A triangle of a strip: its kind and lattice node (unwrapped indices).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Tri {
     /// A or B.
     pub step: Step,

@@ -659,6 +659,8 @@ pub struct Scored {
     pub energy: f64,
     /// Per strip.
     pub strip_energy: Vec<f64>,
+    /// Per strip, |∫∫K dA| of each triangle of its path (in path order).
+    pub tri_energy: Vec<Vec<f64>>,
     /// Inadmissible (folded) triangles used.
     pub folds: usize,
 }
@@ -684,11 +686,11 @@ pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &frames::Normals, o
         .map(|(k, p)| canonical(lat, k, p))
         .collect();
     let (fans, normals) = frames::from_assembly(lat, &paths, fallback);
-    let strip_energy = (0..paths.len())
+    let tri_energy = (0..paths.len())
         .into_par_iter()
-        .map(|k| strip_energy(lat, k, &paths[k], &normals))
+        .map(|k| triangle_energies(lat, k, &paths[k], &normals, None))
         .collect();
-    Scored::new(paths, fans, normals, strip_energy, ok)
+    Scored::new(paths, fans, normals, tri_energy, ok)
 }
 
 /// `prev` with strip `k`'s path replaced by `path`, rescored: only the fans of strip `k`,
@@ -709,15 +711,15 @@ fn rescore_strip(
     let mut normals = prev.normals.clone();
     normals.update_strip(lat, k, &fans, fallback);
     let near: Vec<usize> = (k.saturating_sub(1)..=(k + 1).min(paths.len() - 1)).collect();
-    let fresh: Vec<(usize, f64)> = near
+    let fresh: Vec<(usize, Vec<f64>)> = near
         .par_iter()
-        .map(|&s| (s, strip_energy(lat, s, &paths[s], &normals)))
+        .map(|&s| (s, triangle_energies(lat, s, &paths[s], &normals, Some(prev))))
         .collect();
-    let mut energies = prev.strip_energy.clone();
+    let mut tri_energy = prev.tri_energy.clone();
     for (s, e) in fresh {
-        energies[s] = e;
+        tri_energy[s] = e;
     }
-    Scored::new(paths, fans, normals, energies, ok)
+    Scored::new(paths, fans, normals, tri_energy, ok)
 }
 
 /// The one representation of a closed tiling ([`StripPath::canonical_closed`]); open paths
@@ -730,15 +732,37 @@ fn canonical(lat: &Lattice, k: usize, p: StripPath) -> StripPath {
     }
 }
 
-/// Σ |∫∫K dA| over strip `k`'s patches with `normals`.
-fn strip_energy(lat: &Lattice, k: usize, path: &StripPath, normals: &frames::Normals) -> f64 {
+/// |∫∫K dA| of each of strip `k`'s patches with `normals`. A triangle that `prev` scored in
+/// the same strip with the same three corner normals keeps its value from there (the same
+/// computation on the same inputs).
+fn triangle_energies(
+    lat: &Lattice,
+    k: usize,
+    path: &StripPath,
+    normals: &frames::Normals,
+    prev: Option<&Scored>,
+) -> Vec<f64> {
+    let known: std::collections::HashMap<Tri, f64> = prev
+        .map(|p| {
+            p.paths[k]
+                .triangles()
+                .into_iter()
+                .zip(p.tri_energy[k].iter().copied())
+                .collect()
+        })
+        .unwrap_or_default();
     path.triangles()
         .into_iter()
         .map(|t| {
-            lat.gauss_bonnet(k, t, lat.corner_normals(k, t, &normals.above[k], &normals.below[k + 1]))
-                .abs()
+            let now = lat.corner_normals(k, t, &normals.above[k], &normals.below[k + 1]);
+            if let (Some(p), Some(&e)) = (prev, known.get(&t))
+                && lat.corner_normals(k, t, &p.normals.above[k], &p.normals.below[k + 1]) == now
+            {
+                return e;
+            }
+            lat.gauss_bonnet(k, t, now).abs()
         })
-        .sum()
+        .collect()
 }
 
 impl Scored {
@@ -746,9 +770,10 @@ impl Scored {
         paths: Vec<StripPath>,
         fans: frames::Fans,
         normals: frames::Normals,
-        strip_energy: Vec<f64>,
+        tri_energy: Vec<Vec<f64>>,
         ok: &[Admissible],
     ) -> Scored {
+        let strip_energy: Vec<f64> = tri_energy.iter().map(|e| e.iter().sum()).collect();
         let folds = paths
             .iter()
             .enumerate()
@@ -757,6 +782,7 @@ impl Scored {
         Scored {
             energy: strip_energy.iter().sum(),
             strip_energy,
+            tri_energy,
             paths,
             normals,
             fans,
