@@ -381,6 +381,9 @@ impl Skin {
 
 /// How far (in barycentric units) the lift may follow a patch beyond its edges.
 const LIFT_MARGIN: f64 = 0.05;
+/// Farthest a lifted point may lie from its face's point, as a fraction of the face's
+/// longest edge.
+const LIFT_REACH: f64 = 0.25;
 
 impl Skin {
     /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
@@ -444,7 +447,18 @@ impl Skin {
         }
         // the normal, on the side of the face's own orientation (counter-clockwise about it)
         let face_n = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
-        let n = patch.normal(u, v);
-        (patch.point(u, v), if n.dot(face_n) < 0.0 { -n } else { n })
+        let (p, n) = (patch.point(u, v), patch.normal(u, v));
+        // a sliver patch can pull the search far from the face (two targets apart onto one
+        // point); the face's own point is within the mesh tolerance of the surface, so it
+        // stands in where the search ended further away than a quarter of the face
+        let size = corners
+            .iter()
+            .zip(corners.iter().cycle().skip(1))
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0, f64::max);
+        if !(p.distance(target) <= LIFT_REACH * size) || !n.is_finite() {
+            return (target, face_n.normalize_or_zero());
+        }
+        (p, if n.dot(face_n) < 0.0 { -n } else { n })
     }
 }
