@@ -456,7 +456,8 @@ impl Skin {
             .zip(corners.iter().cycle().skip(1))
             .map(|(a, b)| a.distance(*b))
             .fold(0.0, f64::max);
-        if !(p.distance(target) <= LIFT_REACH * size) || !n.is_finite() {
+        let far = p.distance(target);
+        if !far.is_finite() || far > LIFT_REACH * size || !n.is_finite() {
             return (target, face_n.normalize_or_zero());
         }
         (p, if n.dot(face_n) < 0.0 { -n } else { n })
