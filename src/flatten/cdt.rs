@@ -1,8 +1,9 @@
 //! An independent check of a flattening: spade's constrained Delaunay triangulation with
 //! refinement (angle and area limits) meshes the flat piece inside its outline; every node is
 //! mapped back onto the 3D design surface through the patch under it; the distortion of that
-//! new mesh is computed with the same metrics, its edges measured along the surface. It shares no triangle with the solver's mesh,
-//! so agreement of the two figures says the reported strain is not an artefact of the mesh.
+//! new mesh is computed with the same metrics, its edges measured along the surface. It
+//! shares no triangle with the solver's mesh, so agreement of the two figures says the
+//! reported strain is not an artefact of the mesh.
 //! The only module that uses spade.
 
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};

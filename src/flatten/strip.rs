@@ -152,6 +152,12 @@ pub struct CutMade {
 /// the 3D centroid of its most strained triangle.
 type Screened = (usize, f64, Vec<[f64; 2]>, Point3);
 
+/// The order of screened cuts: fewer flipped triangles, then lower max strain, then the lower
+/// candidate index.
+fn by_quality(a: (usize, &Screened), b: (usize, &Screened)) -> std::cmp::Ordering {
+    (a.1.0.cmp(&b.1.0)).then(a.1.1.total_cmp(&b.1.1)).then(a.0.cmp(&b.0))
+}
+
 /// Local/global steps of the short solve that ranks the candidate cuts of an annular strip.
 const SCREEN_ITERATIONS: usize = 60;
 /// Candidate cuts kept after screening (and whose worst places suggest more candidates): each
@@ -387,18 +393,19 @@ impl Annulus<'_> {
         }
         let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
         let mut screened: Vec<Option<Screened>> = candidates.par_iter().map(screen).collect();
-        let rank = |screened: &[Option<Screened>]| {
-            let mut r: Vec<(usize, usize, f64)> = screened
+        // candidate indices from best to worst
+        let rank = |screened: &[Option<Screened>]| -> Vec<usize> {
+            let mut r: Vec<(usize, &Screened)> = screened
                 .iter()
                 .enumerate()
-                .filter_map(|(i, s)| s.as_ref().map(|s| (i, s.0, s.1)))
+                .filter_map(|(i, s)| s.as_ref().map(|s| (i, s)))
                 .collect();
-            r.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.cmp(&b.0)));
-            r
+            r.sort_by(|a, b| by_quality(*a, *b));
+            r.into_iter().map(|x| x.0).collect()
         };
         // the bridges through the worst places of the two best
         let mut targeted = Vec::new();
-        for (i, _, _) in rank(&screened).into_iter().take(FINALISTS) {
+        for i in rank(&screened).into_iter().take(FINALISTS) {
             if let Some(s) = &screened[i]
                 && let Some(b) = self.bridge_nearest(s.3)
                 && !tried.contains(&b)
@@ -410,38 +417,25 @@ impl Annulus<'_> {
         let more: Vec<Cut> = targeted.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
         screened.extend(more.par_iter().map(screen).collect::<Vec<_>>());
         candidates.extend(more);
-        let ranked: Vec<usize> = rank(&screened).into_iter().take(FINALISTS).map(|r| r.0).collect();
+        let ranked: Vec<usize> = rank(&screened).into_iter().take(FINALISTS).collect();
         if ranked.is_empty() {
             return Err(none());
         }
         // the finalists run REFINE_ITERATIONS further and are ranked again; then only the
         // better is solved to convergence (the other only if that one cannot be cut)
-        let refined: Vec<Option<Screened>> = ranked
+        let mut refined: Vec<(usize, Screened)> = ranked
             .par_iter()
-            .map(|&i| {
-                short(
-                    &candidates[i],
-                    screened[i].as_ref().map(|s| s.2.as_slice()),
-                    REFINE_ITERATIONS,
-                )
+            .filter_map(|&i| {
+                let init = screened[i].as_ref().map(|s| s.2.as_slice());
+                short(&candidates[i], init, REFINE_ITERATIONS).map(|s| (i, s))
             })
             .collect();
-        let mut order: Vec<(usize, usize, f64)> = ranked
-            .iter()
-            .zip(&refined)
-            .filter_map(|(&i, r)| r.as_ref().map(|r| (i, r.0, r.1)))
-            .collect();
-        order.sort_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.cmp(&b.0)));
+        refined.sort_by(|a, b| by_quality((a.0, &a.1), (b.0, &b.1)));
         let mut last_err = None;
         let mut best: Option<(usize, Flat)> = None;
-        for &(i, _, _) in &order {
+        for (i, r) in refined {
             let c = &candidates[i];
-            let init = ranked
-                .iter()
-                .position(|&r| r == i)
-                .and_then(|x| refined[x].as_ref())
-                .map(|r| r.2.clone());
-            match flatten_weighted(&c.0, init, c.3.clone(), opts) {
+            match flatten_weighted(&c.0, Some(r.2), c.3.clone(), opts) {
                 Ok(f) => {
                     best = Some((i, f));
                     break;

@@ -87,15 +87,22 @@ impl EdgeQuad {
     /// `c0 = n0 × C'(0)`, `c1 = n1 × C'(1)`.
     pub fn geodesic_curvature(&self, n0: Vec3, n1: Vec3) -> f64 {
         let (c0, c1) = (n0.cross(self.ends.0), n1.cross(self.ends.1));
-        let mut sum = 0.0;
-        for &(t, w, d1, d2) in &self.nodes {
-            let n = d1.cross(c0 * (1.0 - t) + c1 * t).normalize();
-            let l2 = d1.length_squared();
-            if l2 > 0.0 {
-                sum += w * d1.cross(d2).dot(n) / l2;
-            }
-        }
-        sum
+        self.nodes
+            .iter()
+            .map(|&(t, w, d1, d2)| kg_node(t, w, d1, d2, c0, c1))
+            .sum()
+    }
+}
+
+/// One quadrature node's `w · (C' × C'')·N / |C'|²`, N the fence at `t` from its end vectors
+/// `c0`, `c1` (0 where C' vanishes).
+fn kg_node(t: f64, w: f64, d1: Vec3, d2: Vec3, c0: Vec3, c1: Vec3) -> f64 {
+    let l2 = d1.length_squared();
+    if l2 > 0.0 {
+        let n = d1.cross(c0 * (1.0 - t) + c1 * t).normalize();
+        w * d1.cross(d2).dot(n) / l2
+    } else {
+        0.0
     }
 }
 
@@ -106,15 +113,13 @@ pub fn bridge_terms(e: &Edge) -> (f64, Vec3, Vec3) {
     let (a, b) = e.ends();
     let (e0, e1) = (e.derivs(0.0).1, e.derivs(1.0).1);
     let (c0, c1) = (a.n.cross(e0), b.n.cross(e1));
-    let mut sum = 0.0;
-    for (t, w) in GL8 {
-        let (_, d1, d2) = e.derivs(t);
-        let n = d1.cross(c0 * (1.0 - t) + c1 * t).normalize();
-        let l2 = d1.length_squared();
-        if l2 > 0.0 {
-            sum += w * d1.cross(d2).dot(n) / l2;
-        }
-    }
+    let sum = GL8
+        .iter()
+        .map(|&(t, w)| {
+            let (_, d1, d2) = e.derivs(t);
+            kg_node(t, w, d1, d2, c0, c1)
+        })
+        .sum();
     (sum, e0, e1)
 }
 

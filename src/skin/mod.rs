@@ -389,8 +389,8 @@ impl Skin {
     /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
     /// `k` of `mesh`: the surface point closest to the face's point (a few Gauss–Newton steps on
     /// the face's patch from the interpolated patch parameters), with the unit surface normal
-    /// there. `triangles` are strip `k`'s
-    /// (`chosen.paths[k].triangles()`, computed once by the caller).
+    /// there. `triangles` are strip `k`'s (`chosen.paths[k].triangles()`, computed once by the
+    /// caller).
     pub fn lift(
         &self,
         mesh: &tessellate::Mesh,
