@@ -3,6 +3,9 @@
 //! - Series 60 (21 stations × 41 points; from ../shared/data when present, else the
 //!   synthetic Wigley hull of the same size), joint correspondence: the whole `skin::skin`.
 //! - Larger synthetic Wigley hulls, to show how the time grows with curves × points.
+//!
+//! `cargo bench --bench skin -- WORD` runs only the cases whose name contains WORD (for a
+//! profiler).
 
 use std::time::{Duration, Instant};
 
@@ -14,7 +17,16 @@ fn median(mut v: Vec<Duration>) -> Duration {
     v[v.len() / 2]
 }
 
+/// Whether the case `name` is selected by the command line's filter (none: every case).
+fn wanted(name: &str) -> bool {
+    let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    filter.is_empty() || filter.iter().any(|f| name.contains(f.as_str()))
+}
+
 fn time(name: &str, set: &ContourSet, runs: usize) {
+    if !wanted(name) {
+        return;
+    }
     let mut t = Vec::new();
     let mut last = None;
     for _ in 0..runs {
@@ -40,6 +52,9 @@ fn time(name: &str, set: &ContourSet, runs: usize) {
 /// The joint descent with the full DP against the banded DP (half-width 6, doubled while the
 /// optimum touches the band's edge) on every strip of `set`.
 fn banded(name: &str, set: &ContourSet, base: SkinOptions) {
+    if !wanted(name) {
+        return;
+    }
     let mut full = base;
     full.band = None;
     let mut band = base;

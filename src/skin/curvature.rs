@@ -40,13 +40,13 @@ const GL8: [(f64, f64); 8] = {
     ]
 };
 
-/// Quadrature of an edge in its direction: nodes `(t, weight, C'(t), C''(t))` of 8-point
-/// Gauss–Legendre on each piece between the spline's knots (C'' jumps there), and the
-/// derivatives at the two ends. A contour edge's quadrature depends only on the curve and
+/// Quadrature of an edge in its direction: nodes `(t, C'(t), w·(C' × C'')/|C'|²)` of 8-point
+/// Gauss–Legendre (weight w) on each piece between the spline's knots (C'' jumps there), and
+/// the derivatives at the two ends. A contour edge's quadrature depends only on the curve and
 /// its two samples, so the lattice computes it once per edge ([`super::assembly::Lattice`]).
 #[derive(Clone, Debug)]
 pub struct EdgeQuad {
-    nodes: Vec<(f64, f64, Vec3, Vec3)>,
+    nodes: Vec<(f64, Vec3, Vec3)>,
     /// C'(0) and C'(1).
     pub ends: (Vec3, Vec3),
 }
@@ -73,7 +73,13 @@ impl EdgeQuad {
             for (x, wt) in GL8 {
                 let t = a + (b - a) * x;
                 let (_, d1, d2) = e.derivs(t);
-                nodes.push((t, wt * (b - a), d1, d2));
+                let l2 = d1.length_squared();
+                let scaled = if l2 > 0.0 {
+                    d1.cross(d2) * (wt * (b - a) / l2)
+                } else {
+                    Vec3::ZERO
+                };
+                nodes.push((t, d1, scaled));
             }
         }
         EdgeQuad {
@@ -87,40 +93,68 @@ impl EdgeQuad {
     /// `c0 = n0 × C'(0)`, `c1 = n1 × C'(1)`.
     pub fn geodesic_curvature(&self, n0: Vec3, n1: Vec3) -> f64 {
         let (c0, c1) = (n0.cross(self.ends.0), n1.cross(self.ends.1));
-        self.nodes
-            .iter()
-            .map(|&(t, w, d1, d2)| kg_node(t, w, d1, d2, c0, c1))
-            .sum()
+        // per node (w (C' × C'')/|C'|²)·x/|x|, x = C' × blend (see [`kg_node`])
+        let mut sum = 0.0;
+        for &(t, d1, scaled) in &self.nodes {
+            let x = d1.cross(c0 * (1.0 - t) + c1 * t);
+            let len = x.length();
+            if len > 0.0 {
+                sum += scaled.dot(x) / len;
+            }
+        }
+        sum
     }
 }
 
 /// One quadrature node's `w · (C' × C'')·N / |C'|²`, N the fence at `t` from its end vectors
-/// `c0`, `c1` (0 where C' vanishes).
+/// `c0`, `c1` (0 where C' vanishes or is parallel to the blend).
 fn kg_node(t: f64, w: f64, d1: Vec3, d2: Vec3, c0: Vec3, c1: Vec3) -> f64 {
-    let l2 = d1.length_squared();
-    if l2 > 0.0 {
-        let n = d1.cross(c0 * (1.0 - t) + c1 * t).normalize();
-        w * d1.cross(d2).dot(n) / l2
-    } else {
-        0.0
-    }
+    // (C' × C'')·N / |C'|² with N = x / |x|, x = C' × blend, in one division
+    let x = d1.cross(c0 * (1.0 - t) + c1 * t);
+    let den = d1.length_squared() * x.length_squared().sqrt();
+    if den > 0.0 { w * d1.cross(d2).dot(x) / den } else { 0.0 }
 }
+
+/// The Hermite basis derivatives at the [`GL8`] nodes: `C'(t) = chord·a + m0·b + m1·c` and
+/// `C''(t) = chord·d + m0·e + m1·f` for the bridge `C` of [`Edge::Bridge`] (the expressions
+/// of [`Edge::derivs`], evaluated once at compile time).
+const GL8_HERMITE: [[f64; 6]; 8] = {
+    let mut out = [[0.0; 6]; 8];
+    let mut k = 0;
+    while k < 8 {
+        let t = GL8[k].0;
+        let t2 = t * t;
+        out[k] = [
+            6.0 * t - 6.0 * t2,
+            3.0 * t2 - 4.0 * t + 1.0,
+            3.0 * t2 - 2.0 * t,
+            6.0 - 12.0 * t,
+            6.0 * t - 4.0,
+            6.0 * t - 2.0,
+        ];
+        k += 1;
+    }
+    out
+};
 
 /// A bridge's `∫ κ_g ds` against its own fence and its end derivatives C'(0), C'(1): the
 /// same quadrature as [`EdgeQuad::of`] then [`EdgeQuad::geodesic_curvature`] (a bridge is one
 /// polynomial piece), without storing the nodes — the hot loop of the DP's patch costs.
 pub fn bridge_terms(e: &Edge) -> (f64, Vec3, Vec3) {
-    let (a, b) = e.ends();
-    let (e0, e1) = (e.derivs(0.0).1, e.derivs(1.0).1);
-    let (c0, c1) = (a.n.cross(e0), b.n.cross(e1));
-    let sum = GL8
-        .iter()
-        .map(|&(t, w)| {
-            let (_, d1, d2) = e.derivs(t);
-            kg_node(t, w, d1, d2, c0, c1)
-        })
-        .sum();
-    (sum, e0, e1)
+    let Edge::Bridge { a, b, m0, m1 } = *e else {
+        let q = EdgeQuad::of(e);
+        let (a, b) = e.ends();
+        return (q.geodesic_curvature(a.n, b.n), q.ends.0, q.ends.1);
+    };
+    let chord = b.p - a.p;
+    let (c0, c1) = (a.n.cross(m0), b.n.cross(m1));
+    let mut sum = 0.0;
+    for (&(t, w), h) in GL8.iter().zip(&GL8_HERMITE) {
+        let d1 = chord * h[0] + m0 * h[1] + m1 * h[2];
+        let d2 = chord * h[3] + m0 * h[4] + m1 * h[5];
+        sum += kg_node(t, w, d1, d2, c0, c1);
+    }
+    (sum, m0, m1)
 }
 
 /// Interior angle at a corner between the outgoing edge direction `out` and the direction of
@@ -231,7 +265,7 @@ mod tests {
     }
 
     #[test]
-    fn cached_quadrature_equals_the_fence_formula_both_ways() {
+    fn cached_and_bridge_quadrature_equal_the_fence_formula_both_ways() {
         use crate::geom::V3;
         use crate::skin::patch::fence_with;
         // ∫κ_g by the fence of the patch module (jets), node by node, against EdgeQuad
@@ -252,6 +286,10 @@ mod tests {
             }
             let q = EdgeQuad::of(&e);
             assert!((q.geodesic_curvature(e.ends().0.n, e.ends().1.n) - direct).abs() < 1e-14);
+            // the bridge's own loop: the same sum and the same end derivatives
+            let (g, t0, t1) = bridge_terms(&e);
+            assert!((g - direct).abs() < 1e-14, "{g} {direct}");
+            assert_eq!((t0, t1), q.ends);
         }
     }
 
