@@ -53,6 +53,15 @@ pub fn closest_rotation(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
     if r > 0.0 { (x / r, y / r) } else { (1.0, 0.0) }
 }
 
+/// Index of vertex `v` among the unknowns when vertex `pin` is held fixed (`None` for `pin`).
+pub fn reduced(pin: usize, v: usize) -> Option<usize> {
+    match v.cmp(&pin) {
+        std::cmp::Ordering::Less => Some(v),
+        std::cmp::Ordering::Equal => None,
+        std::cmp::Ordering::Greater => Some(v - 1),
+    }
+}
+
 /// Result of a solve.
 #[derive(Clone, Debug)]
 pub struct Solved {
@@ -80,13 +89,7 @@ pub fn solve(
     let cw: Vec<[f64; 3]> = x.iter().map(cot_weights).collect();
     // half-edge (i, j) of triangle t opposite corner k: weight cw[t][k]
     let pin = m.faces[0][0] as usize;
-    let idx = |v: usize| -> Option<usize> {
-        match v.cmp(&pin) {
-            std::cmp::Ordering::Less => Some(v),
-            std::cmp::Ordering::Equal => None,
-            std::cmp::Ordering::Greater => Some(v - 1),
-        }
-    };
+    let idx = |v: usize| reduced(pin, v);
     let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(m.faces.len() * 12);
     let mut diag = vec![0.0; n];
     for (t, f) in m.faces.iter().enumerate() {

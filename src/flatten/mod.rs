@@ -1,12 +1,14 @@
 //! Stage 3: flattening — each strip of the skinned surface (or any disk-topology mesh)
 //! becomes one flat pattern piece, by ARAP local/global iterations from an exact or
-//! flip-free start; the L2 fit or a minimax reweighting of it.
+//! flip-free start, finished by projected Newton on the same energy; the L2 fit or a minimax
+//! reweighting of it.
 
 pub mod arap;
 pub mod cdt;
 pub mod floor;
 pub mod mesh;
 pub mod metrics;
+pub mod newton;
 pub mod obj;
 pub mod strip;
 pub mod unroll;
@@ -150,6 +152,57 @@ pub struct Flat {
     pub iterations: usize,
 }
 
+/// Local/global steps before the Newton finish: enough to settle the start's large local
+/// misfit, where the local/global step is cheap and robust.
+const LOCAL_GLOBAL_STEPS: usize = 50;
+
+/// Newton steps at most (from a settled layout it needs 5–30).
+const NEWTON_STEPS: usize = 100;
+
+/// Pieces with more vertices run local/global steps only: Newton's factorisation grows
+/// faster with the size than the local/global step, which with Anderson's acceleration does
+/// well on a compact piece. Measured (`cargo bench --bench flatten`, and `flatloft run` on
+/// the duct and the torso): the 7,953-vertex sphere band takes 137 ms by local/global steps
+/// alone (101) and about 185 ms with Newton (50 + 8); the duct's 1,504-vertex annular piece
+/// takes about 750 local/global steps (76 ms) against 50 + 5 Newton steps (6 ms), and the
+/// torso's 3,600–4,100-vertex pieces 200–2,900 steps against 50 + 6–28.
+const NEWTON_MAX_VERTICES: usize = 6000;
+
+/// Minimise the ARAP energy from `start` within `max_iterations` steps in all: local/global
+/// steps ([`arap::solve`]) until they converge or [`LOCAL_GLOBAL_STEPS`] have run, then
+/// projected Newton ([`newton::polish`]); if Newton's system cannot be factored, or the piece
+/// has more than [`NEWTON_MAX_VERTICES`], local/global steps go on instead.
+pub(crate) fn minimise(
+    m: &TriMesh,
+    start: &[[f64; 2]],
+    weights: &[f64],
+    max_iterations: usize,
+    tol: f64,
+) -> Result<arap::Solved, FlattenError> {
+    if m.positions.len() > NEWTON_MAX_VERTICES {
+        return arap::solve(m, start, weights, max_iterations, tol);
+    }
+    let first = arap::solve(m, start, weights, max_iterations.min(LOCAL_GLOBAL_STEPS), tol)?;
+    let left = max_iterations.saturating_sub(first.iterations);
+    if first.iterations < LOCAL_GLOBAL_STEPS || left == 0 {
+        return Ok(first); // converged (or out of steps)
+    }
+    match newton::polish(m, &first.uv, weights, left.min(NEWTON_STEPS), tol) {
+        Ok(p) => Ok(arap::Solved {
+            uv: p.uv,
+            iterations: first.iterations + p.iterations,
+            energy: p.energy,
+        }),
+        Err(_) => {
+            let rest = arap::solve(m, &first.uv, weights, left, tol)?;
+            Ok(arap::Solved {
+                iterations: first.iterations + rest.iterations,
+                ..rest
+            })
+        }
+    }
+}
+
 /// Flatten a disk mesh, from `init` when given (else Tutte's embedding).
 pub fn flatten(m: &TriMesh, init: Option<Vec<[f64; 2]>>, opts: &FlattenOptions) -> Result<Flat, FlattenError> {
     flatten_weighted(m, init, vec![1.0; m.faces.len()], opts)
@@ -168,7 +221,7 @@ pub fn flatten_weighted(
         Some(u) => u,
         None => arap::tutte(m, &disk.boundary)?,
     };
-    let mut s = arap::solve(m, &start, &weights, opts.max_iterations, opts.tolerance)?;
+    let mut s = minimise(m, &start, &weights, opts.max_iterations, opts.tolerance)?;
     let mut iterations = s.iterations;
     let mut dist = metrics::distortion(m, &disk, &s.uv);
     if opts.objective == Objective::Minimax {
@@ -188,7 +241,7 @@ pub fn flatten_weighted(
             }
             let mean = weights.iter().sum::<f64>() / weights.len() as f64;
             weights.iter_mut().for_each(|w| *w /= mean);
-            s = arap::solve(m, &s.uv, &weights, opts.max_iterations / 4, opts.tolerance)?;
+            s = minimise(m, &s.uv, &weights, opts.max_iterations / 4, opts.tolerance)?;
             iterations += s.iterations;
             dist = metrics::distortion(m, &disk, &s.uv);
             if dist.max_abs < best.0 {

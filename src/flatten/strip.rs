@@ -148,24 +148,18 @@ pub struct CutMade {
     pub auto: bool,
 }
 
-/// A screened cut: flipped triangles and max strain after the short solve, where it got, and
-/// the 3D centroid of its most strained triangle.
-type Screened = (usize, f64, Vec<[f64; 2]>, Point3);
+/// A solved cut: flipped triangles and max strain of its converged L2 fit, the layout, the
+/// 3D centroid of its most strained triangle, and the steps the fit took.
+type Screened = (usize, f64, Vec<[f64; 2]>, Point3, usize);
 
-/// The order of screened cuts: fewer flipped triangles, then lower max strain, then the lower
+/// The order of solved cuts: fewer flipped triangles, then lower max strain, then the lower
 /// candidate index.
 fn by_quality(a: (usize, &Screened), b: (usize, &Screened)) -> std::cmp::Ordering {
     (a.1.0.cmp(&b.1.0)).then(a.1.1.total_cmp(&b.1.1)).then(a.0.cmp(&b.0))
 }
 
-/// Local/global steps of the short solve that ranks the candidate cuts of an annular strip.
-const SCREEN_ITERATIONS: usize = 60;
-/// Candidate cuts kept after screening (and whose worst places suggest more candidates): each
-/// runs [`REFINE_ITERATIONS`] more steps, and the one with the lower max strain then is
-/// solved to convergence.
+/// Candidate cuts whose worst places suggest more candidates.
 const FINALISTS: usize = 2;
-/// Further local/global steps of the finalists before the last choice.
-const REFINE_ITERATIONS: usize = 200;
 
 /// Flatten every strip of the mesh into one piece (strips in parallel).
 pub fn flatten_strips(mesh: &Mesh, opts: &FlattenOptions) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
@@ -347,10 +341,11 @@ impl Annulus<'_> {
     }
 
     /// Cut and flatten: along the bridge the option names, or ([`CutChoice::Auto`]) the best
-    /// of the evenly spaced bridges and of the bridges nearest the worst strain the best two
-    /// of those left — a cut through the most strained place relieves it. Candidates are
-    /// ranked by a short solve (flipped triangles, then max strain); the best [`FINALISTS`]
-    /// run [`REFINE_ITERATIONS`] further, and the better of them then is solved fully.
+    /// of the evenly spaced bridges and of the bridges nearest the worst strain the best
+    /// [`FINALISTS`] of those left — a cut through the most strained place relieves it. Each
+    /// candidate is flattened to convergence (the L2 fit, which Newton's finish makes cheap)
+    /// and ranked by flipped triangles, then max strain; the best is then flattened with the
+    /// options' objective from there (the next one if that cannot be cut).
     fn open(&self, opts: &FlattenOptions) -> Result<(Cut, Flat), FlattenError> {
         let sites = BridgeSites::of(self.mesh, self.k);
         let none = || FlattenError::NotADisk("an annular strip that no bridge cuts open into a disk".into());
@@ -360,18 +355,15 @@ impl Annulus<'_> {
             let flat = flatten_unrolled(&c.0, self.params, c.3.clone(), opts)?;
             return Ok((c, flat));
         }
-        // a short solve from `init` (else the unrolled start), measured
-        let short = |c: &Cut, init: Option<&[[f64; 2]]>, steps: usize| -> Option<Screened> {
+        // the converged L2 fit from the unrolled start (else Tutte's), measured
+        let solve = |c: &Cut| -> Option<Screened> {
             let tm = &c.0;
             let disk = tm.disk().ok()?;
-            let start = match init {
-                Some(u) => u.to_vec(),
-                None => match unrolled_start(tm, self.params) {
-                    Some(u) => u,
-                    None => super::arap::tutte(tm, &disk.boundary).ok()?,
-                },
+            let start = match unrolled_start(tm, self.params) {
+                Some(u) => u,
+                None => super::arap::tutte(tm, &disk.boundary).ok()?,
             };
-            let s = super::arap::solve(tm, &start, &c.3, steps, opts.tolerance).ok()?;
+            let s = super::minimise(tm, &start, &c.3, opts.max_iterations, opts.tolerance).ok()?;
             let d = super::metrics::distortion(tm, &disk, &s.uv);
             let worst = (0..tm.faces.len()).max_by(|&x, &y| {
                 let m = |f: usize| d.principal[f][0].abs().max(d.principal[f][1].abs());
@@ -379,9 +371,8 @@ impl Annulus<'_> {
             })?;
             let f = tm.faces[worst];
             let centroid = Point3::affine(&f.map(|v| tm.positions[v as usize]), &[1.0 / 3.0; 3]);
-            Some((d.flipped_triangles, d.max_abs, s.uv, centroid))
+            Some((d.flipped_triangles, d.max_abs, s.uv, centroid, s.iterations))
         };
-        let screen = |c: &Cut| short(c, None, SCREEN_ITERATIONS);
         let n = opts.cut_candidates.max(1);
         let mut tried: Vec<usize> = Vec::new();
         for t in 0..n {
@@ -392,10 +383,10 @@ impl Annulus<'_> {
             }
         }
         let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
-        let mut screened: Vec<Option<Screened>> = candidates.par_iter().map(screen).collect();
+        let mut solved: Vec<Option<Screened>> = candidates.par_iter().map(solve).collect();
         // candidate indices from best to worst
-        let rank = |screened: &[Option<Screened>]| -> Vec<usize> {
-            let mut r: Vec<(usize, &Screened)> = screened
+        let rank = |solved: &[Option<Screened>]| -> Vec<usize> {
+            let mut r: Vec<(usize, &Screened)> = solved
                 .iter()
                 .enumerate()
                 .filter_map(|(i, s)| s.as_ref().map(|s| (i, s)))
@@ -403,10 +394,10 @@ impl Annulus<'_> {
             r.sort_by(|a, b| by_quality(*a, *b));
             r.into_iter().map(|x| x.0).collect()
         };
-        // the bridges through the worst places of the two best
+        // the bridges through the worst places of the best
         let mut targeted = Vec::new();
-        for i in rank(&screened).into_iter().take(FINALISTS) {
-            if let Some(s) = &screened[i]
+        for i in rank(&solved).into_iter().take(FINALISTS) {
+            if let Some(s) = &solved[i]
                 && let Some(b) = self.bridge_nearest(s.3)
                 && !tried.contains(&b)
             {
@@ -415,28 +406,20 @@ impl Annulus<'_> {
             }
         }
         let more: Vec<Cut> = targeted.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
-        screened.extend(more.par_iter().map(screen).collect::<Vec<_>>());
+        solved.extend(more.par_iter().map(solve).collect::<Vec<_>>());
         candidates.extend(more);
-        let ranked: Vec<usize> = rank(&screened).into_iter().take(FINALISTS).collect();
+        let ranked = rank(&solved);
         if ranked.is_empty() {
             return Err(none());
         }
-        // the finalists run REFINE_ITERATIONS further and are ranked again; then only the
-        // better is solved to convergence (the other only if that one cannot be cut)
-        let mut refined: Vec<(usize, Screened)> = ranked
-            .par_iter()
-            .filter_map(|&i| {
-                let init = screened[i].as_ref().map(|s| s.2.as_slice());
-                short(&candidates[i], init, REFINE_ITERATIONS).map(|s| (i, s))
-            })
-            .collect();
-        refined.sort_by(|a, b| by_quality((a.0, &a.1), (b.0, &b.1)));
         let mut last_err = None;
         let mut best: Option<(usize, Flat)> = None;
-        for (i, r) in refined {
-            let c = &candidates[i];
-            match flatten_weighted(&c.0, Some(r.2), c.3.clone(), opts) {
-                Ok(f) => {
+        for i in ranked {
+            let (c, fit) = (&candidates[i], solved[i].take().map(|s| (s.2, s.4)));
+            let (start, steps) = fit.map_or((None, 0), |(uv, n)| (Some(uv), n));
+            match flatten_weighted(&c.0, start, c.3.clone(), opts) {
+                Ok(mut f) => {
+                    f.iterations += steps;
                     best = Some((i, f));
                     break;
                 }
