@@ -69,7 +69,8 @@ pub struct Piece {
     pub flipped_triangles: usize,
     /// Crossing outline segments (0 for a cuttable piece).
     pub boundary_self_intersections: usize,
-    /// ARAP local/global iterations.
+    /// Solver iterations: local/global steps plus Newton steps (for an annular piece, those of
+    /// the chosen cut's fit and of the final solve).
     pub iterations: usize,
     /// Mesh size.
     pub vertices: usize,
