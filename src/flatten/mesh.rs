@@ -20,8 +20,8 @@ pub struct TriMesh {
 /// Topology facts of a disk mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disk {
-    /// Unique edges (sorted vertex pairs) with the faces on them.
-    pub edges: Vec<([u32; 2], Vec<u32>)>,
+    /// Unique edges (sorted vertex pairs, in order) with the one or two faces on them.
+    pub edges: Vec<([u32; 2], [Option<u32>; 2])>,
     /// The boundary loop, in order.
     pub boundary: Vec<u32>,
 }
@@ -43,25 +43,42 @@ impl TriMesh {
                 return Err(FlattenError::NotADisk(format!("face {fi} repeats a vertex")));
             }
         }
-        let mut map: BTreeMap<[u32; 2], Vec<u32>> = BTreeMap::new();
+        // unique edges with their faces: the (edge, face) pairs sorted (the edge's two vertex
+        // indices packed into one key, low index first), then grouped
+        let mut pairs: Vec<(u64, u32)> = Vec::with_capacity(3 * self.faces.len());
         for (fi, f) in self.faces.iter().enumerate() {
             for e in 0..3 {
                 let (a, b) = (f[e], f[(e + 1) % 3]);
-                map.entry([a.min(b), a.max(b)]).or_default().push(fi as u32);
+                pairs.push((((a.min(b) as u64) << 32) | a.max(b) as u64, fi as u32));
             }
         }
-        if let Some((e, fs)) = map.iter().find(|(_, fs)| fs.len() > 2) {
-            return Err(FlattenError::NotADisk(format!(
-                "non-manifold: edge {}-{} is shared by {} faces",
-                e[0],
-                e[1],
-                fs.len()
-            )));
+        pairs.sort_unstable();
+        let mut map: Vec<([u32; 2], [Option<u32>; 2])> = Vec::with_capacity(pairs.len() / 2 + 1);
+        let mut run = 0;
+        for (i, &(key, fi)) in pairs.iter().enumerate() {
+            let e = [(key >> 32) as u32, key as u32];
+            match map.last_mut() {
+                Some((last, fs)) if *last == e => {
+                    run += 1;
+                    if run > 2 {
+                        let shared = pairs[i..].iter().take_while(|p| p.0 == key).count() + 2;
+                        return Err(FlattenError::NotADisk(format!(
+                            "non-manifold: edge {}-{} is shared by {shared} faces",
+                            e[0], e[1]
+                        )));
+                    }
+                    fs[1] = Some(fi);
+                }
+                _ => {
+                    run = 1;
+                    map.push((e, [Some(fi), None]));
+                }
+            }
         }
         // boundary loops
         let mut next: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
         for (e, fs) in &map {
-            if fs.len() == 1 {
+            if fs[1].is_none() {
                 next.entry(e[0]).or_default().push(e[1]);
                 next.entry(e[1]).or_default().push(e[0]);
             }
@@ -103,8 +120,10 @@ impl TriMesh {
             )));
         }
         // connectivity and Euler characteristic
-        let used: std::collections::BTreeSet<u32> = self.faces.iter().flatten().copied().collect();
-        let chi = used.len() as i64 - map.len() as i64 + self.faces.len() as i64;
+        let mut used = vec![false; nv];
+        self.faces.iter().flatten().for_each(|&v| used[v as usize] = true);
+        let used = used.iter().filter(|u| **u).count();
+        let chi = used as i64 - map.len() as i64 + self.faces.len() as i64;
         if chi != 1 {
             return Err(FlattenError::NotADisk(format!(
                 "Euler characteristic {chi} (a disk has 1): the mesh has handles or several parts"
@@ -120,10 +139,7 @@ impl TriMesh {
         if !fwd {
             boundary.reverse();
         }
-        Ok(Disk {
-            edges: map.into_iter().collect(),
-            boundary,
-        })
+        Ok(Disk { edges: map, boundary })
     }
 
     /// Area of face `f` in 3D.

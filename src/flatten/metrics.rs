@@ -109,7 +109,7 @@ pub fn distortion_with(
         d.max_compression = d.max_compression.max(-s);
         sum_abs += s.abs();
         sum_sq += s * s;
-        let w: f64 = faces.iter().map(|&f| face_third[f as usize]).sum();
+        let w: f64 = faces.iter().flatten().map(|&f| face_third[f as usize]).sum();
         wsum += w;
         wabs += w * s.abs();
     }

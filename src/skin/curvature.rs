@@ -218,7 +218,16 @@ pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
     for i in 0..=r {
         for j in 0..=r - i {
             let (u, v) = (i as f64 / r as f64, j as f64 / r as f64);
-            normals[idx(i, j)] = p.normal(u, v);
+            // on the boundary the normal is the edge's fence (cheaper than the blend)
+            normals[idx(i, j)] = if i + j == r && i > 0 && j > 0 {
+                p.edge_normal(0, v)
+            } else if i == 0 && j > 0 && j < r {
+                p.edge_normal(1, 1.0 - v)
+            } else if j == 0 && i > 0 && i < r {
+                p.edge_normal(2, u)
+            } else {
+                p.normal(u, v)
+            };
         }
     }
     let (mut signed, mut abs) = (0.0, 0.0);

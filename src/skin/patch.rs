@@ -234,6 +234,14 @@ impl<'a> Patch<'a> {
         su.cross(sv).normalize_or_zero()
     }
 
+    /// Unit normal at parameter `t` of boundary edge `e` (E0 = V1→V2, E1 = V2→V0, E2 = V0→V1):
+    /// the edge's fence, which is the patch's normal there (the G1 contract, checked by
+    /// `patch_normal_on_an_edge_is_the_fence`), without the interior blend.
+    pub fn edge_normal(&self, e: usize, t: f64) -> Vec3 {
+        let d = self.edges[e].derivs(t).1;
+        fence_with(self.fences[e].0, self.fences[e].1, t, V3::cst(d)).val()
+    }
+
     /// The patch point at barycentric coordinates given through parameters (u, v):
     /// b = (1 − u − v, u, v). Singular exactly at the corners (call [`Patch::point`] there).
     pub fn eval<S: Scalar>(&self, u: S, v: S) -> V3<S> {
