@@ -27,7 +27,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, Par};
 
 use super::arap::{Solved, closest_rotation, local_frames, reduced};
@@ -36,6 +36,9 @@ use super::{FlattenError, TriMesh};
 /// Relative Levenberg damping of the diagonal: the energy is invariant under rotations about
 /// the pinned vertex, so the projected Hessian is only semi-definite.
 const DAMPING: f64 = 1e-9;
+
+/// The slot of the pinned vertex in per-face slot triples.
+const PINNED: usize = usize::MAX;
 
 /// Halvings of the line search before a step is given up (the layout is then optimal to
 /// rounding).
@@ -146,8 +149,7 @@ fn flip_free_step(m: &TriMesh, uv: &[[f64; 2]], d: &[[f64; 2]]) -> f64 {
 /// The Newton system's lower triangle in compressed columns (two interleaved dofs per
 /// unpinned vertex), built from the vertex graph, and where each face's entries go.
 struct System {
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
+    pattern: SymbolicSparseColMat<usize>,
     /// Per face, in the order of [`polish`]'s loops (corner a, corner b, dof i, dof j, lower
     /// entries only), the positions of its Hessian entries among the values.
     at: Vec<usize>,
@@ -236,17 +238,16 @@ impl System {
             }
         }
         let diag = (0..2 * slots).map(|d| position(d, d)).collect();
-        let pattern = SymbolicSparseColMatRef::new_checked(2 * slots, 2 * slots, &col_ptr, None, &row_idx);
+        let pattern = SymbolicSparseColMat::new_checked(2 * slots, 2 * slots, col_ptr, None, row_idx);
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
         let order = SymmetricOrdering::Custom(PermRef::new_checked(&fwd, &inv, 2 * slots));
-        let symbolic =
-            factorize_symbolic_cholesky(pattern, Side::Lower, order, params).map_err(|e| err("factoring", &e))?;
+        let symbolic = factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, order, params)
+            .map_err(|e| err("factoring", &e))?;
         Ok(System {
-            col_ptr,
-            row_idx,
+            pattern,
             at,
             diag,
             symbolic,
@@ -254,11 +255,7 @@ impl System {
     }
 
     fn matrix<'a>(&'a self, values: &'a [f64]) -> SparseColMatRef<'a, usize, f64> {
-        let n = self.col_ptr.len() - 1;
-        SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx),
-            values,
-        )
+        SparseColMatRef::new(self.pattern.as_ref(), values)
     }
 }
 
@@ -276,7 +273,8 @@ fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
 }
 
 /// Minimise the ARAP energy from `uv` by projected Newton, for at most `max_iters` steps or
-/// until a step lowers the energy by less than `tol` of it. Vertex `faces[0][0]` stays where
+/// until the predicted decrease (the Newton decrement) is below `tol` of the energy, or a full
+/// step gained less than `√tol` of it (the next would gain about `tol`). Vertex `faces[0][0]` stays where
 /// it is. Each iteration is counted in `iterations`.
 pub fn polish(
     m: &TriMesh,
@@ -303,16 +301,21 @@ pub fn polish(
     let area: f64 = el.iter().map(|e| e.w).sum();
     let negligible = 1e-18 * area;
     let flip_free = consistently_oriented(m, &uv);
-    let mut values = vec![0.0; system.row_idx.len()];
+    let mut values = vec![0.0; system.pattern.row_idx().len()];
+    let fslots: Vec<[usize; 3]> = m
+        .faces
+        .iter()
+        .map(|f| f.map(|v| slot(v as usize).unwrap_or(PINNED)))
+        .collect();
     let mut grad = vec![0.0; dofs];
     let mut iterations = 0;
     while iterations < max_iters && e_now > negligible {
         iterations += 1;
-        // gradient and projected Hessian, in the pattern's order
+        // gradient and projected Hessian, scattered in the pattern's order
         grad.iter_mut().for_each(|g| *g = 0.0);
         values.iter_mut().for_each(|v| *v = 0.0);
-        let mut at = system.at.iter();
-        for (f, e) in m.faces.iter().zip(&el) {
+        let mut k = 0;
+        for ((f, e), sl) in m.faces.iter().zip(&el).zip(&fslots) {
             let u = f.map(|v| uv[v as usize]);
             let fj = jacobian(e, u);
             let (_, (cs, sn)) = misfit(fj);
@@ -326,27 +329,30 @@ pub fn polish(
             let lambda = if s > 0.0 { (2.0 - 4.0 / s).max(0.0) } else { 0.0 };
             let h = std::f64::consts::FRAC_1_SQRT_2;
             let t = [[-sn * h, -cs * h], [cs * h, -sn * h]];
-            // a_v = T g_v
+            // a_v = T g_v, scaled so that the twist term is c · a_v a_wᵀ
+            let c = e.w * (lambda - 2.0);
             let av: [[f64; 2]; 3] =
                 std::array::from_fn(|v| std::array::from_fn(|i| t[i][0] * e.g[v][0] + t[i][1] * e.g[v][1]));
             for a in 0..3 {
-                let Some(sa) = slot(f[a] as usize) else { continue };
+                let sa = sl[a];
+                if sa == PINNED {
+                    continue;
+                }
                 for i in 0..2 {
                     grad[2 * sa + i] += e.w * (p[i][0] * e.g[a][0] + p[i][1] * e.g[a][1]);
                 }
                 for b in 0..3 {
-                    let Some(sb) = slot(f[b] as usize) else { continue };
-                    let gg = e.g[a][0] * e.g[b][0] + e.g[a][1] * e.g[b][1];
+                    let sb = sl[b];
+                    if sb == PINNED {
+                        continue;
+                    }
+                    let gg = 2.0 * e.w * (e.g[a][0] * e.g[b][0] + e.g[a][1] * e.g[b][1]);
                     for i in 0..2 {
                         for j in 0..2 {
                             if 2 * sa + i >= 2 * sb + j {
-                                let mut v = (lambda - 2.0) * av[a][i] * av[b][j];
-                                if i == j {
-                                    v += 2.0 * gg;
-                                }
-                                if let Some(&x) = at.next() {
-                                    values[x] += e.w * v;
-                                }
+                                let v = c * av[a][i] * av[b][j] + if i == j { gg } else { 0.0 };
+                                values[system.at[k]] += v;
+                                k += 1;
                             }
                         }
                     }
@@ -391,6 +397,8 @@ pub fn polish(
             break;
         }
         let mut alpha = if flip_free { flip_free_step(m, &uv, &step) } else { 1.0 };
+        let full = alpha == 1.0;
+        let before = e_now;
         let mut accepted = false;
         for _ in 0..MAX_HALVINGS {
             let trial: Vec<[f64; 2]> = uv
@@ -408,6 +416,11 @@ pub fn polish(
             alpha *= 0.5;
         }
         if !accepted {
+            break;
+        }
+        // a full step that gained less than √tol of the energy: Newton converges
+        // quadratically here, so the next step would gain less than about tol — not taken
+        if full && alpha == 1.0 && before - e_now <= tol.sqrt() * before {
             break;
         }
     }

@@ -148,14 +148,20 @@ pub struct CutMade {
     pub auto: bool,
 }
 
-/// A solved cut: flipped triangles and max strain of its converged L2 fit, the layout, the
-/// 3D centroid of its most strained triangle, and the steps the fit took.
-type Screened = (usize, f64, Vec<[f64; 2]>, Point3, usize);
+/// A solved cut: its converged L2 fit and where that is most strained.
+struct Fit {
+    flat: Flat,
+    /// The 3D centroid of the most strained triangle.
+    worst: Point3,
+}
 
 /// The order of solved cuts: fewer flipped triangles, then lower max strain, then the lower
 /// candidate index.
-fn by_quality(a: (usize, &Screened), b: (usize, &Screened)) -> std::cmp::Ordering {
-    (a.1.0.cmp(&b.1.0)).then(a.1.1.total_cmp(&b.1.1)).then(a.0.cmp(&b.0))
+fn by_quality(a: (usize, &Fit), b: (usize, &Fit)) -> std::cmp::Ordering {
+    let (da, db) = (&a.1.flat.distortion, &b.1.flat.distortion);
+    (da.flipped_triangles.cmp(&db.flipped_triangles))
+        .then(da.max_abs.total_cmp(&db.max_abs))
+        .then(a.0.cmp(&b.0))
 }
 
 /// Candidate cuts whose worst places suggest more candidates.
@@ -356,7 +362,7 @@ impl Annulus<'_> {
             return Ok((c, flat));
         }
         // the converged L2 fit from the unrolled start (else Tutte's), measured
-        let solve = |c: &Cut| -> Option<Screened> {
+        let solve = |c: &Cut| -> Option<Fit> {
             let tm = &c.0;
             let disk = tm.disk().ok()?;
             let start = match unrolled_start(tm, self.params) {
@@ -370,8 +376,14 @@ impl Annulus<'_> {
                 m(x).total_cmp(&m(y))
             })?;
             let f = tm.faces[worst];
-            let centroid = Point3::affine(&f.map(|v| tm.positions[v as usize]), &[1.0 / 3.0; 3]);
-            Some((d.flipped_triangles, d.max_abs, s.uv, centroid, s.iterations))
+            let worst = Point3::affine(&f.map(|v| tm.positions[v as usize]), &[1.0 / 3.0; 3]);
+            let flat = Flat {
+                uv: s.uv,
+                disk,
+                distortion: d,
+                iterations: s.iterations,
+            };
+            Some(Fit { flat, worst })
         };
         let n = opts.cut_candidates.max(1);
         let mut tried: Vec<usize> = Vec::new();
@@ -383,10 +395,10 @@ impl Annulus<'_> {
             }
         }
         let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
-        let mut solved: Vec<Option<Screened>> = candidates.par_iter().map(solve).collect();
+        let mut solved: Vec<Option<Fit>> = candidates.par_iter().map(solve).collect();
         // candidate indices from best to worst
-        let rank = |solved: &[Option<Screened>]| -> Vec<usize> {
-            let mut r: Vec<(usize, &Screened)> = solved
+        let rank = |solved: &[Option<Fit>]| -> Vec<usize> {
+            let mut r: Vec<(usize, &Fit)> = solved
                 .iter()
                 .enumerate()
                 .filter_map(|(i, s)| s.as_ref().map(|s| (i, s)))
@@ -398,7 +410,7 @@ impl Annulus<'_> {
         let mut targeted = Vec::new();
         for i in rank(&solved).into_iter().take(FINALISTS) {
             if let Some(s) = &solved[i]
-                && let Some(b) = self.bridge_nearest(s.3)
+                && let Some(b) = self.bridge_nearest(s.worst)
                 && !tried.contains(&b)
             {
                 tried.push(b);
@@ -415,9 +427,23 @@ impl Annulus<'_> {
         let mut last_err = None;
         let mut best: Option<(usize, Flat)> = None;
         for i in ranked {
-            let (c, fit) = (&candidates[i], solved[i].take().map(|s| (s.2, s.4)));
-            let (start, steps) = fit.map_or((None, 0), |(uv, n)| (Some(uv), n));
-            match flatten_weighted(&c.0, start, c.3.clone(), opts) {
+            let c = &candidates[i];
+            let Some(fit) = solved[i].take() else { continue };
+            let d = &fit.flat.distortion;
+            if opts.objective == super::Objective::L2 {
+                // the fit is the piece: converged with the options' objective already
+                if d.flipped_triangles == 0 && d.boundary_self_intersections == 0 {
+                    best = Some((i, fit.flat));
+                    break;
+                }
+                last_err = Some(FlattenError::Uncuttable {
+                    flipped: d.flipped_triangles,
+                    crossings: d.boundary_self_intersections,
+                });
+                continue;
+            }
+            let steps = fit.flat.iterations;
+            match flatten_weighted(&c.0, Some(fit.flat.uv), c.3.clone(), opts) {
                 Ok(mut f) => {
                     f.iterations += steps;
                     best = Some((i, f));
