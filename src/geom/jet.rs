@@ -396,6 +396,19 @@ impl V3<Jet> {
     }
 }
 
+/// The cubic Hermite curve with end points `p0`, `p1` and end derivatives `m0`, `m1` at
+/// parameter `t`: `p0 H0 + p1 H1 + m0 H2 + m1 H3` with `H0 = 2t³ − 3t² + 1`,
+/// `H1 = 3t² − 2t³`, `H2 = t³ − 2t² + t`, `H3 = t³ − t²`.
+pub fn cubic_hermite<S: Scalar>(p0: V3<S>, p1: V3<S>, m0: V3<S>, m1: V3<S>, t: S) -> V3<S> {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let h0 = t3 * 2.0 - t2 * 3.0 + 1.0;
+    let h1 = t2 * 3.0 - t3 * 2.0;
+    let h2 = t3 - t2 * 2.0 + t;
+    let h3 = t3 - t2;
+    p0.scale(h0) + p1.scale(h1) + m0.scale(h2) + m1.scale(h3)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

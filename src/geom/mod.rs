@@ -13,7 +13,7 @@ mod units;
 
 pub use aabb::Aabb3;
 pub use bspline::{BSpline, BSplineError, SplineCurve, distance_to_segment};
-pub use jet::{Dual, Jet, Scalar, V3};
+pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;

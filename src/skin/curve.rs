@@ -202,13 +202,7 @@ impl SmoothCurve {
     /// Position on segment `i` at local parameter `s` (may be slightly outside [0, 1]).
     pub fn eval_in<S: Scalar>(&self, i: usize, s: S) -> V3<S> {
         let g = &self.segs[i];
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let h00 = s3 * 2.0 - s2 * 3.0 + 1.0;
-        let h01 = s2 * 3.0 - s3 * 2.0;
-        let h10 = s3 - s2 * 2.0 + s;
-        let h11 = s3 - s2;
-        V3::cst(g.p0).scale(h00) + V3::cst(g.p1).scale(h01) + V3::cst(g.m0).scale(h10) + V3::cst(g.m1).scale(h11)
+        crate::geom::cubic_hermite(V3::cst(g.p0), V3::cst(g.p1), V3::cst(g.m0), V3::cst(g.m1), s)
     }
 
     /// Position as a point.

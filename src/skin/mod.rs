@@ -381,6 +381,10 @@ impl Skin {
 
 /// How far (in barycentric units) the lift may follow a patch beyond its edges.
 const LIFT_MARGIN: f64 = 0.05;
+
+/// The lift's Gauss–Newton stops once a step moves the patch parameters by less than this
+/// (the parameters run over [0, 1]: a thousand-millimetre patch moves by 1e-7 mm).
+const LIFT_STEP: f64 = 1e-10;
 /// Farthest a lifted point may lie from its face's point, as a fraction of the face's
 /// longest edge.
 const LIFT_REACH: f64 = 0.25;
@@ -441,13 +445,13 @@ impl Skin {
             } else {
                 (nu, nv)
             };
-            if du.abs() + dv.abs() < 1e-14 {
+            if du.abs() + dv.abs() < LIFT_STEP {
                 break;
             }
         }
         // the normal, on the side of the face's own orientation (counter-clockwise about it)
         let face_n = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
-        let (p, n) = (patch.point(u, v), patch.normal(u, v));
+        let (p, n) = patch.point_normal(u, v);
         // a sliver patch can pull the search far from the face (two targets apart onto one
         // point); the face's own point is within the mesh tolerance of the surface, so it
         // stands in where the search ended further away than a quarter of the face

@@ -14,7 +14,7 @@
 //! `S(b) = Σ_i w_i S_i(b)`, `w_i = (b_j b_k)² / Σ_l (b_{l+1} b_{l+2})²`, where `S_i` is the
 //! Hermite curve from `(V_i, n_i)` to the point of the opposite edge hit by the ray from `V_i`.
 
-use crate::geom::{Jet, Point3, Scalar, V3, Vec3};
+use crate::geom::{Jet, Point3, Scalar, V3, Vec3, cubic_hermite};
 
 use super::curve::SmoothCurve;
 
@@ -61,29 +61,32 @@ pub enum Edge<'a> {
     },
 }
 
-/// Hermite tangent direction at `p0` towards `p1`: the chord projected into the tangent plane.
+/// Hermite tangent direction at `p0` towards `p1`: the chord projected into the tangent plane
+/// of the unit normal `n`, `(n × c) × n = c − n (n·c)`.
 fn hermite_dir<S: Scalar>(n: V3<S>, chord: V3<S>) -> V3<S> {
-    n.cross(chord).cross(n).normalize()
+    (chord - n.scale(n.dot(chord))).normalize()
 }
 
-/// Hermite curve from (p0, n0) to (p1, n1) at parameter `t`, and its derivative.
-fn hermite<S: Scalar>(p0: V3<S>, n0: V3<S>, p1: V3<S>, n1: V3<S>, t: S) -> (V3<S>, V3<S>) {
-    let chord = p1 - p0;
-    let d = chord.length() * FULLNESS;
-    let t0 = hermite_dir(n0, chord).scale(d);
-    let t1 = hermite_dir(n1, chord).scale(d);
+/// The cubic Hermite curve with end points `p0`, `p1` and end derivatives `m0`, `m1` at
+/// parameter `t`, and its derivative.
+fn hermite_with<S: Scalar>(p0: V3<S>, p1: V3<S>, m0: V3<S>, m1: V3<S>, t: S) -> (V3<S>, V3<S>) {
+    let pos = cubic_hermite(p0, p1, m0, m1, t);
     let t2 = t * t;
-    let t3 = t2 * t;
-    let h0 = t3 * 2.0 - t2 * 3.0 + 1.0;
-    let h1 = t2 * 3.0 - t3 * 2.0;
-    let h2 = t3 - t2 * 2.0 + t;
-    let h3 = t3 - t2;
-    let pos = p0.scale(h0) + p1.scale(h1) + t0.scale(h2) + t1.scale(h3);
     let dh0 = t2 * 6.0 - t * 6.0;
     let dh2 = t2 * 3.0 - t * 4.0 + 1.0;
     let dh3 = t2 * 3.0 - t * 2.0;
-    let der = (p1 - p0).scale(-dh0) + t0.scale(dh2) + t1.scale(dh3);
+    let der = (p1 - p0).scale(-dh0) + m0.scale(dh2) + m1.scale(dh3);
     (pos, der)
+}
+
+/// Point at parameter `t` of the Hermite curve from (p0, n0) to (p1, n1): end derivatives
+/// the chord projected into each tangent plane, scaled to the chord's length.
+fn hermite_point<S: Scalar>(p0: V3<S>, n0: V3<S>, p1: V3<S>, n1: V3<S>, t: S) -> V3<S> {
+    let chord = p1 - p0;
+    let d = chord.length() * FULLNESS;
+    let m0 = hermite_dir(n0, chord).scale(d);
+    let m1 = hermite_dir(n1, chord).scale(d);
+    cubic_hermite(p0, p1, m0, m1, t)
 }
 
 impl<'a> Edge<'a> {
@@ -129,7 +132,7 @@ impl<'a> Edge<'a> {
                 let der = contour_derivative(curve, seg, s).scale(S::cst(du));
                 (pos, der)
             }
-            Edge::Bridge { a, b, .. } => hermite(V3::cst(a.p.0), V3::cst(a.n), V3::cst(b.p.0), V3::cst(b.n), t),
+            Edge::Bridge { a, b, m0, m1 } => hermite_with(V3::cst(a.p.0), V3::cst(b.p.0), V3::cst(m0), V3::cst(m1), t),
         }
     }
 
@@ -234,6 +237,16 @@ impl<'a> Patch<'a> {
         su.cross(sv).normalize_or_zero()
     }
 
+    /// Point and unit normal at (u, v) from one evaluation (the corner's at a corner).
+    pub fn point_normal(&self, u: f64, v: f64) -> (Point3, Vec3) {
+        if let Some(c) = self.corner_at(u, v) {
+            return (c.p, c.n);
+        }
+        let s = self.eval(crate::geom::Dual::var_u(u), crate::geom::Dual::var_v(v));
+        let (su, sv) = s.grad();
+        (Point3(s.val()), su.cross(sv).normalize_or_zero())
+    }
+
     /// Unit normal at parameter `t` of boundary edge `e` (E0 = V1→V2, E1 = V2→V0, E2 = V0→V1):
     /// the edge's fence, which is the patch's normal there (the G1 contract, checked by
     /// `patch_normal_on_an_edge_is_the_fence`), without the interior blend.
@@ -260,7 +273,7 @@ impl<'a> Patch<'a> {
             let (q, dq) = e.eval(ti);
             let nq = fence_with(self.fences[i].0, self.fences[i].1, ti, dq);
             let c = self.corners[i];
-            let (s, _) = hermite(V3::cst(c.p.0), V3::cst(c.n), q, nq, S::cst(1.0) - b[i]);
+            let s = hermite_point(V3::cst(c.p.0), V3::cst(c.n), q, nq, S::cst(1.0) - b[i]);
             num = num + s.scale(w);
             den = den + w;
         }
