@@ -37,6 +37,10 @@ pub struct StripCosts {
     b: Vec<f64>,
     /// Which candidates are admissible (see [`Admissible`]).
     ok: Admissible,
+    /// The DP's edge weights ([`StripCosts::cost`]) laid out as `a` and `b`, so that the DP's
+    /// inner loop reads them without index arithmetic.
+    cost_a: Vec<f64>,
+    cost_b: Vec<f64>,
 }
 
 /// The costs of one strip's last [`StripCosts::local`] call and the neighbouring fans they
@@ -111,6 +115,63 @@ impl Admissible {
 }
 
 impl StripCosts {
+    /// The costs from the signed integrals `a` and `b` (layouts as the fields').
+    fn assemble(m: usize, n: usize, closed: bool, a: Vec<f64>, b: Vec<f64>, ok: &Admissible) -> Self {
+        let cols_b = if closed { n } else { n - 1 };
+        let weight = |x: f64, admissible: bool| x.abs() + if admissible { 0.0 } else { FOLD_PENALTY };
+        let cost_a = a
+            .iter()
+            .enumerate()
+            .map(|(x, &v)| {
+                weight(
+                    v,
+                    ok.get(Tri {
+                        step: Step::A,
+                        i: x / n,
+                        j: x % n,
+                    }),
+                )
+            })
+            .collect();
+        let cost_b = b
+            .iter()
+            .enumerate()
+            .map(|(x, &v)| {
+                weight(
+                    v,
+                    ok.get(Tri {
+                        step: Step::B,
+                        i: x / cols_b,
+                        j: x % cols_b,
+                    }),
+                )
+            })
+            .collect();
+        StripCosts {
+            m,
+            n,
+            closed,
+            a,
+            b,
+            ok: ok.clone(),
+            cost_a,
+            cost_b,
+        }
+    }
+
+    /// [`StripCosts::cost`] of the A triangles of row `i` (unwrapped), by column `j < n`.
+    fn row_a(&self, i: usize) -> &[f64] {
+        let r = i % self.m;
+        &self.cost_a[r * self.n..(r + 1) * self.n]
+    }
+
+    /// [`StripCosts::cost`] of the B triangles of row `i` (unwrapped), by column.
+    fn row_b(&self, i: usize) -> &[f64] {
+        let cols = if self.closed { self.n } else { self.n - 1 };
+        let r = i % self.m;
+        &self.cost_b[r * cols..(r + 1) * cols]
+    }
+
     /// Costs of strip `k` with normals `nl` (lower curve) and `nu` (upper curve).
     pub fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3], ok: &Admissible) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
@@ -175,14 +236,7 @@ impl StripCosts {
                 b.push(th - PI - (k1 - kq - k0));
             }
         }
-        StripCosts {
-            m,
-            n,
-            closed,
-            a,
-            b,
-            ok: ok.clone(),
-        }
+        StripCosts::assemble(m, n, closed, a, b, ok)
     }
 
     /// Costs of strip `k` where each triangle's corner normals come from its own bridges (the
@@ -291,14 +345,7 @@ impl StripCosts {
             a: a.clone(),
             b: b.clone(),
         });
-        StripCosts {
-            m,
-            n,
-            closed,
-            a,
-            b,
-            ok: ok.clone(),
-        }
+        StripCosts::assemble(m, n, closed, a, b, ok)
     }
 
     /// Signed ∫∫K of triangle `t` (unwrapped indices).
@@ -380,19 +427,24 @@ fn shortest_within(
         None => (0, cols),
     };
     d[0] = 0.0;
+    let n = costs.n;
+    let wrap = |j: usize| if j >= n { j - n } else { j };
     for r in 0..=rows {
         let (c_lo, c_hi) = range(r);
         let next = if r < rows { Some(range(r + 1)) } else { None };
+        let i = start.0 + r;
+        let row_a = if r < rows { costs.row_a(i) } else { &[] };
+        let row_b = costs.row_b(i);
         for c in c_lo..=c_hi {
             let here = d[r * w + c];
             if !here.is_finite() {
                 continue;
             }
-            let (i, j) = (start.0 + r, start.1 + c);
+            let j = start.1 + c;
             if let Some((n_lo, n_hi)) = next
                 && (n_lo..=n_hi).contains(&c)
             {
-                let v = here + costs.cost(Tri { step: Step::A, i, j });
+                let v = here + row_a[wrap(j)];
                 let slot = (r + 1) * w + c;
                 if v < d[slot] {
                     d[slot] = v;
@@ -400,7 +452,7 @@ fn shortest_within(
                 }
             }
             if c < c_hi {
-                let v = here + costs.cost(Tri { step: Step::B, i, j });
+                let v = here + row_b[wrap(j)];
                 let slot = r * w + c + 1;
                 if v < d[slot] {
                     d[slot] = v;
