@@ -170,14 +170,14 @@ impl Lattice {
     /// `∫∫ K dA` of triangle `t` of strip `k` with the given corner normals (as
     /// [`Lattice::patch_with`]), by Gauss–Bonnet with the cached contour-edge quadrature.
     pub fn gauss_bonnet(&self, k: usize, t: Tri, normals: [Vec3; 3]) -> f64 {
-        let p = self.patch_with(k, t, normals);
+        let (corners, edges) = self.parts(k, t, normals);
         match t.step {
             // E2 = p_i → p_{i+1} on curve k
-            Step::A => gauss_bonnet_with(&p, Some((2, self.contour_quad(k, t.i)))),
+            Step::A => gauss_bonnet_with(&corners, &edges, Some((2, self.contour_quad(k, t.i)))),
             // E0 = q_{j+1} → q_j on curve k + 1, backwards
             Step::B => {
                 let e = &self.quad[k + 1][t.j % self.quad[k + 1].len()].1;
-                gauss_bonnet_with(&p, Some((0, e)))
+                gauss_bonnet_with(&corners, &edges, Some((0, e)))
             }
         }
     }
@@ -241,6 +241,13 @@ impl Lattice {
     /// The patch of triangle `t` in strip `k` with the given normals at its corners V0, V1, V2
     /// (T_A: p_i, p_{i+1}, q_j; T_B: p_i, q_{j+1}, q_j).
     pub fn patch_with<'a>(&'a self, k: usize, t: Tri, normals: [Vec3; 3]) -> Patch<'a> {
+        let (corners, edges) = self.parts(k, t, normals);
+        Patch::new(corners, edges)
+    }
+
+    /// The corners and boundary edges of [`Lattice::patch_with`] (without the patch's fences,
+    /// which the boundary integrals do not need).
+    pub fn parts<'a>(&'a self, k: usize, t: Tri, normals: [Vec3; 3]) -> ([Corner; 3], [Edge<'a>; 3]) {
         let (i, j) = (t.i, t.j);
         match t.step {
             Step::A => {
@@ -263,7 +270,7 @@ impl Lattice {
                     a: v0,
                     b: v1,
                 };
-                Patch::new([v0, v1, v2], [Edge::bridge(v1, v2), Edge::bridge(v2, v0), e2])
+                ([v0, v1, v2], [Edge::bridge(v1, v2), Edge::bridge(v2, v0), e2])
             }
             Step::B => {
                 let v0 = Corner {
@@ -285,7 +292,7 @@ impl Lattice {
                     a: v1,
                     b: v2,
                 };
-                Patch::new([v0, v1, v2], [e0, Edge::bridge(v2, v0), Edge::bridge(v0, v1)])
+                ([v0, v1, v2], [e0, Edge::bridge(v2, v0), Edge::bridge(v0, v1)])
             }
         }
     }

@@ -12,7 +12,7 @@
 
 use crate::geom::Vec3;
 
-use super::patch::{Edge, Patch};
+use super::patch::{Corner, Edge, Patch};
 
 /// Gauss–Legendre nodes and weights on [0, 1], 8 points.
 const GL8: [(f64, f64); 8] = {
@@ -165,18 +165,19 @@ pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
 
 /// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
 pub fn gauss_bonnet(p: &Patch) -> f64 {
-    gauss_bonnet_with(p, None)
+    gauss_bonnet_with(&p.corners, &p.edges, None)
 }
 
-/// [`gauss_bonnet`], with the quadrature of edge slot `known.0` given (`known.1`, in that
+/// [`gauss_bonnet`] of the patch with these corners and edges, with the quadrature of edge
+/// slot `known.0` given (`known.1`, in that
 /// edge's direction) instead of computed.
-pub fn gauss_bonnet_with(p: &Patch, known: Option<(usize, &EdgeQuad)>) -> f64 {
+pub fn gauss_bonnet_with(corners: &[Corner; 3], edges: &[Edge; 3], known: Option<(usize, &EdgeQuad)>) -> f64 {
     // boundary V0 → V1 (E2), V1 → V2 (E0), V2 → V0 (E1)
     let order = [2usize, 0, 1];
     let mut kg = 0.0;
     let mut tangents = [(Vec3::ZERO, Vec3::ZERO); 3];
     for (slot, &e) in order.iter().enumerate() {
-        let edge = &p.edges[e];
+        let edge = &edges[e];
         let (a, b) = edge.ends();
         match (known, edge) {
             (Some((k, q)), _) if k == e => {
@@ -200,7 +201,7 @@ pub fn gauss_bonnet_with(p: &Patch, known: Option<(usize, &EdgeQuad)>) -> f64 {
     for c in 0..3 {
         let out = tangents[c].0;
         let back = -tangents[(c + 2) % 3].1;
-        theta += corner_angle(out, back, p.corners[c].n);
+        theta += corner_angle(out, back, corners[c].n);
     }
     theta - std::f64::consts::PI - kg
 }
