@@ -189,6 +189,15 @@ pub(crate) fn minimise(
     if first.iterations < LOCAL_GLOBAL_STEPS || left == 0 {
         return Ok(first); // converged (or out of steps)
     }
+    if !newton::consistently_oriented(m, &first.uv) {
+        // Newton keeps a flip-free layout flip-free but does not unfold one: local/global
+        // steps go on, as they unfold most
+        let rest = arap::solve(m, &first.uv, weights, left, tol)?;
+        return Ok(arap::Solved {
+            iterations: first.iterations + rest.iterations,
+            ..rest
+        });
+    }
     match newton::polish(m, &first.uv, weights, left.min(NEWTON_STEPS), tol) {
         Ok(p) => Ok(arap::Solved {
             uv: p.uv,

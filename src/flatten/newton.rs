@@ -260,7 +260,7 @@ impl System {
 }
 
 /// Every triangle has the same, nonzero orientation in the sheet.
-fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
+pub fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
     let signs: Vec<f64> = m
         .faces
         .iter()
