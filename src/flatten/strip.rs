@@ -155,13 +155,10 @@ struct Fit {
     worst: Point3,
 }
 
-/// The order of solved cuts: fewer flipped triangles, then lower max strain, then the lower
-/// candidate index.
+/// The order of solved cuts (each one cuttable): lower max strain, then the lower candidate
+/// index.
 fn by_quality(a: (usize, &Fit), b: (usize, &Fit)) -> std::cmp::Ordering {
-    let (da, db) = (&a.1.flat.distortion, &b.1.flat.distortion);
-    (da.flipped_triangles.cmp(&db.flipped_triangles))
-        .then(da.max_abs.total_cmp(&db.max_abs))
-        .then(a.0.cmp(&b.0))
+    (a.1.flat.distortion.max_abs.total_cmp(&b.1.flat.distortion.max_abs)).then(a.0.cmp(&b.0))
 }
 
 /// Candidate cuts whose worst places suggest more candidates.
@@ -361,29 +358,21 @@ impl Annulus<'_> {
             let flat = flatten_unrolled(&c.0, self.params, c.3.clone(), opts)?;
             return Ok((c, flat));
         }
-        // the converged L2 fit from the unrolled start (else Tutte's), measured
-        let solve = |c: &Cut| -> Option<Fit> {
-            let tm = &c.0;
-            let disk = tm.disk().ok()?;
-            let start = match unrolled_start(tm, self.params) {
-                Some(u) => u,
-                None => super::arap::tutte(tm, &disk.boundary).ok()?,
-            };
-            let s = super::minimise(tm, &start, &c.3, opts.max_iterations, opts.tolerance).ok()?;
-            let d = super::metrics::distortion(tm, &disk, &s.uv);
-            let worst = (0..tm.faces.len()).max_by(|&x, &y| {
-                let m = |f: usize| d.principal[f][0].abs().max(d.principal[f][1].abs());
-                m(x).total_cmp(&m(y))
-            })?;
-            let f = tm.faces[worst];
-            let worst = Point3::affine(&f.map(|v| tm.positions[v as usize]), &[1.0 / 3.0; 3]);
-            let flat = Flat {
-                uv: s.uv,
-                disk,
-                distortion: d,
-                iterations: s.iterations,
-            };
-            Some(Fit { flat, worst })
+        // the converged L2 fit (from the unrolled start, else Tutte's), and its worst place
+        let l2 = FlattenOptions {
+            objective: super::Objective::L2,
+            ..*opts
+        };
+        let solve = |c: &Cut| -> Result<Fit, FlattenError> {
+            let flat = flatten_unrolled(&c.0, self.params, c.3.clone(), &l2)?;
+            let d = &flat.distortion;
+            let strain = |f: usize| d.principal[f][0].abs().max(d.principal[f][1].abs());
+            let worst = (0..c.0.faces.len())
+                .max_by(|&x, &y| strain(x).total_cmp(&strain(y)))
+                .unwrap_or(0);
+            let f = c.0.faces[worst];
+            let worst = Point3::affine(&f.map(|v| c.0.positions[v as usize]), &[1.0 / 3.0; 3]);
+            Ok(Fit { flat, worst })
         };
         let n = opts.cut_candidates.max(1);
         let mut tried: Vec<usize> = Vec::new();
@@ -395,13 +384,13 @@ impl Annulus<'_> {
             }
         }
         let mut candidates: Vec<Cut> = tried.iter().filter_map(|&b| self.cut(&sites, b, true)).collect();
-        let mut solved: Vec<Option<Fit>> = candidates.par_iter().map(solve).collect();
+        let mut solved: Vec<Result<Fit, FlattenError>> = candidates.par_iter().map(solve).collect();
         // candidate indices from best to worst
-        let rank = |solved: &[Option<Fit>]| -> Vec<usize> {
+        let rank = |solved: &[Result<Fit, FlattenError>]| -> Vec<usize> {
             let mut r: Vec<(usize, &Fit)> = solved
                 .iter()
                 .enumerate()
-                .filter_map(|(i, s)| s.as_ref().map(|s| (i, s)))
+                .filter_map(|(i, s)| s.as_ref().ok().map(|s| (i, s)))
                 .collect();
             r.sort_by(|a, b| by_quality(*a, *b));
             r.into_iter().map(|x| x.0).collect()
@@ -409,7 +398,7 @@ impl Annulus<'_> {
         // the bridges through the worst places of the best
         let mut targeted = Vec::new();
         for i in rank(&solved).into_iter().take(FINALISTS) {
-            if let Some(s) = &solved[i]
+            if let Ok(s) = &solved[i]
                 && let Some(b) = self.bridge_nearest(s.worst)
                 && !tried.contains(&b)
             {
@@ -422,27 +411,23 @@ impl Annulus<'_> {
         candidates.extend(more);
         let ranked = rank(&solved);
         if ranked.is_empty() {
-            return Err(none());
+            // no candidate could be cut: say why (the first candidate's error)
+            let why = solved.into_iter().find_map(Result::err);
+            return Err(why.unwrap_or_else(none));
         }
+        // the best fit is the piece for L2; minimax reweights from it (the next candidate if
+        // that cannot be cut)
         let mut last_err = None;
         let mut best: Option<(usize, Flat)> = None;
         for i in ranked {
-            let c = &candidates[i];
-            let Some(fit) = solved[i].take() else { continue };
-            let d = &fit.flat.distortion;
-            if opts.objective == super::Objective::L2 {
-                // the fit is the piece: converged with the options' objective already
-                if d.flipped_triangles == 0 && d.boundary_self_intersections == 0 {
-                    best = Some((i, fit.flat));
-                    break;
-                }
-                last_err = Some(FlattenError::Uncuttable {
-                    flipped: d.flipped_triangles,
-                    crossings: d.boundary_self_intersections,
-                });
+            let Ok(fit) = std::mem::replace(&mut solved[i], Err(none())) else {
                 continue;
+            };
+            if opts.objective == super::Objective::L2 {
+                best = Some((i, fit.flat));
+                break;
             }
-            let steps = fit.flat.iterations;
+            let (c, steps) = (&candidates[i], fit.flat.iterations);
             match flatten_weighted(&c.0, Some(fit.flat.uv), c.3.clone(), opts) {
                 Ok(mut f) => {
                     f.iterations += steps;
@@ -452,9 +437,7 @@ impl Annulus<'_> {
                 Err(e) => last_err = Some(e),
             }
         }
-        let Some((i, f)) = best else {
-            return Err(last_err.unwrap_or_else(none));
-        };
+        let (i, f) = best.ok_or_else(|| last_err.unwrap_or_else(none))?;
         let compared = candidates.len();
         let mut c = candidates.swap_remove(i);
         c.4.compared = compared;
