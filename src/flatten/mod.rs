@@ -189,29 +189,19 @@ pub(crate) fn minimise(
     if first.iterations < LOCAL_GLOBAL_STEPS || left == 0 {
         return Ok(first); // converged (or out of steps)
     }
-    if !newton::consistently_oriented(m, &first.uv) {
-        // Newton keeps a flip-free layout flip-free but does not unfold one: local/global
-        // steps go on, as they unfold most
-        let rest = arap::solve(m, &first.uv, weights, left, tol)?;
-        return Ok(arap::Solved {
-            iterations: first.iterations + rest.iterations,
-            ..rest
-        });
-    }
-    match newton::polish(m, &first.uv, weights, left.min(NEWTON_STEPS), tol) {
-        Ok(p) => Ok(arap::Solved {
-            uv: p.uv,
-            iterations: first.iterations + p.iterations,
-            energy: p.energy,
-        }),
-        Err(_) => {
-            let rest = arap::solve(m, &first.uv, weights, left, tol)?;
-            Ok(arap::Solved {
-                iterations: first.iterations + rest.iterations,
-                ..rest
-            })
-        }
-    }
+    // Newton keeps a flip-free layout flip-free but does not unfold one: a folded layout goes
+    // on with local/global steps, as does one whose Newton system cannot be factored
+    let newton = newton::consistently_oriented(m, &first.uv)
+        .then(|| newton::polish(m, &first.uv, weights, left.min(NEWTON_STEPS), tol).ok())
+        .flatten();
+    let rest = match newton {
+        Some(p) => p,
+        None => arap::solve(m, &first.uv, weights, left, tol)?,
+    };
+    Ok(arap::Solved {
+        iterations: first.iterations + rest.iterations,
+        ..rest
+    })
 }
 
 /// Flatten a disk mesh, from `init` when given (else Tutte's embedding).
