@@ -263,13 +263,19 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
         input: display.clone(),
         units: args.units.name().into(),
         objective: args.objective.name().into(),
-        pieces: vec![flatloft::report::flatten::piece(
-            "piece-0".into(),
-            None,
-            &flat,
-            mesh.faces.len(),
-            1.0 / mm,
-        )],
+        pieces: vec![{
+            let boundary = &flat.disk.boundary;
+            let disk = flatten::floor::disk_floor(&mesh, boundary, flatten::floor::CENTRES);
+            let defect: f64 = flatten::floor::angle_defects(&mesh, boundary).iter().sum();
+            let mean = if flat.distortion.area_3d > 0.0 {
+                defect / flat.distortion.area_3d
+            } else {
+                0.0
+            };
+            let floor = flatloft::report::flatten::Floor::of(&disk, mean, 1.0 / mm);
+            flatloft::report::flatten::piece("piece-0".into(), None, &flat, mesh.faces.len(), 1.0 / mm)
+                .with_floor(floor)
+        }],
     };
     let json = serde_json::to_vec_pretty(&report).expect("report serialises");
     match write_job(

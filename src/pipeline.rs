@@ -279,7 +279,10 @@ fn part_data(
                 ("STRAKE".into(), format!("{} ({} / {})", k + 1, name(k), name(k + 1))),
                 ("AREA".into(), format!("{:.4} M2", d.area_2d / 1e6)),
                 ("MAX_STRAIN".into(), format!("{:.4}%", d.max_abs * 100.0)),
-                ("STRAIN_FLOOR".into(), format!("{:.4}% (MILNOR)", f.milnor * 100.0)),
+                (
+                    "STRAIN_FLOOR".into(),
+                    format!("{:.4}% (MILNOR)", f.floor.strain * 100.0),
+                ),
                 ("FORMING".into(), forming),
                 ("UNITS".into(), "MM".into()),
             ]
@@ -294,8 +297,8 @@ pub struct PieceFigures {
     pub seam_mismatch: f64,
     /// Curvature, width and tessellation deviation of the strip.
     pub geometry: skin::StripGeometry,
-    /// Milnor's bound for a disk of half the width at the lowest patch curvature.
-    pub milnor: f64,
+    /// The best geodesic-disk bound found inside the piece ([`flatten::floor::disk_floor`]).
+    pub floor: flatten::floor::DiskFloor,
     /// The K w²/16 estimate with the mean curvature.
     pub strip_estimate: f64,
     /// The independent CDT check (None when the remesh failed; logged).
@@ -328,7 +331,7 @@ pub fn piece_figures(
             .ok();
             PieceFigures {
                 seam_mismatch: flatten::strip::seam_mismatch(pieces, i),
-                milnor: flatten::floor::milnor(geometry.min_curvature, geometry.width / 2.0),
+                floor: flatten::floor::disk_floor(&p.mesh, &p.flat.disk.boundary, flatten::floor::CENTRES),
                 strip_estimate: flatten::floor::strip_estimate(geometry.mean_curvature, geometry.width),
                 geometry,
                 check,

@@ -1,29 +1,464 @@
 //! Physical lower bounds on the strain of any flattening (../shared/research/flattening.md §4).
 //!
-//! - **Milnor's bound** (J. Milnor, "A problem in cartography", Amer. Math. Monthly 76 (1969)
-//!   1101–1112): a geodesic disk of radius r on a surface of constant curvature K > 0 (a
-//!   spherical cap of angular radius α = r√K) cannot be mapped to the plane with local stretches
-//!   in [a, b] unless b/a ≥ q = α / sin α; with the best global scale the largest strain is at
-//!   least (q − 1)/(q + 1) ≈ K r²/12. It does not apply to K ≤ 0 (reported as 0).
+//! Let f map a geodesic disk D of radius r (centre c) injectively into the plane with local
+//! stretches (Jacobian singular values) in [a, b]. With the best global scale the largest
+//! principal strain of f is at least (q − 1)/(q + 1) whenever b/a ≥ q, and:
+//!
+//! - **K ≥ k > 0 on D — Milnor's bound** (J. Milnor, "A problem in cartography", Amer. Math.
+//!   Monthly 76 (1969) 1101–1112). The image contains the disk of radius a·r about f(c) (a
+//!   straight segment from f(c) to the image's boundary pulls back to a curve from c to the rim,
+//!   of length ≥ r), so the image of the rim is at least 2π·a·r long; it is at most b times the
+//!   rim's length, which by the Günther–Bishop comparison (Jacobi fields, J″ + K J = 0) is at
+//!   most 2π sin(α)/√k, α = r√k. So q = α / sin α (≈ 1 + α²/6: a strain of ≈ K r²/12).
+//! - **K ≤ −k < 0 on D — the area form of the same argument.** Every point of D is within r
+//!   of c, so the image lies in the disk of radius b·r about f(c) and its area is at most
+//!   π b² r²; it is at least a² times D's area, which by Günther's comparison is at least
+//!   2π (cosh α − 1)/k. So q² = 2 (cosh α − 1)/α², q = sinh(α/2)/(α/2) (≈ 1 + α²/24: a strain
+//!   of ≈ |K| r²/48).
 //! - **The long-strip estimate** K w²/16 for a strip of width w (linear plane-stress theory; an
 //!   estimate, not a bound).
+//!
+//! [`disk_floor`] finds such a disk inside a piece: a centre, the largest radius that stays
+//! inside the piece's outline, and the curvature range sampled in that disk; every disk gives a
+//! bound, and the best one found is the piece's floor.
 
-/// Milnor's lower bound on the max strain of a geodesic disk of radius `r` at curvature `k`.
-pub fn milnor(k: f64, r: f64) -> f64 {
-    if k <= 0.0 || r <= 0.0 {
+use super::TriMesh;
+use std::collections::BTreeMap;
+
+use crate::geom::Point3;
+
+/// Lower bound on the max strain of a geodesic disk of radius `r` whose Gaussian curvature is
+/// everywhere at least `k` (when `k > 0`) or everywhere at most `k` (when `k < 0`); 0 for
+/// `k = 0`.
+pub fn disk_bound(k: f64, r: f64) -> f64 {
+    if r <= 0.0 || k == 0.0 || !k.is_finite() {
         return 0.0;
     }
-    let alpha = r * k.sqrt();
-    if alpha >= std::f64::consts::PI {
-        return 1.0; // a whole sphere or more: no flattening at all
-    }
-    let q = alpha / alpha.sin();
+    let alpha = r * k.abs().sqrt();
+    let q = if k > 0.0 {
+        if alpha >= std::f64::consts::PI {
+            return 1.0; // a whole sphere or more: no flattening at all
+        }
+        alpha / alpha.sin()
+    } else {
+        (alpha / 2.0).sinh() / (alpha / 2.0)
+    };
     (q - 1.0) / (q + 1.0)
+}
+
+/// Milnor's bound alone: a disk of radius `r` at curvature `k > 0` (0 for `k ≤ 0`).
+pub fn milnor(k: f64, r: f64) -> f64 {
+    if k > 0.0 { disk_bound(k, r) } else { 0.0 }
 }
 
 /// The strip estimate |K| w² / 16.
 pub fn strip_estimate(k: f64, w: f64) -> f64 {
     k.abs() * w * w / 16.0
+}
+
+/// How many disk centres [`disk_floor`] tries on a piece in the pipeline: enough to find the
+/// curved places of a strip (the bound only grows with more).
+pub const CENTRES: usize = 96;
+
+/// The best disk found by [`disk_floor`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskFloor {
+    /// The lower bound on the max principal strain.
+    pub strain: f64,
+    /// The disk's centre (a mesh vertex).
+    pub centre: Point3,
+    /// Its geodesic radius.
+    pub radius: f64,
+    /// The mean Gaussian curvature the bound implies inside the disk (for a disk of constant
+    /// curvature K it is K): positive from the rim argument, negative from the area argument.
+    pub curvature: f64,
+}
+
+impl DiskFloor {
+    const NONE: DiskFloor = DiskFloor {
+        strain: 0.0,
+        centre: Point3::ORIGIN,
+        radius: 0.0,
+        curvature: 0.0,
+    };
+}
+
+/// The best geodesic-disk bound on the max strain of any flattening of a triangle mesh of
+/// disk topology (`boundary`: its boundary loop), searched over at most `centres` vertices
+/// spread through the vertex order and every radius at which a vertex enters the disk.
+///
+/// On a triangle mesh the curvature sits at the interior vertices, as angle defects
+/// δ_v = 2π − Σ(corner angles at v). For a geodesic disk D(r) about c the rim length L(r)
+/// obeys L′(r) ≤ 2π − Σ_{d_v < r} δ_v (Fiala 1941, Hartman 1964: Gauss–Bonnet on D(r), whose
+/// Euler characteristic is at most 1), so L(r) ≤ 2πr − Σ_v δ_v (r − d_v)₊ and Milnor's argument
+/// gives b/a ≥ 2πr / L(r): the disk's whole curvature counts, weighted by depth, whatever the
+/// signs. Where every vertex of the disk has δ_v ≤ 0 there is no cut locus, the rim length is
+/// exactly 2πr + Σ|δ_v|(r − d_v)₊, the area is πr² + Σ|δ_v|(r − d_v)₊²/2, and the area argument
+/// gives (b/a)² ≥ A(r)/(πr²). A single vertex gives b/a ≥ 2π/(2π − δ), the mesh-exact floor of a
+/// cone point.
+///
+/// Geodesic distances are bracketed, never guessed: shortest paths along edges (Dijkstra) are
+/// never shorter than d_v, straight lines never longer, and each term uses the side that keeps
+/// the bound true — edge paths for δ_v > 0 in the rim form and for the area form, straight
+/// lines for δ_v < 0 in the rim form and for deciding that a positive vertex may be inside. A
+/// disk stays inside the piece while r is below the straight distance from c to the boundary.
+/// The bound is on the principal strain (singular values − 1); an edge's strain lies between
+/// its triangles' principal strains.
+pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor {
+    let n = mesh.positions.len();
+    if n == 0 || boundary.len() < 3 {
+        return DiskFloor::NONE;
+    }
+    let p = &mesh.positions;
+    let defect = angle_defects(mesh, boundary);
+    if defect.iter().all(|d| *d == 0.0) {
+        return DiskFloor::NONE; // developable: no disk has any curvature
+    }
+    let mut edges: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+    for f in &mesh.faces {
+        for j in 0..3 {
+            let (a, b) = (f[j] as usize, f[(j + 1) % 3] as usize);
+            edges[a].push((b as u32, p[a].distance(p[b])));
+            edges[b].push((a as u32, p[a].distance(p[b])));
+        }
+    }
+    let outline: Vec<Point3> = boundary.iter().map(|&v| p[v as usize]).collect();
+    let on_boundary: std::collections::BTreeSet<u32> = boundary.iter().copied().collect();
+    let interior: Vec<usize> = (0..n).filter(|v| !on_boundary.contains(&(*v as u32))).collect();
+    if interior.is_empty() {
+        return DiskFloor::NONE;
+    }
+    let search = Search {
+        p,
+        defect: &defect,
+        outline: &outline,
+    };
+    let by_edges = |c: usize| {
+        let inside = search.inside(c);
+        search.at(c, inside, &shortest_paths(&edges, c, inside))
+    };
+    // centres spread through the vertex order, and the vertex deepest inside the piece
+    let stride = interior.len().div_ceil(centres.max(1));
+    let deepest = interior
+        .iter()
+        .copied()
+        .max_by(|a, b| search.inside(*a).total_cmp(&search.inside(*b)));
+    let mut tried: std::collections::BTreeMap<usize, DiskFloor> = std::collections::BTreeMap::new();
+    for c in interior.iter().copied().skip(stride / 2).step_by(stride).chain(deepest) {
+        tried.entry(c).or_insert_with(|| by_edges(c));
+    }
+    // climb from the best centres to better neighbours
+    let mut ranked: Vec<(usize, DiskFloor)> = tried.iter().map(|(c, f)| (*c, *f)).collect();
+    ranked.sort_by(|a, b| b.1.strain.total_cmp(&a.1.strain).then(a.0.cmp(&b.0)));
+    for &(start, _) in ranked.iter().take(CLIMBS) {
+        let mut at = start;
+        for _ in 0..CLIMB_STEPS {
+            let here = tried[&at].strain;
+            let mut next = at;
+            for &(w, _) in &edges[at] {
+                let w = w as usize;
+                if on_boundary.contains(&(w as u32)) {
+                    continue;
+                }
+                let f = *tried.entry(w).or_insert_with(|| by_edges(w));
+                if f.strain > tried[&next].strain.max(here) {
+                    next = w;
+                }
+            }
+            if next == at {
+                break;
+            }
+            at = next;
+        }
+    }
+    // the best few again with shorter (still never too short) paths through the faces
+    let mut ranked: Vec<(usize, DiskFloor)> = tried.into_iter().collect();
+    ranked.sort_by(|a, b| b.1.strain.total_cmp(&a.1.strain).then(a.0.cmp(&b.0)));
+    let steiner = SteinerGraph::new(mesh, STEINER_POINTS);
+    let mut best = DiskFloor::NONE;
+    for &(c, coarse) in ranked.iter().take(REFINED) {
+        let inside = search.inside(c);
+        let fine = search.at(c, inside, &steiner.shortest_paths(c, inside));
+        for f in [coarse, fine] {
+            if f.strain > best.strain {
+                best = f;
+            }
+        }
+    }
+    best
+}
+
+/// How many of the best centres [`disk_floor`] climbs from, and for at most how many steps.
+const CLIMBS: usize = 3;
+const CLIMB_STEPS: usize = 40;
+/// How many of the best centres are measured again with paths through the faces.
+const REFINED: usize = 3;
+/// Points per edge for those paths.
+const STEINER_POINTS: usize = 3;
+
+/// What every centre of [`disk_floor`] is measured against.
+struct Search<'a> {
+    p: &'a [Point3],
+    defect: &'a [f64],
+    outline: &'a [Point3],
+}
+
+impl Search<'_> {
+    /// Straight distance from vertex `c` to the outline: every disk about c of a smaller
+    /// geodesic radius lies inside the piece.
+    fn inside(&self, c: usize) -> f64 {
+        distance_to_loop(self.p[c], self.outline)
+    }
+
+    /// The best bound of the disks about `c` of radius below `inside`, given upper bounds
+    /// `path` on the geodesic distances from c.
+    fn at(&self, c: usize, inside: f64, path: &[f64]) -> DiskFloor {
+        let (p, tau) = (self.p, std::f64::consts::TAU);
+        let mut events: Vec<Event> = Vec::new();
+        for v in 0..p.len() {
+            let (d, line) = (path[v], p[c].distance(p[v]));
+            let delta = self.defect[v];
+            if delta > 0.0 {
+                events.push(Event {
+                    at: d,
+                    delta,
+                    kind: Kind::Rim,
+                });
+                events.push(Event {
+                    at: line,
+                    delta,
+                    kind: Kind::Positive,
+                });
+            } else if delta < 0.0 {
+                events.push(Event {
+                    at: line,
+                    delta,
+                    kind: Kind::Rim,
+                });
+                events.push(Event {
+                    at: d,
+                    delta,
+                    kind: Kind::Area,
+                });
+            }
+        }
+        events.retain(|e| e.at < inside);
+        events.sort_by(|x, y| x.at.total_cmp(&y.at));
+        let candidate = |sums: &Sums, r: f64| -> Option<DiskFloor> {
+            // the rim form: L(r) ≤ 2πr − (r·Σδ − Σδd)
+            let s = r * sums.rim_delta - sums.rim_moment;
+            let rim = (s > 0.0).then(|| {
+                let q = tau * r / (tau * r - s).max(f64::MIN_POSITIVE);
+                (q, 3.0 * s / (std::f64::consts::PI * r * r * r))
+            });
+            // the area form, while no positive vertex may be inside
+            let area = (sums.positive_inside == 0 && sums.area_delta > 0.0).then(|| {
+                let extra = (r * r * sums.area_delta - 2.0 * r * sums.area_moment + sums.area_square) / 2.0;
+                let q = (1.0 + extra / (std::f64::consts::PI * r * r)).sqrt();
+                (q, -12.0 * extra / (std::f64::consts::PI * r.powi(4)))
+            });
+            let (q, k) = match (rim, area) {
+                (Some(a), Some(b)) => {
+                    if a.0 >= b.0 {
+                        a
+                    } else {
+                        b
+                    }
+                }
+                (Some(a), None) | (None, Some(a)) => a,
+                (None, None) => return None,
+            };
+            (q.is_finite() && q > 1.0).then(|| DiskFloor {
+                strain: ((q - 1.0) / (q + 1.0)).min(1.0),
+                centre: p[c],
+                radius: r,
+                curvature: k,
+            })
+        };
+        let mut best = DiskFloor::NONE;
+        let mut keep = |f: Option<DiskFloor>| {
+            if let Some(f) = f.filter(|f| f.strain > best.strain) {
+                best = f;
+            }
+        };
+        let mut sums = Sums::default();
+        for e in &events {
+            // the disk of radius e.at, before the vertex on its rim counts
+            keep(candidate(&sums, e.at));
+            match e.kind {
+                Kind::Rim => {
+                    sums.rim_delta += e.delta;
+                    sums.rim_moment += e.delta * e.at;
+                }
+                Kind::Positive => sums.positive_inside += 1,
+                Kind::Area => {
+                    let m = -e.delta;
+                    sums.area_delta += m;
+                    sums.area_moment += m * e.at;
+                    sums.area_square += m * e.at * e.at;
+                }
+            }
+        }
+        keep(candidate(&sums, inside));
+        best
+    }
+}
+
+/// The mesh's vertices plus `k` points on every edge, each joined by straight segments to
+/// every point on the other sides of its faces: a path in it runs on the surface, so its
+/// length is never below the geodesic distance, and it is much closer to it than an edge path.
+struct SteinerGraph {
+    vertices: usize,
+    adjacency: Vec<Vec<(u32, f64)>>,
+}
+
+impl SteinerGraph {
+    fn new(mesh: &TriMesh, k: usize) -> SteinerGraph {
+        let p = &mesh.positions;
+        let n = p.len();
+        let mut edge_index: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+        for f in &mesh.faces {
+            for j in 0..3 {
+                let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
+                let next = edge_index.len();
+                edge_index.entry((a, b)).or_insert(next);
+            }
+        }
+        let mut position: Vec<Point3> = p.clone();
+        position.resize(n + edge_index.len() * k, Point3::ORIGIN);
+        for (&(a, b), &e) in &edge_index {
+            for i in 0..k {
+                let t = (i + 1) as f64 / (k + 1) as f64;
+                position[n + e * k + i] = p[a as usize].lerp(p[b as usize], t);
+            }
+        }
+        let mut adjacency: Vec<Vec<(u32, f64)>> = vec![Vec::new(); position.len()];
+        let mut side: Vec<Vec<u32>> = vec![Vec::new(); 3];
+        for f in &mesh.faces {
+            for (j, nodes) in side.iter_mut().enumerate() {
+                let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
+                let e = edge_index[&(a, b)];
+                nodes.clear();
+                nodes.push(a);
+                nodes.extend((0..k).map(|i| (n + e * k + i) as u32));
+                nodes.push(b);
+            }
+            // along each side, consecutive points; across the face, every pair on two sides
+            for j in 0..3 {
+                for w in side[j].windows(2) {
+                    let l = position[w[0] as usize].distance(position[w[1] as usize]);
+                    adjacency[w[0] as usize].push((w[1], l));
+                    adjacency[w[1] as usize].push((w[0], l));
+                }
+                for &x in &side[j][1..=k] {
+                    for &y in side[(j + 1) % 3].iter().chain(&side[(j + 2) % 3]) {
+                        let l = position[x as usize].distance(position[y as usize]);
+                        adjacency[x as usize].push((y, l));
+                        adjacency[y as usize].push((x, l));
+                    }
+                }
+            }
+        }
+        SteinerGraph { vertices: n, adjacency }
+    }
+
+    /// Upper bounds on the geodesic distances from vertex `from` to every vertex.
+    fn shortest_paths(&self, from: usize, limit: f64) -> Vec<f64> {
+        let mut d = shortest_paths(&self.adjacency, from, limit);
+        d.truncate(self.vertices);
+        d
+    }
+}
+
+/// The angle defect 2π − Σ(corner angles) of every interior vertex (0 on `boundary`, and for
+/// a flat vertex up to rounding): the discrete Gaussian curvature, ∫∫K dA over the vertex's
+/// share of the surface (Descartes; Gauss–Bonnet on a polyhedral surface).
+pub fn angle_defects(mesh: &TriMesh, boundary: &[u32]) -> Vec<f64> {
+    let p = &mesh.positions;
+    let mut defect = vec![std::f64::consts::TAU; p.len()];
+    for f in &mesh.faces {
+        for j in 0..3 {
+            let (a, b, c) = (f[j] as usize, f[(j + 1) % 3] as usize, f[(j + 2) % 3] as usize);
+            defect[a] -= (p[b] - p[a]).angle_between(p[c] - p[a]);
+        }
+    }
+    for &b in boundary {
+        defect[b as usize] = 0.0; // turning of the outline, not curvature
+    }
+    for d in &mut defect {
+        if d.abs() < DEFECT_ROUND_OFF {
+            *d = 0.0;
+        }
+    }
+    defect
+}
+
+/// Angle defects below this (radians) are rounding of a flat vertex's angle sum.
+const DEFECT_ROUND_OFF: f64 = 1e-12;
+
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    /// The vertex enters the rim sum (at its edge-path distance if δ > 0, straight if δ < 0).
+    Rim,
+    /// A positive vertex may be inside from here on (straight distance): the area form stops.
+    Positive,
+    /// A negative vertex enters the area sum (edge-path distance).
+    Area,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Event {
+    at: f64,
+    delta: f64,
+    kind: Kind,
+}
+
+/// Running sums of a sweep over the disk's radius.
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    rim_delta: f64,
+    rim_moment: f64,
+    positive_inside: usize,
+    area_delta: f64,
+    area_moment: f64,
+    area_square: f64,
+}
+
+/// Euclidean distance from `p` to the closed polyline `ring`.
+fn distance_to_loop(p: Point3, ring: &[Point3]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            p.distance(a + ab * t)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Shortest path lengths in a graph from `from`, explored up to `limit` (farther nodes: ∞).
+fn shortest_paths(adjacency: &[Vec<(u32, f64)>], from: usize, limit: f64) -> Vec<f64> {
+    use std::cmp::Reverse;
+    let mut d = vec![f64::INFINITY; adjacency.len()];
+    let mut heap = std::collections::BinaryHeap::new();
+    d[from] = 0.0;
+    // non-negative f64 order as their bit patterns
+    heap.push(Reverse((0u64, from as u32)));
+    while let Some(Reverse((bits, v))) = heap.pop() {
+        let dv = f64::from_bits(bits);
+        if dv > d[v as usize] || dv > limit {
+            continue;
+        }
+        for &(w, l) in &adjacency[v as usize] {
+            let dw = dv + l;
+            if dw < d[w as usize] {
+                d[w as usize] = dw;
+                heap.push(Reverse((dw.to_bits(), w)));
+            }
+        }
+    }
+    d
 }
 
 #[cfg(test)]
@@ -36,5 +471,70 @@ mod tests {
         let f = milnor(1.0, std::f64::consts::PI / 6.0);
         assert!((f - 0.02305).abs() < 5e-5, "{f}");
         assert_eq!(milnor(-1.0, 1.0), 0.0);
+    }
+
+    #[test]
+    fn the_negative_bound_is_the_area_comparison() {
+        // q² = 2(cosh α − 1)/α², and for small α the strain is ≈ α²/48
+        let (k, r) = (-4.0, 0.3);
+        let a: f64 = 0.6;
+        let q = (2.0 * (a.cosh() - 1.0) / (a * a)).sqrt();
+        assert!((disk_bound(k, r) - (q - 1.0) / (q + 1.0)).abs() < 1e-15);
+        assert!((disk_bound(-1.0, 0.01) / (1e-4 / 48.0) - 1.0).abs() < 1e-3);
+        assert!((disk_bound(1.0, 0.01) / (1e-4 / 12.0) - 1.0).abs() < 1e-3);
+        assert_eq!(disk_bound(0.0, 1.0), 0.0);
+    }
+
+    /// The floor of a triangulated 30° cap approaches Milnor's 2.305 %, from below: the disk
+    /// about the pole reaches the straight distance to the rim, and edge paths overestimate
+    /// distances.
+    #[test]
+    fn a_triangulated_cap_gets_nearly_milnors_floor() {
+        let mesh = TriMesh::spherical_cap(30f64.to_radians(), 24);
+        let boundary = mesh.disk().expect("the cap is a disk").boundary;
+        let f = disk_floor(&mesh, &boundary, usize::MAX);
+        assert!(f.centre.distance(Point3::new(0.0, 0.0, 1.0)) < 1e-12, "{f:?}");
+        let milnor = milnor(1.0, 30f64.to_radians());
+        assert!(
+            f.strain < milnor && f.strain > 0.95 * milnor,
+            "{} vs {milnor}",
+            f.strain
+        );
+        assert!(f.curvature > 0.95 && f.curvature < 1.0, "{f:?}");
+    }
+
+    /// One cone point: the disk about it gives b/a = 2π/(2π − δ) exactly.
+    #[test]
+    fn a_cone_point_gives_the_mesh_exact_floor() {
+        let (h, m) = (0.3, 7);
+        let mut positions = vec![Point3::new(0.0, 0.0, h)];
+        positions.extend((0..m).map(|j| {
+            let phi = std::f64::consts::TAU * j as f64 / m as f64;
+            Point3::new(phi.cos(), phi.sin(), 0.0)
+        }));
+        let faces = (0..m as u32).map(|j| [0, 1 + j, 1 + (j + 1) % m as u32]).collect();
+        let mesh = TriMesh { positions, faces };
+        let boundary: Vec<u32> = (1..=m as u32).collect();
+        let corner = (mesh.positions[1] - mesh.positions[0]).angle_between(mesh.positions[2] - mesh.positions[0]);
+        let delta = std::f64::consts::TAU - m as f64 * corner;
+        let q = std::f64::consts::TAU / (std::f64::consts::TAU - delta);
+        let f = disk_floor(&mesh, &boundary, 1);
+        assert!((f.strain - (q - 1.0) / (q + 1.0)).abs() < 1e-12, "{f:?} vs q {q}");
+    }
+
+    /// A developable mesh (a cylinder patch) has no floor; a saddle gets one from the area form.
+    #[test]
+    fn a_cylinder_has_no_floor_and_a_saddle_has_one() {
+        let grid = |z: &dyn Fn(f64, f64) -> Point3| {
+            let mesh = TriMesh::grid(13, 13, |u, v| z(u - 0.5, v - 0.5));
+            let boundary = mesh.disk().expect("a grid is a disk").boundary;
+            disk_floor(&mesh, &boundary, 200)
+        };
+        let cylinder = grid(&|x, y| Point3::new(x.sin(), y, 1.0 - x.cos()));
+        assert_eq!(cylinder.strain, 0.0, "{cylinder:?}");
+        let saddle = grid(&|x, y| Point3::new(x, y, 0.5 * (x * x - y * y)));
+        assert!(saddle.strain > 0.0 && saddle.curvature < 0.0, "{saddle:?}");
+        // K = −1 at the centre: the bound is below that of a disk of constant K = −1
+        assert!(saddle.strain < disk_bound(-1.0, saddle.radius), "{saddle:?}");
     }
 }

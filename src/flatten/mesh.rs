@@ -27,6 +27,70 @@ pub struct Disk {
 }
 
 impl TriMesh {
+    /// The peer's `param_grid` (../shared/peers/flatten_peer.py): vertices `at(u_i, v_j)` on
+    /// an `nu` × `nv` grid over [0, 1]², each cell split along alternating diagonals.
+    pub fn grid(nu: usize, nv: usize, at: impl Fn(f64, f64) -> Point3) -> TriMesh {
+        let mut positions = Vec::with_capacity(nu * nv);
+        for i in 0..nu {
+            for j in 0..nv {
+                positions.push(at(i as f64 / (nu - 1) as f64, j as f64 / (nv - 1) as f64));
+            }
+        }
+        let mut faces = Vec::with_capacity(2 * (nu - 1) * (nv - 1));
+        for i in 0..nu - 1 {
+            for j in 0..nv - 1 {
+                let q = [i * nv + j, (i + 1) * nv + j, (i + 1) * nv + j + 1, i * nv + j + 1].map(|x| x as u32);
+                if (i + j) % 2 == 0 {
+                    faces.push([q[0], q[1], q[2]]);
+                    faces.push([q[0], q[2], q[3]]);
+                } else {
+                    faces.push([q[0], q[1], q[3]]);
+                    faces.push([q[1], q[2], q[3]]);
+                }
+            }
+        }
+        TriMesh { positions, faces }
+    }
+
+    /// The peer's test cap (../shared/peers/flatten_peer.py `test_meshes`): a unit-sphere cap of
+    /// half-angle `half_angle` (radians) from `rings` hexagonal rings of vertices (ring k has 6k,
+    /// at geodesic radius k/rings · half_angle, the inverse azimuthal-equidistant map), each
+    /// ring joined to the next by merging their angles.
+    pub fn spherical_cap(half_angle: f64, rings: usize) -> TriMesh {
+        let mut positions = vec![Point3::new(0.0, 0.0, 1.0)];
+        let (mut faces, mut start) = (Vec::new(), vec![0usize]);
+        for i in 1..=rings {
+            let theta = half_angle * i as f64 / rings as f64;
+            start.push(positions.len());
+            for j in 0..6 * i {
+                let phi = std::f64::consts::TAU * j as f64 / (6 * i) as f64;
+                positions.push(Point3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                ));
+            }
+        }
+        for i in 1..=rings {
+            let (inner, outer) = (if i == 1 { 1 } else { 6 * (i - 1) }, 6 * i);
+            let at = |ring: usize, k: usize, m: usize| (if ring == 0 { 0 } else { start[ring] + k % m }) as u32;
+            // the pole has no angle steps to take
+            let (mut a, mut b) = (if i == 1 { inner } else { 0 }, 0);
+            while a < inner || b < outer {
+                let ta = (a as f64 + 0.5) / inner as f64;
+                let tb = (b as f64 + 0.5) / outer as f64;
+                if b < outer && (a >= inner || tb <= ta) {
+                    faces.push([at(i - 1, a, inner), at(i, b, outer), at(i, b + 1, outer)]);
+                    b += 1;
+                } else {
+                    faces.push([at(i - 1, a, inner), at(i, b, outer), at(i - 1, a + 1, inner)]);
+                    a += 1;
+                }
+            }
+        }
+        TriMesh { positions, faces }
+    }
+
     /// Check that the mesh is a disk; say what was found otherwise.
     pub fn disk(&self) -> Result<Disk, FlattenError> {
         let nv = self.positions.len();

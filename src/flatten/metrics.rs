@@ -34,6 +34,9 @@ pub struct Distortion {
     pub angle_change_max_deg: f64,
     /// Largest σ1/σ2.
     pub sigma_ratio_max: f64,
+    /// Largest principal strain, max over triangles of max(σ1 − 1, 1 − σ2): what the
+    /// geodesic-disk floor (`flatten::floor`) bounds from below.
+    pub principal_max: f64,
     /// Triangles flipped in 2D.
     pub flipped_triangles: usize,
     /// Pairs of boundary segments that cross.
@@ -164,6 +167,7 @@ pub fn distortion_with(
         let (s1, s2) = singular_values(ja, jb, jc, jd);
         d.principal.push([s1 - 1.0, s2 - 1.0]);
         d.sigma_ratio_max = d.sigma_ratio_max.max(s1 / s2.max(1e-300));
+        d.principal_max = d.principal_max.max(s1 - 1.0).max(1.0 - s2);
     }
     d.angle_change_mean_deg = ang_sum / (3.0 * nf as f64);
     d.angle_change_max_deg = ang_max;

@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use super::inspect::round;
 use crate::flatten::Flat;
+use crate::flatten::floor::DiskFloor;
 
 /// Strain figures (edge strain l2d/l3d − 1).
 #[derive(Debug, Serialize, JsonSchema)]
@@ -65,6 +66,9 @@ pub struct Piece {
     pub angle_change_deg: MeanMax,
     /// Largest Jacobian σ1/σ2.
     pub sigma_ratio_max: f64,
+    /// Largest principal strain, max(σ1 − 1, 1 − σ2) over the triangles: the strain the floor
+    /// bounds. It is at least every edge's |strain|, and well above it in needle triangles.
+    pub principal_strain_max: f64,
     /// Flipped triangles (0 for a cuttable piece).
     pub flipped_triangles: usize,
     /// Crossing outline segments (0 for a cuttable piece).
@@ -93,7 +97,7 @@ pub struct Piece {
     /// Lower bounds and estimates of the max strain.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor: Option<Floor>,
-    /// `strain.max_abs / floor.milnor` (absent when the bound is 0).
+    /// `principal_strain_max / floor.milnor`, never below 1 (absent when the bound is 0).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_over_floor: Option<f64>,
     /// The independent check: the flat piece remeshed by a refined constrained Delaunay
@@ -136,21 +140,51 @@ pub struct Cut {
 /// What physics allows (see `flatten::floor`).
 #[derive(Debug, Serialize, JsonSchema)]
 pub struct Floor {
-    /// Milnor's bound for a geodesic disk of radius `disk_radius` on a surface with curvature at
-    /// least `min_curvature` (by Günther–Bishop its rim is then no longer than on that
-    /// sphere); 0 when that curvature is not positive. A lower bound, provided the disk fits in
-    /// the piece.
+    /// The best lower bound found on the max principal strain of any flattening of the piece's
+    /// mesh: Milnor's argument on a geodesic disk of radius `disk_radius` about `disk_centre`
+    /// inside the piece, with the disk's rim length bounded through its angle defects
+    /// (Fiala–Hartman), or its area where all of them are negative. 0 when no disk gives one.
     pub milnor: f64,
-    /// |K̄| w²/16 with the mean curvature: an estimate for a long strip, not a bound.
-    pub strip_estimate: f64,
-    /// Area-weighted mean Gaussian curvature of the piece, per model unit squared.
-    pub mean_curvature: f64,
-    /// Lowest patch-averaged Gaussian curvature of the piece, per model unit squared.
-    pub min_curvature: f64,
-    /// Median width between the piece's two contours, model unit.
-    pub width: f64,
-    /// Radius of the disk used for the bound (half the width), model unit.
+    /// The curvature of a disk of constant curvature with the same bound, per model unit
+    /// squared: positive from the rim form, negative from the area form (0 when none).
+    pub disk_curvature: f64,
+    /// Radius of the disk, model unit.
     pub disk_radius: f64,
+    /// Centre of the disk (a mesh vertex), model unit.
+    pub disk_centre: [f64; 3],
+    /// Σ angle defects / area: the mean Gaussian curvature, per model unit squared.
+    pub mean_curvature: f64,
+    /// |K̄| w²/16 with the mean curvature: an estimate for a long strip, not a bound (strip
+    /// pieces only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strip_estimate: Option<f64>,
+    /// Median width between the piece's two contours, model unit (strip pieces only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+}
+
+impl Floor {
+    /// The floor of a flattening from its disk bound (no strip estimate), in the model's unit.
+    pub fn of(disk: &DiskFloor, mean_curvature: f64, to_unit: f64) -> Floor {
+        Floor {
+            milnor: round(disk.strain, 9),
+            disk_curvature: round(disk.curvature / (to_unit * to_unit), 12),
+            disk_radius: round(disk.radius * to_unit, 6),
+            disk_centre: disk.centre.0.to_array().map(|x| round(x * to_unit, 6)),
+            mean_curvature: round(mean_curvature / (to_unit * to_unit), 12),
+            strip_estimate: None,
+            width: None,
+        }
+    }
+}
+
+impl Piece {
+    /// Attach a floor and the ratio of the principal strain to it.
+    pub fn with_floor(mut self, floor: Floor) -> Piece {
+        self.max_over_floor = (floor.milnor > 0.0).then(|| round(self.principal_strain_max / floor.milnor, 6));
+        self.floor = Some(floor);
+        self
+    }
 }
 
 /// Length of the flat outline.
@@ -194,6 +228,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
             max: r(d.angle_change_max_deg),
         },
         sigma_ratio_max: r(d.sigma_ratio_max),
+        principal_strain_max: r(d.principal_max),
         flipped_triangles: d.flipped_triangles,
         boundary_self_intersections: d.boundary_self_intersections,
         iterations: flat.iterations,

@@ -272,15 +272,10 @@ fn pieces_report(pieces: &[StripPiece], figures: &[PieceFigures], to_unit: f64) 
             }
             entry.rulings = p.rulings.len();
             entry.surface_deviation_max = Some(round(g.surface_deviation * to_unit, 9));
-            entry.floor = Some(super::flatten::Floor {
-                milnor: round(f.milnor, 9),
-                strip_estimate: round(f.strip_estimate, 9),
-                mean_curvature: round(g.mean_curvature / (to_unit * to_unit), 12),
-                min_curvature: round(g.min_curvature / (to_unit * to_unit), 12),
-                width: round(g.width * to_unit, 6),
-                disk_radius: round(g.width / 2.0 * to_unit, 6),
-            });
-            entry.max_over_floor = (f.milnor > 0.0).then(|| round(p.flat.distortion.max_abs / f.milnor, 6));
+            let mut floor = super::flatten::Floor::of(&f.floor, g.mean_curvature, to_unit);
+            floor.strip_estimate = Some(round(f.strip_estimate, 9));
+            floor.width = Some(round(g.width * to_unit, 6));
+            let mut entry = entry.with_floor(floor);
             entry.check = f.check.as_ref().map(|c| super::flatten::Check {
                 vertices: c.vertices,
                 faces: c.faces,

@@ -320,9 +320,6 @@ fn interpolation_error(lat: &Lattice, s: &optimize::Scored) -> f64 {
 pub struct StripGeometry {
     /// Area-weighted mean Gaussian curvature (Gauss image / area), 1/mm².
     pub mean_curvature: f64,
-    /// The lowest patch-averaged Gaussian curvature among the strip's patches (ignoring patches
-    /// under 0.1 % of its area), 1/mm².
-    pub min_curvature: f64,
     /// Median distance from the lower contour's mesh vertices to the upper contour's, mm.
     pub width: f64,
     /// Largest distance of a mesh face centroid from the G1 surface, mm.
@@ -364,15 +361,8 @@ impl Skin {
             .filter(|w| w.is_finite())
             .collect();
         widths.sort_by(f64::total_cmp);
-        let min_curvature = self.patch_curvature[k]
-            .iter()
-            .zip(&area)
-            .filter(|(_, a)| **a > 1e-3 * total)
-            .map(|(c, a)| c.0 / a)
-            .fold(f64::INFINITY, f64::min);
         StripGeometry {
             mean_curvature: if total > 0.0 { signed / total } else { 0.0 },
-            min_curvature: if min_curvature.is_finite() { min_curvature } else { 0.0 },
             width: widths.get(widths.len() / 2).copied().unwrap_or(0.0),
             surface_deviation: deviation,
         }

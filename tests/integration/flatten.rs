@@ -7,30 +7,12 @@ use std::f64::consts::PI;
 use flatloft::flatten::{self, FlattenError, FlattenOptions, Objective, TriMesh};
 use flatloft::geom::Point3;
 
-/// The peer's `param_grid`: vertices (u_i, v_j), alternating diagonals.
+/// The peer's `param_grid` from a function returning arrays.
 fn grid(f: impl Fn(f64, f64) -> [f64; 3], nu: usize, nv: usize) -> TriMesh {
-    let mut positions = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            let p = f(i as f64 / (nu - 1) as f64, j as f64 / (nv - 1) as f64);
-            positions.push(Point3::new(p[0], p[1], p[2]));
-        }
-    }
-    let mut faces = Vec::new();
-    for i in 0..nu - 1 {
-        for j in 0..nv - 1 {
-            let (a, b, c, d) = (i * nv + j, (i + 1) * nv + j, (i + 1) * nv + j + 1, i * nv + j + 1);
-            let q = [a, b, c, d].map(|x| x as u32);
-            if (i + j) % 2 == 0 {
-                faces.push([q[0], q[1], q[2]]);
-                faces.push([q[0], q[2], q[3]]);
-            } else {
-                faces.push([q[0], q[1], q[3]]);
-                faces.push([q[1], q[2], q[3]]);
-            }
-        }
-    }
-    TriMesh { positions, faces }
+    TriMesh::grid(nu, nv, |u, v| {
+        let p = f(u, v);
+        Point3::new(p[0], p[1], p[2])
+    })
 }
 
 fn sph(lon: f64, lat: f64) -> [f64; 3] {
@@ -75,10 +57,17 @@ fn developable_grids_unroll_exactly() {
 fn l2_matches_libigl_arap_on_the_peer_meshes() {
     // libigl ARAP (selftest_results.json): band max 0.2555451 %, rms 0.0876216 %; saddle max
     // 4.471323 %, rms 1.130414 %
+    // cap (the peer's sphere_cap30, the same mesh face for face): max 3.5124856 %, rms 1.3161311 %
     let hypar = grid(|u, v| [u - 0.5, v - 0.5, (u - 0.5) * (v - 0.5)], 31, 31);
     for (name, m, max, rms) in [
         ("band", band(), 0.002555450627393263, 0.0008762160170070071),
         ("saddle", hypar, 0.04471323016344053, 0.011304138206694275),
+        (
+            "cap",
+            TriMesh::spherical_cap(30f64.to_radians(), 24),
+            0.035124856348024425,
+            0.013161311242116678,
+        ),
     ] {
         let d = flatten::flatten(&m, None, &FlattenOptions::default())
             .unwrap()
@@ -108,6 +97,28 @@ fn minimax_lowers_the_largest_strain() {
     assert!(
         mm.max_abs >= 0.00064 * 0.9,
         "cannot beat the strip floor Kw²/48 = 0.064 %"
+    );
+}
+
+/// Issue 4: on the 30° cap, minimax comes within 1.25 × Milnor's floor (2.305 %; libigl's
+/// ARAP reaches 3.51 %), and the floor found on the mesh itself lies between the two.
+#[test]
+fn minimax_on_the_cap_comes_near_milnors_floor() {
+    let cap = TriMesh::spherical_cap(30f64.to_radians(), 24);
+    let mut o = FlattenOptions::default();
+    o.objective = Objective::Minimax;
+    let f = flatten::flatten(&cap, None, &o).unwrap();
+    let milnor = flatten::floor::milnor(1.0, 30f64.to_radians());
+    assert!((milnor - 0.02305).abs() < 1e-5);
+    let d = &f.distortion;
+    assert!(d.max_abs <= 1.25 * milnor, "minimax {} vs floor {milnor}", d.max_abs);
+    assert_eq!((d.flipped_triangles, d.boundary_self_intersections), (0, 0));
+    let found = flatten::floor::disk_floor(&cap, &f.disk.boundary, flatten::floor::CENTRES);
+    assert!(found.strain <= milnor && found.strain >= 0.95 * milnor, "{found:?}");
+    assert!(
+        d.principal_max >= found.strain,
+        "the floor bounds every flattening: {} < {found:?}",
+        d.principal_max
     );
 }
 
@@ -273,6 +284,11 @@ fn flatten_cli_writes_flat_obj_and_report() {
     let r: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("o/band/report.json")).unwrap()).unwrap();
     assert!(r["pieces"][0]["strain"]["max_abs"].as_f64().unwrap() < 0.0026);
+    // the floor of a disk across the band (width 10° on the unit sphere): Milnor's bound for a
+    // radius of 5° is 0.0635 %; the mesh's own disk gets most of it, and the ratio is at least 1
+    let floor = r["pieces"][0]["floor"]["milnor"].as_f64().unwrap();
+    assert!(floor > 0.0004 && floor <= 0.000635, "{floor}");
+    assert!(r["pieces"][0]["max_over_floor"].as_f64().unwrap() >= 1.0);
     // a closed mesh is refused, naming what was found
     let closed = dir.path().join("tet.obj");
     std::fs::write(

@@ -81,7 +81,7 @@ fn series60_dxf_layers_agree() {
 }
 
 /// Issue 4: the skinned Series 60, Wigley and torso flatten into pieces with no flipped
-/// triangle, no crossing outline and seams matching within 5e-4, each with a floor; every
+/// triangle, no crossing outline and seams matching within 5e-4, each with a floor and its ratio; every
 /// cutting file is written (the torso's garment cut line included).
 #[test]
 fn shared_hulls_and_torso_flatten_into_matching_pieces() {
@@ -116,7 +116,17 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             );
             let seam = p.seam_mismatch.expect("a strip piece has seams");
             assert!(seam <= 5e-4, "{file} {}: seam mismatch {seam}", p.id);
-            assert!(p.floor.is_some(), "{file} {}", p.id);
+            // every piece has a disk of one curvature sign somewhere, so a floor and a ratio,
+            // and no flattening beats the floor
+            let floor = p.floor.as_ref().expect("a strip piece has a floor");
+            let ratio = p
+                .max_over_floor
+                .unwrap_or_else(|| panic!("{file} {}: no ratio, floor {floor:?}", p.id));
+            assert!(
+                floor.milnor > 0.0 && ratio >= 1.0,
+                "{file} {}: {floor:?} ratio {ratio}",
+                p.id
+            );
         }
     }
 }
