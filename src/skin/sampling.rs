@@ -6,7 +6,10 @@
 //! - spacing ≤ `max_spacing`.
 //!
 //! Feature points are always samples: the ends of open curves, corners and inflections
-//! (where the binormal flips). Neighbouring curves are then refined until their sample counts
+//! (where the binormal flips). Neighbouring open curves that turn alike along their normalised
+//! arc length (scaled copies of a section, helices on one axis) then share their samples'
+//! arc-length fractions, so that a developable's rulings between them end on samples
+//! (`share_fractions`). Neighbouring curves are then refined until their sample counts
 //! are within `max_ratio` of each other, so that the fans between them stay reasonable.
 //! Closed curves start their walk at a canonical point (the input point with the smallest
 //! coordinates), so that rotating a curve's start index does not change its samples.
@@ -266,9 +269,178 @@ pub fn refine_to(c: &SmoothCurve, s: &mut Vec<Sample>, target: usize) {
     }
 }
 
-/// Sample every curve and balance neighbouring counts to within `max_ratio`.
+/// An open curve's arc length and turning as functions of its parameter (the dense walk), to
+/// map samples to arc-length fractions and back.
+struct Profile {
+    u: Vec<f64>,
+    s: Vec<f64>,
+    turn: Vec<f64>,
+}
+
+impl Profile {
+    fn new(c: &SmoothCurve, steps: usize) -> Profile {
+        let d = dense(c, steps.max(2));
+        let mut turn = vec![0.0; d.len()];
+        for m in 1..d.len() {
+            turn[m] = turn[m - 1] + crate::geom::angle(d[m - 1].t, d[m].t);
+        }
+        Profile {
+            u: d.iter().map(|x| x.u).collect(),
+            s: d.iter().map(|x| x.s).collect(),
+            turn,
+        }
+    }
+
+    fn length(&self) -> f64 {
+        *self.s.last().expect("a dense walk is not empty")
+    }
+
+    /// Arc-length fraction of parameter `u` (linear between dense points).
+    fn fraction_at(&self, u: f64) -> f64 {
+        let (k, t) = locate(&self.u, u);
+        (self.s[k - 1] + t * (self.s[k] - self.s[k - 1])) / self.length().max(f64::MIN_POSITIVE)
+    }
+
+    /// Parameter at arc-length fraction `f`, and the fraction of the whole turning there.
+    fn at_fraction(&self, f: f64) -> (f64, f64) {
+        let (k, t) = locate(&self.s, f.clamp(0.0, 1.0) * self.length());
+        let total = *self.turn.last().expect("not empty");
+        let turn = self.turn[k - 1] + t * (self.turn[k] - self.turn[k - 1]);
+        (
+            self.u[k - 1] + t * (self.u[k] - self.u[k - 1]),
+            if total > 0.0 { turn / total } else { f },
+        )
+    }
+
+    /// Do two curves turn alike along their normalised arc length (within `tol` of the whole
+    /// turning at every one of `probes` fractions)? Then equal arc-length fractions are
+    /// corresponding points: scaled copies of one section (a tapered wing, a cone cut by
+    /// parallel planes), two helices on one axis with one pitch.
+    fn turns_like(&self, other: &Profile, tol: f64, probes: usize) -> bool {
+        (0..=probes).all(|i| {
+            let f = i as f64 / probes as f64;
+            (self.at_fraction(f).1 - other.at_fraction(f).1).abs() <= tol
+        })
+    }
+}
+
+/// The interval `k − 1 .. k` of the increasing `xs` holding `x`, and where in it (0..1).
+fn locate(xs: &[f64], x: f64) -> (usize, f64) {
+    let k = xs.partition_point(|v| *v <= x).clamp(1, xs.len() - 1);
+    let (x0, x1) = (xs[k - 1], xs[k]);
+    (
+        k,
+        if x1 > x0 {
+            ((x - x0) / (x1 - x0)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        },
+    )
+}
+
+/// Neighbouring open curves that turn alike ([`Profile::turns_like`]) share their samples'
+/// arc-length fractions: each gets a partner sample at every fraction where a curve of its
+/// chain has one and it has none nearby (within a quarter of the local spacing). Every own
+/// sample stays (features and limits are kept); partners are only added, so that the rulings
+/// of a developable between them find both ends on samples and the pairing is not bent by
+/// unequal counts. Curves with interior corners keep their own samples only.
+fn share_fractions(curves: &[SmoothCurve], all: &mut [Vec<Sample>], opts: &SamplingOptions) {
+    let open = |c: &SmoothCurve| !c.is_closed() && (1..c.points().len() - 1).all(|k| !c.is_corner(k));
+    if curves.len() < 2 || curves[0].is_closed() {
+        return;
+    }
+    let profiles: Vec<Profile> = curves.iter().map(|c| Profile::new(c, opts.steps_per_segment)).collect();
+    let mut k = 0;
+    while k < curves.len() {
+        // the chain k..end of consecutive curves that turn alike
+        let mut end = k + 1;
+        while end < curves.len()
+            && open(&curves[end - 1])
+            && open(&curves[end])
+            && profiles[end - 1].turns_like(&profiles[end], SHARE_TURN_TOL, SHARE_PROBES)
+        {
+            end += 1;
+        }
+        if end - k >= 2 {
+            share_chain(&curves[k..end], &profiles[k..end], &mut all[k..end]);
+        }
+        k = end;
+    }
+}
+
+/// Give every curve of a chain of curves that turn alike the same arc-length fractions.
+///
+/// Every sample of the chain marks its fraction, with its local spacing h (to the nearer of its
+/// neighbours on its own curve). Marks closer together than a quarter of the smaller spacing
+/// form one cluster; the cluster's fraction is that of a curve's end if it holds one, else
+/// the mean. Every curve then has exactly one sample per cluster, at that fraction: a sample
+/// moves by at most a quarter of its spacing, and between the clusters the union of the
+/// chain's samples is at least as fine as each curve's own.
+fn share_chain(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<Sample>]) {
+    let mut marks: Vec<(f64, f64)> = Vec::new();
+    for (j, samples) in all.iter().enumerate() {
+        let f: Vec<f64> = samples.iter().map(|x| profiles[j].fraction_at(x.u)).collect();
+        for i in 0..f.len() {
+            let before = if i > 0 { f[i] - f[i - 1] } else { f64::INFINITY };
+            let after = if i + 1 < f.len() {
+                f[i + 1] - f[i]
+            } else {
+                f64::INFINITY
+            };
+            marks.push((f[i], before.min(after)));
+        }
+    }
+    marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut shared: Vec<f64> = Vec::new();
+    let mut i = 0;
+    while i < marks.len() {
+        let (start, mut h, mut sum) = (marks[i].0, marks[i].1, marks[i].0);
+        let mut j = i + 1;
+        while j < marks.len() && marks[j].0 - start < SHARE_MERGE * h.min(marks[j].1) {
+            h = h.min(marks[j].1);
+            sum += marks[j].0;
+            j += 1;
+        }
+        let cluster = &marks[i..j];
+        let end = cluster.iter().map(|m| m.0).find(|f| *f <= 0.0 || *f >= 1.0);
+        shared.push(end.unwrap_or(sum / cluster.len() as f64));
+        i = j;
+    }
+    for (j, samples) in all.iter_mut().enumerate() {
+        let c = &curves[j];
+        // the ends stay exactly where they were (flags included): they are the curve's ends
+        let (first, last) = (samples[0], samples[samples.len() - 1]);
+        *samples = shared
+            .iter()
+            .map(|&f| match f {
+                f if f <= 0.0 => first,
+                f if f >= 1.0 => last,
+                f => {
+                    let u = profiles[j].at_fraction(f).0;
+                    Sample {
+                        u,
+                        p: c.point(u),
+                        t: c.tangent(u, false),
+                        corner: false,
+                    }
+                }
+            })
+            .collect();
+    }
+}
+
+/// Largest difference of normalised turning at which two curves count as turning alike.
+const SHARE_TURN_TOL: f64 = 0.02;
+/// Fractions at which the turning is compared.
+const SHARE_PROBES: usize = 64;
+/// A partner closer than this fraction of the local spacing to an own sample is not added.
+const SHARE_MERGE: f64 = 0.25;
+
+/// Sample every curve, share the samples of neighbours that turn alike, and balance
+/// neighbouring counts to within `max_ratio`.
 pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> Vec<Vec<Sample>> {
     let mut all: Vec<Vec<Sample>> = curves.iter().map(|c| sample_curve(c, opts, size)).collect();
+    share_fractions(curves, &mut all, opts);
     for _ in 0..curves.len() * 4 {
         let mut changed = false;
         for k in 0..all.len().saturating_sub(1) {
@@ -288,4 +460,52 @@ pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> 
         }
     }
     all
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contour::synth;
+
+    fn smooth(set: &crate::contour::ContourSet) -> Vec<SmoothCurve> {
+        set.curves.iter().map(|c| SmoothCurve::new(c, 0.5)).collect()
+    }
+
+    /// Two helices on one axis with one pitch (a tangent developable's curves) turn alike:
+    /// they get the same count, at the same arc-length fractions, and every limit of each
+    /// curve's own sampling still holds within the quarter-spacing a shared sample may move.
+    #[test]
+    fn curves_that_turn_alike_share_their_fractions() {
+        let set = synth::helix_tangent_developable(100.0, 30.0, &[20.0, 80.0], 0.75, 40);
+        let curves = smooth(&set);
+        let opts = SamplingOptions::default();
+        let size = 500.0;
+        let own: Vec<usize> = curves.iter().map(|c| sample_curve(c, &opts, size).len()).collect();
+        assert_ne!(own[0], own[1], "the test needs curves sampled differently on their own");
+        let all = sample_all(&curves, &opts, size);
+        assert_eq!(all[0].len(), all[1].len());
+        assert!(all[0].len() >= own[0].max(own[1]));
+        let profiles: Vec<Profile> = curves.iter().map(|c| Profile::new(c, opts.steps_per_segment)).collect();
+        for (a, b) in all[0].iter().zip(&all[1]) {
+            let (fa, fb) = (profiles[0].fraction_at(a.u), profiles[1].fraction_at(b.u));
+            assert!((fa - fb).abs() < 1e-9, "{fa} vs {fb}");
+        }
+        for (c, s) in curves.iter().zip(&all) {
+            assert_eq!((s[0].u, s[s.len() - 1].u), (0.0, c.segments() as f64), "the ends stay");
+            let max_gap = s.windows(2).map(|w| w[0].p.distance(w[1].p)).fold(0.0, f64::max);
+            assert!(max_gap <= 1.25 * opts.max_spacing.at_size(size), "{max_gap}");
+        }
+    }
+
+    /// Wigley stations do not turn alike (the bilge moves along them): each keeps its own.
+    #[test]
+    fn curves_that_turn_differently_keep_their_own_samples() {
+        let set = synth::wigley(6000.0, 600.0, 375.0, 5, 13);
+        let curves = smooth(&set);
+        let opts = SamplingOptions::default();
+        let own: Vec<Vec<Sample>> = curves.iter().map(|c| sample_curve(c, &opts, 6000.0)).collect();
+        let mut shared = own.clone();
+        share_fractions(&curves, &mut shared, &opts);
+        assert_eq!(own, shared);
+    }
 }

@@ -176,6 +176,36 @@ fn skinned_developable_examples_flatten_without_strain() {
     }
 }
 
+/// Issue 4's developable truths on open strips: the tapered untwisted wing example and the
+/// helix's tangent developable flatten with max strain ≤ 1e-4 and seams matching to 1e-5.
+#[test]
+fn developable_open_strips_flatten_without_strain() {
+    let wing = crate::common::process_example("naca0012_wing.json");
+    for p in &wing.report.pieces {
+        assert!(p.strain.max_abs <= 1e-4, "wing {}: {}", p.id, p.strain.max_abs);
+        assert!(p.seam_mismatch.expect("a strip piece") <= 1e-5, "wing {}", p.id);
+        assert_eq!((p.flipped_triangles, p.boundary_self_intersections), (0, 0));
+    }
+    use flatloft::skin::{self, SkinOptions, tessellate};
+    // three curves, so that the middle one is a seam between two pieces
+    let set = flatloft::contour::synth::helix_tangent_developable(100.0, 30.0, &[20.0, 50.0, 80.0], 0.75, 40);
+    let s = skin::skin(&set, &SkinOptions::default()).unwrap();
+    let mesh = tessellate::tessellate(&s.lattice, &s.chosen, 3);
+    let pieces = flatten::strip::flatten_strips(&mesh, &FlattenOptions::default()).unwrap();
+    assert_eq!(pieces.len(), 2);
+    for (i, p) in pieces.iter().enumerate() {
+        let d = &p.flat.distortion;
+        assert!(d.max_abs <= 1e-4, "helix piece {i}: {}", d.max_abs);
+        assert_eq!((d.flipped_triangles, d.boundary_self_intersections), (0, 0));
+        let seam = flatten::strip::seam_mismatch(&pieces, i);
+        eprintln!(
+            "helix tangent developable piece {i}: max strain {:.3e}, seam {seam:.3e}",
+            d.max_abs
+        );
+        assert!(seam <= 1e-5, "helix piece {i}: seam {seam}");
+    }
+}
+
 #[test]
 fn annular_strips_are_cut_along_a_bridge_where_the_option_says() {
     use flatloft::flatten::CutChoice;

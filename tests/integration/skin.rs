@@ -104,14 +104,13 @@ fn developable_truths_are_recovered() {
     eprintln!("{}", notes.join("\n"));
 }
 
-/// Known shortfall (issue 3): the untwisted tapered wing's energy falls 2.8x per halving
-/// (9.08e-3 -> 3.25e-3); the sharp leading edge of an open trailing-edge section converges more
-/// slowly than the smooth cases. Run with --ignored.
+/// Issue 3: the untwisted tapered wing's energy falls at least 3x per halving. Its sections are
+/// scaled copies, sampled at shared arc-length fractions (`sampling::share_fractions`).
 #[test]
-#[ignore = "known shortfall: the untwisted wing converges 2.8x per halving, not 3x"]
 fn untwisted_wing_converges_3x_per_halving() {
     let set = wing(0.0);
     let (a, b) = (skin_at(&set, 1.0).energies.joint, skin_at(&set, 0.5).energies.joint);
+    eprintln!("untwisted wing: joint {a:.3e} -> {b:.3e} (x{:.1})", a / b);
     assert!(b * 3.0 <= a, "{a:.3e} -> {b:.3e}");
 }
 
@@ -119,16 +118,15 @@ fn helix() -> ContourSet {
     synth::helix_tangent_developable(100.0, 30.0, &[20.0, 80.0], 0.75, 40)
 }
 
-/// Known shortfall (issue 3): on the tangent developable of a helix the energy falls 2.8x per
-/// halving (1.07e-3 -> 3.87e-4; 1.9x before the correspondence was fitted by local least
-/// squares). Run with --ignored.
+/// Issue 3: on the tangent developable of a helix the energy falls at least 3x per halving
+/// (both curves are helices on one axis with one pitch: shared arc-length fractions).
 #[test]
-#[ignore = "known shortfall: the helix tangent developable converges 2.8x per halving, not 3x"]
 fn helix_tangent_developable_converges_3x_per_halving() {
     let (a, b) = (
         skin_at(&helix(), 1.0).energies.joint,
         skin_at(&helix(), 0.5).energies.joint,
     );
+    eprintln!("helix tangent developable: joint {a:.3e} -> {b:.3e} (x{:.1})", a / b);
     assert!(b * 3.0 <= a, "{a:.3e} -> {b:.3e}");
 }
 
