@@ -10,7 +10,7 @@
 //! `# flatloft: units=m` comment, or `--units`, gives the unit when the header does not.
 //! Lines starting with `#` are comments.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
 use crate::geom::{LengthUnit, Point3};
@@ -171,6 +171,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
     let mut cols: Option<Columns> = None;
     let mut curves: Vec<RawCurve> = Vec::new();
     let mut seen: HashMap<String, usize> = HashMap::new();
+    // the section (station) of each curve, for a station given as several contours
+    let mut sections: Vec<String> = Vec::new();
     let mut closed_cell: Vec<Option<(bool, usize)>> = Vec::new();
     let mut last_point: Option<f64> = None;
     let mut budget = text::PointBudget::new(opts.limits.max_points);
@@ -212,6 +214,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
         if key.is_empty() {
             return Err(Located::syntax(line, format!("empty '{}' cell", c.key_name)));
         }
+        let section = key.clone();
         if let Some(ci) = c.contour {
             key = format!("{key}/{}", cell(ci));
         }
@@ -242,6 +245,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
                     Kind::Stations => None,
                 };
                 seen.insert(key.clone(), curves.len());
+                sections.push(section);
                 curves.push(rc);
                 closed_cell.push(None);
                 last_point = None;
@@ -291,6 +295,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
     let Some(c) = cols else {
         return Err(Located::new(Location::File, ErrorKind::Empty));
     };
+    if c.contour.is_some() {
+        split_sections(&mut curves, &sections, &c.key_name, &mut warnings)?;
+    }
     let unit = match (c.unit, directive_unit) {
         (Some(a), Some(b)) if a != b => {
             return Err(Located::new(
@@ -309,6 +316,58 @@ pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> 
     })
 }
 
+/// A section (a station) given as several contours is a topology change — a bulbous bow and
+/// its stem, a hull and its skeg — which one loft through one contour per section cannot
+/// follow. At either end of the file the section is left out, with a warning (the loft ends
+/// at the last section with one contour); in the middle it is an error naming it.
+fn split_sections(
+    curves: &mut Vec<RawCurve>,
+    sections: &[String],
+    key_name: &str,
+    warnings: &mut Vec<Warning>,
+) -> Result<(), Located> {
+    // the curves of each section (rows of a section are contiguous, so these are runs)
+    let mut of: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+    for (i, s) in sections.iter().enumerate() {
+        of.entry(s.as_str()).or_default().push(i);
+    }
+    let (Some(first), Some(last)) = (sections.first(), sections.last()) else {
+        return Ok(());
+    };
+    let message = |s: &str, members: &[usize], what: &str| {
+        let lines: Vec<String> = members.iter().map(|&j| curves[j].origin.to_string()).collect();
+        format!(
+            "{key_name} '{s}' has {} contours ({}): a section that splits into several contours cannot be lofted through; {what}",
+            members.len(),
+            lines.join(", ")
+        )
+    };
+    let mut drop = vec![false; curves.len()];
+    // in file order, so that the first split in the middle is the one named
+    let mut split: Vec<(&str, &Vec<usize>)> = of.iter().filter(|(_, m)| m.len() > 1).map(|(s, m)| (*s, m)).collect();
+    split.sort_by_key(|(_, m)| m[0]);
+    for (s, members) in split {
+        if s != first && s != last {
+            let what = format!("split the file at {key_name} '{s}' and loft each part");
+            return Err(Located::new(
+                curves[members[0]].origin.clone(),
+                ErrorKind::Syntax(message(s, members, &what)),
+            ));
+        }
+        warnings.push(Warning {
+            at: curves[members[0]].origin.clone(),
+            message: message(s, members, "it was left out, and the loft ends at its neighbour"),
+        });
+        members.iter().for_each(|&j| drop[j] = true);
+    }
+    let mut k = 0;
+    curves.retain(|_| {
+        k += 1;
+        !drop[k - 1]
+    });
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -325,11 +384,32 @@ mod tests {
 
     #[test]
     fn station_contours_become_curves() {
-        let csv = "station,contour,x_m,y_m,z_m\n0,0,0,0,0\n0,0,0,1,1\n1,0,1,0,0\n1,0,1,1,1\n1,1,1,3,3\n1,1,1,4,4\n";
+        let csv = "station,contour,x_m,y_m,z_m\n0,0,0,0,0\n0,0,0,1,1\n1,0,1,0,0\n1,0,1,1,1\n2,0,2,0,0\n2,0,2,1,1\n";
         let r = read(csv.as_bytes(), &ReadOptions::default(), Kind::Stations).unwrap();
         let names: Vec<_> = r.curves.iter().map(|c| c.name.as_str()).collect();
-        assert_eq!(names, ["station 0/0", "station 1/0", "station 1/1"]);
+        assert_eq!(names, ["station 0/0", "station 1/0", "station 2/0"]);
         assert_eq!(r.unit, Some(LengthUnit::M));
+        assert!(r.warnings.is_empty());
+    }
+
+    /// A station split into two contours (DTC's bulb and stem) is left out at an end, with a
+    /// warning naming it, and refused in the middle.
+    #[test]
+    fn a_station_with_two_contours_is_a_topology_change() {
+        let end = "station,contour,x_m,y_m,z_m\n0,0,0,0,0\n0,0,0,1,1\n1,0,1,0,0\n1,0,1,1,1\n2,0,2,0,0\n2,0,2,1,1\n2,1,2,3,3\n2,1,2,4,4\n";
+        let r = read(end.as_bytes(), &ReadOptions::default(), Kind::Stations).unwrap();
+        let names: Vec<_> = r.curves.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["station 0/0", "station 1/0"]);
+        assert_eq!(r.warnings.len(), 1);
+        let w = r.warnings[0].to_string();
+        assert!(
+            w.contains("station '2' has 2 contours (line 6, line 8)") && w.contains("left out"),
+            "{w}"
+        );
+        let middle = "station,contour,x_m,y_m,z_m\n0,0,0,0,0\n0,0,0,1,1\n1,0,1,0,0\n1,0,1,1,1\n1,1,1,3,3\n1,1,1,4,4\n2,0,2,0,0\n2,0,2,1,1\n";
+        let e = read(middle.as_bytes(), &ReadOptions::default(), Kind::Stations).unwrap_err();
+        assert_eq!(e.at, Location::Line(4));
+        assert!(format!("{e:?}").contains("split the file at station '1'"), "{e:?}");
     }
 
     #[test]

@@ -7,6 +7,11 @@
 use super::TriMesh;
 use super::mesh::Disk;
 
+/// Below this ratio of 2D to 3D area a triangle counts as collapsed: a millionth of its area
+/// is far beyond any sheet's compression, and it is where a solver that keeps orientations
+/// stalls against a flip.
+pub const COLLAPSED_AREA_RATIO: f64 = 1e-6;
+
 /// The figures of one flattening.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Distortion {
@@ -39,6 +44,9 @@ pub struct Distortion {
     pub principal_max: f64,
     /// Triangles flipped in 2D.
     pub flipped_triangles: usize,
+    /// Triangles not flipped but squeezed to less than [`COLLAPSED_AREA_RATIO`] of their 3D
+    /// area: a near-flip that no sheet material can follow.
+    pub collapsed_triangles: usize,
     /// Pairs of boundary segments that cross.
     pub boundary_self_intersections: usize,
     /// 3D area.
@@ -88,6 +96,11 @@ pub fn distortion_with(
     let a2: Vec<f64> = a2s.iter().map(|a| a * sign).collect();
     let mut d = Distortion {
         flipped_triangles: a2.iter().filter(|a| **a <= 0.0).count(),
+        collapsed_triangles: a2
+            .iter()
+            .zip(&a3)
+            .filter(|(a, b)| **a > 0.0 && **a < COLLAPSED_AREA_RATIO * **b)
+            .count(),
         ..Default::default()
     };
     d.area_3d = a3.iter().sum();

@@ -129,11 +129,13 @@ pub enum FlattenError {
     Solver(String),
     /// The result cannot be cut: flipped triangles or a self-overlapping outline.
     #[error(
-        "the flattened piece cannot be cut: {flipped} flipped triangle(s), {crossings} boundary self-intersection(s)"
+        "the flattened piece cannot be cut: {flipped} flipped triangle(s), {collapsed} collapsed triangle(s), {crossings} boundary self-intersection(s)"
     )]
     Uncuttable {
         /// Flipped triangles.
         flipped: usize,
+        /// Triangles squeezed to (nearly) nothing.
+        collapsed: usize,
         /// Crossing boundary segment pairs.
         crossings: usize,
     },
@@ -160,6 +162,9 @@ const LOCAL_GLOBAL_STEPS: usize = 10;
 
 /// Newton steps at most (from a settled layout it needs 5–30).
 const NEWTON_STEPS: usize = 100;
+
+/// Newton steps at most from an unsettled (but flip-free) start.
+const NEWTON_FROM_START_STEPS: usize = 300;
 
 /// Pieces with more vertices run local/global steps only: Newton's factorisation grows
 /// faster with the size than the local/global step, which with Anderson's acceleration does
@@ -189,11 +194,19 @@ pub(crate) fn minimise(
     if first.iterations < LOCAL_GLOBAL_STEPS || left == 0 {
         return Ok(first); // converged (or out of steps)
     }
-    // Newton keeps a flip-free layout flip-free but does not unfold one: a folded layout goes
-    // on with local/global steps, as does one whose Newton system cannot be factored
-    let newton = newton::consistently_oriented(m, &first.uv)
-        .then(|| newton::polish(m, &first.uv, weights, left.min(NEWTON_STEPS), tol).ok())
-        .flatten();
+    // Newton keeps a flip-free layout flip-free but does not unfold one. When the local/global
+    // steps folded a flip-free start, Newton goes on from the start itself (more steps, but no
+    // fold); a layout folded from the start goes on with local/global steps, as does one whose
+    // Newton system cannot be factored
+    let polish = |from: &[[f64; 2]], steps: usize| {
+        newton::consistently_oriented(m, from)
+            .then(|| newton::polish(m, from, weights, left.min(steps), tol).ok())
+            .flatten()
+    };
+    let newton = match polish(&first.uv, NEWTON_STEPS) {
+        Some(p) => Some(p),
+        None => polish(start, NEWTON_FROM_START_STEPS),
+    };
     let rest = match newton {
         Some(p) => p,
         None => arap::solve(m, &first.uv, weights, left, tol)?,
@@ -252,9 +265,10 @@ pub fn flatten_weighted(
         s.uv = best.1;
         dist = best.2;
     }
-    if dist.flipped_triangles > 0 || dist.boundary_self_intersections > 0 {
+    if dist.flipped_triangles > 0 || dist.collapsed_triangles > 0 || dist.boundary_self_intersections > 0 {
         return Err(FlattenError::Uncuttable {
             flipped: dist.flipped_triangles,
+            collapsed: dist.collapsed_triangles,
             crossings: dist.boundary_self_intersections,
         });
     }

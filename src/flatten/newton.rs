@@ -261,15 +261,18 @@ impl System {
 
 /// Every triangle has the same, nonzero orientation in the sheet.
 pub fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
-    let signs: Vec<f64> = m
-        .faces
-        .iter()
-        .map(|f| {
-            let [p, q, r] = f.map(|v| uv[v as usize]);
-            ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])).signum()
-        })
-        .collect();
-    signs.iter().all(|s| *s > 0.0) || signs.iter().all(|s| *s < 0.0)
+    let area2 = |f: &[u32; 3]| {
+        let [p, q, r] = f.map(|v| uv[v as usize]);
+        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    };
+    let Some(first) = m.faces.first().map(|f| area2(f).signum()) else {
+        return true;
+    };
+    // a zero area has the sign of +0.0 or −0.0, so it is refused explicitly
+    m.faces.iter().all(|f| {
+        let a = area2(f);
+        a != 0.0 && a.signum() == first
+    })
 }
 
 /// Minimise the ARAP energy from `uv` by projected Newton, for at most `max_iters` steps or
@@ -406,6 +409,12 @@ pub fn polish(
                 .zip(&step)
                 .map(|(p, d)| [p[0] + alpha * d[0], p[1] + alpha * d[1]])
                 .collect();
+            // the bound keeps every triangle's orientation in exact arithmetic; a triangle
+            // squeezed to a sliver can still flip by rounding, so the trial is checked too
+            if flip_free && !consistently_oriented(m, &trial) {
+                alpha *= 0.5;
+                continue;
+            }
             let e_trial = energy(m, &el, &trial);
             if e_trial <= e_now + 1e-4 * alpha * slope {
                 uv = trial;

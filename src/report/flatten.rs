@@ -71,6 +71,8 @@ pub struct Piece {
     pub principal_strain_max: f64,
     /// Flipped triangles (0 for a cuttable piece).
     pub flipped_triangles: usize,
+    /// Triangles squeezed below a millionth of their 3D area (0 for a cuttable piece).
+    pub collapsed_triangles: usize,
     /// Crossing outline segments (0 for a cuttable piece).
     pub boundary_self_intersections: usize,
     /// Solver iterations: local/global steps plus Newton steps (for an annular piece, those of
@@ -230,6 +232,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
         sigma_ratio_max: r(d.sigma_ratio_max),
         principal_strain_max: r(d.principal_max),
         flipped_triangles: d.flipped_triangles,
+        collapsed_triangles: d.collapsed_triangles,
         boundary_self_intersections: d.boundary_self_intersections,
         iterations: flat.iterations,
         vertices: flat.uv.len(),

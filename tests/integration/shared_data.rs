@@ -22,11 +22,20 @@ fn shared_contour_sets_have_expected_counts() {
         ("makehuman_torso_sections.csv", Format::Stations, 19, true),
         ("makehuman_torso_sections.obj", Format::Obj, 19, true),
         ("lopes_andrade_freeform_curves.csv", Format::PointsCsv, 3, false),
-        // 21 stations, station 21 with two contours (bulb and stem)
-        ("dtc_container_ship_stations.csv", Format::Stations, 23, false),
+        // stations 0–20; station 21 has two contours (bulb and stem), left out with a warning
+        ("dtc_container_ship_stations.csv", Format::Stations, 21, false),
     ];
     for (file, format, count, closed) in cases {
         let p = read_path(&d.join(file), &ReadOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
+        if file.starts_with("dtc") {
+            assert!(
+                p.warnings
+                    .iter()
+                    .any(|w| w.message.contains("station '21' has 2 contours")),
+                "{:?}",
+                p.warnings
+            );
+        }
         assert_eq!(p.format, *format, "{file}");
         assert_eq!(p.set.curves.len(), *count, "{file}");
         assert_eq!(p.set.closed(), *closed, "{file}");

@@ -332,12 +332,12 @@ fn shared_data_skins() {
     };
     for (file, curves) in [
         ("series60_cb060_stations.csv", None),
-        ("dtc_container_ship_stations.csv", Some(21)),
+        ("dtc_container_ship_stations.csv", Some(21)), // stations 0–20 (the reader leaves out 21)
         ("makehuman_torso_sections.csv", None),
     ] {
-        let mut p = crate::common::read_path(&d.join(file), &ReadOptions::default()).unwrap();
+        let p = crate::common::read_path(&d.join(file), &ReadOptions::default()).unwrap();
         if let Some(c) = curves {
-            p.set.curves.truncate(c); // DTC stations 0–20 (station 21 has two contours)
+            assert_eq!(p.set.curves.len(), c, "{file}");
         }
         let s = skin::skin(&p.set, &SkinOptions::default()).unwrap_or_else(|e| panic!("{file}: {e}"));
         let en = s.energies;
