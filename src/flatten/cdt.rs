@@ -23,6 +23,11 @@ pub struct CdtOptions {
     pub max_area_factor: f64,
     /// Most vertices the refinement may add.
     pub max_added_vertices: usize,
+    /// Largest turn of the surface normal along a check edge measured as one circular arc,
+    /// degrees; an edge turning more is measured in halves.
+    pub max_turn_deg: f64,
+    /// How many times an edge may be halved.
+    pub max_splits: usize,
 }
 
 impl Default for CdtOptions {
@@ -31,6 +36,8 @@ impl Default for CdtOptions {
             min_angle_deg: 25.0,
             max_area_factor: 1.0,
             max_added_vertices: 20_000,
+            max_turn_deg: 10.0,
+            max_splits: 5,
         }
     }
 }
@@ -134,13 +141,48 @@ pub fn check(
         faces: tri,
     };
     let disk = mesh.disk()?;
-    let along = |i: usize, j: usize| arc_length(mesh.positions[i], n3[i], mesh.positions[j], n3[j]);
+    // an edge whose normals turn by more than the arc estimate can follow (a wing's nose) is
+    // measured in pieces: its 2D midpoint lifted, and each half measured again
+    let cos_turn = opts.max_turn_deg.to_radians().cos();
+    let lift2 = |q: [f64; 2]| {
+        let (f, bary) = locator.locate(q);
+        lift(f, bary)
+    };
+    let along = |i: usize, j: usize| {
+        along_surface(
+            (p2[i], mesh.positions[i], n3[i]),
+            (p2[j], mesh.positions[j], n3[j]),
+            &lift2,
+            cos_turn,
+            opts.max_splits,
+        )
+    };
     let distortion = metrics::distortion_with(&mesh, &disk, &p2, Some(&along));
     Ok(CdtCheck {
         vertices: mesh.positions.len(),
         faces: mesh.faces.len(),
         distortion,
     })
+}
+
+/// Length along the surface of the lifted 2D segment between `a` and `b` (each a 2D point, its
+/// lifted 3D point and unit normal): the circular-arc estimate [`arc_length`] where the
+/// normals turn by less than `acos(cos_turn)`, else the sum over the two halves at the lifted
+/// 2D midpoint, at most `depth` times deep.
+fn along_surface(
+    a: ([f64; 2], Point3, Vec3),
+    b: ([f64; 2], Point3, Vec3),
+    lift: &impl Fn([f64; 2]) -> (Point3, Vec3),
+    cos_turn: f64,
+    depth: usize,
+) -> f64 {
+    if depth == 0 || a.2.dot(b.2) >= cos_turn {
+        return arc_length(a.1, a.2, b.1, b.2);
+    }
+    let m2 = [0.5 * (a.0[0] + b.0[0]), 0.5 * (a.0[1] + b.0[1])];
+    let (m3, nm) = lift(m2);
+    let m = (m2, m3, nm);
+    along_surface(a, m, lift, cos_turn, depth - 1) + along_surface(m, b, lift, cos_turn, depth - 1)
 }
 
 /// Length along the surface between `a` and `b` (unit normals `na`, `nb`), as the circular

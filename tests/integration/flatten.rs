@@ -394,16 +394,18 @@ fn rulings_of_a_developable_piece_keep_their_length() {
 #[test]
 fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
     // the pipeline's check: the CDT nodes lifted onto the G1 surface, its edges measured along
-    // it. It differs from the solver's figures by the tessellation's own chord effect (the
-    // solver measures against its flat triangles, the check against the surface), which on
-    // these examples stays within 1.5e-3 of strain (measured: cylinder 9.1e-4, cone 7.1e-4,
-    // duct 1.5e-3) and within 3.3e-3 on the Wigley hull, whose pieces are meshed with 30 to
-    // 70 triangles; a chord-measured check differed by up to 2.7e-2 on the same pieces
+    // it (an edge whose normals turn by more than 10° in halves, lifted again). It differs
+    // from the solver's figures by the tessellation's own chord effect (the solver measures
+    // against its flat triangles, the check against the surface). Measured: cylinder 8.1e-4,
+    // cone 4.2e-4, duct 1.2e-3, Wigley 1.7e-3 (pieces of 30 to 70 triangles), and the wing
+    // 1.4e-2 — its nose turns the normal by 130° across one check triangle; measured as a
+    // single arc it differed by 0.21
     for (file, tol) in [
         ("oblique_cylinder.csv", 1.5e-3),
         ("cone_ellipses.json", 1.5e-3),
         ("duct.obj", 2e-3),
-        ("wigley_hull.dxf", 4e-3),
+        ("wigley_hull.dxf", 2.5e-3),
+        ("naca0012_wing.json", 2e-2),
     ] {
         let out = crate::common::process_example(file);
         for p in &out.report.pieces {
