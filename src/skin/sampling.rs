@@ -138,6 +138,11 @@ fn dense(c: &SmoothCurve, steps: usize) -> Vec<Dense> {
 
 /// Sample one curve. `size` is the model size for the relative tolerances.
 pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<Sample> {
+    sample_walk(c, opts, size).0
+}
+
+/// [`sample_curve`], with the dense walk it sampled as a [`Profile`].
+fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sample>, Profile) {
     let mut d = dense(c, opts.steps_per_segment.max(2));
     if c.is_closed() {
         // canonical start: the smallest input point, lexicographically
@@ -224,7 +229,7 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
     if c.is_closed() {
         chosen.pop(); // the closing copy of the start
     }
-    chosen
+    let samples = chosen
         .into_iter()
         .map(|k| Sample {
             u: d[k].u,
@@ -232,7 +237,13 @@ pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<S
             t: d[k].t,
             corner: d[k].feature && is_node_corner(c, d[k].u),
         })
-        .collect()
+        .collect();
+    let profile = Profile {
+        u: d.iter().map(|x| x.u).collect(),
+        s: d.iter().map(|x| x.s).collect(),
+        turn: cum_turn,
+    };
+    (samples, profile)
 }
 
 fn is_node_corner(c: &SmoothCurve, u: f64) -> bool {
@@ -269,8 +280,8 @@ pub fn refine_to(c: &SmoothCurve, s: &mut Vec<Sample>, target: usize) {
     }
 }
 
-/// An open curve's arc length and turning as functions of its parameter (the dense walk), to
-/// map samples to arc-length fractions and back.
+/// A curve's arc length and turning as functions of its parameter (the dense walk of
+/// [`sample_curve`]), to map an open curve's samples to arc-length fractions and back.
 struct Profile {
     u: Vec<f64>,
     s: Vec<f64>,
@@ -278,19 +289,6 @@ struct Profile {
 }
 
 impl Profile {
-    fn new(c: &SmoothCurve, steps: usize) -> Profile {
-        let d = dense(c, steps.max(2));
-        let mut turn = vec![0.0; d.len()];
-        for m in 1..d.len() {
-            turn[m] = turn[m - 1] + crate::geom::angle(d[m - 1].t, d[m].t);
-        }
-        Profile {
-            u: d.iter().map(|x| x.u).collect(),
-            s: d.iter().map(|x| x.s).collect(),
-            turn,
-        }
-    }
-
     fn length(&self) -> f64 {
         *self.s.last().expect("a dense walk is not empty")
     }
@@ -338,26 +336,24 @@ fn locate(xs: &[f64], x: f64) -> (usize, f64) {
     )
 }
 
-/// Neighbouring open curves that turn alike ([`Profile::turns_like`]) share their samples'
-/// arc-length fractions: each gets a partner sample at every fraction where a curve of its
-/// chain has one and it has none nearby (within a quarter of the local spacing). Every own
-/// sample stays (features and limits are kept); partners are only added, so that the rulings
-/// of a developable between them find both ends on samples and the pairing is not bent by
-/// unequal counts. Curves with interior corners keep their own samples only.
-fn share_fractions(curves: &[SmoothCurve], all: &mut [Vec<Sample>], opts: &SamplingOptions) {
+/// Chains of neighbouring open curves that turn alike ([`Profile::turns_like`]) share their
+/// samples' arc-length fractions ([`share_chain`]), so that the rulings of a developable
+/// between them find both ends on samples and the pairing is not bent by unequal counts.
+/// Curves with interior corners keep their own samples. `profiles` are the curves' walks.
+fn share_fractions(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<Sample>]) {
     let open = |c: &SmoothCurve| !c.is_closed() && (1..c.points().len() - 1).all(|k| !c.is_corner(k));
     if curves.len() < 2 || curves[0].is_closed() {
         return;
     }
-    let profiles: Vec<Profile> = curves.iter().map(|c| Profile::new(c, opts.steps_per_segment)).collect();
     let mut k = 0;
     while k < curves.len() {
-        // the chain k..end of consecutive curves that turn alike
+        // the chain k..end of consecutive curves that all turn like its first (so that a long
+        // run of slowly changing sections does not drift along one chain)
         let mut end = k + 1;
         while end < curves.len()
             && open(&curves[end - 1])
             && open(&curves[end])
-            && profiles[end - 1].turns_like(&profiles[end], SHARE_TURN_TOL, SHARE_PROBES)
+            && profiles[k].turns_like(&profiles[end], SHARE_TURN_TOL, SHARE_PROBES)
         {
             end += 1;
         }
@@ -375,7 +371,8 @@ fn share_fractions(curves: &[SmoothCurve], all: &mut [Vec<Sample>], opts: &Sampl
 /// form one cluster; the cluster's fraction is that of a curve's end if it holds one, else
 /// the mean. Every curve then has exactly one sample per cluster, at that fraction: a sample
 /// moves by at most a quarter of its spacing, and between the clusters the union of the
-/// chain's samples is at least as fine as each curve's own.
+/// chain's samples is at least as fine as each curve's own. A chain whose union would exceed
+/// [`SHARE_GROWTH`] times its finest curve's count keeps its own samples.
 fn share_chain(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<Sample>]) {
     let mut marks: Vec<(f64, f64)> = Vec::new();
     for (j, samples) in all.iter().enumerate() {
@@ -406,6 +403,10 @@ fn share_chain(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<Samp
         shared.push(end.unwrap_or(sum / cluster.len() as f64));
         i = j;
     }
+    let finest = all.iter().map(Vec::len).max().unwrap_or(0);
+    if shared.len() as f64 > SHARE_GROWTH * finest as f64 {
+        return;
+    }
     for (j, samples) in all.iter_mut().enumerate() {
         let c = &curves[j];
         // the ends stay exactly where they were (flags included): they are the curve's ends
@@ -433,14 +434,21 @@ fn share_chain(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<Samp
 const SHARE_TURN_TOL: f64 = 0.02;
 /// Fractions at which the turning is compared.
 const SHARE_PROBES: usize = 64;
-/// A partner closer than this fraction of the local spacing to an own sample is not added.
+/// Marks closer than this fraction of the local spacing are one shared sample.
 const SHARE_MERGE: f64 = 0.25;
+/// A chain shares its fractions only if that gives no curve more than this many times the
+/// samples of the chain's finest: always for two curves, for a longer chain only where their
+/// fractions mostly coincide (slowly changing sections whose fractions drift apart would
+/// otherwise pile up samples).
+const SHARE_GROWTH: f64 = 2.0;
 
 /// Sample every curve, share the samples of neighbours that turn alike, and balance
 /// neighbouring counts to within `max_ratio`.
 pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> Vec<Vec<Sample>> {
-    let mut all: Vec<Vec<Sample>> = curves.iter().map(|c| sample_curve(c, opts, size)).collect();
-    share_fractions(curves, &mut all, opts);
+    use rayon::prelude::*;
+    let (mut all, profiles): (Vec<Vec<Sample>>, Vec<Profile>) =
+        curves.par_iter().map(|c| sample_walk(c, opts, size)).unzip();
+    share_fractions(curves, &profiles, &mut all);
     for _ in 0..curves.len() * 4 {
         let mut changed = false;
         for k in 0..all.len().saturating_sub(1) {
@@ -485,7 +493,7 @@ mod tests {
         let all = sample_all(&curves, &opts, size);
         assert_eq!(all[0].len(), all[1].len());
         assert!(all[0].len() >= own[0].max(own[1]));
-        let profiles: Vec<Profile> = curves.iter().map(|c| Profile::new(c, opts.steps_per_segment)).collect();
+        let profiles: Vec<Profile> = curves.iter().map(|c| sample_walk(c, &opts, size).1).collect();
         for (a, b) in all[0].iter().zip(&all[1]) {
             let (fa, fb) = (profiles[0].fraction_at(a.u), profiles[1].fraction_at(b.u));
             assert!((fa - fb).abs() < 1e-9, "{fa} vs {fb}");
@@ -503,9 +511,10 @@ mod tests {
         let set = synth::wigley(6000.0, 600.0, 375.0, 5, 13);
         let curves = smooth(&set);
         let opts = SamplingOptions::default();
-        let own: Vec<Vec<Sample>> = curves.iter().map(|c| sample_curve(c, &opts, 6000.0)).collect();
+        let (own, profiles): (Vec<Vec<Sample>>, Vec<Profile>) =
+            curves.iter().map(|c| sample_walk(c, &opts, 6000.0)).unzip();
         let mut shared = own.clone();
-        share_fractions(&curves, &mut shared, &opts);
+        share_fractions(&curves, &profiles, &mut shared);
         assert_eq!(own, shared);
     }
 }
