@@ -23,7 +23,6 @@
 //! bound, and the best one found is the piece's floor.
 
 use super::TriMesh;
-use std::collections::BTreeMap;
 
 use crate::geom::Point3;
 
@@ -58,7 +57,7 @@ pub fn strip_estimate(k: f64, w: f64) -> f64 {
 
 /// How many disk centres [`disk_floor`] tries on a piece in the pipeline: enough to find the
 /// curved places of a strip (the bound only grows with more).
-pub const CENTRES: usize = 96;
+pub const CENTRES: usize = 48;
 
 /// The best disk found by [`disk_floor`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,14 +113,13 @@ pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor
     if defect.iter().all(|d| *d == 0.0) {
         return DiskFloor::NONE; // developable: no disk has any curvature
     }
-    let mut edges: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
-    for f in &mesh.faces {
-        for j in 0..3 {
-            let (a, b) = (f[j] as usize, f[(j + 1) % 3] as usize);
-            edges[a].push((b as u32, p[a].distance(p[b])));
-            edges[b].push((a as u32, p[a].distance(p[b])));
-        }
-    }
+    let unique = unique_edges(mesh);
+    let edges = Graph::new(
+        n,
+        unique
+            .iter()
+            .map(|&(a, b)| (a, b, p[a as usize].distance(p[b as usize]))),
+    );
     let outline: Vec<Point3> = boundary.iter().map(|&v| p[v as usize]).collect();
     let on_boundary: std::collections::BTreeSet<u32> = boundary.iter().copied().collect();
     let interior: Vec<usize> = (0..n).filter(|v| !on_boundary.contains(&(*v as u32))).collect();
@@ -133,52 +131,59 @@ pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor
         defect: &defect,
         outline: &outline,
     };
-    let by_edges = |c: usize| {
-        let inside = search.inside(c);
-        search.at(c, inside, &shortest_paths(&edges, c, inside))
+    let mut interior_flag = vec![false; n];
+    interior.iter().for_each(|&v| interior_flag[v] = true);
+    // straight distance to the outline, and the best disk, of each vertex tried as a centre
+    let mut inside = vec![f64::NAN; n];
+    let mut tried: Vec<Option<DiskFloor>> = vec![None; n];
+    let mut at_centre = |c: usize| -> DiskFloor {
+        *tried[c].get_or_insert_with(|| {
+            inside[c] = search.inside(c);
+            search.at(c, inside[c], &shortest_paths(&edges, c, inside[c]))
+        })
     };
-    // centres spread through the vertex order, and the vertex deepest inside the piece
+    // centres spread through the vertex order
     let stride = interior.len().div_ceil(centres.max(1));
-    let deepest = interior
+    let mut ranked: Vec<(usize, DiskFloor)> = interior
         .iter()
         .copied()
-        .max_by(|a, b| search.inside(*a).total_cmp(&search.inside(*b)));
-    let mut tried: std::collections::BTreeMap<usize, DiskFloor> = std::collections::BTreeMap::new();
-    for c in interior.iter().copied().skip(stride / 2).step_by(stride).chain(deepest) {
-        tried.entry(c).or_insert_with(|| by_edges(c));
-    }
+        .skip(stride / 2)
+        .step_by(stride)
+        .map(|c| (c, at_centre(c)))
+        .collect();
     // climb from the best centres to better neighbours
-    let mut ranked: Vec<(usize, DiskFloor)> = tried.iter().map(|(c, f)| (*c, *f)).collect();
     ranked.sort_by(|a, b| b.1.strain.total_cmp(&a.1.strain).then(a.0.cmp(&b.0)));
     for &(start, _) in ranked.iter().take(CLIMBS) {
-        let mut at = start;
+        let mut at = (start, at_centre(start));
         for _ in 0..CLIMB_STEPS {
-            let here = tried[&at].strain;
             let mut next = at;
-            for &(w, _) in &edges[at] {
+            for &(w, _) in edges.neighbours(at.0) {
                 let w = w as usize;
-                if on_boundary.contains(&(w as u32)) {
-                    continue;
+                if !interior_flag[w] {
+                    continue; // a boundary vertex
                 }
-                let f = *tried.entry(w).or_insert_with(|| by_edges(w));
-                if f.strain > tried[&next].strain.max(here) {
-                    next = w;
+                let f = at_centre(w);
+                if f.strain > next.1.strain {
+                    next = (w, f);
                 }
             }
-            if next == at {
+            if next.0 == at.0 {
                 break;
             }
             at = next;
         }
     }
     // the best few again with shorter (still never too short) paths through the faces
-    let mut ranked: Vec<(usize, DiskFloor)> = tried.into_iter().collect();
+    let mut ranked: Vec<(usize, DiskFloor)> = tried
+        .into_iter()
+        .enumerate()
+        .filter_map(|(c, f)| f.map(|f| (c, f)))
+        .collect();
     ranked.sort_by(|a, b| b.1.strain.total_cmp(&a.1.strain).then(a.0.cmp(&b.0)));
-    let steiner = SteinerGraph::new(mesh, STEINER_POINTS);
+    let steiner = SteinerGraph::new(mesh, &unique, STEINER_POINTS);
     let mut best = DiskFloor::NONE;
     for &(c, coarse) in ranked.iter().take(REFINED) {
-        let inside = search.inside(c);
-        let fine = search.at(c, inside, &steiner.shortest_paths(c, inside));
+        let fine = search.at(c, inside[c], &steiner.shortest_paths(c, inside[c]));
         for f in [coarse, fine] {
             if f.strain > best.strain {
                 best = f;
@@ -309,64 +314,115 @@ impl Search<'_> {
 /// length is never below the geodesic distance, and it is much closer to it than an edge path.
 struct SteinerGraph {
     vertices: usize,
-    adjacency: Vec<Vec<(u32, f64)>>,
+    graph: Graph,
 }
 
 impl SteinerGraph {
-    fn new(mesh: &TriMesh, k: usize) -> SteinerGraph {
+    /// `unique`: the mesh's edges, each once as (lower, higher) vertex, sorted.
+    fn new(mesh: &TriMesh, unique: &[(u32, u32)], k: usize) -> SteinerGraph {
         let p = &mesh.positions;
         let n = p.len();
-        let mut edge_index: BTreeMap<(u32, u32), usize> = BTreeMap::new();
-        for f in &mesh.faces {
-            for j in 0..3 {
-                let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
-                let next = edge_index.len();
-                edge_index.entry((a, b)).or_insert(next);
-            }
-        }
         let mut position: Vec<Point3> = p.clone();
-        position.resize(n + edge_index.len() * k, Point3::ORIGIN);
-        for (&(a, b), &e) in &edge_index {
+        position.resize(n + unique.len() * k, Point3::ORIGIN);
+        for (e, &(a, b)) in unique.iter().enumerate() {
             for i in 0..k {
                 let t = (i + 1) as f64 / (k + 1) as f64;
                 position[n + e * k + i] = p[a as usize].lerp(p[b as usize], t);
             }
         }
-        let mut adjacency: Vec<Vec<(u32, f64)>> = vec![Vec::new(); position.len()];
-        let mut side: Vec<Vec<u32>> = vec![Vec::new(); 3];
-        for f in &mesh.faces {
-            for (j, nodes) in side.iter_mut().enumerate() {
-                let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
-                let e = edge_index[&(a, b)];
-                nodes.clear();
-                nodes.push(a);
-                nodes.extend((0..k).map(|i| (n + e * k + i) as u32));
-                nodes.push(b);
+        let mut links: Vec<(u32, u32)> =
+            Vec::with_capacity(unique.len() * (k + 1) + mesh.faces.len() * 3 * k * (k + 3));
+        // the points of edge e from its lower end (t = 0) to its higher (t = k + 1)
+        let node = |e: usize, t: usize| -> u32 {
+            match t {
+                0 => unique[e].0,
+                t if t == k + 1 => unique[e].1,
+                t => (n + e * k + t - 1) as u32,
             }
-            // along each side, consecutive points; across the face, every pair on two sides
+        };
+        // along each edge, consecutive points
+        for e in 0..unique.len() {
+            links.extend((0..=k).map(|t| (node(e, t), node(e, t + 1))));
+        }
+        // across each face, every inner point of a side to every point of the next side and
+        // to the corner opposite (each pair of sides once)
+        let edge_of = |a: u32, b: u32| {
+            unique
+                .binary_search(&(a.min(b), a.max(b)))
+                .expect("a face's side is a mesh edge")
+        };
+        for f in &mesh.faces {
+            let sides = [edge_of(f[0], f[1]), edge_of(f[1], f[2]), edge_of(f[2], f[0])];
             for j in 0..3 {
-                for w in side[j].windows(2) {
-                    let l = position[w[0] as usize].distance(position[w[1] as usize]);
-                    adjacency[w[0] as usize].push((w[1], l));
-                    adjacency[w[1] as usize].push((w[0], l));
-                }
-                for &x in &side[j][1..=k] {
-                    for &y in side[(j + 1) % 3].iter().chain(&side[(j + 2) % 3]) {
-                        let l = position[x as usize].distance(position[y as usize]);
-                        adjacency[x as usize].push((y, l));
-                        adjacency[y as usize].push((x, l));
-                    }
+                let (this, next, far) = (sides[j], sides[(j + 1) % 3], f[(j + 2) % 3]);
+                for x in 1..=k {
+                    links.extend((0..=k + 1).map(|t| (node(this, x), node(next, t))));
+                    links.push((node(this, x), far));
                 }
             }
         }
-        SteinerGraph { vertices: n, adjacency }
+        let graph = Graph::new(
+            position.len(),
+            links
+                .into_iter()
+                .map(|(a, b)| (a, b, position[a as usize].distance(position[b as usize]))),
+        );
+        SteinerGraph { vertices: n, graph }
     }
 
     /// Upper bounds on the geodesic distances from vertex `from` to every vertex.
     fn shortest_paths(&self, from: usize, limit: f64) -> Vec<f64> {
-        let mut d = shortest_paths(&self.adjacency, from, limit);
+        let mut d = shortest_paths(&self.graph, from, limit);
         d.truncate(self.vertices);
         d
+    }
+}
+
+/// Every edge of `mesh` once, as (lower, higher) vertex, sorted.
+fn unique_edges(mesh: &TriMesh) -> Vec<(u32, u32)> {
+    let mut e: Vec<(u32, u32)> = mesh
+        .faces
+        .iter()
+        .flat_map(|f| (0..3).map(move |j| (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]))))
+        .collect();
+    e.sort_unstable();
+    e.dedup();
+    e
+}
+
+/// An undirected weighted graph in compressed rows.
+struct Graph {
+    start: Vec<usize>,
+    to: Vec<(u32, f64)>,
+}
+
+impl Graph {
+    fn new(nodes: usize, links: impl Iterator<Item = (u32, u32, f64)> + Clone) -> Graph {
+        let mut start = vec![0usize; nodes + 1];
+        for (a, b, _) in links.clone() {
+            start[a as usize + 1] += 1;
+            start[b as usize + 1] += 1;
+        }
+        for i in 0..nodes {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut to = vec![(0u32, 0.0); start[nodes]];
+        for (a, b, l) in links {
+            to[fill[a as usize]] = (b, l);
+            fill[a as usize] += 1;
+            to[fill[b as usize]] = (a, l);
+            fill[b as usize] += 1;
+        }
+        Graph { start, to }
+    }
+
+    fn neighbours(&self, v: usize) -> &[(u32, f64)] {
+        &self.to[self.start[v]..self.start[v + 1]]
+    }
+
+    fn len(&self) -> usize {
+        self.start.len() - 1
     }
 }
 
@@ -438,9 +494,9 @@ fn distance_to_loop(p: Point3, ring: &[Point3]) -> f64 {
 }
 
 /// Shortest path lengths in a graph from `from`, explored up to `limit` (farther nodes: ∞).
-fn shortest_paths(adjacency: &[Vec<(u32, f64)>], from: usize, limit: f64) -> Vec<f64> {
+fn shortest_paths(graph: &Graph, from: usize, limit: f64) -> Vec<f64> {
     use std::cmp::Reverse;
-    let mut d = vec![f64::INFINITY; adjacency.len()];
+    let mut d = vec![f64::INFINITY; graph.len()];
     let mut heap = std::collections::BinaryHeap::new();
     d[from] = 0.0;
     // non-negative f64 order as their bit patterns
@@ -450,7 +506,7 @@ fn shortest_paths(adjacency: &[Vec<(u32, f64)>], from: usize, limit: f64) -> Vec
         if dv > d[v as usize] || dv > limit {
             continue;
         }
-        for &(w, l) in &adjacency[v as usize] {
+        for &(w, l) in graph.neighbours(v as usize) {
             let dw = dv + l;
             if dw < d[w as usize] {
                 d[w as usize] = dw;
