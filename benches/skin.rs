@@ -38,15 +38,25 @@ fn time(name: &str, set: &ContourSet, runs: usize) {
     let s = last.expect("ran");
     let samples: usize = s.lattice.samples.iter().map(Vec::len).sum();
     println!(
-        "{name:<48} {:>9.1} ms  ({} curves, {} input points, {} samples, {} patches, {} sweeps, energy {:.4})",
+        "{name:<48} {:>9.1} ms  ({} curves, {} input points, {} samples, {} patches, {} sweeps, energy {:.4}; peak RSS so far {})",
         median(t).as_secs_f64() * 1e3,
         set.curves.len(),
         set.point_count(),
         samples,
         s.chosen.paths.iter().map(|p| p.steps.len()).sum::<usize>(),
         s.iterations,
-        s.energies.joint
+        s.energies.joint,
+        peak_rss()
     );
+}
+
+/// The process's peak resident set (VmHWM), where the system reports it. Run one case alone
+/// (a name filter) to read its own peak.
+fn peak_rss() -> String {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).map(|l| l[6..].trim().to_string()))
+        .unwrap_or_else(|| "n/a".into())
 }
 
 /// The joint descent with the full DP against the banded DP (half-width 6, doubled while the
