@@ -113,7 +113,7 @@ pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor
     if defect.iter().all(|d| *d == 0.0) {
         return DiskFloor::NONE; // developable: no disk has any curvature
     }
-    let unique = unique_edges(mesh);
+    let unique = unique_edges(&mesh.faces);
     let edges = Graph::new(
         n,
         unique
@@ -180,10 +180,19 @@ pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor
         .filter_map(|(c, f)| f.map(|f| (c, f)))
         .collect();
     ranked.sort_by(|a, b| b.1.strain.total_cmp(&a.1.strain).then(a.0.cmp(&b.0)));
-    let steiner = SteinerGraph::new(mesh, &unique, STEINER_POINTS);
     let mut best = DiskFloor::NONE;
     for &(c, coarse) in ranked.iter().take(REFINED) {
-        let fine = search.at(c, inside[c], &steiner.shortest_paths(c, inside[c]));
+        // only the faces with a corner in the disk's ball: paths in fewer faces are still
+        // paths on the surface, so their lengths stay upper bounds
+        let r = inside[c];
+        let near: Vec<[u32; 3]> = mesh
+            .faces
+            .iter()
+            .filter(|f| f.iter().any(|&v| p[v as usize].distance(p[c]) < r))
+            .copied()
+            .collect();
+        let steiner = SteinerGraph::new(p, &near, &unique_edges(&near), STEINER_POINTS);
+        let fine = search.at(c, r, &steiner.shortest_paths(c, r));
         for f in [coarse, fine] {
             if f.strain > best.strain {
                 best = f;
@@ -318,11 +327,11 @@ struct SteinerGraph {
 }
 
 impl SteinerGraph {
-    /// `unique`: the mesh's edges, each once as (lower, higher) vertex, sorted.
-    fn new(mesh: &TriMesh, unique: &[(u32, u32)], k: usize) -> SteinerGraph {
-        let p = &mesh.positions;
+    /// The graph of `faces` on `p`; `unique`: their edges, each once as (lower, higher)
+    /// vertex, sorted.
+    fn new(p: &[Point3], faces: &[[u32; 3]], unique: &[(u32, u32)], k: usize) -> SteinerGraph {
         let n = p.len();
-        let mut position: Vec<Point3> = p.clone();
+        let mut position: Vec<Point3> = p.to_vec();
         position.resize(n + unique.len() * k, Point3::ORIGIN);
         for (e, &(a, b)) in unique.iter().enumerate() {
             for i in 0..k {
@@ -330,8 +339,7 @@ impl SteinerGraph {
                 position[n + e * k + i] = p[a as usize].lerp(p[b as usize], t);
             }
         }
-        let mut links: Vec<(u32, u32)> =
-            Vec::with_capacity(unique.len() * (k + 1) + mesh.faces.len() * 3 * k * (k + 3));
+        let mut links: Vec<(u32, u32)> = Vec::with_capacity(unique.len() * (k + 1) + faces.len() * 3 * k * (k + 3));
         // the points of edge e from its lower end (t = 0) to its higher (t = k + 1)
         let node = |e: usize, t: usize| -> u32 {
             match t {
@@ -351,7 +359,7 @@ impl SteinerGraph {
                 .binary_search(&(a.min(b), a.max(b)))
                 .expect("a face's side is a mesh edge")
         };
-        for f in &mesh.faces {
+        for f in faces {
             let sides = [edge_of(f[0], f[1]), edge_of(f[1], f[2]), edge_of(f[2], f[0])];
             for j in 0..3 {
                 let (this, next, far) = (sides[j], sides[(j + 1) % 3], f[(j + 2) % 3]);
@@ -378,10 +386,9 @@ impl SteinerGraph {
     }
 }
 
-/// Every edge of `mesh` once, as (lower, higher) vertex, sorted.
-fn unique_edges(mesh: &TriMesh) -> Vec<(u32, u32)> {
-    let mut e: Vec<(u32, u32)> = mesh
-        .faces
+/// Every edge of `faces` once, as (lower, higher) vertex, sorted.
+fn unique_edges(faces: &[[u32; 3]]) -> Vec<(u32, u32)> {
+    let mut e: Vec<(u32, u32)> = faces
         .iter()
         .flat_map(|f| (0..3).map(move |j| (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]))))
         .collect();
