@@ -73,6 +73,14 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
         ("Correspondence", e(&s.correspondence)),
         ("Curves", report.curves.len().to_string()),
         ("Patches", s.patches.to_string()),
+        (
+            "Patches across a fold",
+            if s.fold_patches == 0 {
+                "0".to_string()
+            } else {
+                format!("<span class=\"bad\">{}</span>", s.fold_patches)
+            },
+        ),
         ("Pieces", report.pieces.len().to_string()),
         ("G1 max normal jump (rad)", format!("{:.3e}", s.g1_max_normal_jump_rad)),
         (

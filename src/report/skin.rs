@@ -127,6 +127,10 @@ pub struct SkinReport {
     pub accepted_moves: usize,
     /// Patches.
     pub patches: usize,
+    /// Patches of the chosen assembly that fail the fold rule (their flat triangle turns more
+    /// than `max_fold_angle` from the surface's tangent plane at a corner): used only where
+    /// no path avoids them. The surface may fold over there (0 for a clean skin).
+    pub fold_patches: usize,
     /// The output mesh.
     pub mesh: MeshReport,
 }
@@ -214,6 +218,7 @@ pub fn build(
             iterations: skin.iterations,
             accepted_moves: skin.accepted_moves,
             patches: skin.chosen.paths.iter().map(|p| p.steps.len()).sum(),
+            fold_patches: skin.chosen.folds,
             mesh: MeshReport {
                 vertices: mesh.positions.len(),
                 faces: mesh.face_count(),
