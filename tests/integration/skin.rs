@@ -320,6 +320,7 @@ fn every_example_is_g1_interpolating_and_joint_is_best() {
             "{}: {en:?}",
             path.display()
         );
+        assert_eq!(s.chosen.folds, 0, "{}: patches across a fold", path.display());
         n += 1;
     }
     assert_eq!(n, 7);
