@@ -266,12 +266,7 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
         pieces: vec![{
             let boundary = &flat.disk.boundary;
             let disk = flatten::floor::disk_floor(&mesh, boundary, flatten::floor::CENTRES);
-            let defect: f64 = flatten::floor::angle_defects(&mesh, boundary).iter().sum();
-            let mean = if flat.distortion.area_3d > 0.0 {
-                defect / flat.distortion.area_3d
-            } else {
-                0.0
-            };
+            let mean = flatten::floor::mean_curvature(&mesh, boundary);
             let floor = flatloft::report::flatten::Floor::of(&disk, mean, 1.0 / mm);
             flatloft::report::flatten::piece("piece-0".into(), None, &flat, mesh.faces.len(), 1.0 / mm)
                 .with_floor(floor)

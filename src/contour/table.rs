@@ -326,7 +326,7 @@ fn split_sections(
     key_name: &str,
     warnings: &mut Vec<Warning>,
 ) -> Result<(), Located> {
-    // the curves of each section (rows of a section are contiguous, so these are runs)
+    // the curves of each section, in file order
     let mut of: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
     for (i, s) in sections.iter().enumerate() {
         of.entry(s.as_str()).or_default().push(i);

@@ -18,13 +18,14 @@
 //! - **The long-strip estimate** K w²/16 for a strip of width w (linear plane-stress theory; an
 //!   estimate, not a bound).
 //!
-//! [`disk_floor`] finds such a disk inside a piece: a centre, the largest radius that stays
-//! inside the piece's outline, and the curvature range sampled in that disk; every disk gives a
+//! [`disk_floor`] applies the same two arguments to geodesic disks of a piece's own triangle
+//! mesh, whose curvature is its angle defects: it needs no curvature bound of one sign, only
+//! the defects inside the disk weighted by their depth. Every disk inside the piece gives a
 //! bound, and the best one found is the piece's floor.
 
 use super::TriMesh;
 
-use crate::geom::Point3;
+use crate::geom::{Point3, distance_to_segment};
 
 /// Lower bound on the max strain of a geodesic disk of radius `r` whose Gaussian curvature is
 /// everywhere at least `k` (when `k > 0`) or everywhere at most `k` (when `k < 0`); 0 for
@@ -121,8 +122,9 @@ pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor
             .map(|&(a, b)| (a, b, p[a as usize].distance(p[b as usize]))),
     );
     let outline: Vec<Point3> = boundary.iter().map(|&v| p[v as usize]).collect();
-    let on_boundary: std::collections::BTreeSet<u32> = boundary.iter().copied().collect();
-    let interior: Vec<usize> = (0..n).filter(|v| !on_boundary.contains(&(*v as u32))).collect();
+    let mut interior_flag = vec![true; n];
+    boundary.iter().for_each(|&v| interior_flag[v as usize] = false);
+    let interior: Vec<usize> = (0..n).filter(|&v| interior_flag[v]).collect();
     if interior.is_empty() {
         return DiskFloor::NONE;
     }
@@ -131,8 +133,6 @@ pub fn disk_floor(mesh: &TriMesh, boundary: &[u32], centres: usize) -> DiskFloor
         defect: &defect,
         outline: &outline,
     };
-    let mut interior_flag = vec![false; n];
-    interior.iter().for_each(|&v| interior_flag[v] = true);
     // straight distance to the outline, and the best disk, of each vertex tried as a centre
     let mut inside = vec![f64::NAN; n];
     let mut tried: Vec<Option<DiskFloor>> = vec![None; n];
@@ -456,6 +456,22 @@ pub fn angle_defects(mesh: &TriMesh, boundary: &[u32]) -> Vec<f64> {
     defect
 }
 
+/// The mean Gaussian curvature of a mesh: Σ angle defects / area (0 for no area).
+pub fn mean_curvature(mesh: &TriMesh, boundary: &[u32]) -> f64 {
+    let p = &mesh.positions;
+    let area: f64 = mesh
+        .faces
+        .iter()
+        .map(|f| {
+            0.5 * (p[f[1] as usize] - p[f[0] as usize])
+                .cross(p[f[2] as usize] - p[f[0] as usize])
+                .length()
+        })
+        .sum();
+    let defect: f64 = angle_defects(mesh, boundary).iter().sum();
+    if area > 0.0 { defect / area } else { 0.0 }
+}
+
 /// Angle defects below this (radians) are rounding of a flat vertex's angle sum.
 const DEFECT_ROUND_OFF: f64 = 1e-12;
 
@@ -491,12 +507,7 @@ struct Sums {
 fn distance_to_loop(p: Point3, ring: &[Point3]) -> f64 {
     let n = ring.len();
     (0..n)
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let ab = b - a;
-            let t = ((p - a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-            p.distance(a + ab * t)
-        })
+        .map(|i| distance_to_segment(p, ring[i], ring[(i + 1) % n]))
         .fold(f64::INFINITY, f64::min)
 }
 

@@ -154,7 +154,8 @@ pub struct Floor {
     pub disk_radius: f64,
     /// Centre of the disk (a mesh vertex), model unit.
     pub disk_centre: [f64; 3],
-    /// Σ angle defects / area: the mean Gaussian curvature, per model unit squared.
+    /// Mean Gaussian curvature, per model unit squared: the G1 surface's (Gauss image / area)
+    /// for a strip piece, Σ angle defects / area for a mesh given to `flatloft flatten`.
     pub mean_curvature: f64,
     /// |K̄| w²/16 with the mean curvature: an estimate for a long strip, not a bound (strip
     /// pieces only).

@@ -118,35 +118,22 @@ impl StripCosts {
     /// The costs from the signed integrals `a` and `b` (layouts as the fields').
     fn assemble(m: usize, n: usize, closed: bool, a: Vec<f64>, b: Vec<f64>, ok: &Admissible) -> Self {
         let cols_b = if closed { n } else { n - 1 };
-        let weight = |x: f64, admissible: bool| x.abs() + if admissible { 0.0 } else { FOLD_PENALTY };
-        let cost_a = a
-            .iter()
-            .enumerate()
-            .map(|(x, &v)| {
-                weight(
-                    v,
-                    ok.get(Tri {
-                        step: Step::A,
-                        i: x / n,
-                        j: x % n,
-                    }),
-                )
-            })
-            .collect();
-        let cost_b = b
-            .iter()
-            .enumerate()
-            .map(|(x, &v)| {
-                weight(
-                    v,
-                    ok.get(Tri {
-                        step: Step::B,
-                        i: x / cols_b,
-                        j: x % cols_b,
-                    }),
-                )
-            })
-            .collect();
+        // |∫∫K| + the fold penalty of each candidate, in the layout of its signed integral
+        let costs = |signed: &[f64], step: Step, cols: usize| -> Vec<f64> {
+            signed
+                .iter()
+                .enumerate()
+                .map(|(x, &v)| {
+                    let t = Tri {
+                        step,
+                        i: x / cols,
+                        j: x % cols,
+                    };
+                    v.abs() + if ok.get(t) { 0.0 } else { FOLD_PENALTY }
+                })
+                .collect()
+        };
+        let (cost_a, cost_b) = (costs(&a, Step::A, n), costs(&b, Step::B, cols_b));
         StripCosts {
             m,
             n,

@@ -341,18 +341,18 @@ fn locate(xs: &[f64], x: f64) -> (usize, f64) {
 /// between them find both ends on samples and the pairing is not bent by unequal counts.
 /// Curves with interior corners keep their own samples. `profiles` are the curves' walks.
 fn share_fractions(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<Sample>]) {
-    let open = |c: &SmoothCurve| !c.is_closed() && (1..c.points().len() - 1).all(|k| !c.is_corner(k));
     if curves.len() < 2 || curves[0].is_closed() {
-        return;
+        return; // a set's curves are all open or all closed
     }
+    let smooth = |c: &SmoothCurve| (1..c.points().len() - 1).all(|k| !c.is_corner(k));
     let mut k = 0;
     while k < curves.len() {
         // the chain k..end of consecutive curves that all turn like its first (so that a long
         // run of slowly changing sections does not drift along one chain)
         let mut end = k + 1;
         while end < curves.len()
-            && open(&curves[end - 1])
-            && open(&curves[end])
+            && smooth(&curves[end - 1])
+            && smooth(&curves[end])
             && profiles[k].turns_like(&profiles[end], SHARE_TURN_TOL, SHARE_PROBES)
         {
             end += 1;
