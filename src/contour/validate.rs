@@ -1,7 +1,8 @@
 //! Validation: from a reader's [`RawSet`] to the model's invariants, or a located error.
 //!
 //! In order: curve count; closure (from the file, the options, or the geometry); finite
-//! coordinates; conversion to millimetres; repeated points dropped (warned); distinct-point
+//! coordinates; conversion to millimetres; repeated points dropped and near-duplicate points
+//! merged (both warned); distinct-point
 //! count and zero length; self-intersection; consistent direction of neighbouring curves
 //! (reversed with a warning, as VTK does not); the point limit.
 
@@ -17,11 +18,21 @@ pub struct ValidateOptions {
     /// A station-table curve whose gap from last to first point is at most this many times
     /// its largest segment is taken as closed (when the file does not say).
     pub closure_gap_factor: f64,
+    /// Consecutive points of a polyline closer than this fraction of the curve's median
+    /// segment are merged into their midpoint (warned). A mesh cut puts two points a few
+    /// hundredths of a millimetre apart where the plane passes next to a mesh vertex; the
+    /// smooth curve through them hooks, and the surface folds there. Exact curve definitions
+    /// (splines) are never merged.
+    pub near_duplicate_fraction: f64,
 }
 
 impl ValidateOptions {
     /// Default factor for closure detection.
     pub const DEFAULT_CLOSURE_GAP_FACTOR: f64 = 2.0;
+    /// Default fraction for near-duplicate points: 5 % (the MakeHuman torso cut's artefacts
+    /// are 0.4–4.4 % of its spacing; a designed point is rarely a twentieth of its
+    /// neighbours' spacing from the next).
+    pub const DEFAULT_NEAR_DUPLICATE_FRACTION: f64 = 0.05;
 }
 
 impl Default for ValidateOptions {
@@ -29,6 +40,7 @@ impl Default for ValidateOptions {
         ValidateOptions {
             tolerance: Tolerance::DEFAULT,
             closure_gap_factor: Self::DEFAULT_CLOSURE_GAP_FACTOR,
+            near_duplicate_fraction: Self::DEFAULT_NEAR_DUPLICATE_FRACTION,
         }
     }
 }
@@ -146,6 +158,21 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
                 message: "closed curve repeated its first point at the end; dropped the repeat".into(),
             });
         }
+        if rc.spline.is_none() {
+            let merged = merge_near_duplicates(&mut pts, &mut kept_idx, closed, vopts.near_duplicate_fraction);
+            if !merged.is_empty() {
+                let list: Vec<String> = merged.iter().map(|(a, b, d)| format!("{a}/{b} ({d:.3} mm)")).collect();
+                warnings.push(Warning {
+                    at: curve_at(i, &rc_named, Some(merged[0].0)),
+                    message: format!(
+                        "merged {} pair(s) of points closer than {} % of the curve's median spacing into their midpoints: points {}",
+                        merged.len(),
+                        vopts.near_duplicate_fraction * 100.0,
+                        list.join(", ")
+                    ),
+                });
+            }
+        }
         let need = if closed { 3 } else { 2 };
         if pts.len() == 1 && rc.points.len() > 1 {
             return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::ZeroLength));
@@ -196,6 +223,69 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
     let set = ContourSet { name, unit, curves };
     debug_assert_eq!(set.check_invariants(), Ok(()));
     Ok((set, warnings))
+}
+
+/// Merge consecutive points of `pts` closer than `fraction` of the median segment into their
+/// midpoint (the wrap-around pair too on a closed curve; an open curve's end points stay
+/// where they are, the other point of the pair goes). `kept` holds each point's index in the
+/// input and keeps the first of a merged pair. Returns the merged pairs as (input index,
+/// input index, distance in mm), in input order.
+fn merge_near_duplicates(
+    pts: &mut Vec<Point3>,
+    kept: &mut Vec<usize>,
+    closed: bool,
+    fraction: f64,
+) -> Vec<(usize, usize, f64)> {
+    let n = pts.len();
+    let need = if closed { 4 } else { 3 };
+    if n < need || fraction <= 0.0 {
+        return Vec::new();
+    }
+    let segs = if closed { n } else { n - 1 };
+    let mut lengths: Vec<f64> = (0..segs).map(|k| pts[k].distance(pts[(k + 1) % n])).collect();
+    lengths.sort_by(f64::total_cmp);
+    let limit = fraction * lengths[segs / 2];
+    let mut merged = Vec::new();
+    let (mut out, mut out_idx): (Vec<Point3>, Vec<usize>) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut k = 0;
+    while k < n {
+        let next = k + 1;
+        if next < n && pts[k].distance(pts[next]) < limit {
+            let d = pts[k].distance(pts[next]);
+            let p = if !closed && k == 0 {
+                pts[k]
+            } else if !closed && next == n - 1 {
+                pts[next]
+            } else {
+                Point3::affine(&[pts[k], pts[next]], &[0.5, 0.5])
+            };
+            merged.push((kept[k], kept[next], d));
+            out.push(p);
+            out_idx.push(kept[k]);
+            k += 2;
+            continue;
+        }
+        out.push(pts[k]);
+        out_idx.push(kept[k]);
+        k += 1;
+    }
+    // a closed curve's last and first points
+    if closed && out.len() > 3 {
+        let (first, last) = (out[0], *out.last().expect("len > 3"));
+        let d = first.distance(last);
+        if d < limit {
+            merged.push((*out_idx.last().expect("len > 3"), out_idx[0], d));
+            out[0] = Point3::affine(&[first, last], &[0.5, 0.5]);
+            out.pop();
+            out_idx.pop();
+        }
+    }
+    if merged.is_empty() {
+        return merged;
+    }
+    *pts = out;
+    *kept = out_idx;
+    merged
 }
 
 /// Closure of every curve: the option, then the file, then the geometry (for station tables).

@@ -124,9 +124,7 @@ impl<'a> Edge<'a> {
     pub fn eval<S: Scalar>(&self, t: S) -> (V3<S>, V3<S>) {
         match *self {
             Edge::Contour { curve, u0, u1, .. } => {
-                let du = u1 - u0;
-                let u = t * du + u0;
-                let (seg, s) = contour_locate(curve, u);
+                let (seg, s, du) = contour_param(curve, u0, u1, t);
                 let pos = curve.eval_in(seg, s);
                 // dC/dt = dC/ds · du/dt
                 let der = contour_derivative(curve, seg, s).scale(S::cst(du));
@@ -140,8 +138,7 @@ impl<'a> Edge<'a> {
     pub fn derivs(&self, t: f64) -> (Vec3, Vec3, Vec3) {
         match *self {
             Edge::Contour { curve, u0, u1, .. } => {
-                let du = u1 - u0;
-                let (seg, s) = contour_locate(curve, t * du + u0);
+                let (seg, s, du) = contour_param(curve, u0, u1, t);
                 let (d1, d2) = curve.derivs_in(seg, s);
                 (curve.eval_in(seg, s).val(), d1 * du, d2 * (du * du))
             }
@@ -178,18 +175,23 @@ pub fn fence_with<S: Scalar>(c0: Vec3, c1: Vec3, t: S, d: V3<S>) -> V3<S> {
     d.cross(blend).normalize()
 }
 
-/// Segment and local parameter of global contour parameter `u` (wrapping on closed curves).
-fn contour_locate<S: Scalar>(curve: &SmoothCurve, u: S) -> (usize, S) {
-    let n = curve.segments() as f64;
-    let mut uu = u;
-    if curve.is_closed() {
-        let laps = (uu.val() / n).floor();
-        if laps != 0.0 {
-            uu = uu - laps * n;
-        }
-    }
-    let i = (uu.val().floor().max(0.0) as usize).min(curve.segments() - 1);
-    (i, uu - i as f64)
+/// The segment and local parameter at `t` of the contour edge from `u0` to `u1` (the curve
+/// parameter `u = u0 + t (u1 − u0)`), and `du/dt`. The segment is always one of the edge's own,
+/// so that at a sample on an input node the end derivative is one-sided into the edge: at a
+/// corner each side keeps its own tangent (the next segment's, which `floor(u)` picks at the
+/// far end, belongs to the neighbouring edge).
+pub fn contour_param<S: Scalar>(curve: &SmoothCurve, u0: f64, u1: f64, t: S) -> (usize, S, f64) {
+    let u = t * (u1 - u0) + u0;
+    let (lo, hi) = (u0.min(u1), u0.max(u1));
+    let first = lo.floor();
+    let ui = u.val().floor().clamp(first, (hi.ceil() - 1.0).max(first));
+    let n = curve.segments();
+    let seg = if curve.is_closed() {
+        (ui as usize) % n
+    } else {
+        (ui.max(0.0) as usize).min(n - 1)
+    };
+    (seg, u - ui, u1 - u0)
 }
 
 /// dC/ds of a contour segment at local parameter `s`, generic over the scalar.
@@ -325,6 +327,45 @@ pub fn gaussian_curvature(d: &[Vec3; 5]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// At a corner sample, an edge's end derivative is its own side's: the edge ending at the
+    /// corner arrives along the incoming segment, the one leaving it starts along the outgoing
+    /// one (`floor(u)` alone would give the arriving edge the outgoing tangent).
+    #[test]
+    fn a_contour_edge_ending_at_a_corner_keeps_its_own_tangent() {
+        let pts = vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(10.0, 0.0, 0.0),
+            Point3::new(20.0, 0.0, 0.0),
+            Point3::new(20.0, 10.0, 0.0),
+            Point3::new(20.0, 20.0, 0.0),
+        ];
+        let c = crate::contour::Curve {
+            name: "L".into(),
+            closed: false,
+            points: pts,
+            spline: None,
+            origin: crate::contour::Location::File,
+        };
+        let curve = SmoothCurve::new(&c, std::f64::consts::FRAC_PI_4);
+        assert!(curve.is_corner(2));
+        let corner = |p: Point3| Corner { p, n: Vec3::Z };
+        let edge = |u0: f64, u1: f64| Edge::Contour {
+            curve: &curve,
+            u0,
+            u1,
+            a: corner(curve.point(u0)),
+            b: corner(curve.point(u1)),
+        };
+        let (arriving, leaving) = (edge(0.5, 2.0), edge(2.0, 3.5));
+        let (_, end, _) = arriving.derivs(1.0);
+        let (_, start, _) = leaving.derivs(0.0);
+        assert!(end.normalize().dot(Vec3::X) > 0.999, "arrives along +x: {end:?}");
+        assert!(start.normalize().dot(Vec3::Y) > 0.999, "leaves along +y: {start:?}");
+        // the generic evaluation agrees
+        let (_, d) = arriving.eval(1.0_f64);
+        assert!((d.val() - end).length() < 1e-9 * end.length());
+    }
 
     #[test]
     fn gaussian_curvature_of_a_sphere_is_one_over_r_squared() {

@@ -28,6 +28,12 @@ pub struct SamplingOptions {
     pub chord_tolerance: Tolerance,
     /// Largest spacing between samples (arc length).
     pub max_spacing: Tolerance,
+    /// Smallest spacing between samples (arc length): a turn concentrated in less than this
+    /// (a raw mesh cut's near-duplicate points, a kink) gets one sample, not a cluster of
+    /// samples a few micrometres apart whose patches would be slivers with a contour edge
+    /// thousands of times shorter than their bridges. Only the ends of an open curve may be
+    /// closer.
+    pub min_spacing: Tolerance,
     /// Fewest intervals on a curve.
     pub min_intervals: usize,
     /// Largest ratio of sample counts of neighbouring curves.
@@ -37,11 +43,16 @@ pub struct SamplingOptions {
 }
 
 impl SamplingOptions {
-    /// 10°, 0.1 % of the model size, 5 % of the model size, 4 intervals, ratio 3.
+    /// 10°, 0.1 % of the model size, 5 % of the model size, 0.025 % of the model size (a
+    /// quarter of the chordal tolerance), 4 intervals, ratio 3.
     pub const DEFAULT: SamplingOptions = SamplingOptions {
         max_turn: 10.0 * std::f64::consts::PI / 180.0,
         chord_tolerance: Tolerance { abs_mm: 0.0, rel: 1e-3 },
         max_spacing: Tolerance { abs_mm: 0.0, rel: 0.05 },
+        min_spacing: Tolerance {
+            abs_mm: 0.0,
+            rel: 2.5e-4,
+        },
         min_intervals: 4,
         max_ratio: 3.0,
         steps_per_segment: 16,
@@ -54,6 +65,8 @@ impl SamplingOptions {
         self.chord_tolerance.rel *= f * f;
         self.max_spacing.abs_mm *= f;
         self.max_spacing.rel *= f;
+        self.min_spacing.abs_mm *= f;
+        self.min_spacing.rel *= f;
         self
     }
 }
@@ -186,6 +199,8 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sampl
     for m in 1..d.len() {
         cum_turn[m] = cum_turn[m - 1] + crate::geom::angle(d[m - 1].t, d[m].t);
     }
+    let min_sp = opts.min_spacing.at_size(size).min(0.5 * max_sp);
+    let corner_at = |k: usize| d[k].feature && is_node_corner(c, d[k].u);
     let mut chosen: Vec<usize> = vec![0];
     let mut last = 0usize;
     let mut k = 1;
@@ -197,19 +212,34 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sampl
             let turn = cum_turn[j] - cum_turn[last];
             len <= max_sp && turn <= opts.max_turn && len * turn / 4.0 <= chord_tol
         };
-        if !ok(k) && k - 1 > last {
+        let far = |j: usize| d[j].s - d[last].s >= min_sp;
+        if !ok(k) && k - 1 > last && far(k - 1) {
             last = k - 1;
             chosen.push(last);
             continue;
         }
         if d[k].feature {
-            last = k;
-            chosen.push(k);
+            if far(k) || k == d.len() - 1 {
+                last = k;
+                chosen.push(k);
+            } else if corner_at(k) && last != 0 && !corner_at(last) {
+                // a corner just after a sample: the corner takes the sample's place
+                last = k;
+                *chosen.last_mut().expect("non-empty") = k;
+            }
         }
         k += 1;
     }
-    if *chosen.last().expect("non-empty") != d.len() - 1 {
-        chosen.push(d.len() - 1);
+    let end = d.len() - 1;
+    if *chosen.last().expect("non-empty") != end {
+        chosen.push(end);
+    }
+    // the end is exact: a sample just before it (not the start, not a corner) gives way
+    if chosen.len() > 2 {
+        let before = chosen[chosen.len() - 2];
+        if d[end].s - d[before].s < min_sp && !corner_at(before) {
+            chosen.remove(chosen.len() - 2);
+        }
     }
     // enough intervals: split the longest until the minimum is reached
     let min_int = opts.min_intervals.max(if c.is_closed() { 3 } else { 1 });
@@ -477,6 +507,51 @@ mod tests {
 
     fn smooth(set: &crate::contour::ContourSet) -> Vec<SmoothCurve> {
         set.curves.iter().map(|c| SmoothCurve::new(c, 0.5)).collect()
+    }
+
+    /// A turn concentrated in a few micrometres (a mesh cut's near-duplicate points with a
+    /// kink between them) gets one sample, not a cluster: no two samples are closer than the
+    /// minimum spacing, and the curve's ends stay.
+    #[test]
+    fn a_kink_in_a_tiny_segment_gets_one_sample() {
+        let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
+        // a smooth arc of 10 mm segments, with a 0.01 mm step across it in the middle
+        let mut pts: Vec<Point3> = (0..6).map(|k| p(10.0 * k as f64, 0.02 * (k * k) as f64)).collect();
+        pts.push(p(50.0, 0.51));
+        pts.extend((6..12).map(|k| p(10.0 * k as f64, 0.02 * (k * k) as f64)));
+        let c = crate::contour::Curve {
+            name: "kink".into(),
+            closed: false,
+            points: pts,
+            spline: None,
+            origin: crate::contour::Location::File,
+        };
+        let sc = SmoothCurve::new(&c, std::f64::consts::FRAC_PI_4);
+        let opts = SamplingOptions::default();
+        let size = 110.0;
+        let s = sample_curve(&sc, &opts, size);
+        let min_sp = opts.min_spacing.at_size(size);
+        // arc length between consecutive samples is at least their chord
+        for w in s.windows(2) {
+            assert!(
+                w[0].p.distance(w[1].p) >= min_sp * 0.999 || w[1].u == sc.segments() as f64,
+                "{:?}",
+                (w[0].u, w[1].u)
+            );
+        }
+        assert_eq!((s[0].u, s[s.len() - 1].u), (0.0, sc.segments() as f64));
+        // without the limit the kink draws a cluster
+        let mut no_limit = opts;
+        no_limit.min_spacing = Tolerance { abs_mm: 0.0, rel: 0.0 };
+        let t = sample_curve(&sc, &no_limit, size);
+        let closest = t
+            .windows(2)
+            .map(|w| w[0].p.distance(w[1].p))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            closest < min_sp,
+            "the test needs a cluster without the limit: {closest}"
+        );
     }
 
     /// Two helices on one axis with one pitch (a tangent developable's curves) turn alike:

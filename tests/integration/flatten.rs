@@ -426,3 +426,74 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
         }
     }
 }
+
+/// The check's lift is one map: a point on an edge between two patches lifts to the same
+/// surface point from either face (the search walks into the neighbouring patch instead of
+/// following a patch's formula beyond its domain), and it is never further from the face's
+/// point than the surface point at the interpolated patch parameters.
+#[test]
+fn the_lift_agrees_across_patch_edges_and_is_no_worse_than_the_parameters() {
+    use flatloft::skin::{self, SkinOptions, tessellate};
+    use std::collections::HashMap;
+    let set = flatloft::contour::synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 3, &[48, 36, 30], 0.35);
+    let s = skin::skin(&set, &SkinOptions::default()).unwrap();
+    let mesh = tessellate::tessellate(&s.lattice, &s.chosen, 3);
+    let (mut pairs, mut worst_pair, mut worse_than_start) = (0, 0.0f64, 0usize);
+    for k in 0..mesh.strips.len() {
+        let tris = s.chosen.paths[k].triangles();
+        // faces on either side of each mesh edge
+        let mut by_edge: HashMap<(u32, u32), Vec<(usize, usize)>> = HashMap::new();
+        for (f, face) in mesh.strips[k].iter().enumerate() {
+            for e in 0..3 {
+                let (a, b) = (face[e], face[(e + 1) % 3]);
+                by_edge.entry((a.min(b), a.max(b))).or_default().push((f, e));
+            }
+        }
+        let bary_of = |e: usize, t: f64| {
+            let mut b = [0.0; 3];
+            b[e] = 1.0 - t;
+            b[(e + 1) % 3] = t;
+            b
+        };
+        for sides in by_edge.values() {
+            let [(f, e), (g, d)] = sides[..] else { continue };
+            if mesh.face_params[k][f].0 == mesh.face_params[k][g].0 {
+                continue; // inside one patch
+            }
+            // the same point of the edge, seen from each face (its own vertex order)
+            let t_f = 0.37;
+            let t_g = if mesh.strips[k][g][d] == mesh.strips[k][f][e] {
+                t_f
+            } else {
+                1.0 - t_f
+            };
+            let (pf, _) = s.lift(&mesh, k, &tris, f, bary_of(e, t_f));
+            let (pg, _) = s.lift(&mesh, k, &tris, g, bary_of(d, t_g));
+            worst_pair = worst_pair.max(pf.distance(pg));
+            pairs += 1;
+        }
+        // no worse than the surface at the interpolated parameters
+        for (f, face) in mesh.strips[k].iter().enumerate() {
+            let (ti, uv) = mesh.face_params[k][f];
+            let b = [0.2, 0.5, 0.3];
+            let target = flatloft::geom::Point3::affine(&face.map(|i| mesh.positions[i as usize]), &b);
+            let (u, v) = (
+                b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0],
+                b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1],
+            );
+            let start = s
+                .chosen
+                .patch(&s.lattice, k, tris[ti as usize])
+                .point(u, v)
+                .distance(target);
+            let (p, _) = s.lift(&mesh, k, &tris, f, b);
+            if p.distance(target) > start * (1.0 + 1e-9) + 1e-12 {
+                worse_than_start += 1;
+            }
+        }
+    }
+    eprintln!("{pairs} patch edges, largest disagreement {worst_pair:.3e} mm");
+    assert!(pairs > 100);
+    assert!(worst_pair < 1e-6, "{worst_pair}");
+    assert_eq!(worse_than_start, 0);
+}

@@ -304,3 +304,55 @@ fn lednicer_dat_through_wing_includes() {
     assert!(p.set.closed());
     assert_eq!(p.set.curves[0].points.len(), 4);
 }
+
+#[test]
+fn near_duplicate_points_of_a_mesh_cut_are_merged_with_a_warning() {
+    // an octagon-like closed section (10 mm sides) whose cut put two points 0.1 mm apart
+    // near (10, 0): they become one point at their midpoint, the warning names both
+    let mut rows = String::from("curve,x,y,z\n");
+    for z in [0.0, 10.0] {
+        let pts = [
+            (0.0, 0.0),
+            (9.95, 0.0),
+            (10.05, 0.0),
+            (20.0, 0.0),
+            (20.0, 10.0),
+            (20.0, 20.0),
+            (10.0, 20.0),
+            (0.0, 20.0),
+            (0.0, 10.0),
+        ];
+        for (x, y) in pts {
+            rows.push_str(&format!("S{z},{x},{y},{z}\n"));
+        }
+    }
+    let mut opts = ReadOptions::default();
+    opts.closed = Some(true);
+    opts.unit = Some(LengthUnit::Mm);
+    let p = crate::common::read_bytes("cut.csv", rows.as_bytes(), &opts).unwrap();
+    for c in &p.set.curves {
+        assert_eq!(c.points.len(), 8, "{}", c.name);
+        assert!(
+            close(c.points[1], Point3::new(10.0, 0.0, c.points[1].0.z)),
+            "{:?}",
+            c.points[1]
+        );
+    }
+    let merged: Vec<&str> = p
+        .warnings
+        .iter()
+        .map(|w| w.message.as_str())
+        .filter(|m| m.contains("merged 1 pair(s)"))
+        .collect();
+    assert_eq!(merged.len(), 2, "{:?}", p.warnings);
+    assert!(merged[0].contains("points 1/2 (0.100 mm)"), "{merged:?}");
+    // an open curve keeps its end points where they are
+    let open =
+        "curve,x,y,z\nA,0,0,0\nA,0.05,0,0\nA,10,0,0\nA,20,0,0\nA,30,0,0\nB,0,0,10\nB,10,0,10\nB,20,0,10\nB,30,0,10\n";
+    let mut o = ReadOptions::default();
+    o.closed = Some(false);
+    o.unit = Some(LengthUnit::Mm);
+    let q = crate::common::read_bytes("open.csv", open.as_bytes(), &o).unwrap();
+    assert_eq!(q.set.curves[0].points.len(), 4);
+    assert!(close(q.set.curves[0].points[0], Point3::new(0.0, 0.0, 0.0)));
+}
