@@ -162,6 +162,16 @@ pub fn process(
     lap(clock, "flatten", &mut timings);
     let job = safe_name(&parsed.set.name);
     let figures = piece_figures(&pieces, &skinned, &mesh);
+    for (p, f) in pieces.iter().zip(&figures) {
+        if let Some(c) = f.check.as_ref().filter(|c| !c.agrees(p.flat.distortion.max_abs)) {
+            tracing::warn!(
+                piece = p.strip,
+                check = c.distortion.max_abs,
+                solver = p.flat.distortion.max_abs,
+                "the independent check does not confirm the piece's max strain (see report.json warnings)"
+            );
+        }
+    }
     lap(clock, "check", &mut timings);
     let export_err = |output: &str, message: String| JobError::Export {
         file: source.display.clone(),

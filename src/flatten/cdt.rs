@@ -42,6 +42,14 @@ impl Default for CdtOptions {
     }
 }
 
+/// Largest |check max strain − solver max strain| for which the check confirms the solver's
+/// figures. Measured on the smooth inputs: 4e-4 to 2.5e-3 on the cone, cylinder, duct and
+/// Wigley hulls, 1.4e-2 on the wing's nose, 4e-2 at the skiff's and 4.4e-2 at the Series 60's
+/// stems, where the tessellation cuts across a sharp curl of the surface. Beyond it the
+/// surface bends faster than the piece's mesh follows, and the solver's figures describe the
+/// mesh rather than the design surface.
+pub const AGREEMENT: f64 = 0.05;
+
 /// The check mesh and its distortion.
 #[derive(Clone, Debug)]
 pub struct CdtCheck {
@@ -51,6 +59,20 @@ pub struct CdtCheck {
     pub faces: usize,
     /// The distortion measured on it.
     pub distortion: Distortion,
+    /// The 3D centroid of its most strained triangle (largest principal strain).
+    pub worst_at: Point3,
+}
+
+impl CdtCheck {
+    /// |check max − solver max| for a solver max strain `solver_max`.
+    pub fn difference(&self, solver_max: f64) -> f64 {
+        (self.distortion.max_abs - solver_max).abs()
+    }
+
+    /// Does it confirm a solver max strain `solver_max` (within [`AGREEMENT`])?
+    pub fn agrees(&self, solver_max: f64) -> bool {
+        self.difference(solver_max) <= AGREEMENT
+    }
 }
 
 /// Mesh the flat piece (`uv`, `faces`, its `boundary` loop) with a refined CDT and measure it;
@@ -158,10 +180,18 @@ pub fn check(
         )
     };
     let distortion = metrics::distortion_with(&mesh, &disk, &p2, Some(&along));
+    let worst = (0..mesh.faces.len())
+        .max_by(|&a, &b| {
+            let m = |f: usize| distortion.principal[f][0].abs().max(distortion.principal[f][1].abs());
+            m(a).total_cmp(&m(b))
+        })
+        .unwrap_or(0);
+    let worst_at = Point3::affine(&mesh.faces[worst].map(|i| mesh.positions[i as usize]), &[1.0 / 3.0; 3]);
     Ok(CdtCheck {
         vertices: mesh.positions.len(),
         faces: mesh.faces.len(),
         distortion,
+        worst_at,
     })
 }
 

@@ -121,6 +121,15 @@ pub struct Check {
     pub rms: f64,
     /// |check max − solver max|.
     pub max_abs_difference: f64,
+    /// The largest `max_abs_difference` at which the check confirms the solver's figures
+    /// (`flatten::cdt::AGREEMENT`).
+    pub tolerance: f64,
+    /// `max_abs_difference <= tolerance`: the solver's strain figures hold on the design
+    /// surface, not only on the piece's mesh.
+    pub agrees: bool,
+    /// Centroid of the check's most strained triangle, in the model's unit: where to look when
+    /// the two disagree.
+    pub worst_at: [f64; 3],
 }
 
 /// Where an annular strip was cut open: along one bridge (a ruling) between its contours.

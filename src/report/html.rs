@@ -149,6 +149,13 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
                     .unwrap_or_else(|| "—".into()),
                 floor,
                 over,
+                p.check
+                    .as_ref()
+                    .map(|c| {
+                        let class = if c.agrees { "ok" } else { "bad" };
+                        format!("<span class=\"{class}\">{}</span>", pct(c.max_abs))
+                    })
+                    .unwrap_or_else(|| "—".into()),
                 bad(p.flipped_triangles),
                 bad(p.boundary_self_intersections),
             ])
@@ -184,6 +191,7 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
         ("summary_rows", summary_rows),
         ("energy_rows", energy_rows),
         ("piece_rows", piece_rows),
+        ("check_tolerance", pct(crate::flatten::cdt::AGREEMENT)),
         ("pattern_profile", e(fig.pattern_profile)),
         ("pattern_svg", svg.to_string()),
         ("strain_end", pct(fig.strain_end)),

@@ -245,8 +245,40 @@ pub fn build(
         pieces: pieces_report(pieces, figures, to_unit),
         outputs: Vec::new(),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
-        warnings: parsed.warnings.iter().map(ToString::to_string).collect(),
+        warnings: parsed
+            .warnings
+            .iter()
+            .map(ToString::to_string)
+            .chain(check_warnings(pieces, figures, to_unit, parsed.set.unit.name()))
+            .collect(),
     }
+}
+
+/// A warning per piece whose independent check does not confirm the solver's figures.
+fn check_warnings<'a>(
+    pieces: &'a [StripPiece],
+    figures: &'a [PieceFigures],
+    to_unit: f64,
+    unit: &'a str,
+) -> impl Iterator<Item = String> + 'a {
+    pieces.iter().zip(figures).filter_map(move |(p, f)| {
+        let c = f.check.as_ref()?;
+        let solver = p.flat.distortion.max_abs;
+        (!c.agrees(solver)).then(|| {
+            let w = c.worst_at.to_array().map(|x| x * to_unit);
+            format!(
+                "piece-{}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near ({:.1}, {:.1}, {:.1}) {unit}: the surface bends there faster than the piece's mesh follows, so the solver's figures describe the mesh",
+                p.strip,
+                c.distortion.max_abs,
+                solver,
+                c.difference(solver),
+                crate::flatten::cdt::AGREEMENT,
+                w[0],
+                w[1],
+                w[2]
+            )
+        })
+    })
 }
 
 /// Report entries of the strip pieces and their computed figures.
@@ -286,7 +318,10 @@ fn pieces_report(pieces: &[StripPiece], figures: &[PieceFigures], to_unit: f64) 
                 faces: c.faces,
                 max_abs: round(c.distortion.max_abs, 9),
                 rms: round(c.distortion.rms, 9),
-                max_abs_difference: round((c.distortion.max_abs - p.flat.distortion.max_abs).abs(), 9),
+                max_abs_difference: round(c.difference(p.flat.distortion.max_abs), 9),
+                tolerance: crate::flatten::cdt::AGREEMENT,
+                agrees: c.agrees(p.flat.distortion.max_abs),
+                worst_at: c.worst_at.to_array().map(|x| round(x * to_unit, 6)),
             });
             entry
         })

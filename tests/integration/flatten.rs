@@ -423,6 +423,7 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
                 p.id,
                 c.max_abs_difference
             );
+            assert!(c.agrees && c.tolerance >= tol, "{file} {}", p.id);
         }
     }
 }

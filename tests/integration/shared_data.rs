@@ -136,6 +136,23 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 "{file} {}: {floor:?} ratio {ratio}",
                 p.id
             );
+            // the independent check confirms the hulls' figures; on the torso it does not
+            // (its G1 surface bends at the raw mesh cut's kinks faster than the piece's mesh
+            // follows): the report then says so, piece by piece
+            let c = p.check.as_ref().unwrap_or_else(|| panic!("{file} {}: a check", p.id));
+            let warned = out
+                .report
+                .warnings
+                .iter()
+                .any(|w| w.starts_with(&format!("{}: the independent check", p.id)));
+            assert_eq!(warned, !c.agrees, "{file} {}", p.id);
+            if file != "makehuman_torso_sections.csv" {
+                assert!(
+                    c.agrees,
+                    "{file} {}: check {} vs solver {}",
+                    p.id, c.max_abs, p.strain.max_abs
+                );
+            }
         }
     }
 }
