@@ -266,8 +266,10 @@ fn check_warnings<'a>(
         let solver = p.flat.distortion.max_abs;
         (!c.agrees(solver)).then(|| {
             let w = c.worst_at.to_array().map(|x| x * to_unit);
+            // a tenth of a millimetre in the model's unit
+            let d = (1.0 - to_unit.log10()).ceil().max(1.0) as usize;
             format!(
-                "piece-{}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near ({:.1}, {:.1}, {:.1}) {unit}: the surface bends there faster than the piece's mesh follows, so the solver's figures describe the mesh",
+                "piece-{}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near ({:.d$}, {:.d$}, {:.d$}) {unit}: the surface bends there faster than the piece's mesh follows, so the solver's figures describe the mesh",
                 p.strip,
                 c.distortion.max_abs,
                 solver,
