@@ -43,12 +43,13 @@ impl Default for CdtOptions {
 }
 
 /// Largest |check max strain − solver max strain| for which the check confirms the solver's
-/// figures. Measured on the smooth inputs: 4e-4 to 2.5e-3 on the cone, cylinder, duct and
-/// Wigley hulls, 1.4e-2 on the wing's nose, 4e-2 at the skiff's and 4.4e-2 at the Series 60's
-/// stems, where the tessellation cuts across a sharp curl of the surface. Beyond it the
-/// surface bends faster than the piece's mesh follows, and the solver's figures describe the
-/// mesh rather than the design surface.
-pub const AGREEMENT: f64 = 0.05;
+/// figures: two percentage points, above the check's own error on smooth surfaces (4e-4 to
+/// 2.5e-3 on the cone, cylinder, duct and Wigley hulls, 1.4e-2 on the wing, whose nose turns
+/// the normal by 130° across one check triangle). Beyond it the design surface bends faster
+/// than the piece's mesh follows — the skiff's and the Series 60's stems (4e-2 and 4.4e-2),
+/// the raw torso and DTC cuts — and the solver's figures describe the mesh there, not the
+/// surface the sheet will be bent to.
+pub const AGREEMENT: f64 = 0.02;
 
 /// The check mesh and its distortion.
 #[derive(Clone, Debug)]

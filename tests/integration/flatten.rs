@@ -426,6 +426,18 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
             assert!(c.agrees && c.tolerance >= tol, "{file} {}", p.id);
         }
     }
+    // the skiff's stem curls across the solver's triangles: its check does not confirm the
+    // piece's figures, and the report says so for that piece alone
+    let skiff = crate::common::process_example("skiff_offsets.csv");
+    for p in &skiff.report.pieces {
+        let c = p.check.as_ref().expect("a check");
+        let warned = skiff
+            .report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with(&format!("{}: the independent check", p.id)));
+        assert_eq!((warned, c.agrees), (p.id == "piece-1", p.id != "piece-1"), "{}", p.id);
+    }
 }
 
 /// The check's lift is one map: a point on an edge between two patches lifts to the same
