@@ -165,7 +165,7 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
                 warnings.push(Warning {
                     at: curve_at(i, &rc_named, Some(merged[0].0)),
                     message: format!(
-                        "merged {} pair(s) of points closer than {} % of the curve's median spacing into their midpoints: points {}",
+                        "merged {} run(s) of points, each closer than {} % of the curve's median spacing to the next, into one point each: points {}",
                         merged.len(),
                         vopts.near_duplicate_fraction * 100.0,
                         list.join(", ")
@@ -225,11 +225,12 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
     Ok((set, warnings))
 }
 
-/// Merge consecutive points of `pts` closer than `fraction` of the median segment into their
-/// midpoint (the wrap-around pair too on a closed curve; an open curve's end points stay
-/// where they are, the other point of the pair goes). `kept` holds each point's index in the
-/// input and keeps the first of a merged pair. Returns the merged pairs as (input index,
-/// input index, distance in mm), in input order.
+/// Merge runs of consecutive points of `pts` each closer than `fraction` of the median
+/// segment to the next into one point: their centroid, or an open curve's end point when the
+/// run holds it (the ends stay where they are). On a closed curve a run may wrap past the
+/// last point; the curve keeps its first point's run first. `kept` holds each point's index in
+/// the input and keeps the first of a run. Returns the runs as (first input index, last input
+/// index, distance between them in mm), in input order.
 fn merge_near_duplicates(
     pts: &mut Vec<Point3>,
     kept: &mut Vec<usize>,
@@ -242,47 +243,56 @@ fn merge_near_duplicates(
         return Vec::new();
     }
     let segs = if closed { n } else { n - 1 };
-    let mut lengths: Vec<f64> = (0..segs).map(|k| pts[k].distance(pts[(k + 1) % n])).collect();
+    let gap = |k: usize| pts[k].distance(pts[(k + 1) % n]);
+    let mut lengths: Vec<f64> = (0..segs).map(gap).collect();
     lengths.sort_by(f64::total_cmp);
     let limit = fraction * lengths[segs / 2];
+    // a closed curve is walked from a point that starts a run (the median segment is longer
+    // than the limit, so one exists)
+    let start = if closed {
+        (0..n).find(|&k| gap((k + n - 1) % n) >= limit).unwrap_or(0)
+    } else {
+        0
+    };
+    let mut runs: Vec<Vec<usize>> = Vec::new();
+    for step in 0..n {
+        let k = (start + step) % n;
+        // the walk's previous point is k − 1 (mod n): joined when it is within the limit
+        let joins = runs
+            .last()
+            .is_some_and(|run| gap(*run.last().expect("a run is not empty")) < limit);
+        if joins {
+            runs.last_mut().expect("just seen").push(k);
+        } else {
+            runs.push(vec![k]);
+        }
+    }
+    if runs.len() == n {
+        return Vec::new();
+    }
+    // the run holding input point 0 first again
+    if let Some(r0) = runs.iter().position(|r| r.contains(&0)) {
+        runs.rotate_left(r0);
+    }
     let mut merged = Vec::new();
-    let (mut out, mut out_idx): (Vec<Point3>, Vec<usize>) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let mut k = 0;
-    while k < n {
-        let next = k + 1;
-        if next < n && pts[k].distance(pts[next]) < limit {
-            let d = pts[k].distance(pts[next]);
-            let p = if !closed && k == 0 {
-                pts[k]
-            } else if !closed && next == n - 1 {
-                pts[next]
-            } else {
-                Point3::affine(&[pts[k], pts[next]], &[0.5, 0.5])
-            };
-            merged.push((kept[k], kept[next], d));
-            out.push(p);
-            out_idx.push(kept[k]);
-            k += 2;
-            continue;
+    let (mut out, mut out_idx) = (Vec::with_capacity(runs.len()), Vec::with_capacity(runs.len()));
+    for run in &runs {
+        let (first, last) = (run[0], run[run.len() - 1]);
+        let p = if !closed && first == 0 {
+            pts[0]
+        } else if !closed && last == n - 1 {
+            pts[n - 1]
+        } else {
+            let w = vec![1.0 / run.len() as f64; run.len()];
+            Point3::affine(&run.iter().map(|&k| pts[k]).collect::<Vec<_>>(), &w)
+        };
+        if run.len() > 1 {
+            merged.push((kept[first], kept[last], pts[first].distance(pts[last])));
         }
-        out.push(pts[k]);
-        out_idx.push(kept[k]);
-        k += 1;
+        out.push(p);
+        out_idx.push(kept[first]);
     }
-    // a closed curve's last and first points
-    if closed && out.len() > 3 {
-        let (first, last) = (out[0], *out.last().expect("len > 3"));
-        let d = first.distance(last);
-        if d < limit {
-            merged.push((*out_idx.last().expect("len > 3"), out_idx[0], d));
-            out[0] = Point3::affine(&[first, last], &[0.5, 0.5]);
-            out.pop();
-            out_idx.pop();
-        }
-    }
-    if merged.is_empty() {
-        return merged;
-    }
+    merged.sort_by_key(|m| m.0);
     *pts = out;
     *kept = out_idx;
     merged

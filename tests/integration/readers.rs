@@ -342,7 +342,7 @@ fn near_duplicate_points_of_a_mesh_cut_are_merged_with_a_warning() {
         .warnings
         .iter()
         .map(|w| w.message.as_str())
-        .filter(|m| m.contains("merged 1 pair(s)"))
+        .filter(|m| m.contains("merged 1 run(s)"))
         .collect();
     assert_eq!(merged.len(), 2, "{:?}", p.warnings);
     assert!(merged[0].contains("points 1/2 (0.100 mm)"), "{merged:?}");
@@ -355,4 +355,38 @@ fn near_duplicate_points_of_a_mesh_cut_are_merged_with_a_warning() {
     let q = crate::common::read_bytes("open.csv", open.as_bytes(), &o).unwrap();
     assert_eq!(q.set.curves[0].points.len(), 4);
     assert!(close(q.set.curves[0].points[0], Point3::new(0.0, 0.0, 0.0)));
+    // a run of three points 0.03 mm apart becomes one point, at their centroid; a run across
+    // a closed curve's first point keeps the curve starting there
+    let mut rows = String::from("curve,x,y,z\n");
+    for z in [0.0, 10.0] {
+        for (x, y) in [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (20.0, 0.0),
+            (20.0, 9.97),
+            (20.0, 10.0),
+            (20.0, 10.03),
+            (20.0, 20.0),
+            (10.0, 20.0),
+            (0.0, 20.0),
+            (0.0, 10.0),
+            (0.0, 0.02),
+        ] {
+            rows.push_str(&format!("S{z},{x},{y},{z}\n"));
+        }
+    }
+    let r = crate::common::read_bytes("runs.csv", rows.as_bytes(), &opts).unwrap();
+    for c in &r.set.curves {
+        assert_eq!(c.points.len(), 8, "{}: {:?}", c.name, c.points);
+        assert!(
+            close(c.points[0], Point3::new(0.0, 0.01, c.points[0].0.z)),
+            "{:?}",
+            c.points[0]
+        );
+        assert!(
+            c.points.iter().any(|p| close(*p, Point3::new(20.0, 10.0, p.0.z))),
+            "{:?}",
+            c.points
+        );
+    }
 }
