@@ -7,7 +7,8 @@ pub use super::airfoil::naca4;
 use super::{ContourSet, Curve, Location};
 use crate::geom::{LengthUnit, Point3};
 
-fn curve(name: String, closed: bool, points: Vec<Point3>) -> Curve {
+/// A curve of points in millimetres with no exact definition and no place in a file.
+pub fn curve(name: String, closed: bool, points: Vec<Point3>) -> Curve {
     Curve {
         name,
         closed,

@@ -109,13 +109,7 @@ pub fn check(
             cdt.add_constraint(a, b);
         }
     }
-    let area: f64 = faces
-        .iter()
-        .map(|f| {
-            let [p, q, r] = f.map(|i| uv[i as usize]);
-            0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])).abs()
-        })
-        .sum();
+    let area: f64 = faces.iter().map(|f| super::mesh::signed_area_2d(uv, f).abs()).sum();
     let params = RefinementParameters::<f64>::new()
         .exclude_outer_faces(true)
         .keep_constraint_edges()

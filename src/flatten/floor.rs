@@ -458,16 +458,7 @@ pub fn angle_defects(mesh: &TriMesh, boundary: &[u32]) -> Vec<f64> {
 
 /// The mean Gaussian curvature of a mesh: Σ angle defects / area (0 for no area).
 pub fn mean_curvature(mesh: &TriMesh, boundary: &[u32]) -> f64 {
-    let p = &mesh.positions;
-    let area: f64 = mesh
-        .faces
-        .iter()
-        .map(|f| {
-            0.5 * (p[f[1] as usize] - p[f[0] as usize])
-                .cross(p[f[2] as usize] - p[f[0] as usize])
-                .length()
-        })
-        .sum();
+    let area: f64 = (0..mesh.faces.len()).map(|f| mesh.face_area(f)).sum();
     let defect: f64 = angle_defects(mesh, boundary).iter().sum();
     if area > 0.0 { defect / area } else { 0.0 }
 }

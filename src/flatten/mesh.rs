@@ -212,3 +212,9 @@ impl TriMesh {
         0.5 * (b - a).cross(c - a).length()
     }
 }
+
+/// Signed area of the flat triangle `f` of the layout `uv` (positive counter-clockwise).
+pub fn signed_area_2d(uv: &[[f64; 2]], f: &[u32; 3]) -> f64 {
+    let [p, q, r] = f.map(|i| uv[i as usize]);
+    0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+}

@@ -83,14 +83,7 @@ pub fn distortion_with(
 ) -> Distortion {
     let nf = m.faces.len();
     let a3: Vec<f64> = (0..nf).map(|f| m.face_area(f)).collect();
-    let a2s: Vec<f64> = m
-        .faces
-        .iter()
-        .map(|f| {
-            let [p, q, r] = f.map(|i| uv[i as usize]);
-            0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
-        })
-        .collect();
+    let a2s: Vec<f64> = m.faces.iter().map(|f| super::mesh::signed_area_2d(uv, f)).collect();
     let pos = a2s.iter().filter(|a| **a > 0.0).count();
     let sign = if pos * 2 >= nf { 1.0 } else { -1.0 };
     let a2: Vec<f64> = a2s.iter().map(|a| a * sign).collect();

@@ -261,16 +261,13 @@ impl System {
 
 /// Every triangle has the same, nonzero orientation in the sheet.
 pub fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
-    let area2 = |f: &[u32; 3]| {
-        let [p, q, r] = f.map(|v| uv[v as usize]);
-        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-    };
-    let Some(first) = m.faces.first().map(|f| area2(f).signum()) else {
+    let area = |f: &[u32; 3]| super::mesh::signed_area_2d(uv, f);
+    let Some(first) = m.faces.first().map(|f| area(f).signum()) else {
         return true;
     };
     // a zero area has the sign of +0.0 or −0.0, so it is refused explicitly
     m.faces.iter().all(|f| {
-        let a = area2(f);
+        let a = area(f);
         a != 0.0 && a.signum() == first
     })
 }

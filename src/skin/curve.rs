@@ -256,16 +256,9 @@ impl SmoothCurve {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contour::Location;
 
     fn curve(points: Vec<Point3>, closed: bool) -> Curve {
-        Curve {
-            name: "c".into(),
-            closed,
-            points,
-            spline: None,
-            origin: Location::File,
-        }
+        crate::contour::synth::curve("c".into(), closed, points)
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! bridges into the neighbouring patches of the strip. The CDT check (`flatten::cdt`) maps its
 //! nodes onto the design surface through it.
 
-use crate::geom::Vec3;
+use crate::geom::{Dual, Point3, Vec3};
 
 use super::{Skin, Step, Tri, patch, tessellate};
 
@@ -53,14 +53,7 @@ fn bridge_params(t: Tri, side: i8, s: f64) -> (f64, f64) {
 /// step that leaves through a contour edge slides along it (the piece ends there); one that
 /// leaves through a bridge stops on it, reporting the exit so the caller goes on in the
 /// neighbour.
-fn project_on_patch(
-    patch: &patch::Patch<'_>,
-    t: Tri,
-    target: crate::geom::Point3,
-    mut u: f64,
-    mut v: f64,
-) -> Projected {
-    use crate::geom::{Dual, Point3};
+fn project_on_patch(patch: &patch::Patch<'_>, t: Tri, target: Point3, mut u: f64, mut v: f64) -> Projected {
     let near_corner = |u: f64, v: f64| {
         let w = 1.0 - u - v;
         [u, v, w].iter().filter(|x| **x < 1e-9).count() >= 2
@@ -151,9 +144,9 @@ fn project_on_patch(
 
 impl Skin {
     /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
-    /// `k` of `mesh`: the surface point closest to the face's point (a few Gauss–Newton steps on
-    /// the face's patch from the interpolated patch parameters), with the unit surface normal
-    /// there. `triangles` are strip `k`'s (`chosen.paths[k].triangles()`, computed once by the
+    /// `k` of `mesh`: the surface point closest to the face's point (from the interpolated
+    /// patch parameters, [`project_on_patch`] on the face's patch and on across bridges into its
+    /// neighbours, the closest point found kept), with the unit surface normal there. `triangles` are strip `k`'s (`chosen.paths[k].triangles()`, computed once by the
     /// caller).
     pub fn lift(
         &self,
@@ -162,10 +155,10 @@ impl Skin {
         triangles: &[Tri],
         face: usize,
         bary: [f64; 3],
-    ) -> (crate::geom::Point3, Vec3) {
+    ) -> (Point3, Vec3) {
         let (ti, uv) = mesh.face_params[k][face];
         let corners = mesh.strips[k][face].map(|i| mesh.positions[i as usize]);
-        let target = crate::geom::Point3::affine(&corners, &bary);
+        let target = Point3::affine(&corners, &bary);
         let (mut u, mut v) = (
             bary[0] * uv[0][0] + bary[1] * uv[1][0] + bary[2] * uv[2][0],
             bary[0] * uv[0][1] + bary[1] * uv[1][1] + bary[2] * uv[2][1],
@@ -176,13 +169,13 @@ impl Skin {
         let closed = self.lattice.closed();
         let mut cur = ti as usize;
         let mut came_from = usize::MAX;
-        let mut best: Option<(f64, usize, f64, f64)> = None;
+        let first = self.chosen.patch(&self.lattice, k, triangles[cur]);
+        let mut best = (f64::INFINITY, first, u, v);
+        let mut patch = first;
         for _ in 0..LIFT_HOPS {
-            let t = triangles[cur];
-            let patch = self.chosen.patch(&self.lattice, k, t);
-            let pr = project_on_patch(&patch, t, target, u, v);
-            if best.is_none_or(|b| pr.distance < b.0) {
-                best = Some((pr.distance, cur, pr.u, pr.v));
+            let pr = project_on_patch(&patch, triangles[cur], target, u, v);
+            if pr.distance < best.0 {
+                best = (pr.distance, patch, pr.u, pr.v);
             }
             let Some((side, s)) = pr.exit else { break };
             let next = match side {
@@ -199,13 +192,11 @@ impl Skin {
             let s = s.clamp(1e-6, 1.0 - 1e-6);
             (u, v) = bridge_params(triangles[next], -side, s);
             (came_from, cur) = (cur, next);
+            patch = self.chosen.patch(&self.lattice, k, triangles[cur]);
         }
         let face_n = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
-        let Some((_, at, u, v)) = best else {
-            return (target, face_n.normalize_or_zero());
-        };
-        let patch = self.chosen.patch(&self.lattice, k, triangles[at]);
-        let (p, n) = patch.point_normal(u, v);
+        let (_, at, u, v) = best;
+        let (p, n) = at.point_normal(u, v);
         // a sliver patch can pull the search far from the face (two targets apart onto one
         // point); the face's own point is within the mesh tolerance of the surface, so it
         // stands in where the search ended further away than a quarter of the face

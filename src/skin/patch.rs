@@ -340,13 +340,7 @@ mod tests {
             Point3::new(20.0, 10.0, 0.0),
             Point3::new(20.0, 20.0, 0.0),
         ];
-        let c = crate::contour::Curve {
-            name: "L".into(),
-            closed: false,
-            points: pts,
-            spline: None,
-            origin: crate::contour::Location::File,
-        };
+        let c = crate::contour::synth::curve("L".into(), false, pts);
         let curve = SmoothCurve::new(&c, std::f64::consts::FRAC_PI_4);
         assert!(curve.is_corner(2));
         let corner = |p: Point3| Corner { p, n: Vec3::Z };

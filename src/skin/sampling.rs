@@ -265,7 +265,7 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sampl
             u: d[k].u,
             p: d[k].p,
             t: d[k].t,
-            corner: d[k].feature && is_node_corner(c, d[k].u),
+            corner: corner_at(k),
         })
         .collect();
     let profile = Profile {
@@ -519,19 +519,14 @@ mod tests {
         let mut pts: Vec<Point3> = (0..6).map(|k| p(10.0 * k as f64, 0.02 * (k * k) as f64)).collect();
         pts.push(p(50.0, 0.51));
         pts.extend((6..12).map(|k| p(10.0 * k as f64, 0.02 * (k * k) as f64)));
-        let c = crate::contour::Curve {
-            name: "kink".into(),
-            closed: false,
-            points: pts,
-            spline: None,
-            origin: crate::contour::Location::File,
-        };
+        let c = synth::curve("kink".into(), false, pts);
         let sc = SmoothCurve::new(&c, std::f64::consts::FRAC_PI_4);
         let opts = SamplingOptions::default();
         let size = 110.0;
         let s = sample_curve(&sc, &opts, size);
         let min_sp = opts.min_spacing.at_size(size);
-        // arc length between consecutive samples is at least their chord
+        // consecutive samples are at least the minimum spacing apart (by chord, which is at
+        // most their arc), but for the last interval
         for w in s.windows(2) {
             assert!(
                 w[0].p.distance(w[1].p) >= min_sp * 0.999 || w[1].u == sc.segments() as f64,
