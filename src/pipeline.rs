@@ -145,6 +145,12 @@ pub fn process(
     })?;
     lap(clock, "skin", &mut timings);
     tracing::info!(energy = skinned.chosen.energy, "skinned");
+    if !skinned.inversions.is_empty() {
+        tracing::warn!(
+            patches = skinned.inversions.len(),
+            "the skinned surface turns inside out in some patches (see report.json warnings)"
+        );
+    }
     let size = skinned.size;
     let steps = tessellate::choose_steps(
         &skinned.lattice,

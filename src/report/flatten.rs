@@ -96,6 +96,9 @@ pub struct Piece {
     /// Largest distance of the piece's mesh from the G1 surface (face centroids), model unit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub surface_deviation_max: Option<f64>,
+    /// Patches of the strip that turn inside out (see the skin's `inverted_patches`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inverted_patches: Option<usize>,
     /// Lower bounds and estimates of the max strain.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor: Option<Floor>,
@@ -252,6 +255,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
         cut: None,
         rulings: 0,
         surface_deviation_max: None,
+        inverted_patches: None,
         floor: None,
         max_over_floor: None,
         check: None,

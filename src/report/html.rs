@@ -81,6 +81,14 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
                 format!("<span class=\"bad\">{}</span>", s.fold_patches)
             },
         ),
+        (
+            "Patches turned inside out",
+            if s.inverted_patches == 0 {
+                "0".to_string()
+            } else {
+                format!("<span class=\"bad\">{}</span>", s.inverted_patches)
+            },
+        ),
         ("Pieces", report.pieces.len().to_string()),
         ("G1 max normal jump (rad)", format!("{:.3e}", s.g1_max_normal_jump_rad)),
         (

@@ -131,6 +131,10 @@ pub struct SkinReport {
     /// than `max_fold_angle` from the surface's tangent plane at a corner): used only where
     /// no path avoids them. The surface may fold over there (0 for a clean skin).
     pub fold_patches: usize,
+    /// Patches of the chosen assembly that turn inside out: somewhere inside, the normal
+    /// `S_u × S_v` points against the corners' tangent planes, so the surface doubles back on
+    /// itself (a sliver fan at a contour's sharp turn; 0 for a clean skin).
+    pub inverted_patches: usize,
     /// The output mesh.
     pub mesh: MeshReport,
 }
@@ -219,6 +223,7 @@ pub fn build(
             accepted_moves: skin.accepted_moves,
             patches: skin.chosen.paths.iter().map(|p| p.steps.len()).sum(),
             fold_patches: skin.chosen.folds,
+            inverted_patches: skin.inversions.len(),
             mesh: MeshReport {
                 vertices: mesh.positions.len(),
                 faces: mesh.face_count(),
@@ -242,49 +247,79 @@ pub fn build(
             })
             .collect(),
         flatten: FlattenSettings::of(input.flatten),
-        pieces: pieces_report(pieces, figures, to_unit),
+        pieces: pieces_report(pieces, figures, &skin.inversions, to_unit),
         outputs: Vec::new(),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
         warnings: parsed
             .warnings
             .iter()
             .map(ToString::to_string)
-            .chain(check_warnings(pieces, figures, to_unit, parsed.set.unit.name()))
+            .chain(check_warnings(
+                pieces,
+                figures,
+                &skin.inversions,
+                to_unit,
+                parsed.set.unit.name(),
+            ))
             .collect(),
     }
 }
 
-/// A warning per piece whose independent check does not confirm the solver's figures.
+/// A warning per piece whose independent check does not confirm the solver's figures, and
+/// per piece whose patches turn inside out (the most turned one named).
 fn check_warnings<'a>(
     pieces: &'a [StripPiece],
     figures: &'a [PieceFigures],
+    inversions: &'a [crate::skin::Inversion],
     to_unit: f64,
     unit: &'a str,
 ) -> impl Iterator<Item = String> + 'a {
-    pieces.iter().zip(figures).filter_map(move |(p, f)| {
-        let c = f.check.as_ref()?;
-        let solver = p.flat.distortion.max_abs;
-        (!c.agrees(solver)).then(|| {
-            let w = c.worst_at.to_array().map(|x| x * to_unit);
-            // a tenth of a millimetre in the model's unit
-            let d = (1.0 - to_unit.log10()).ceil().max(1.0) as usize;
+    // a tenth of a millimetre in the model's unit
+    let d = (1.0 - to_unit.log10()).ceil().max(1.0) as usize;
+    let at = move |p: crate::geom::Point3| {
+        let w = p.to_array().map(|x| x * to_unit);
+        format!("({:.d$}, {:.d$}, {:.d$}) {unit}", w[0], w[1], w[2])
+    };
+    pieces.iter().zip(figures).flat_map(move |(p, f)| {
+        let k = p.strip;
+        let turned: Vec<&crate::skin::Inversion> = inversions.iter().filter(|i| i.strip == k).collect();
+        let worst = turned.iter().min_by(|a, b| a.cos.total_cmp(&b.cos));
+        let inverted = worst.map(|w| {
             format!(
-                "piece-{}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near ({:.d$}, {:.d$}, {:.d$}) {unit}: the surface bends there faster than the piece's mesh follows, so the solver's figures describe the mesh",
-                p.strip,
-                c.distortion.max_abs,
-                solver,
-                c.difference(solver),
-                crate::flatten::cdt::AGREEMENT,
-                w[0],
-                w[1],
-                w[2]
+                "piece-{k}: {} of the strip's patches turn inside out (the surface doubles back on itself), the most near {}: a sliver fan where a contour turns sharply within a fraction of the distance to its neighbour; the flat piece does not describe the surface there",
+                turned.len(),
+                at(w.at)
             )
-        })
+        });
+        let check = f.check.as_ref().and_then(|c| {
+            let solver = p.flat.distortion.max_abs;
+            (!c.agrees(solver)).then(|| {
+                let why = if turned.is_empty() {
+                    "the surface bends there faster than the piece's mesh follows"
+                } else {
+                    "the surface bends there faster than the piece's mesh follows, or turns inside out (see above)"
+                };
+                format!(
+                    "piece-{k}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near {}: {why}, so the solver's figures describe the mesh",
+                    c.distortion.max_abs,
+                    solver,
+                    c.difference(solver),
+                    crate::flatten::cdt::AGREEMENT,
+                    at(c.worst_at),
+                )
+            })
+        });
+        inverted.into_iter().chain(check)
     })
 }
 
 /// Report entries of the strip pieces and their computed figures.
-fn pieces_report(pieces: &[StripPiece], figures: &[PieceFigures], to_unit: f64) -> Vec<super::flatten::Piece> {
+fn pieces_report(
+    pieces: &[StripPiece],
+    figures: &[PieceFigures],
+    inversions: &[crate::skin::Inversion],
+    to_unit: f64,
+) -> Vec<super::flatten::Piece> {
     pieces
         .iter()
         .zip(figures)
@@ -311,6 +346,7 @@ fn pieces_report(pieces: &[StripPiece], figures: &[PieceFigures], to_unit: f64) 
             }
             entry.rulings = p.rulings.len();
             entry.surface_deviation_max = Some(round(g.surface_deviation * to_unit, 9));
+            entry.inverted_patches = Some(inversions.iter().filter(|i| i.strip == k).count());
             let mut floor = super::flatten::Floor::of(&f.floor, g.mean_curvature, to_unit);
             floor.strip_estimate = Some(round(f.strip_estimate, 9));
             floor.width = Some(round(g.width * to_unit, 6));

@@ -10,7 +10,7 @@
 //!    barycentric grid, summed solid angles `Ω(a,b,c) = 2·atan2(a·(b×c), 1 + a·b + b·c + c·a)`
 //!    (Van Oosterom & Strackee 1983).
 
-use crate::geom::Vec3;
+use crate::geom::{Point3, Vec3};
 
 use super::patch::{Corner, Edge, Patch};
 
@@ -211,23 +211,67 @@ pub fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> f64 {
     2.0 * a.dot(b.cross(c)).atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
 }
 
-/// (∫∫K dA, ∫∫|K| dA) of a patch from its Gauss image on a barycentric grid of `r` steps.
-pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
+/// What the Gauss image of one patch shows: its curvature integrals, and whether the patch
+/// turns inside out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaussImage {
+    /// ∫∫K dA.
+    pub signed: f64,
+    /// ∫∫|K| dA.
+    pub abs: f64,
+    /// Where the patch turns inside out, if it does: the grid point whose normal `S_u × S_v` points
+    /// furthest away from the corners' tangent planes, and the cosine of that normal with the
+    /// corners' mean normal (below 0).
+    pub inversion: Option<(Point3, f64)>,
+}
+
+/// The Gauss image of a patch on a barycentric grid of `r` steps: (∫∫K dA, ∫∫|K| dA) as the
+/// sum of the (signed) solid angles of the grid's normal triangles, the normals on the
+/// boundary taken from the edges' fences; and the inversion test.
+///
+/// An inversion: the parametric normal `S_u × S_v` at a grid point (boundary points included,
+/// corners excluded) has a negative dot product with the mean of the three corner normals.
+/// The tangent plane is still continuous there, but the map turns over — the surface doubles
+/// back on itself, which a sheet cannot do. It happens in sliver fans where a contour turns
+/// sharply over a fraction of the distance to its neighbour (a raw mesh cut's kink): two
+/// bridges a hair apart at one end carry tangent planes tens of degrees apart, and the
+/// side-vertex blend between them turns inside out.
+pub fn gauss_image(p: &Patch, r: usize) -> GaussImage {
     let r = r.max(1);
     let idx = |i: usize, j: usize| -> usize { i * (r + 1) + j };
     let mut normals = vec![Vec3::ZERO; (r + 1) * (r + 1)];
+    let mean = (p.corners[0].n + p.corners[1].n + p.corners[2].n).normalize_or_zero();
+    let mut fold: Option<(f64, f64, f64)> = None;
+    let mut test = |n: Vec3, u: f64, v: f64| {
+        let c = n.dot(mean);
+        if c < 0.0 && fold.is_none_or(|f| c < f.0) {
+            fold = Some((c, u, v));
+        }
+    };
     for i in 0..=r {
         for j in 0..=r - i {
             let (u, v) = (i as f64 / r as f64, j as f64 / r as f64);
-            // on the boundary the normal is the edge's fence (cheaper than the blend)
-            normals[idx(i, j)] = if i + j == r && i > 0 && j > 0 {
-                p.edge_normal(0, v)
+            // on the boundary the normal is the edge's fence (cheaper than the blend); the
+            // blend's own normal is still needed there for the inversion test
+            let edge = if i + j == r && i > 0 && j > 0 {
+                Some(p.edge_normal(0, v))
             } else if i == 0 && j > 0 && j < r {
-                p.edge_normal(1, 1.0 - v)
+                Some(p.edge_normal(1, 1.0 - v))
             } else if j == 0 && i > 0 && i < r {
-                p.edge_normal(2, u)
+                Some(p.edge_normal(2, u))
             } else {
-                p.normal(u, v)
+                None
+            };
+            normals[idx(i, j)] = match edge {
+                Some(n) => {
+                    test(p.normal(u, v), u, v);
+                    n
+                }
+                None => {
+                    let n = p.normal(u, v);
+                    test(n, u, v);
+                    n
+                }
             };
         }
     }
@@ -246,7 +290,11 @@ pub fn gauss_image(p: &Patch, r: usize) -> (f64, f64) {
             }
         }
     }
-    (signed, abs)
+    GaussImage {
+        signed,
+        abs,
+        inversion: fold.map(|(c, u, v)| (p.point(u, v), c)),
+    }
 }
 
 #[cfg(test)]
@@ -269,9 +317,45 @@ mod tests {
         let patch = Patch::new([a, b, c], [Edge::bridge(b, c), Edge::bridge(c, a), Edge::bridge(a, b)]);
         let gb = gauss_bonnet(&patch);
         assert!((gb - FRAC_PI_2).abs() < 1e-6, "{gb}");
-        let (signed, abs) = gauss_image(&patch, 24);
+        let GaussImage { signed, abs, inversion } = gauss_image(&patch, 24);
+        assert_eq!(inversion, None);
         assert!((signed - FRAC_PI_2).abs() < 5e-3, "{signed}");
         assert!((abs - FRAC_PI_2).abs() < 5e-3, "{abs}");
+    }
+
+    /// A sliver of a fan taken from the MakeHuman torso (strip 15, under the bust): its top
+    /// edge is 0.2 mm long, its bridges 33 mm, and its tangent planes turn by 30° from the
+    /// apex to the top (and by 11° across the top). The side-vertex blend turns inside out.
+    /// The same corners with a top ten times wider do not, nor does the sliver with one plane.
+    #[test]
+    fn a_sliver_whose_planes_turn_turns_inside_out() {
+        let c = |p: [f64; 3], n: [f64; 3]| Corner {
+            p: Point3::new(p[0], p[1], p[2]),
+            n: Vec3::from_array(n).normalize(),
+        };
+        let apex = c([116.06, 350.0, 100.12], [0.913380, -0.120746, 0.388789]);
+        let a = c([113.702551, 375.0, 122.306916], [0.992198, 0.047319, -0.115342]);
+        let b = c([113.705473, 375.0, 122.507533], [0.996594, -0.025360, 0.078471]);
+        let fan = |apex: Corner, a: Corner, b: Corner| {
+            gauss_image(
+                &Patch::new(
+                    [apex, a, b],
+                    [Edge::bridge(a, b), Edge::bridge(b, apex), Edge::bridge(apex, a)],
+                ),
+                8,
+            )
+            .inversion
+        };
+        let (at, cos) = fan(apex, a, b).expect("the sliver turns inside out");
+        assert!(cos < -0.9, "{cos}");
+        assert!(at.coord(1) > 350.0 && at.coord(1) < 375.0, "{at:?}");
+        let wider = Corner {
+            p: Point3::new(113.7, 375.0, 120.3),
+            ..a
+        };
+        assert_eq!(fan(apex, wider, b), None);
+        let one_plane = |q: Corner| Corner { n: a.n, ..q };
+        assert_eq!(fan(one_plane(apex), a, one_plane(b)), None);
     }
 
     #[test]

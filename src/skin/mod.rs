@@ -124,12 +124,29 @@ pub struct Skin {
     pub total_signed_curvature: f64,
     /// Per strip and patch (in path order): (∫∫K dA, ∫∫|K| dA) from the Gauss image.
     pub patch_curvature: Vec<Vec<(f64, f64)>>,
+    /// The patches of the chosen assembly that turn inside out, by strip and path order.
+    pub inversions: Vec<Inversion>,
     /// Largest angle between the two patches' normals across any shared edge, radians.
     pub g1_max_normal_jump: f64,
     /// Largest distance of the surface's contour edges from the input points and curves, mm.
     pub interpolation_max_error: f64,
     /// The model size (bounding-box diagonal, mm) used for relative tolerances.
     pub size: f64,
+}
+
+/// A patch of the chosen assembly that turns inside out ([`curvature::GaussImage::inversion`]):
+/// the surface doubles back on itself there, so a flattening of the strip's mesh does not
+/// describe the surface near it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inversion {
+    /// Its strip.
+    pub strip: usize,
+    /// Its triangle, in the strip's path order.
+    pub triangle: usize,
+    /// Where it is turned the furthest.
+    pub at: crate::geom::Point3,
+    /// The cosine there between the surface normal and the corners' mean normal (below 0).
+    pub cos: f64,
 }
 
 /// Errors of the skinning stage.
@@ -178,7 +195,7 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
             (r.best, r.sweeps, r.accepted, e)
         }
     };
-    let patch_curvature: Vec<Vec<(f64, f64)>> = (0..strips)
+    let images: Vec<Vec<curvature::GaussImage>> = (0..strips)
         .into_par_iter()
         .map(|k| {
             chosen.paths[k]
@@ -186,6 +203,24 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
                 .into_iter()
                 .map(|t| curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps))
                 .collect()
+        })
+        .collect();
+    let patch_curvature: Vec<Vec<(f64, f64)>> = images
+        .iter()
+        .map(|s| s.iter().map(|g| (g.signed, g.abs)).collect())
+        .collect();
+    let inversions: Vec<Inversion> = images
+        .iter()
+        .enumerate()
+        .flat_map(|(strip, s)| {
+            s.iter().enumerate().filter_map(move |(triangle, g)| {
+                g.inversion.map(|(at, cos)| Inversion {
+                    strip,
+                    triangle,
+                    at,
+                    cos,
+                })
+            })
         })
         .collect();
     let signed: f64 = patch_curvature.iter().flatten().map(|x| x.0).sum();
@@ -203,6 +238,7 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
         total_abs_curvature: abs,
         total_signed_curvature: signed,
         patch_curvature,
+        inversions,
         g1_max_normal_jump: g1,
         interpolation_max_error: interp,
         size,

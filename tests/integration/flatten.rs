@@ -408,7 +408,10 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
         ("naca0012_wing.json", 2e-2),
     ] {
         let out = crate::common::process_example(file);
+        // a clean skin: no patch turns inside out
+        assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
         for p in &out.report.pieces {
+            assert_eq!(p.inverted_patches, Some(0), "{file} {}", p.id);
             let c = p
                 .check
                 .as_ref()
@@ -429,6 +432,7 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
     // the skiff's stem curls across the solver's triangles: its check does not confirm the
     // piece's figures, and the report says so for that piece alone
     let skiff = crate::common::process_example("skiff_offsets.csv");
+    assert_eq!(skiff.report.skin.inverted_patches, 0);
     for p in &skiff.report.pieces {
         let c = p.check.as_ref().expect("a check");
         let warned = skiff

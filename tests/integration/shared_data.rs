@@ -138,7 +138,8 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             );
             // the independent check confirms the hulls' figures but at the Series 60's stern and
             // stem; on the torso it does not (its G1 surface bends at the raw mesh cut's kinks
-            // faster than the piece's mesh follows): the report then says so, piece by piece
+            // faster than the piece's mesh follows, and turns inside out in sliver fans): the
+            // report then says so, piece by piece
             let c = p.check.as_ref().unwrap_or_else(|| panic!("{file} {}: a check", p.id));
             let warned = out
                 .report
@@ -146,8 +147,23 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 .iter()
                 .any(|w| w.starts_with(&format!("{}: the independent check", p.id)));
             assert_eq!(warned, !c.agrees, "{file} {}", p.id);
+            // patches that turn inside out are counted per piece and named in a warning
+            let inverted = p.inverted_patches.expect("a strip piece counts its inverted patches");
+            let named = out
+                .report
+                .warnings
+                .iter()
+                .any(|w| w.starts_with(&format!("{}: {inverted} of the strip's patches turn inside out", p.id)));
+            assert_eq!(named, inverted > 0, "{file} {}", p.id);
+            if file == "wigley_hull_stations.csv" {
+                assert_eq!(inverted, 0, "{file} {}", p.id);
+            }
             // the Series 60's end pieces (stern and stem) are where its surface curls
             let at_an_end = file == "series60_cb060_stations.csv" && (p.id == "piece-0" || p.id == "piece-19");
+            // and there the surface turns inside out: the cause the report names
+            if at_an_end {
+                assert!(inverted > 0, "{file} {}", p.id);
+            }
             if file != "makehuman_torso_sections.csv" && !at_an_end {
                 assert!(
                     c.agrees,
