@@ -14,7 +14,7 @@ use crate::geom::{Point3, Vec3};
 use super::assembly::{Lattice, StripPath};
 
 /// Closest point of `dense` (a polyline with parameters) to `p`.
-fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
+pub(crate) fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
     let mut best = (f64::INFINITY, dense[0].1);
     for w in dense.windows(2) {
         let (a, b) = (w[0].1, w[1].1);

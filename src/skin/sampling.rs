@@ -34,6 +34,13 @@ pub struct SamplingOptions {
     /// thousands of times shorter than their bridges. Only the ends of an open curve may be
     /// closer.
     pub min_spacing: Tolerance,
+    /// Smallest spacing on a curve whose neighbours do not turn alike, as this fraction of the
+    /// distance to its nearest neighbour times the tangent's turn (radians) between the two
+    /// samples. There the assembly fans several samples to one of the neighbour's, and a fan's
+    /// triangle whose contour edge is much shorter than its bridges, with the tangent planes
+    /// turning across it, turns inside out (`curvature::GaussImage::inversion`): its two long
+    /// bridges, a hair apart at one end, bow apart by more than the hair.
+    pub fan_spacing: f64,
     /// Fewest intervals on a curve.
     pub min_intervals: usize,
     /// Largest ratio of sample counts of neighbouring curves.
@@ -44,7 +51,8 @@ pub struct SamplingOptions {
 
 impl SamplingOptions {
     /// 10°, 0.1 % of the model size, 5 % of the model size, 0.025 % of the model size (a
-    /// quarter of the chordal tolerance), 4 intervals, ratio 3.
+    /// quarter of the chordal tolerance), fans ¼ of the strip width per radian of turning, 4
+    /// intervals, ratio 3.
     pub const DEFAULT: SamplingOptions = SamplingOptions {
         max_turn: 10.0 * std::f64::consts::PI / 180.0,
         chord_tolerance: Tolerance { abs_mm: 0.0, rel: 1e-3 },
@@ -53,6 +61,7 @@ impl SamplingOptions {
             abs_mm: 0.0,
             rel: 2.5e-4,
         },
+        fan_spacing: 0.25,
         min_intervals: 4,
         max_ratio: 3.0,
         steps_per_segment: 16,
@@ -67,6 +76,7 @@ impl SamplingOptions {
         self.max_spacing.rel *= f;
         self.min_spacing.abs_mm *= f;
         self.min_spacing.rel *= f;
+        self.fan_spacing *= f;
         self
     }
 }
@@ -151,11 +161,12 @@ fn dense(c: &SmoothCurve, steps: usize) -> Vec<Dense> {
 
 /// Sample one curve. `size` is the model size for the relative tolerances.
 pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<Sample> {
-    sample_walk(c, opts, size).0
+    sample_walk(c, opts, size, 0.0).0
 }
 
-/// [`sample_curve`], with the dense walk it sampled as a [`Profile`].
-fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sample>, Profile) {
+/// [`sample_curve`], with the dense walk it sampled as a [`Profile`]. `width` is the distance
+/// to the nearest neighbouring curve for the fan spacing (0: no fan limit).
+fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64, width: f64) -> (Vec<Sample>, Profile) {
     let mut d = dense(c, opts.steps_per_segment.max(2));
     if c.is_closed() {
         // canonical start: the smallest input point, lexicographically
@@ -212,7 +223,10 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sampl
             let turn = cum_turn[j] - cum_turn[last];
             len <= max_sp && turn <= opts.max_turn && len * turn / 4.0 <= chord_tol
         };
-        let far = |j: usize| d[j].s - d[last].s >= min_sp;
+        let far = |j: usize| {
+            let fan = opts.fan_spacing * width * (cum_turn[j] - cum_turn[last]);
+            d[j].s - d[last].s >= min_sp.max(fan.min(0.5 * max_sp))
+        };
         if !ok(k) && k - 1 > last && far(k - 1) {
             last = k - 1;
             chosen.push(last);
@@ -278,6 +292,41 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> (Vec<Sampl
 
 fn is_node_corner(c: &SmoothCurve, u: f64) -> bool {
     u.fract() == 0.0 && c.is_corner(u as usize % c.points().len())
+}
+
+/// Per curve, the distance to its nearest neighbouring curve: the median over (at most 64 of)
+/// its input points of the distance to each neighbour's polyline, the smaller of the two.
+fn strip_widths(curves: &[SmoothCurve]) -> Vec<f64> {
+    let polylines: Vec<Vec<(f64, Point3)>> = curves
+        .iter()
+        .map(|c| {
+            let mut v: Vec<(f64, Point3)> = c.points().iter().map(|&p| (0.0, p)).collect();
+            if c.is_closed() {
+                v.push(v[0]);
+            }
+            v
+        })
+        .collect();
+    (0..curves.len())
+        .map(|k| {
+            let pts = curves[k].points();
+            let stride = pts.len().div_ceil(64).max(1);
+            [k.wrapping_sub(1), k + 1]
+                .into_iter()
+                .filter(|&o| o < curves.len())
+                .map(|o| {
+                    let mut d: Vec<f64> = pts
+                        .iter()
+                        .step_by(stride)
+                        .map(|&p| super::frames::closest(&polylines[o], p).distance(p))
+                        .collect();
+                    d.sort_by(f64::total_cmp);
+                    d[d.len() / 2]
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .map(|w| if w.is_finite() { w } else { 0.0 })
+        .collect()
 }
 
 /// Insert samples in the longest intervals of `s` (by chord) until it has `target` samples.
@@ -477,7 +526,28 @@ const SHARE_GROWTH: f64 = 2.0;
 pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> Vec<Vec<Sample>> {
     use rayon::prelude::*;
     let (mut all, profiles): (Vec<Vec<Sample>>, Vec<Profile>) =
-        curves.par_iter().map(|c| sample_walk(c, opts, size)).unzip();
+        curves.par_iter().map(|c| sample_walk(c, opts, size, 0.0)).unzip();
+    // curves whose neighbour turns alike pair sample to sample (no fans): they keep the plain
+    // walk; every other curve is walked again with the twist limit of its strips' width
+    let smooth = |c: &SmoothCurve| (1..c.points().len() - 1).all(|k| !c.is_corner(k));
+    let alike = |k: usize| {
+        !curves[k].is_closed()
+            && smooth(&curves[k])
+            && [k.wrapping_sub(1), k + 1].iter().any(|&o| {
+                o < curves.len()
+                    && smooth(&curves[o])
+                    && profiles[k].turns_like(&profiles[o], SHARE_TURN_TOL, SHARE_PROBES)
+            })
+    };
+    let widths = strip_widths(curves);
+    let again: Vec<(usize, Vec<Sample>)> = (0..curves.len())
+        .into_par_iter()
+        .filter(|&k| !alike(k))
+        .map(|k| (k, sample_walk(&curves[k], opts, size, widths[k]).0))
+        .collect();
+    for (k, s) in again {
+        all[k] = s;
+    }
     share_fractions(curves, &profiles, &mut all);
     for _ in 0..curves.len() * 4 {
         let mut changed = false;
@@ -504,9 +574,67 @@ pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> 
 mod tests {
     use super::*;
     use crate::contour::synth;
+    use std::f64::consts::FRAC_PI_4;
 
     fn smooth(set: &crate::contour::ContourSet) -> Vec<SmoothCurve> {
         set.curves.iter().map(|c| SmoothCurve::new(c, 0.5)).collect()
+    }
+
+    /// A curve that turns sharply where its neighbour does not (a rounded square of corner
+    /// radius 0.5 mm, 25 mm above a circle: a raw cut's hook) gets at most one sample in each
+    /// rounded corner, where without the fan limit it gets a cluster whose fans turn inside out;
+    /// the circle, which turns gently, keeps its samples.
+    #[test]
+    fn a_sharp_turn_that_the_neighbour_lacks_is_not_fanned_into_slivers() {
+        use std::f64::consts::{FRAC_PI_2, TAU};
+        let circle: Vec<Point3> = (0..72)
+            .map(|k| {
+                let a = TAU * k as f64 / 72.0;
+                Point3::new(60.0 * a.cos(), 60.0 * a.sin(), 0.0)
+            })
+            .collect();
+        // a square of side 100 with corners rounded to 0.5 mm: straight sides every 5 mm, five
+        // points on each quarter circle
+        let (h, r) = (50.0, 0.5);
+        let mut square = Vec::new();
+        for side in 0..4 {
+            let rot = |x: f64, y: f64| {
+                let a = FRAC_PI_2 * side as f64;
+                Point3::new(x * a.cos() - y * a.sin(), x * a.sin() + y * a.cos(), 25.0)
+            };
+            for k in 0..20 {
+                square.push(rot(h, -h + r + (2.0 * (h - r)) * k as f64 / 20.0));
+            }
+            for k in 0..5 {
+                let a = FRAC_PI_2 * k as f64 / 5.0;
+                square.push(rot(h - r + r * a.cos(), h - r + r * a.sin()));
+            }
+        }
+        let curves = [
+            SmoothCurve::new(&synth::curve("circle".into(), true, circle), FRAC_PI_4),
+            SmoothCurve::new(&synth::curve("square".into(), true, square), FRAC_PI_4),
+        ];
+        let size = 150.0;
+        let in_corners = |s: &[Sample]| {
+            s.iter()
+                .filter(|x| x.p.to_vec().truncate().abs().min_element() > h - r - 1e-9)
+                .count()
+        };
+        let plain = SamplingOptions {
+            fan_spacing: 0.0,
+            ..SamplingOptions::default()
+        };
+        let without = sample_all(&curves, &plain, size);
+        let with = sample_all(&curves, &SamplingOptions::default(), size);
+        eprintln!(
+            "corner samples: {} without the fan limit, {} with; circle {}",
+            in_corners(&without[1]),
+            in_corners(&with[1]),
+            with[0].len()
+        );
+        assert!(in_corners(&without[1]) >= 4 * 5, "{}", in_corners(&without[1]));
+        assert!(in_corners(&with[1]) <= 4, "{}", in_corners(&with[1]));
+        assert_eq!(with[0].len(), without[0].len());
     }
 
     /// A turn concentrated in a few micrometres (a mesh cut's near-duplicate points with a
@@ -563,7 +691,7 @@ mod tests {
         let all = sample_all(&curves, &opts, size);
         assert_eq!(all[0].len(), all[1].len());
         assert!(all[0].len() >= own[0].max(own[1]));
-        let profiles: Vec<Profile> = curves.iter().map(|c| sample_walk(c, &opts, size).1).collect();
+        let profiles: Vec<Profile> = curves.iter().map(|c| sample_walk(c, &opts, size, 0.0).1).collect();
         for (a, b) in all[0].iter().zip(&all[1]) {
             let (fa, fb) = (profiles[0].fraction_at(a.u), profiles[1].fraction_at(b.u));
             assert!((fa - fb).abs() < 1e-9, "{fa} vs {fb}");
@@ -582,7 +710,7 @@ mod tests {
         let curves = smooth(&set);
         let opts = SamplingOptions::default();
         let (own, profiles): (Vec<Vec<Sample>>, Vec<Profile>) =
-            curves.iter().map(|c| sample_walk(c, &opts, 6000.0)).unzip();
+            curves.iter().map(|c| sample_walk(c, &opts, 6000.0, 0.0)).unzip();
         let mut shared = own.clone();
         share_fractions(&curves, &profiles, &mut shared);
         assert_eq!(own, shared);
