@@ -286,7 +286,7 @@ fn check_warnings<'a>(
         let worst = turned.iter().min_by(|a, b| a.cos.total_cmp(&b.cos));
         let inverted = worst.map(|w| {
             format!(
-                "piece-{k}: {} of the strip's patches turn inside out (the surface doubles back on itself), the most near {}: a sliver fan where a contour turns sharply within a fraction of the distance to its neighbour; the flat piece does not describe the surface there",
+                "piece-{k}: {} of the strip's patches turn inside out (the surface doubles back on itself), the most near {} (typically a sliver of a fan, a contour edge far shorter than its bridges with the tangent planes turning along it); the flat piece does not describe the surface there",
                 turned.len(),
                 at(w.at)
             )
