@@ -415,6 +415,11 @@ fn locate(xs: &[f64], x: f64) -> (usize, f64) {
     )
 }
 
+/// Has the curve no interior corner?
+fn is_smooth(c: &SmoothCurve) -> bool {
+    (1..c.points().len() - 1).all(|k| !c.is_corner(k))
+}
+
 /// Chains of neighbouring open curves that turn alike ([`Profile::turns_like`]) share their
 /// samples' arc-length fractions ([`share_chain`]), so that the rulings of a developable
 /// between them find both ends on samples and the pairing is not bent by unequal counts.
@@ -423,7 +428,7 @@ fn share_fractions(curves: &[SmoothCurve], profiles: &[Profile], all: &mut [Vec<
     if curves.len() < 2 || curves[0].is_closed() {
         return; // a set's curves are all open or all closed
     }
-    let smooth = |c: &SmoothCurve| (1..c.points().len() - 1).all(|k| !c.is_corner(k));
+    let smooth = is_smooth;
     let mut k = 0;
     while k < curves.len() {
         // the chain k..end of consecutive curves that all turn like its first (so that a long
@@ -528,8 +533,8 @@ pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> 
     let (mut all, profiles): (Vec<Vec<Sample>>, Vec<Profile>) =
         curves.par_iter().map(|c| sample_walk(c, opts, size, 0.0)).unzip();
     // curves whose neighbour turns alike pair sample to sample (no fans): they keep the plain
-    // walk; every other curve is walked again with the twist limit of its strips' width
-    let smooth = |c: &SmoothCurve| (1..c.points().len() - 1).all(|k| !c.is_corner(k));
+    // walk; every other curve is walked again with the fan spacing of its strips' width
+    let smooth = is_smooth;
     let alike = |k: usize| {
         !curves[k].is_closed()
             && smooth(&curves[k])
