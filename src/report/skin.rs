@@ -133,7 +133,7 @@ pub struct SkinReport {
     pub fold_patches: usize,
     /// Patches of the chosen assembly that turn inside out: somewhere inside, the normal
     /// `S_u × S_v` points against the corners' tangent planes, so the surface doubles back on
-    /// itself (a sliver fan at a contour's sharp turn; 0 for a clean skin).
+    /// itself (typically a sliver of a fan; 0 for a clean skin).
     pub inverted_patches: usize,
     /// The output mesh.
     pub mesh: MeshReport,

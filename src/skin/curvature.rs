@@ -232,22 +232,17 @@ pub struct GaussImage {
 /// An inversion: the parametric normal `S_u × S_v` at a grid point (boundary points included,
 /// corners excluded) has a negative dot product with the mean of the three corner normals.
 /// The tangent plane is still continuous there, but the map turns over — the surface doubles
-/// back on itself, which a sheet cannot do. It happens in sliver fans where a contour turns
-/// sharply over a fraction of the distance to its neighbour (a raw mesh cut's kink): two
-/// bridges a hair apart at one end carry tangent planes tens of degrees apart, and the
-/// side-vertex blend between them turns inside out.
+/// back on itself, which a sheet cannot do. It happens in slivers of fans: a contour edge far
+/// shorter than the two bridges, with the tangent planes turning along them (measured on the
+/// torso: 0.2–1.3 mm against 33–99 mm, 13–48° from the apex to the short edge) — the
+/// side-vertex blend between two bridges a hair apart then turns inside out.
 pub fn gauss_image(p: &Patch, r: usize) -> GaussImage {
     let r = r.max(1);
     let idx = |i: usize, j: usize| -> usize { i * (r + 1) + j };
     let mut normals = vec![Vec3::ZERO; (r + 1) * (r + 1)];
     let mean = (p.corners[0].n + p.corners[1].n + p.corners[2].n).normalize_or_zero();
-    let mut fold: Option<(f64, f64, f64)> = None;
-    let mut test = |n: Vec3, u: f64, v: f64| {
-        let c = n.dot(mean);
-        if c < 0.0 && fold.is_none_or(|f| c < f.0) {
-            fold = Some((c, u, v));
-        }
-    };
+    // the most turned grid point: (cosine with the corners' mean normal, u, v)
+    let mut turned: Option<(f64, f64, f64)> = None;
     for i in 0..=r {
         for j in 0..=r - i {
             let (u, v) = (i as f64 / r as f64, j as f64 / r as f64);
@@ -262,17 +257,12 @@ pub fn gauss_image(p: &Patch, r: usize) -> GaussImage {
             } else {
                 None
             };
-            normals[idx(i, j)] = match edge {
-                Some(n) => {
-                    test(p.normal(u, v), u, v);
-                    n
-                }
-                None => {
-                    let n = p.normal(u, v);
-                    test(n, u, v);
-                    n
-                }
-            };
+            let own = p.normal(u, v);
+            let c = own.dot(mean);
+            if c < 0.0 && turned.is_none_or(|t| c < t.0) {
+                turned = Some((c, u, v));
+            }
+            normals[idx(i, j)] = edge.unwrap_or(own);
         }
     }
     let (mut signed, mut abs) = (0.0, 0.0);
@@ -293,7 +283,7 @@ pub fn gauss_image(p: &Patch, r: usize) -> GaussImage {
     GaussImage {
         signed,
         abs,
-        inversion: fold.map(|(c, u, v)| (p.point(u, v), c)),
+        inversion: turned.map(|(c, u, v)| (p.point(u, v), c)),
     }
 }
 
