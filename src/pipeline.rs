@@ -2,7 +2,7 @@
 //! It does no I/O: the caller supplies the bytes, the resolver for named files and a clock,
 //! and writes the returned files.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use crate::contour::{self, ContourError, Includes, ReadOptions, Source};
 use crate::export;
@@ -160,14 +160,18 @@ pub fn process(
     );
     let mesh = tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
     lap(clock, "tessellate", &mut timings);
-    let pieces = flatten::strip::flatten_strips(&mesh, &cfg.flatten).map_err(|(strip, e)| JobError::Flatten {
+    let mut pieces = flatten::strip::flatten_strips(&mesh, &cfg.flatten).map_err(|(strip, e)| JobError::Flatten {
         file: source.display.clone(),
         strip,
         source: e,
     })?;
     lap(clock, "flatten", &mut timings);
     let job = safe_name(&parsed.set.name);
-    let figures = piece_figures(&pieces, &skinned, &mesh);
+    let all: Vec<usize> = (0..pieces.len()).collect();
+    let mut figures = piece_figures(&pieces, &skinned, &mesh, &all);
+    lap(clock, "check", &mut timings);
+    let mesh = refine_disagreeing(&skinned, mesh, steps, cfg, &mut pieces, &mut figures);
+    lap(clock, "refine", &mut timings);
     for (p, f) in pieces.iter().zip(&figures) {
         if let Some(c) = f.check.as_ref().filter(|c| !c.agrees(p.flat.distortion.max_abs)) {
             tracing::warn!(
@@ -178,7 +182,6 @@ pub fn process(
             );
         }
     }
-    lap(clock, "check", &mut timings);
     let export_err = |output: &str, message: String| JobError::Export {
         file: source.display.clone(),
         output: output.into(),
@@ -321,16 +324,134 @@ pub struct PieceFigures {
     pub check: Option<flatten::cdt::CdtCheck>,
 }
 
-/// Measure every piece: seams, floors, and the independent CDT check (in parallel).
+/// Refine the mesh of the strips whose independent check does not confirm the solver
+/// (`flatten::cdt::AGREEMENT`) and whose patches do not turn inside out, where the surface
+/// bends faster than the grid follows (`skin::refine`; other strips keep the grid), and flatten
+/// and measure those strips again. A strip whose refined mesh cannot be flattened into a piece
+/// that can be cut, or whose check does not come closer to the solver, keeps the grid (the
+/// refinement is redone without it, since neighbouring refined strips share the halved
+/// contour edges). Returns the mesh the pieces now come from.
+fn refine_disagreeing(
+    skinned: &skin::Skin,
+    grid: tessellate::Mesh,
+    steps: usize,
+    cfg: &PipelineConfig,
+    pieces: &mut [flatten::strip::StripPiece],
+    figures: &mut [PieceFigures],
+) -> tessellate::Mesh {
+    use rayon::prelude::*;
+    // a strip with patches that turn inside out disagrees through its fold (reported as such),
+    // which no finer mesh of the same surface removes
+    let folded: BTreeSet<usize> = skinned.inversions.iter().map(|i| i.strip).collect();
+    let mut strips: BTreeSet<usize> = pieces
+        .iter()
+        .zip(figures.iter())
+        .filter(|(p, f)| f.check.as_ref().is_some_and(|c| !c.agrees(p.flat.distortion.max_abs)))
+        .map(|(p, _)| p.strip)
+        .filter(|k| !folded.contains(k))
+        .collect();
+    let tol = cfg.skin.mesh_tolerance.at_size(skinned.size);
+    let opts = skin::refine::Refinement {
+        tolerance: tol,
+        min_edge: 0.1 * tol,
+        max_growth: cfg.skin.mesh_max_growth,
+    };
+    while !strips.is_empty() {
+        let mut frozen = skin::refine::Frozen::new();
+        for (k, path) in skinned.chosen.paths.iter().enumerate() {
+            if !strips.contains(&k) {
+                frozen.extend((0..path.triangles().len() as u32).map(|t| (k as u32, t)));
+            }
+        }
+        let mesh = tessellate::tessellate_refined(&skinned.lattice, &skinned.chosen, steps, &frozen, &opts);
+        let list: Vec<usize> = strips.iter().copied().collect();
+        let flat: Vec<_> = list
+            .par_iter()
+            .map(|&k| flatten::strip::flatten_strip(&mesh, k, &cfg.flatten))
+            .collect();
+        let failed: Vec<usize> = list
+            .iter()
+            .zip(&flat)
+            .filter(|(_, r)| r.is_err())
+            .map(|(&k, _)| k)
+            .collect();
+        if !failed.is_empty() {
+            for k in failed {
+                tracing::info!(piece = k, "the refined strip could not be flattened; it keeps the grid");
+                strips.remove(&k);
+            }
+            continue;
+        }
+        // every other strip's faces and vertices are the grid's, so its piece stands
+        let mut trial = pieces.to_vec();
+        for (k, piece) in list.iter().zip(flat) {
+            trial[*k] = piece.expect("none failed");
+        }
+        let again = piece_figures(&trial, skinned, &mesh, &list);
+        // kept only where the check and the solver come closer, and the solver does not now
+        // see more strain than the surface has (a mesh defect of its own)
+        let worse: Vec<usize> =
+            list.iter()
+                .zip(&again)
+                .filter(|&(&k, f)| {
+                    let over = f.check.as_ref().is_none_or(|c| {
+                        trial[k].flat.distortion.max_abs > c.distortion.max_abs + flatten::cdt::AGREEMENT
+                    });
+                    over || difference(&trial[k], f) >= difference(&pieces[k], &figures[k])
+                })
+                .map(|(&k, _)| k)
+                .collect();
+        if !worse.is_empty() {
+            for k in worse {
+                tracing::info!(
+                    piece = k,
+                    "refining did not bring the check closer; the strip keeps the grid"
+                );
+                strips.remove(&k);
+            }
+            continue;
+        }
+        pieces.clone_from_slice(&trial);
+        for (&k, f) in list.iter().zip(again) {
+            figures[k] = f;
+        }
+        // the neighbours' seams changed with them
+        for k in list
+            .iter()
+            .flat_map(|&k| [k.wrapping_sub(1), k + 1])
+            .filter(|k| *k < pieces.len())
+        {
+            figures[k].seam_mismatch = flatten::strip::seam_mismatch(pieces, k);
+        }
+        tracing::info!(
+            strips = list.len(),
+            vertices = mesh.refined_vertices,
+            "refined where the check disagreed"
+        );
+        return mesh;
+    }
+    grid
+}
+
+/// |check max strain − solver max strain| of a piece (infinite without a check).
+fn difference(p: &flatten::strip::StripPiece, f: &PieceFigures) -> f64 {
+    f.check
+        .as_ref()
+        .map_or(f64::INFINITY, |c| c.difference(p.flat.distortion.max_abs))
+}
+
+/// Measure pieces `which` (indices into `pieces`): seams, floors, and the independent CDT
+/// check (in parallel).
 pub fn piece_figures(
     pieces: &[flatten::strip::StripPiece],
     skinned: &skin::Skin,
     mesh: &tessellate::Mesh,
+    which: &[usize],
 ) -> Vec<PieceFigures> {
     use rayon::prelude::*;
-    (0..pieces.len())
-        .into_par_iter()
-        .map(|i| {
+    which
+        .par_iter()
+        .map(|&i| {
             let p = &pieces[i];
             let k = p.strip;
             let geometry = skinned.strip_geometry(mesh, k);

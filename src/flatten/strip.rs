@@ -166,18 +166,21 @@ const FINALISTS: usize = 2;
 
 /// Flatten every strip of the mesh into one piece (strips in parallel).
 pub fn flatten_strips(mesh: &Mesh, opts: &FlattenOptions) -> Result<Vec<StripPiece>, (usize, FlattenError)> {
-    let strips = mesh.strips.len();
-    (0..strips)
+    (0..mesh.strips.len())
         .into_par_iter()
-        .map(|k| {
-            // the curves this piece shares with a neighbouring piece
-            let seams: Vec<u32> = [(k > 0).then_some(k as u32), (k + 1 < strips).then_some(k as u32 + 1)]
-                .into_iter()
-                .flatten()
-                .collect();
-            piece(mesh, k, &mesh.strips[k], &seams, opts).map_err(|e| (k, e))
-        })
+        .map(|k| flatten_strip(mesh, k, opts).map_err(|e| (k, e)))
         .collect()
+}
+
+/// Flatten strip `k` of `mesh` into one piece (see [`flatten_strips`]).
+pub fn flatten_strip(mesh: &Mesh, k: usize, opts: &FlattenOptions) -> Result<StripPiece, FlattenError> {
+    let strips = mesh.strips.len();
+    // the curves this piece shares with a neighbouring piece
+    let seams: Vec<u32> = [(k > 0).then_some(k as u32), (k + 1 < strips).then_some(k as u32 + 1)]
+        .into_iter()
+        .flatten()
+        .collect();
+    piece(mesh, k, &mesh.strips[k], &seams, opts)
 }
 
 fn piece(

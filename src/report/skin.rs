@@ -146,8 +146,11 @@ pub struct MeshReport {
     pub vertices: usize,
     /// Faces.
     pub faces: usize,
-    /// Subdivisions per patch edge.
+    /// Subdivisions per patch edge of the uniform grid.
     pub steps_per_patch_edge: usize,
+    /// Vertices added to the grid where the surface bends faster than it follows (faces
+    /// halved until their edges' sagitta is within the mesh tolerance).
+    pub refined_vertices: usize,
     /// Boundary edges (0 only for a closed surface).
     pub boundary_edges: usize,
     /// Edges with more than two faces (0: manifold and watertight between strips).
@@ -228,6 +231,7 @@ pub fn build(
                 vertices: mesh.positions.len(),
                 faces: mesh.face_count(),
                 steps_per_patch_edge: mesh.steps,
+                refined_vertices: mesh.refined_vertices,
                 boundary_edges: boundary,
                 non_manifold_edges: bad,
             },

@@ -13,6 +13,7 @@ pub mod frames;
 mod lift;
 pub mod optimize;
 pub mod patch;
+pub mod refine;
 pub mod sampling;
 pub mod tessellate;
 
@@ -43,6 +44,10 @@ pub struct SkinOptions {
     pub mesh_tolerance: crate::geom::Tolerance,
     /// Most subdivisions of a patch edge in the output mesh.
     pub max_mesh_steps: usize,
+    /// Most vertices the refinement adds where the surface bends faster than the uniform
+    /// grid follows ([`refine`]: faces halved until their edges' sagitta is within the mesh
+    /// tolerance), as a multiple of the grid's vertices.
+    pub mesh_max_growth: f64,
     /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
     /// its corners before it counts as a fold (radians).
     pub max_fold_angle: f64,
@@ -58,7 +63,8 @@ pub struct SkinOptions {
 
 impl SkinOptions {
     /// Defaults: corners above 45°, joint correspondence, 20 sweeps, 8 Gauss-image steps, mesh
-    /// chord tolerance 0.05 % of the model size, at most 12 steps per patch edge.
+    /// chord tolerance 0.05 % of the model size, at most 12 steps per patch edge, then faces
+    /// refined to that tolerance (adding at most as many vertices again).
     pub const DEFAULT: SkinOptions = SkinOptions {
         sampling: SamplingOptions::DEFAULT,
         corner_angle: std::f64::consts::FRAC_PI_4,
@@ -67,6 +73,7 @@ impl SkinOptions {
         gauss_image_steps: 8,
         mesh_tolerance: crate::geom::Tolerance { abs_mm: 0.0, rel: 5e-4 },
         max_mesh_steps: 12,
+        mesh_max_growth: 1.0,
         max_fold_angle: std::f64::consts::FRAC_PI_3,
         crease_angle: std::f64::consts::FRAC_PI_6,
         band: Some(6),

@@ -4,7 +4,8 @@
 //! chosen so that the sagitta of every patch edge and centre (≈ s/steps²) is within the mesh
 //! tolerance. Points on a patch edge are evaluated once from the edge's own curve and shared
 //! by the two patches on either side (keyed by the edge and the step), so the mesh is
-//! watertight; corners are the samples themselves.
+//! watertight; corners are the samples themselves. [`tessellate_refined`] then refines the
+//! grid where the surface turns faster than its faces (`super::refine`).
 
 use std::collections::HashMap;
 
@@ -13,6 +14,7 @@ use crate::geom::{Point3, Vec3, distance_to_segment};
 use super::assembly::{Lattice, Step, Tri};
 use super::optimize::Scored;
 use super::patch::Patch;
+use super::refine::{Face, Frozen, Refinement, refine};
 
 /// A triangle mesh of the skinned surface.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,8 +29,10 @@ pub struct Mesh {
     /// For each face of each strip: (triangle index in the strip's path, barycentric (u, v) of
     /// its three corners), so that any face point maps back onto its patch.
     pub face_params: Vec<Vec<(u32, [[f64; 2]; 3])>>,
-    /// Grid subdivisions per patch edge.
+    /// Grid subdivisions per patch edge of the uniform grid.
     pub steps: usize,
+    /// Vertices added by the adaptive refinement ([`tessellate_refined`]) to the grid's.
+    pub refined_vertices: usize,
     /// The contour curve each vertex lies on (corners and contour-edge points), if any.
     pub on_curve: Vec<Option<u32>>,
     /// The mesh vertex of each sample: (curve, sample index) → vertex.
@@ -70,6 +74,26 @@ pub fn choose_steps(lat: &Lattice, s: &Scored, tol: f64, max_steps: usize) -> us
 
 /// Tessellate the chosen assembly with `steps` subdivisions per patch edge.
 pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
+    grid(lat, s, steps, &mut Vec::new())
+}
+
+/// Tessellate the chosen assembly with `steps` subdivisions per patch edge, then refine it
+/// where the surface turns faster than its faces ([`super::refine`]).
+/// Patches in `frozen` keep the grid.
+pub fn tessellate_refined(lat: &Lattice, s: &Scored, steps: usize, frozen: &Frozen, opts: &Refinement) -> Mesh {
+    let mut faces = Vec::new();
+    let mesh = grid(lat, s, steps, &mut faces);
+    let patches: Vec<Vec<Patch>> = s
+        .paths
+        .iter()
+        .enumerate()
+        .map(|(k, path)| path.triangles().into_iter().map(|t| s.patch(lat, k, t)).collect())
+        .collect();
+    refine(mesh, faces, &patches, frozen, opts)
+}
+
+/// The uniform grid; `faces` receives every face with its corners' normals in its own patch.
+fn grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> Mesh {
     let r = steps.max(1);
     let mut index: HashMap<Key, u32> = HashMap::new();
     let mut mesh = Mesh {
@@ -78,6 +102,7 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         strips: Vec::new(),
         face_params: Vec::new(),
         steps: r,
+        refined_vertices: 0,
         on_curve: Vec::new(),
         corners: std::collections::BTreeMap::new(),
         bridges: Vec::new(),
@@ -90,11 +115,15 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
         for (ti, t) in path.triangles().into_iter().enumerate() {
             let patch = s.patch(lat, k, t);
             let mut grid: HashMap<(usize, usize), u32> = HashMap::new();
+            let mut side: HashMap<(usize, usize), Vec3> = HashMap::new();
             for a in 0..=r {
                 for b in 0..=r - a {
                     let key = grid_key(k, ti, t, a, b, r, m, n);
+                    // every node's normal in this patch (a crease's two sides differ); the
+                    // point itself is evaluated once
+                    let (p, nrm) = grid_point(&patch, a, b, r);
+                    side.insert((a, b), nrm);
                     let id = *index.entry(key).or_insert_with(|| {
-                        let (p, nrm) = grid_point(&patch, a, b, r);
                         mesh.positions.push(p);
                         mesh.normals.push(nrm);
                         mesh.on_curve.push(match key {
@@ -111,13 +140,24 @@ pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
                 }
             }
             let uv = |a: usize, b: usize| [a as f64 / r as f64, b as f64 / r as f64];
+            let mut push = |nodes: [(usize, usize); 3]| {
+                let v = nodes.map(|x| grid[&x]);
+                let uv = nodes.map(|(a, b)| uv(a, b));
+                faces.push(v);
+                params.push((ti as u32, uv));
+                out.push(Face {
+                    strip: k as u32,
+                    tri: ti as u32,
+                    v,
+                    uv,
+                    n: nodes.map(|x| side[&x]),
+                });
+            };
             for a in 0..r {
                 for b in 0..r - a {
-                    faces.push([grid[&(a, b)], grid[&(a + 1, b)], grid[&(a, b + 1)]]);
-                    params.push((ti as u32, [uv(a, b), uv(a + 1, b), uv(a, b + 1)]));
+                    push([(a, b), (a + 1, b), (a, b + 1)]);
                     if a + b + 1 < r {
-                        faces.push([grid[&(a + 1, b)], grid[&(a + 1, b + 1)], grid[&(a, b + 1)]]);
-                        params.push((ti as u32, [uv(a + 1, b), uv(a + 1, b + 1), uv(a, b + 1)]));
+                        push([(a + 1, b), (a + 1, b + 1), (a, b + 1)]);
                     }
                 }
             }

@@ -429,19 +429,37 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
             assert!(c.agrees && c.tolerance >= tol, "{file} {}", p.id);
         }
     }
-    // the skiff's stem curls across the solver's triangles: its check does not confirm the
-    // piece's figures, and the report says so for that piece alone
+    // the skiff's stem curls across the grid's triangles: on the grid the check measured
+    // 4.6e-2 against the solver's 6.6e-3, so the pipeline refined that strip's mesh where the
+    // surface bows from its chords (9 vertices); the solver now sees the stem's strain
+    // (2.8e-2) and the check confirms it (measured difference 4.8e-4), with no warning left
     let skiff = crate::common::process_example("skiff_offsets.csv");
     assert_eq!(skiff.report.skin.inverted_patches, 0);
+    assert!(skiff.report.skin.mesh.refined_vertices > 0);
+    assert!(
+        skiff.report.warnings.iter().all(|w| !w.contains("independent check")),
+        "{:?}",
+        skiff.report.warnings
+    );
     for p in &skiff.report.pieces {
         let c = p.check.as_ref().expect("a check");
-        let warned = skiff
-            .report
-            .warnings
-            .iter()
-            .any(|w| w.starts_with(&format!("{}: the independent check", p.id)));
-        assert_eq!((warned, c.agrees), (p.id == "piece-1", p.id != "piece-1"), "{}", p.id);
+        eprintln!(
+            "skiff {}: solver {:.3e}, check {:.3e}",
+            p.id, p.strain.max_abs, c.max_abs
+        );
+        assert!(
+            c.agrees && c.max_abs_difference <= 2e-3,
+            "{} {}",
+            p.id,
+            c.max_abs_difference
+        );
     }
+    let stem = &skiff.report.pieces[1];
+    assert!(
+        stem.strain.max_abs > 0.02,
+        "the stem's strain is seen: {}",
+        stem.strain.max_abs
+    );
 }
 
 /// The check's lift is one map: a point on an edge between two patches lifts to the same

@@ -378,3 +378,104 @@ fn closed_dp_by_divide_and_conquer_equals_trying_every_start() {
         }
     }
 }
+
+/// The adaptive refinement (`skin::refine`) on a flat elliptic cylinder (tips of 4 mm radius)
+/// tessellated on the coarsest grid: it halves faces where the surface bends until every
+/// edge's sagitta is within the tolerance, keeps the mesh conforming (every vertex shared by
+/// all faces around it, the same Euler characteristic), puts every new vertex on the G1
+/// surface at its parameters in each face that uses it, keeps the bridge chains running
+/// corner to corner and leaves frozen patches alone.
+#[test]
+fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
+    use flatloft::skin::refine::{Frozen, Refinement};
+    use flatloft::skin::tessellate;
+    let set = synth::elliptic_cone(400.0, 40.0, 300.0, 1.0, 2, &[64], 0.0);
+    let s = skin::skin(&set, &SkinOptions::default()).unwrap();
+    let tol = SkinOptions::default().mesh_tolerance.at_size(s.size);
+    let opts = Refinement {
+        tolerance: tol,
+        min_edge: 0.1 * tol,
+        max_growth: 4.0,
+    };
+    let grid = tessellate::tessellate(&s.lattice, &s.chosen, 1);
+    let mesh = tessellate::tessellate_refined(&s.lattice, &s.chosen, 1, &Frozen::new(), &opts);
+    let euler = |m: &tessellate::Mesh| {
+        let mut edges = std::collections::BTreeSet::new();
+        for f in m.strips.iter().flatten() {
+            for e in 0..3 {
+                let (a, b) = (f[e], f[(e + 1) % 3]);
+                edges.insert((a.min(b), a.max(b)));
+            }
+        }
+        m.positions.len() as i64 - edges.len() as i64 + m.face_count() as i64
+    };
+    eprintln!(
+        "elliptic cylinder: grid {} vertices, refined {} (+{})",
+        grid.positions.len(),
+        mesh.positions.len(),
+        mesh.refined_vertices
+    );
+    assert!(mesh.refined_vertices > grid.positions.len() / 2, "the tips are refined");
+    assert_eq!(mesh.positions.len(), grid.positions.len() + mesh.refined_vertices);
+    assert_eq!(mesh.edge_report().0, 0, "manifold");
+    assert_eq!(euler(&mesh), euler(&grid), "same topology");
+    // every face corner is the surface point at its parameters in the face's own patch, and a
+    // face's chords bow from the surface by at most about the tolerance
+    let mut worst_gap: f64 = 0.0;
+    let mut worst_sag: f64 = 0.0;
+    for k in 0..mesh.strips.len() {
+        let tris = s.chosen.paths[k].triangles();
+        for (f, (ti, uv)) in mesh.strips[k].iter().zip(&mesh.face_params[k]) {
+            let patch = s.chosen.patch(&s.lattice, k, tris[*ti as usize]);
+            for c in 0..3 {
+                let p = mesh.positions[f[c] as usize];
+                worst_gap = worst_gap.max(p.distance(patch.point(uv[c][0], uv[c][1])));
+                let d = (c + 1) % 3;
+                let mid = patch.point(0.5 * (uv[c][0] + uv[d][0]), 0.5 * (uv[c][1] + uv[d][1]));
+                let sag = flatloft::geom::distance_to_segment(mid, p, mesh.positions[f[d] as usize]);
+                worst_sag = worst_sag.max(sag);
+            }
+        }
+    }
+    eprintln!(
+        "  largest vertex-to-surface gap {worst_gap:.2e} mm, largest chord sagitta {worst_sag:.3} mm (tolerance {tol:.3} mm)"
+    );
+    assert!(worst_gap < 1e-6, "{worst_gap}");
+    assert!(worst_sag <= tol, "{worst_sag} against {tol}");
+    // the grid alone bows far more
+    let grid_sag = {
+        let tris = s.chosen.paths[0].triangles();
+        grid.strips[0]
+            .iter()
+            .zip(&grid.face_params[0])
+            .map(|(f, (ti, uv))| {
+                let patch = s.chosen.patch(&s.lattice, 0, tris[*ti as usize]);
+                let mid = patch.point(0.5 * (uv[0][0] + uv[1][0]), 0.5 * (uv[0][1] + uv[1][1]));
+                flatloft::geom::distance_to_segment(mid, grid.positions[f[0] as usize], grid.positions[f[1] as usize])
+            })
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        grid_sag > 4.0 * tol,
+        "the test needs a grid that is too coarse: {grid_sag}"
+    );
+    // bridge chains: consecutive vertices are mesh edges, from the lower corner to the upper
+    let edges: std::collections::BTreeSet<(u32, u32)> = mesh.strips[0]
+        .iter()
+        .flat_map(|f| (0..3).map(move |e| (f[e].min(f[(e + 1) % 3]), f[e].max(f[(e + 1) % 3]))))
+        .collect();
+    for (chain, &(i, j)) in mesh.bridge_chains[0].iter().zip(&mesh.bridges[0]) {
+        assert_eq!(chain[0], mesh.corners[&(0, i)]);
+        assert_eq!(*chain.last().unwrap(), mesh.corners[&(1, j)]);
+        for w in chain.windows(2) {
+            assert!(edges.contains(&(w[0].min(w[1]), w[0].max(w[1]))), "chain edge {w:?}");
+        }
+    }
+    // frozen patches keep the grid
+    let all: Frozen = (0..s.chosen.paths[0].triangles().len() as u32)
+        .map(|t| (0, t))
+        .collect();
+    let frozen = tessellate::tessellate_refined(&s.lattice, &s.chosen, 1, &all, &opts);
+    assert_eq!(frozen.positions, grid.positions);
+    assert_eq!(frozen.strips, grid.strips);
+}

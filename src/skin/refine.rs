@@ -1,0 +1,367 @@
+//! Adaptive refinement of the tessellation where the surface bends faster than its faces.
+//!
+//! The uniform grid of [`super::tessellate`] is chosen by the patches' sagitta, a measure of
+//! their average bending. Where a patch turns much faster than that (a stem, a bilge of small
+//! radius, the apex of a fan), its faces cut across the surface: their edges are chords
+//! shorter than the surface by (Lκ)²/24 and the face planes tilt against the tangent planes,
+//! so a flattening of the mesh stretches less than the sheet will when it is bent to the
+//! design surface — the independent check (`flatten::cdt`) measures that difference.
+//!
+//! Each face with an edge whose surface bows from its chord by more than the tolerance is
+//! refined: the surface point at the edge's midpoint parameter (in the face's own patch; on a
+//! patch edge, that edge's curve) is measured against the chord, and the edge that bows the
+//! most is halved at that point, together with the face across it, so the mesh stays
+//! conforming (every new vertex is shared by both faces of the halved edge). A wrinkle lower
+//! than the tolerance (the inside of a fan's sliver) is not followed: a sheet is not bent to
+//! it. Halving the edge that bows, rather than the longest (Rivara's bisection), keeps a
+//! developable strip's faces long along its rulings, where the surface is straight; Rivara's
+//! rule halves those rulings first and spent the whole budget on them in a measured case.
+//! The worst faces go first, so a budget that runs out is spent where it matters.
+//!
+//! A new vertex is evaluated on the G1 surface at the midpoint parameter: on a patch edge by
+//! that edge's own curve (the same point from either side), inside a patch by the patch.
+
+use std::collections::HashMap;
+
+use crate::geom::{Point3, Vec3, distance_to_segment};
+
+use super::patch::Patch;
+use super::tessellate::Mesh;
+
+/// Limits of the adaptive refinement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refinement {
+    /// A face with an edge whose surface bows from its chord by more than this (mm) is refined.
+    pub tolerance: f64,
+    /// Edges shorter than twice this (mm) are not halved.
+    pub min_edge: f64,
+    /// Most vertices the refinement may add, as a multiple of the uniform mesh's vertices.
+    pub max_growth: f64,
+}
+
+/// Patches (strip, triangle in the strip's path) whose faces are left as they are: those that
+/// turn inside out (`Skin::inversions`), where halving faces only follows the fold.
+pub type Frozen = std::collections::BTreeSet<(u32, u32)>;
+
+/// One face during refinement: its strip, its patch (index in the strip's path), its vertices
+/// (counter-clockwise), their barycentric parameters in the patch and the patch's unit normals
+/// there.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Face {
+    pub strip: u32,
+    pub tri: u32,
+    pub v: [u32; 3],
+    pub uv: [[f64; 2]; 3],
+    pub n: [Vec3; 3],
+}
+
+/// No face on that side of an edge.
+const NONE: u32 = u32::MAX;
+
+struct Work<'p, 'a> {
+    patches: &'p [Vec<Patch<'a>>],
+    frozen: &'p Frozen,
+    mesh: Mesh,
+    faces: Vec<Face>,
+    /// Each undirected edge (lower vertex, higher vertex) → its one or two faces.
+    edges: HashMap<(u32, u32), [u32; 2]>,
+    /// Each halved edge → its midpoint vertex.
+    split: HashMap<(u32, u32), u32>,
+    /// Each measured edge → the surface point and normal at its midpoint parameter.
+    mids: HashMap<(u32, u32), (Point3, Vec3)>,
+}
+
+/// Refine `mesh` (whose faces are `faces`, in strip order) with the patches of each strip.
+/// Returns the mesh with its strips, face parameters and bridge chains rebuilt.
+pub(super) fn refine(
+    mesh: Mesh,
+    faces: Vec<Face>,
+    patches: &[Vec<Patch<'_>>],
+    frozen: &Frozen,
+    opts: &Refinement,
+) -> Mesh {
+    let base = mesh.positions.len();
+    let budget = (base as f64 * opts.max_growth.max(0.0)) as usize;
+    let mut w = Work {
+        patches,
+        frozen,
+        mesh,
+        faces,
+        edges: HashMap::new(),
+        split: HashMap::new(),
+        mids: HashMap::new(),
+    };
+    for f in 0..w.faces.len() as u32 {
+        w.link(f);
+    }
+    let min_len = 2.0 * opts.min_edge.max(0.0);
+    // rounds: the worst faces first, so that a budget that runs out is spent where it matters
+    'rounds: for _ in 0..64 {
+        let mut marked: Vec<(f64, u32)> = (0..w.faces.len() as u32)
+            .filter_map(|f| w.needs(f, opts.tolerance, min_len).map(|d| (d, f)))
+            .collect();
+        if marked.is_empty() {
+            break;
+        }
+        marked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        for (_, f) in marked {
+            if w.mesh.positions.len() - base >= budget {
+                break 'rounds;
+            }
+            if w.needs(f, opts.tolerance, min_len).is_some() {
+                w.refine(f);
+            }
+        }
+    }
+    w.finish(base)
+}
+
+impl Work<'_, '_> {
+    fn link(&mut self, f: u32) {
+        let v = self.faces[f as usize].v;
+        for e in 0..3 {
+            let slot = self.edges.entry(key(v[e], v[(e + 1) % 3])).or_insert([NONE; 2]);
+            if slot[0] == NONE {
+                slot[0] = f;
+            } else {
+                slot[1] = f;
+            }
+        }
+    }
+
+    fn unlink(&mut self, f: u32) {
+        let v = self.faces[f as usize].v;
+        for e in 0..3 {
+            let k = key(v[e], v[(e + 1) % 3]);
+            if let Some(slot) = self.edges.get_mut(&k) {
+                if slot[0] == f {
+                    slot[0] = slot[1];
+                }
+                slot[1] = NONE;
+                if slot[0] == NONE {
+                    self.edges.remove(&k);
+                }
+            }
+        }
+    }
+
+    /// How far the surface at the midpoint parameter of edge `e` of face `f` lies from the
+    /// edge's chord (the point is kept: it becomes the vertex if the edge is halved).
+    fn edge_sagitta(&mut self, f: u32, e: usize) -> f64 {
+        let (a, b) = self.edge(f, e);
+        let m = match self.mids.get(&key(a, b)) {
+            Some(&(m, _)) => m,
+            None => {
+                let mid = self.midpoint(f, a, b);
+                self.mids.insert(key(a, b), mid);
+                mid.0
+            }
+        };
+        distance_to_segment(m, self.mesh.positions[a as usize], self.mesh.positions[b as usize])
+    }
+
+    /// The edge of face `f` whose surface bows furthest from its chord, and by how much; edges
+    /// shared with a frozen face do not count (they cannot be halved).
+    fn worst_edge(&mut self, f: u32) -> (usize, f64) {
+        let mut worst = (0, f64::NEG_INFINITY);
+        for e in 0..3 {
+            let (a, b) = self.edge(f, e);
+            if self.across(f, a, b).is_some_and(|g| self.is_frozen(g)) {
+                continue;
+            }
+            let s = self.edge_sagitta(f, e);
+            if s > worst.1 {
+                worst = (e, s);
+            }
+        }
+        worst
+    }
+
+    /// Does face `f` need halving, and by how much does it bow?
+    fn needs(&mut self, f: u32, tolerance: f64, min_len: f64) -> Option<f64> {
+        if self.is_frozen(f) {
+            return None;
+        }
+        let (_, sag) = self.worst_edge(f);
+        let long = (0..3).map(|e| self.length(e, f)).fold(0.0, f64::max);
+        (sag > tolerance && long > min_len).then_some(sag)
+    }
+
+    /// Edge `e` of face `f` as (vertex, next vertex).
+    fn edge(&self, f: u32, e: usize) -> (u32, u32) {
+        let v = self.faces[f as usize].v;
+        (v[e], v[(e + 1) % 3])
+    }
+
+    fn length(&self, e: usize, f: u32) -> f64 {
+        let (a, b) = self.edge(f, e);
+        self.mesh.positions[a as usize].distance(self.mesh.positions[b as usize])
+    }
+
+    /// The face across edge (a, b) from face `f`.
+    fn across(&self, f: u32, a: u32, b: u32) -> Option<u32> {
+        let slot = self.edges.get(&key(a, b))?;
+        [slot[0], slot[1]].into_iter().find(|&g| g != NONE && g != f)
+    }
+
+    fn is_frozen(&self, f: u32) -> bool {
+        let face = &self.faces[f as usize];
+        self.frozen.contains(&(face.strip, face.tri))
+    }
+
+    /// Halve the edge of `f` that bows furthest from the surface, and with it the face across.
+    fn refine(&mut self, f: u32) {
+        let (e, _) = self.worst_edge(f);
+        let (a, b) = self.edge(f, e);
+        let g = self.across(f, a, b);
+        self.bisect(f, a, b, g);
+    }
+
+    /// Halve edge (a, b) of face `f` (and of `g`, the face across it).
+    fn bisect(&mut self, f: u32, a: u32, b: u32, g: Option<u32>) {
+        let (p, n) = match self.mids.remove(&key(a, b)) {
+            Some(mid) => mid,
+            None => self.midpoint(f, a, b),
+        };
+        let m = self.mesh.positions.len() as u32;
+        self.mesh.positions.push(p);
+        self.mesh.normals.push(n);
+        let (ca, cb) = (self.mesh.on_curve[a as usize], self.mesh.on_curve[b as usize]);
+        let along = self.on_patch_edge(f, a, b).is_some();
+        self.mesh
+            .on_curve
+            .push(if along && ca.is_some() && ca == cb { ca } else { None });
+        self.split.insert(key(a, b), m);
+        for face in std::iter::once(f).chain(g) {
+            self.halve(face, a, b, m);
+        }
+    }
+
+    /// Replace face `f` by its two halves at midpoint `m` of its edge (a, b).
+    fn halve(&mut self, f: u32, a: u32, b: u32, m: u32) {
+        let face = self.faces[f as usize];
+        let e = (0..3)
+            .find(|&e| {
+                let (x, y) = self.edge(f, e);
+                key(x, y) == key(a, b)
+            })
+            .expect("the halved edge is the face's");
+        let (i, j, k) = (e, (e + 1) % 3, (e + 2) % 3);
+        let uv = [
+            0.5 * (face.uv[i][0] + face.uv[j][0]),
+            0.5 * (face.uv[i][1] + face.uv[j][1]),
+        ];
+        let n = self.normal_in(f, i, j, uv);
+        self.unlink(f);
+        let first = Face {
+            v: [face.v[i], m, face.v[k]],
+            uv: [face.uv[i], uv, face.uv[k]],
+            n: [face.n[i], n, face.n[k]],
+            ..face
+        };
+        let second = Face {
+            v: [m, face.v[j], face.v[k]],
+            uv: [uv, face.uv[j], face.uv[k]],
+            n: [n, face.n[j], face.n[k]],
+            ..face
+        };
+        self.faces[f as usize] = first;
+        self.faces.push(second);
+        self.link(f);
+        self.link(self.faces.len() as u32 - 1);
+    }
+
+    /// The patch edge (E0, E1, E2) that face `f`'s edge (a, b) lies on, if any, with the
+    /// edge parameter of its midpoint.
+    fn on_patch_edge(&self, f: u32, a: u32, b: u32) -> Option<(usize, f64)> {
+        let face = &self.faces[f as usize];
+        let at = |x: u32| face.v.iter().position(|&y| y == x).expect("vertex of the face");
+        let (p, q) = (face.uv[at(a)], face.uv[at(b)]);
+        on_edge(p, q)
+    }
+
+    /// Surface point and normal at the midpoint of face `f`'s edge (a, b), in its patch.
+    fn midpoint(&self, f: u32, a: u32, b: u32) -> (Point3, Vec3) {
+        let face = &self.faces[f as usize];
+        let at = |x: u32| face.v.iter().position(|&y| y == x).expect("vertex of the face");
+        let (p, q) = (face.uv[at(a)], face.uv[at(b)]);
+        let patch = &self.patches[face.strip as usize][face.tri as usize];
+        match on_edge(p, q) {
+            Some((e, t)) => (Point3(patch.edges[e].derivs(t).0), patch.edge_normal(e, t)),
+            None => patch.point_normal(0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])),
+        }
+    }
+
+    /// The normal of face `f`'s patch at parameter `uv`, the midpoint of its corners `i`, `j`.
+    fn normal_in(&self, f: u32, i: usize, j: usize, uv: [f64; 2]) -> Vec3 {
+        let face = &self.faces[f as usize];
+        let patch = &self.patches[face.strip as usize][face.tri as usize];
+        match on_edge(face.uv[i], face.uv[j]) {
+            Some((e, t)) => patch.edge_normal(e, t),
+            None => patch.normal(uv[0], uv[1]),
+        }
+    }
+
+    /// The refined mesh: faces in their slots' order per strip, bridge chains through the new
+    /// midpoints.
+    fn finish(self, base: usize) -> Mesh {
+        let Work {
+            mut mesh, faces, split, ..
+        } = self;
+        for s in mesh.strips.iter_mut() {
+            s.clear();
+        }
+        for p in mesh.face_params.iter_mut() {
+            p.clear();
+        }
+        for f in &faces {
+            mesh.strips[f.strip as usize].push(f.v);
+            mesh.face_params[f.strip as usize].push((f.tri, f.uv));
+        }
+        for chains in mesh.bridge_chains.iter_mut() {
+            for chain in chains.iter_mut() {
+                let mut out = vec![chain[0]];
+                for w in chain.windows(2) {
+                    expand(&split, w[0], w[1], &mut out);
+                }
+                *chain = out;
+            }
+        }
+        mesh.refined_vertices = mesh.positions.len() - base;
+        mesh
+    }
+}
+
+/// Append the vertices after `a` up to `b` along the (possibly halved) edge (a, b).
+fn expand(split: &HashMap<(u32, u32), u32>, a: u32, b: u32, out: &mut Vec<u32>) {
+    // an explicit stack: a chain halved many times is not a deep recursion
+    let mut todo = vec![(a, b)];
+    while let Some((x, y)) = todo.pop() {
+        match split.get(&key(x, y)) {
+            Some(&m) => {
+                todo.push((m, y));
+                todo.push((x, m));
+            }
+            None => out.push(y),
+        }
+    }
+}
+
+/// The patch edge that the parameter segment p–q lies on, and its midpoint's edge parameter
+/// (E0 = V1→V2: u + v = 1, t = v; E1 = V2→V0: u = 0, t = 1 − v; E2 = V0→V1: v = 0, t = u).
+fn on_edge(p: [f64; 2], q: [f64; 2]) -> Option<(usize, f64)> {
+    let (u, v) = (0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]));
+    if p[1] == 0.0 && q[1] == 0.0 {
+        Some((2, u))
+    } else if p[0] == 0.0 && q[0] == 0.0 {
+        Some((1, 1.0 - v))
+    } else if (p[0] + p[1] - 1.0).abs() < 1e-12 && (q[0] + q[1] - 1.0).abs() < 1e-12 {
+        Some((0, v))
+    } else {
+        None
+    }
+}
+
+fn key(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
