@@ -372,12 +372,14 @@ fn refine_disagreeing(
         let failed: Vec<usize> = list
             .iter()
             .zip(&flat)
-            .filter(|(_, r)| r.is_err())
-            .map(|(&k, _)| k)
+            .filter_map(|(&k, r)| {
+                let e = r.as_ref().err()?;
+                tracing::info!(piece = k, error = %e, "the refined strip could not be flattened; it keeps the grid");
+                Some(k)
+            })
             .collect();
         if !failed.is_empty() {
             for k in failed {
-                tracing::info!(piece = k, "the refined strip could not be flattened; it keeps the grid");
                 strips.remove(&k);
             }
             continue;
