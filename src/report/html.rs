@@ -89,6 +89,7 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
                 format!("<span class=\"bad\">{}</span>", s.inverted_patches)
             },
         ),
+        ("Samples pruned (inside-out patches)", s.pruned_samples.to_string()),
         ("Pieces", report.pieces.len().to_string()),
         ("G1 max normal jump (rad)", format!("{:.3e}", s.g1_max_normal_jump_rad)),
         (

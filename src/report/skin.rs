@@ -135,6 +135,9 @@ pub struct SkinReport {
     /// `S_u × S_v` points against the corners' tangent planes, so the surface doubles back on
     /// itself (typically a sliver of a fan; 0 for a clean skin).
     pub inverted_patches: usize,
+    /// Samples removed to undo patches that turned inside out in the first assembly (each one
+    /// end of such a patch's contour edge; the lattice was then assembled again).
+    pub pruned_samples: usize,
     /// The output mesh.
     pub mesh: MeshReport,
 }
@@ -227,6 +230,7 @@ pub fn build(
             patches: skin.chosen.paths.iter().map(|p| p.steps.len()).sum(),
             fold_patches: skin.chosen.folds,
             inverted_patches: skin.inversions.len(),
+            pruned_samples: skin.pruned_samples,
             mesh: MeshReport {
                 vertices: mesh.positions.len(),
                 faces: mesh.face_count(),

@@ -17,6 +17,8 @@ pub mod refine;
 pub mod sampling;
 pub mod tessellate;
 
+use std::collections::BTreeSet;
+
 use rayon::prelude::*;
 
 use crate::contour::ContourSet;
@@ -63,8 +65,7 @@ pub struct SkinOptions {
 
 impl SkinOptions {
     /// Defaults: corners above 45°, joint correspondence, 20 sweeps, 8 Gauss-image steps, mesh
-    /// chord tolerance 0.05 % of the model size, at most 12 steps per patch edge, then faces
-    /// refined to that tolerance (adding at most as many vertices again).
+    /// chord tolerance 0.05 % of the model size, at most 12 steps per patch edge.
     pub const DEFAULT: SkinOptions = SkinOptions {
         sampling: SamplingOptions::DEFAULT,
         corner_angle: std::f64::consts::FRAC_PI_4,
@@ -133,6 +134,8 @@ pub struct Skin {
     pub patch_curvature: Vec<Vec<(f64, f64)>>,
     /// The patches of the chosen assembly that turn inside out, by strip and path order.
     pub inversions: Vec<Inversion>,
+    /// Samples removed because patches on their contour edges turned inside out.
+    pub pruned_samples: usize,
     /// Largest angle between the two patches' normals across any shared edge, radians.
     pub g1_max_normal_jump: f64,
     /// Largest distance of the surface's contour edges from the input points and curves, mm.
@@ -165,7 +168,16 @@ pub enum SkinError {
     Invalid(String),
 }
 
+/// Rounds of sample pruning after the first assembly ([`prune_inverted`]).
+const PRUNE_ROUNDS: usize = 1;
+
 /// Skin a validated contour set.
+///
+/// Where the chosen assembly has patches that turn inside out, one end of each such patch's
+/// contour edge is removed from the samples and the lattice assembled again, at most
+/// [`PRUNE_ROUNDS`] times, while that lowers their number (a clean skin is assembled once).
+/// The descent of such a round starts from the previous assembly and solves the strips next to
+/// a pruned curve again (`warm_start`), so a round costs a fraction of the first assembly.
 pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     set.check_invariants().map_err(SkinError::Invalid)?;
     let size = set.bbox().diagonal().max(1e-9);
@@ -175,6 +187,64 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
         .map(|c| curve::SmoothCurve::new(c, opts.corner_angle))
         .collect();
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
+    let mut best = assemble(curves.clone(), samples, opts, None);
+    let mut pruned_samples = 0;
+    for _ in 0..PRUNE_ROUNDS {
+        if best.inversions.is_empty() {
+            break;
+        }
+        let Some((pruned, dropped)) = prune_inverted(&best, opts) else {
+            break;
+        };
+        let warm = warm_start(&best, &dropped).map(|(paths, dirty)| Warm {
+            paths,
+            dirty,
+            before: &best,
+        });
+        let next = assemble(curves.clone(), pruned, opts, warm);
+        if next.inversions.len() >= best.inversions.len() {
+            break;
+        }
+        pruned_samples += dropped.iter().map(BTreeSet::len).sum::<usize>();
+        best = next;
+    }
+    let mut skin = best.finish(size, opts);
+    skin.pruned_samples = pruned_samples;
+    Ok(skin)
+}
+
+/// One assembly of a lattice: the chosen correspondence, its baselines and its patches' Gauss
+/// images.
+#[derive(Clone)]
+struct Assembled {
+    lat: Lattice,
+    chosen: optimize::Scored,
+    arc_energy: f64,
+    ind_energy: f64,
+    joint_energy: f64,
+    iterations: usize,
+    accepted: usize,
+    images: Vec<Vec<curvature::GaussImage>>,
+    inversions: Vec<Inversion>,
+}
+
+/// Assemble the lattice of `curves` and `samples`: tangent planes, fold rule, baselines and
+/// the chosen correspondence, and the Gauss image of every chosen patch.
+/// Where a pruning round's descent starts: the previous assembly's paths without the pruned
+/// samples, the strips next to a pruned curve, and that assembly (whose Gauss images are
+/// kept for every strip that comes out the same).
+struct Warm<'a> {
+    paths: Vec<StripPath>,
+    dirty: Vec<bool>,
+    before: &'a Assembled,
+}
+
+fn assemble(
+    curves: Vec<curve::SmoothCurve>,
+    samples: Vec<Vec<sampling::Sample>>,
+    opts: &SkinOptions,
+    warm: Option<Warm<'_>>,
+) -> Assembled {
     let mut lat = Lattice::new(curves, samples);
     lat.creases = frames::detect_creases(&lat, opts.crease_angle);
     let n1 = frames::geometric(&lat);
@@ -182,39 +252,79 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let ok: Vec<optimize::Admissible> = (0..strips)
         .map(|k| optimize::Admissible::new(&lat, k, &n1, opts.max_fold_angle))
         .collect();
-    let arc_paths = (0..strips).map(|k| optimize::arclength_path(&lat, k)).collect();
-    let arc = optimize::score(&lat, arc_paths, &n1, &ok);
-    let ind = optimize::score(&lat, optimize::independent(&lat, &n1, &ok), &n1, &ok);
+    let nodes = (0..strips).map(|k| lat.count(k) * lat.count(k + 1)).max().unwrap_or(0);
+    let band = opts.band.filter(|_| nodes > opts.band_min_nodes);
+    let baselines = || {
+        let arc_paths = (0..strips).map(|k| optimize::arclength_path(&lat, k)).collect();
+        rayon::join(
+            || optimize::score(&lat, arc_paths, &n1, &ok),
+            || optimize::score(&lat, optimize::independent(&lat, &n1, &ok), &n1, &ok),
+        )
+    };
+    let descend = |start: optimize::Scored, dirty: Option<&[bool]>| {
+        optimize::joint(&lat, start, &n1, &ok, opts.max_sweeps, band, dirty)
+    };
+    let before = warm.as_ref().map(|w| w.before);
+    let ((arc, ind), run) = match warm {
+        // a pruning round of the joint assembly: the descent goes on from the previous
+        // assembly without the pruned samples, on the strips next to a pruned curve, while
+        // the baselines of the new lattice are scored; it starts again from the better
+        // baseline in the rare case that one beats it
+        Some(Warm { paths, dirty, .. }) if opts.correspondence == Correspondence::Joint => {
+            let (base, warm_run) = rayon::join(baselines, || {
+                descend(optimize::score(&lat, paths, &n1, &ok), Some(&dirty))
+            });
+            let better = if base.0.better_than(&base.1) { &base.0 } else { &base.1 };
+            let run = if better.better_than(&warm_run.best) {
+                descend(better.clone(), None)
+            } else {
+                warm_run
+            };
+            (base, Some(run))
+        }
+        _ => (baselines(), None),
+    };
     let start = if arc.better_than(&ind) {
         arc.clone()
     } else {
         ind.clone()
     };
-    let nodes = (0..strips).map(|k| lat.count(k) * lat.count(k + 1)).max().unwrap_or(0);
-    let band = opts.band.filter(|_| nodes > opts.band_min_nodes);
-    let run_joint = || optimize::joint(&lat, start.clone(), &n1, &ok, opts.max_sweeps, band);
+    let run_joint = || run.clone().unwrap_or_else(|| descend(start.clone(), None));
+    let (arc_energy, ind_energy) = (arc.energy, ind.energy);
     let (chosen, iterations, accepted, joint_energy) = match opts.correspondence {
-        Correspondence::Arclength => (arc.clone(), 0, 0, run_joint().best.energy),
-        Correspondence::Independent => (ind.clone(), 0, 0, run_joint().best.energy),
+        Correspondence::Arclength => (arc, 0, 0, run_joint().best.energy),
+        Correspondence::Independent => (ind, 0, 0, run_joint().best.energy),
         Correspondence::Joint => {
             let r = run_joint();
             let e = r.best.energy;
             (r.best, r.sweeps, r.accepted, e)
         }
     };
+    // a strip whose samples, path and tangent planes came out as before has the same patches
+    let same = |k: usize| {
+        before.filter(|b| {
+            let (l, u) = (&lat.samples, &b.lat.samples);
+            l[k].len() == u[k].len()
+                && l[k + 1].len() == u[k + 1].len()
+                && l[k].iter().zip(&u[k]).all(|(x, y)| x.u == y.u)
+                && l[k + 1].iter().zip(&u[k + 1]).all(|(x, y)| x.u == y.u)
+                && b.chosen.paths[k] == chosen.paths[k]
+                && b.chosen.normals.above[k] == chosen.normals.above[k]
+                && b.chosen.normals.below[k + 1] == chosen.normals.below[k + 1]
+        })
+    };
     let images: Vec<Vec<curvature::GaussImage>> = (0..strips)
         .into_par_iter()
         .map(|k| {
+            if let Some(b) = same(k) {
+                return b.images[k].clone();
+            }
             chosen.paths[k]
                 .triangles()
                 .into_iter()
                 .map(|t| curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps))
                 .collect()
         })
-        .collect();
-    let patch_curvature: Vec<Vec<(f64, f64)>> = images
-        .iter()
-        .map(|s| s.iter().map(|g| (g.signed, g.abs)).collect())
         .collect();
     let inversions: Vec<Inversion> = images
         .iter()
@@ -230,28 +340,156 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
             })
         })
         .collect();
-    let signed: f64 = patch_curvature.iter().flatten().map(|x| x.0).sum();
-    let abs: f64 = patch_curvature.iter().flatten().map(|x| x.1).sum();
-    let (g1, interp) = rayon::join(|| g1_jump(&lat, &chosen), || interpolation_error(&lat, &chosen));
-    Ok(Skin {
-        energies: Energies {
-            joint: joint_energy,
-            independent: ind.energy,
-            arclength: arc.energy,
-        },
-        correspondence: opts.correspondence,
-        iterations,
-        accepted_moves: accepted,
-        total_abs_curvature: abs,
-        total_signed_curvature: signed,
-        patch_curvature,
-        inversions,
-        g1_max_normal_jump: g1,
-        interpolation_max_error: interp,
-        size,
+    Assembled {
+        lat,
         chosen,
-        lattice: lat,
-    })
+        arc_energy,
+        ind_energy,
+        joint_energy,
+        iterations,
+        accepted,
+        images,
+        inversions,
+    }
+}
+
+impl Assembled {
+    /// The skin, with its measurements.
+    fn finish(self, size: f64, opts: &SkinOptions) -> Skin {
+        let patch_curvature: Vec<Vec<(f64, f64)>> = self
+            .images
+            .iter()
+            .map(|s| s.iter().map(|g| (g.signed, g.abs)).collect())
+            .collect();
+        let signed: f64 = patch_curvature.iter().flatten().map(|x| x.0).sum();
+        let abs: f64 = patch_curvature.iter().flatten().map(|x| x.1).sum();
+        let (lat, chosen) = (self.lat, self.chosen);
+        let (g1, interp) = rayon::join(|| g1_jump(&lat, &chosen), || interpolation_error(&lat, &chosen));
+        Skin {
+            energies: Energies {
+                joint: self.joint_energy,
+                independent: self.ind_energy,
+                arclength: self.arc_energy,
+            },
+            correspondence: opts.correspondence,
+            iterations: self.iterations,
+            accepted_moves: self.accepted,
+            total_abs_curvature: abs,
+            total_signed_curvature: signed,
+            patch_curvature,
+            inversions: self.inversions,
+            pruned_samples: 0,
+            g1_max_normal_jump: g1,
+            interpolation_max_error: interp,
+            size,
+            chosen,
+            lattice: lat,
+        }
+    }
+}
+
+/// Per curve, the indices of the samples a pruning round removes.
+type Dropped = Vec<BTreeSet<usize>>;
+
+/// The samples of `a` without one end of each inverted patch's contour edge: the end whose
+/// other edge is the shorter (so the merged edge stays as short as it can), never a corner,
+/// an open curve's end or a closed curve's first sample, and never below the sampling's
+/// fewest intervals; and which were removed. None when nothing can be removed.
+fn prune_inverted(a: &Assembled, opts: &SkinOptions) -> Option<(Vec<Vec<sampling::Sample>>, Dropped)> {
+    let lat = &a.lat;
+    let closed = lat.closed();
+    let mut drop: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); lat.len()];
+    for inv in &a.inversions {
+        let t = a.chosen.paths[inv.strip].triangles()[inv.triangle];
+        let (c, i) = match t.step {
+            Step::A => (inv.strip, t.i),
+            Step::B => (inv.strip + 1, t.j),
+        };
+        let n = lat.count(c);
+        let (i0, i1) = (i % n, (i + 1) % n);
+        let removable = |x: usize| {
+            let s = lat.samples[c][x];
+            !s.corner && if closed { x != 0 } else { x != 0 && x + 1 != n }
+        };
+        let gap = |x: usize, y: usize| lat.samples[c][x].p.distance(lat.samples[c][y].p);
+        // the other edge at each end
+        let before = (closed || i0 > 0).then(|| gap((i0 + n - 1) % n, i0));
+        let after = (closed || i1 + 1 < n).then(|| gap(i1, (i1 + 1) % n));
+        let mut order = match (before, after) {
+            (Some(b), Some(f)) if f < b => [i1, i0],
+            _ => [i0, i1],
+        };
+        if before.is_none() {
+            order = [i1, i0];
+        }
+        if let Some(&x) = order.iter().find(|&&x| removable(x)) {
+            drop[c].insert(x);
+        }
+    }
+    let min_int = opts.sampling.min_intervals.max(if closed { 3 } else { 1 });
+    let mut changed = false;
+    for (c, d) in drop.iter_mut().enumerate() {
+        let keep = lat.count(c) - d.len();
+        let intervals = if closed { keep } else { keep.saturating_sub(1) };
+        if intervals < min_int {
+            d.clear();
+        }
+    }
+    let samples: Vec<Vec<sampling::Sample>> = (0..lat.len())
+        .map(|c| {
+            if drop[c].is_empty() {
+                return lat.samples[c].clone();
+            }
+            changed = true;
+            lat.samples[c]
+                .iter()
+                .enumerate()
+                .filter(|(x, _)| !drop[c].contains(x))
+                .map(|(_, s)| *s)
+                .collect()
+        })
+        .collect();
+    changed.then_some((samples, drop))
+}
+
+/// The chosen paths of `a` with the `dropped` samples of each curve taken out (the step onto a
+/// dropped sample merged into the next), and which strips touch a curve that lost samples:
+/// the start of the next descent. Open strips only (a closed path's start would move).
+fn warm_start(a: &Assembled, dropped: &[BTreeSet<usize>]) -> Option<(Vec<StripPath>, Vec<bool>)> {
+    if a.lat.closed() {
+        return None;
+    }
+    let paths = a
+        .chosen
+        .paths
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let (lower, upper) = (&dropped[k], &dropped[k + 1]);
+            let (mut i, mut j) = p.start;
+            let mut steps = Vec::with_capacity(p.steps.len());
+            for &s in &p.steps {
+                let keep = match s {
+                    Step::A => {
+                        i += 1;
+                        !lower.contains(&i)
+                    }
+                    Step::B => {
+                        j += 1;
+                        !upper.contains(&j)
+                    }
+                };
+                if keep {
+                    steps.push(s);
+                }
+            }
+            StripPath { start: (0, 0), steps }
+        })
+        .collect();
+    let dirty = (0..a.chosen.paths.len())
+        .map(|k| !dropped[k].is_empty() || !dropped[k + 1].is_empty())
+        .collect();
+    Some((paths, dirty))
 }
 
 /// Barycentric (u, v) of parameter `t` along edge `e` of a patch (E0 = V1→V2, E1 = V2→V0,

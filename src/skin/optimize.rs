@@ -886,13 +886,18 @@ pub fn joint(
     ok: &[Admissible],
     max_sweeps: usize,
     band: Option<usize>,
+    dirty: Option<&[bool]>,
 ) -> JointResult {
     let mut cur = start;
     let strips = cur.paths.len();
     let (mut sweeps, mut accepted) = (0, 0);
-    // a strip's optimum can only move when it or a neighbour changed since it was solved
+    // a strip's optimum can only move when it or a neighbour changed since it was solved; a
+    // start that is already a descent's result on all but the `dirty` strips solves those first
     let mut clock = 1usize;
-    let mut changed_at = vec![1usize; strips];
+    let mut changed_at: Vec<usize> = match dirty {
+        Some(d) if d.len() == strips => d.iter().map(|&x| usize::from(x)).collect(),
+        _ => vec![1usize; strips],
+    };
     let mut solved_at = vec![0usize; strips];
     // each strip's last local-ruling costs, reused where the neighbouring fans did not change
     let mut local_cache: Vec<Option<LocalCache>> = vec![None; strips];

@@ -116,6 +116,16 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         )
         .unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(out.files.iter().any(|(n, _)| n == "pattern-astm.dxf"), "{file}");
+        // the Series 60's first assembly has patches that turn inside out at its stern and stem
+        // fans (7, measured); pruning one end of each such patch's contour edge leaves fewer
+        if file == "series60_cb060_stations.csv" {
+            let s = &out.report.skin;
+            eprintln!(
+                "{file}: {} samples pruned, {} patches inside out",
+                s.pruned_samples, s.inverted_patches
+            );
+            assert!(s.pruned_samples > 0 && s.inverted_patches < 7, "{file}");
+        }
         for p in &out.report.pieces {
             assert_eq!(
                 (p.flipped_triangles, p.boundary_self_intersections),
@@ -136,10 +146,10 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 "{file} {}: {floor:?} ratio {ratio}",
                 p.id
             );
-            // the independent check confirms the hulls' figures but at the Series 60's stern and
-            // stem; on the torso it does not (its G1 surface bends at the raw mesh cut's kinks
-            // faster than the piece's mesh follows, and turns inside out in sliver fans): the
-            // report then says so, piece by piece
+            // the independent check confirms the hulls' figures on every piece; on the torso it
+            // does not (its G1 surface creases in the sliver fans of the raw mesh cut, faster than
+            // the piece's mesh follows, and turns inside out in some): the report then says so,
+            // piece by piece
             let c = p.check.as_ref().unwrap_or_else(|| panic!("{file} {}: a check", p.id));
             let warned = out
                 .report
@@ -158,13 +168,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             if file == "wigley_hull_stations.csv" {
                 assert_eq!(inverted, 0, "{file} {}", p.id);
             }
-            // the Series 60's end pieces (stern and stem) are where its surface curls
-            let at_an_end = file == "series60_cb060_stations.csv" && (p.id == "piece-0" || p.id == "piece-19");
-            // and there the surface turns inside out: the cause the report names
-            if at_an_end {
-                assert!(inverted > 0, "{file} {}", p.id);
-            }
-            if file != "makehuman_torso_sections.csv" && !at_an_end {
+            if file != "makehuman_torso_sections.csv" {
                 assert!(
                     c.agrees,
                     "{file} {}: check {} vs solver {}",
