@@ -39,8 +39,9 @@ pub struct Refinement {
     pub max_growth: f64,
 }
 
-/// Patches (strip, triangle in the strip's path) whose faces are left as they are: those that
-/// turn inside out (`Skin::inversions`), where halving faces only follows the fold.
+/// Patches (strip, triangle in the strip's path) whose faces are left as they are, and whose
+/// edges are not halved from the other side either (the pipeline freezes every strip it does
+/// not refine, so their pieces stand).
 pub type Frozen = std::collections::BTreeSet<(u32, u32)>;
 
 /// One face during refinement: its strip, its patch (index in the strip's path), its vertices
