@@ -158,19 +158,20 @@ pub fn process(
         cfg.skin.mesh_tolerance.at_size(size),
         cfg.skin.max_mesh_steps,
     );
-    let mesh = tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
+    let grid = tessellate::grid(&skinned.lattice, &skinned.chosen, steps);
     lap(clock, "tessellate", &mut timings);
-    let mut pieces = flatten::strip::flatten_strips(&mesh, &cfg.flatten).map_err(|(strip, e)| JobError::Flatten {
-        file: source.display.clone(),
-        strip,
-        source: e,
-    })?;
+    let mut pieces =
+        flatten::strip::flatten_strips(&grid.mesh, &cfg.flatten).map_err(|(strip, e)| JobError::Flatten {
+            file: source.display.clone(),
+            strip,
+            source: e,
+        })?;
     lap(clock, "flatten", &mut timings);
     let job = safe_name(&parsed.set.name);
     let all: Vec<usize> = (0..pieces.len()).collect();
-    let mut figures = piece_figures(&pieces, &skinned, &mesh, &all);
+    let mut figures = piece_figures(&pieces, &skinned, &grid.mesh, &all);
     lap(clock, "check", &mut timings);
-    let mesh = refine_disagreeing(&skinned, mesh, steps, cfg, &mut pieces, &mut figures);
+    let mesh = refine_disagreeing(&skinned, grid, cfg, &mut pieces, &mut figures);
     lap(clock, "refine", &mut timings);
     for (p, f) in pieces.iter().zip(&figures) {
         if let Some(c) = f.check.as_ref().filter(|c| !c.agrees(p.flat.distortion.max_abs)) {
@@ -333,8 +334,7 @@ pub struct PieceFigures {
 /// contour edges). Returns the mesh the pieces now come from.
 fn refine_disagreeing(
     skinned: &skin::Skin,
-    grid: tessellate::Mesh,
-    steps: usize,
+    grid: tessellate::Grid,
     cfg: &PipelineConfig,
     pieces: &mut [flatten::strip::StripPiece],
     figures: &mut [PieceFigures],
@@ -363,7 +363,7 @@ fn refine_disagreeing(
                 frozen.extend((0..path.triangles().len() as u32).map(|t| (k as u32, t)));
             }
         }
-        let mesh = tessellate::tessellate_refined(&skinned.lattice, &skinned.chosen, steps, &frozen, &opts);
+        let mesh = grid.refined(&skinned.lattice, &skinned.chosen, &frozen, &opts);
         let list: Vec<usize> = strips.iter().copied().collect();
         let flat: Vec<_> = list
             .par_iter()
@@ -432,7 +432,7 @@ fn refine_disagreeing(
         );
         return mesh;
     }
-    grid
+    grid.mesh
 }
 
 /// |check max strain − solver max strain| of a piece (infinite without a check).

@@ -215,7 +215,6 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
 
 /// One assembly of a lattice: the chosen correspondence, its baselines and its patches' Gauss
 /// images.
-#[derive(Clone)]
 struct Assembled {
     lat: Lattice,
     chosen: optimize::Scored,
@@ -228,8 +227,6 @@ struct Assembled {
     inversions: Vec<Inversion>,
 }
 
-/// Assemble the lattice of `curves` and `samples`: tangent planes, fold rule, baselines and
-/// the chosen correspondence, and the Gauss image of every chosen patch.
 /// Where a pruning round's descent starts: the previous assembly's paths without the pruned
 /// samples, the strips next to a pruned curve, and that assembly (whose Gauss images are
 /// kept for every strip that comes out the same).
@@ -239,6 +236,8 @@ struct Warm<'a> {
     before: &'a Assembled,
 }
 
+/// Assemble the lattice of `curves` and `samples`: tangent planes, fold rule, baselines and
+/// the chosen correspondence, and the Gauss image of every chosen patch.
 fn assemble(
     curves: Vec<curve::SmoothCurve>,
     samples: Vec<Vec<sampling::Sample>>,
@@ -289,16 +288,13 @@ fn assemble(
     } else {
         ind.clone()
     };
-    let run_joint = || run.clone().unwrap_or_else(|| descend(start.clone(), None));
-    let (arc_energy, ind_energy) = (arc.energy, ind.energy);
-    let (chosen, iterations, accepted, joint_energy) = match opts.correspondence {
-        Correspondence::Arclength => (arc, 0, 0, run_joint().best.energy),
-        Correspondence::Independent => (ind, 0, 0, run_joint().best.energy),
-        Correspondence::Joint => {
-            let r = run_joint();
-            let e = r.best.energy;
-            (r.best, r.sweeps, r.accepted, e)
-        }
+    // the joint descent runs for every correspondence: its energy is reported beside the others
+    let r = run.unwrap_or_else(|| descend(start, None));
+    let (arc_energy, ind_energy, joint_energy) = (arc.energy, ind.energy, r.best.energy);
+    let (chosen, iterations, accepted) = match opts.correspondence {
+        Correspondence::Arclength => (arc, 0, 0),
+        Correspondence::Independent => (ind, 0, 0),
+        Correspondence::Joint => (r.best, r.sweeps, r.accepted),
     };
     // a strip whose samples, path and tangent planes came out as before has the same patches
     let same = |k: usize| {
@@ -398,7 +394,7 @@ type Dropped = Vec<BTreeSet<usize>>;
 fn prune_inverted(a: &Assembled, opts: &SkinOptions) -> Option<(Vec<Vec<sampling::Sample>>, Dropped)> {
     let lat = &a.lat;
     let closed = lat.closed();
-    let mut drop: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); lat.len()];
+    let mut drop: Dropped = vec![BTreeSet::new(); lat.len()];
     for inv in &a.inversions {
         let t = a.chosen.paths[inv.strip].triangles()[inv.triangle];
         let (c, i) = match t.step {
@@ -455,7 +451,7 @@ fn prune_inverted(a: &Assembled, opts: &SkinOptions) -> Option<(Vec<Vec<sampling
 /// The chosen paths of `a` with the `dropped` samples of each curve taken out (the step onto a
 /// dropped sample merged into the next), and which strips touch a curve that lost samples:
 /// the start of the next descent. Open strips only (a closed path's start would move).
-fn warm_start(a: &Assembled, dropped: &[BTreeSet<usize>]) -> Option<(Vec<StripPath>, Vec<bool>)> {
+fn warm_start(a: &Assembled, dropped: &Dropped) -> Option<(Vec<StripPath>, Vec<bool>)> {
     if a.lat.closed() {
         return None;
     }

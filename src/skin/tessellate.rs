@@ -4,8 +4,8 @@
 //! chosen so that the sagitta of every patch edge and centre (≈ s/steps²) is within the mesh
 //! tolerance. Points on a patch edge are evaluated once from the edge's own curve and shared
 //! by the two patches on either side (keyed by the edge and the step), so the mesh is
-//! watertight; corners are the samples themselves. [`tessellate_refined`] then refines the
-//! grid where the surface turns faster than its faces (`super::refine`).
+//! watertight; corners are the samples themselves. [`Grid::refined`] then refines the grid
+//! where the surface bows from its faces (`super::refine`).
 
 use std::collections::HashMap;
 
@@ -74,26 +74,47 @@ pub fn choose_steps(lat: &Lattice, s: &Scored, tol: f64, max_steps: usize) -> us
 
 /// Tessellate the chosen assembly with `steps` subdivisions per patch edge.
 pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
-    grid(lat, s, steps, &mut Vec::new())
+    grid(lat, s, steps).mesh
 }
 
 /// Tessellate the chosen assembly with `steps` subdivisions per patch edge, then refine it
-/// where the surface turns faster than its faces ([`super::refine`]).
-/// Patches in `frozen` keep the grid.
+/// where the surface bows from its faces ([`super::refine`]); patches in `frozen` keep the grid.
 pub fn tessellate_refined(lat: &Lattice, s: &Scored, steps: usize, frozen: &Frozen, opts: &Refinement) -> Mesh {
+    grid(lat, s, steps).refined(lat, s, frozen, opts)
+}
+
+/// The uniform grid: its mesh, and every face with its corners' normals in its own patch (a
+/// crease's two sides differ), from which [`Grid::refined`] starts.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// The grid's mesh.
+    pub mesh: Mesh,
+    faces: Vec<Face>,
+}
+
+impl Grid {
+    /// The grid refined where the surface bows from its faces ([`super::refine`]); patches in
+    /// `frozen` keep the grid.
+    pub fn refined(&self, lat: &Lattice, s: &Scored, frozen: &Frozen, opts: &Refinement) -> Mesh {
+        let patches: Vec<Vec<Patch>> = s
+            .paths
+            .iter()
+            .enumerate()
+            .map(|(k, path)| path.triangles().into_iter().map(|t| s.patch(lat, k, t)).collect())
+            .collect();
+        refine(self.mesh.clone(), self.faces.clone(), &patches, frozen, opts)
+    }
+}
+
+/// The uniform grid of the chosen assembly with `steps` subdivisions per patch edge.
+pub fn grid(lat: &Lattice, s: &Scored, steps: usize) -> Grid {
     let mut faces = Vec::new();
-    let mesh = grid(lat, s, steps, &mut faces);
-    let patches: Vec<Vec<Patch>> = s
-        .paths
-        .iter()
-        .enumerate()
-        .map(|(k, path)| path.triangles().into_iter().map(|t| s.patch(lat, k, t)).collect())
-        .collect();
-    refine(mesh, faces, &patches, frozen, opts)
+    let mesh = build_grid(lat, s, steps, &mut faces);
+    Grid { mesh, faces }
 }
 
 /// The uniform grid; `faces` receives every face with its corners' normals in its own patch.
-fn grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> Mesh {
+fn build_grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> Mesh {
     let r = steps.max(1);
     let mut index: HashMap<Key, u32> = HashMap::new();
     let mut mesh = Mesh {
