@@ -13,6 +13,7 @@ use flatloft::flatten::{self, CutChoice, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
 use flatloft::pipeline::{self, Clock, PipelineConfig};
 use flatloft::report::inspect::FileSummary;
+use flatloft::skin::fair::{FairMode, FairOptions};
 use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
 
 /// Turns ordered 3D contour curves into flat cutting patterns.
@@ -319,6 +320,15 @@ struct RunArgs {
     /// Largest ratio of sample counts on neighbouring curves.
     #[arg(long, default_value_t = 3.0)]
     max_ratio: f64,
+    /// Fairing of noisy raw contours (mesh cuts): auto (the curves whose curvature jumps
+    /// from point to point), always (every curve without a corner) or off (every curve runs
+    /// through all its points).
+    #[arg(long, default_value = "auto", value_parser = parse_fair)]
+    fair: FairMode,
+    /// Fairing tolerance: largest distance of an input point from its faired curve, as a
+    /// fraction of the model size.
+    #[arg(long, default_value_t = 2e-3)]
+    fair_tol: f64,
     /// Flattening: l2 (the ARAP fit) or minimax (lower the largest strain).
     #[arg(long, default_value = "l2", value_parser = parse_objective)]
     objective: Objective,
@@ -336,6 +346,10 @@ struct RunArgs {
 }
 
 fn parse_correspondence(s: &str) -> Result<Correspondence, String> {
+    s.parse()
+}
+
+fn parse_fair(s: &str) -> Result<FairMode, String> {
     s.parse()
 }
 
@@ -369,9 +383,20 @@ fn run(args: &RunArgs) -> ExitCode {
     sampling.chord_tolerance.rel = args.chord_tol;
     sampling.max_spacing.rel = args.max_spacing;
     sampling.max_ratio = args.max_ratio;
+    if !(args.fair_tol.is_finite() && args.fair_tol > 0.0 && args.fair_tol < 0.1) {
+        eprintln!(
+            "error: --fair-tol must be a fraction of the model size above 0 and below 0.1, found {}",
+            args.fair_tol
+        );
+        return ExitCode::from(2);
+    }
+    let mut fair = FairOptions::DEFAULT;
+    fair.mode = args.fair;
+    fair.tolerance.rel = args.fair_tol;
     cfg.skin = SkinOptions::default()
         .with_correspondence(args.correspondence)
-        .with_sampling(sampling);
+        .with_sampling(sampling)
+        .with_fair(fair);
     cfg.flatten.objective = args.objective;
     cfg.flatten.cut = args.cut;
     if !args.profiles.is_empty() {

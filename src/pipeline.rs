@@ -145,6 +145,14 @@ pub fn process(
     })?;
     lap(clock, "skin", &mut timings);
     tracing::info!(energy = skinned.chosen.energy, "skinned");
+    let faired: Vec<&skin::fair::Fairing> = skinned.fairing.iter().flatten().collect();
+    if !faired.is_empty() {
+        tracing::info!(
+            curves = faired.len(),
+            max_deviation_mm = faired.iter().map(|f| f.max_deviation).fold(0.0, f64::max),
+            "faired noisy contours (a B-spline within the fairing tolerance instead of the curve through every point)"
+        );
+    }
     if !skinned.inversions.is_empty() {
         tracing::warn!(
             patches = skinned.inversions.len(),

@@ -10,6 +10,7 @@ use crate::contour::{Limits, ReadOptions};
 use crate::export::{self, Profile};
 use crate::flatten::{CutChoice, Objective};
 use crate::pipeline::PipelineConfig;
+use crate::skin::fair::{FairMode, FairOptions};
 use crate::skin::{Correspondence, SkinOptions};
 
 /// How the inbox is watched.
@@ -120,12 +121,18 @@ impl Default for Output {
 pub struct Skin {
     /// joint, independent or arclength.
     pub correspondence: String,
+    /// Fairing of noisy raw contours: auto, always or off.
+    pub fair: String,
+    /// Fairing tolerance, as a fraction of the model size.
+    pub fair_tolerance: f64,
 }
 
 impl Default for Skin {
     fn default() -> Self {
         Skin {
             correspondence: "joint".into(),
+            fair: "auto".into(),
+            fair_tolerance: FairOptions::DEFAULT.tolerance.rel,
         }
     }
 }
@@ -265,6 +272,19 @@ impl Config {
             .correspondence
             .parse::<Correspondence>()
             .map_err(|e| err("skin.correspondence", format!("is wrong: {e}")))?;
+        self.skin
+            .fair
+            .parse::<FairMode>()
+            .map_err(|e| err("skin.fair", format!("is wrong: {e}")))?;
+        if !(self.skin.fair_tolerance.is_finite() && self.skin.fair_tolerance > 0.0 && self.skin.fair_tolerance < 0.1) {
+            return Err(err(
+                "skin.fair_tolerance",
+                format!(
+                    "must be a fraction of the model size above 0 and below 0.1, found {}",
+                    self.skin.fair_tolerance
+                ),
+            ));
+        }
         self.flatten
             .objective
             .parse::<Objective>()
@@ -307,7 +327,13 @@ impl Config {
             origin: "skin.correspondence".into(),
             message: e,
         })?;
-        cfg.skin = SkinOptions::default().with_correspondence(corr);
+        let mut fair = FairOptions::DEFAULT;
+        fair.mode = self.skin.fair.parse().map_err(|e: String| ConfigError {
+            origin: "skin.fair".into(),
+            message: e,
+        })?;
+        fair.tolerance.rel = self.skin.fair_tolerance;
+        cfg.skin = SkinOptions::default().with_correspondence(corr).with_fair(fair);
         fn wrong(key: &'static str) -> impl Fn(String) -> ConfigError {
             move |message| ConfigError {
                 origin: key.into(),
@@ -386,6 +412,21 @@ mod tests {
     fn seconds_may_be_integers_or_fractions() {
         let c = Config::parse("[jobs]\ntimeout_s = 300\nstop_timeout_s = 0.5\n", "f.toml").unwrap();
         assert_eq!((c.jobs.timeout_s, c.jobs.stop_timeout_s), (300.0, 0.5));
+    }
+
+    #[test]
+    fn fairing_is_configured_and_checked() {
+        let c = Config::parse("[skin]\nfair = \"off\"\nfair_tolerance = 0.001\n", "f.toml").unwrap();
+        let p = c.pipeline().unwrap();
+        assert_eq!(p.skin.fair.mode, FairMode::Off);
+        assert_eq!(p.skin.fair.tolerance.rel, 0.001);
+        let e = Config::parse("[skin]\nfair = \"smooth\"\n", "f.toml").unwrap_err();
+        assert!(
+            e.to_string().contains("skin.fair") && e.to_string().contains("auto, always, off"),
+            "{e}"
+        );
+        let e = Config::parse("[skin]\nfair_tolerance = 0.5\n", "f.toml").unwrap_err();
+        assert!(e.to_string().contains("skin.fair_tolerance"), "{e}");
     }
 
     #[test]

@@ -69,9 +69,21 @@ pub struct TemplateError(pub String, pub String);
 pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, TemplateError> {
     let e = escape;
     let s = &report.skin;
+    let faired: Vec<&super::skin::FairReport> = report.curves.iter().filter_map(|c| c.faired.as_ref()).collect();
+    let curves = if faired.is_empty() {
+        report.curves.len().to_string()
+    } else {
+        format!(
+            "{} ({} faired, input points within {:.3} {})",
+            report.curves.len(),
+            faired.len(),
+            faired.iter().map(|f| f.max_deviation).fold(0.0, f64::max),
+            e(&report.input.units)
+        )
+    };
     let summary = [
         ("Correspondence", e(&s.correspondence)),
-        ("Curves", report.curves.len().to_string()),
+        ("Curves", curves),
         ("Patches", s.patches.to_string()),
         (
             "Patches across a fold",

@@ -173,8 +173,23 @@ pub struct CurveReport {
     pub input_points: usize,
     /// Adaptive samples.
     pub samples: usize,
-    /// Length in the model's unit.
+    /// Length in the model's unit (of the input polyline).
     pub length: f64,
+    /// Present when the curve was faired (`skin::fair`): the contour is then a B-spline
+    /// within the fairing tolerance of the input points, not the curve through every one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub faired: Option<FairReport>,
+}
+
+/// What fairing did to one curve.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct FairReport {
+    /// Control points of the fitted cubic B-spline.
+    pub control_points: usize,
+    /// Largest distance of an input point from the faired curve, in the model's unit.
+    pub max_deviation: f64,
+    /// The input's roughness: total variation of its discrete curvature over its sum.
+    pub roughness: f64,
 }
 
 /// The input as given: its name and bytes, and how it was flattened.
@@ -252,6 +267,11 @@ pub fn build(
                 input_points: c.points.len(),
                 samples: skin.lattice.count(i),
                 length: round(c.length() * to_unit, 6),
+                faired: skin.fairing.get(i).copied().flatten().map(|f| FairReport {
+                    control_points: f.control_points,
+                    max_deviation: round(f.max_deviation * to_unit, 9),
+                    roughness: round(f.roughness, 6),
+                }),
             })
             .collect(),
         flatten: FlattenSettings::of(input.flatten),

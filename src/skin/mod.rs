@@ -9,6 +9,7 @@
 pub mod assembly;
 pub mod curvature;
 pub mod curve;
+pub mod fair;
 pub mod frames;
 mod lift;
 pub mod optimize;
@@ -32,6 +33,8 @@ pub use sampling::SamplingOptions;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct SkinOptions {
+    /// Fairing of noisy raw contours ([`fair`]).
+    pub fair: fair::FairOptions,
     /// Adaptive sampling limits.
     pub sampling: SamplingOptions,
     /// Input nodes turning more than this (radians) are corners of the contour.
@@ -67,6 +70,7 @@ impl SkinOptions {
     /// Defaults: corners above 45°, joint correspondence, 20 sweeps, 8 Gauss-image steps, mesh
     /// chord tolerance 0.05 % of the model size, at most 12 steps per patch edge.
     pub const DEFAULT: SkinOptions = SkinOptions {
+        fair: fair::FairOptions::DEFAULT,
         sampling: SamplingOptions::DEFAULT,
         corner_angle: std::f64::consts::FRAC_PI_4,
         correspondence: Correspondence::Joint,
@@ -84,6 +88,12 @@ impl SkinOptions {
     /// Set the correspondence.
     pub fn with_correspondence(mut self, c: Correspondence) -> Self {
         self.correspondence = c;
+        self
+    }
+
+    /// Set the fairing.
+    pub fn with_fair(mut self, f: fair::FairOptions) -> Self {
+        self.fair = f;
         self
     }
 
@@ -136,6 +146,8 @@ pub struct Skin {
     pub inversions: Vec<Inversion>,
     /// Samples removed because patches on their contour edges turned inside out.
     pub pruned_samples: usize,
+    /// Per curve, what fairing did (`None`: the curve runs through every input point).
+    pub fairing: Vec<Option<fair::Fairing>>,
     /// Largest angle between the two patches' normals across any shared edge, radians.
     pub g1_max_normal_jump: f64,
     /// Largest distance of the surface's contour edges from the input points and curves, mm.
@@ -181,11 +193,16 @@ const PRUNE_ROUNDS: usize = 1;
 pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     set.check_invariants().map_err(SkinError::Invalid)?;
     let size = set.bbox().diagonal().max(1e-9);
-    let curves: Vec<curve::SmoothCurve> = set
+    let fairing: Vec<Option<fair::Fairing>>;
+    let curves: Vec<curve::SmoothCurve>;
+    (curves, fairing) = set
         .curves
         .iter()
-        .map(|c| curve::SmoothCurve::new(c, opts.corner_angle))
-        .collect();
+        .map(|c| match fair::fair(c, &opts.fair, size, opts.corner_angle) {
+            Some((faired, info)) => (curve::SmoothCurve::new(&faired, opts.corner_angle), Some(info)),
+            None => (curve::SmoothCurve::new(c, opts.corner_angle), None),
+        })
+        .unzip();
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
     let mut best = assemble(curves.clone(), samples, opts, None);
     let mut pruned_samples = 0;
@@ -210,6 +227,7 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     }
     let mut skin = best.finish(size, opts);
     skin.pruned_samples = pruned_samples;
+    skin.fairing = fairing;
     Ok(skin)
 }
 
@@ -375,6 +393,7 @@ impl Assembled {
             patch_curvature,
             inversions: self.inversions,
             pruned_samples: 0,
+            fairing: Vec::new(),
             g1_max_normal_jump: g1,
             interpolation_max_error: interp,
             size,

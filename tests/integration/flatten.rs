@@ -532,3 +532,81 @@ fn the_lift_agrees_across_patch_edges_and_is_no_worse_than_the_parameters() {
     assert!(worst_pair < 1e-6, "{worst_pair}");
     assert_eq!(worse_than_start, 0);
 }
+
+/// Plane cuts of a triangulated cylinder (24 facets, each quad split by a diagonal), as a
+/// body scan's sections are: each level's points alternate between the facet edges (where
+/// the polygon turns by 15°) and the diagonals (where it runs straight on), at a different
+/// height fraction per level.
+fn faceted_cylinder_cuts(levels: usize) -> String {
+    let (r, facets) = (100.0f64, 24usize);
+    let vertex = |k: usize| {
+        let a = 2.0 * PI * k as f64 / facets as f64;
+        [r * a.cos(), r * a.sin()]
+    };
+    let mut curves = Vec::new();
+    for l in 0..levels {
+        let f = 0.15 + 0.7 * ((l * 7) % levels) as f64 / levels as f64;
+        let z = 40.0 * l as f64;
+        let mut pts = Vec::new();
+        for k in 0..facets {
+            let (a, b) = (vertex(k), vertex(k + 1));
+            pts.push(format!("[{:.6},{:.6},{z}]", a[0], a[1]));
+            pts.push(format!(
+                "[{:.6},{:.6},{z}]",
+                a[0] + f * (b[0] - a[0]),
+                a[1] + f * (b[1] - a[1])
+            ));
+        }
+        curves.push(format!("{{\"closed\": true, \"points\": [{}]}}", pts.join(",")));
+    }
+    format!("{{\"units\": \"mm\", \"curves\": [{}]}}", curves.join(","))
+}
+
+/// Raw cuts of a mesh are faired (auto): every level becomes a B-spline within the fairing
+/// tolerance of its points, and the cylinder they cut flattens as a cylinder — its pieces'
+/// strain far below what the facets' kinks would give, and the check agrees. With fairing off
+/// the curves run through every point and none is reported faired.
+#[test]
+fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
+    use flatloft::contour::{NoIncludes, Source};
+    use flatloft::pipeline::{self, NoClock, PipelineConfig};
+    use flatloft::skin::fair::{FairMode, FairOptions};
+    let json = faceted_cylinder_cuts(5);
+    let run = |mode: FairMode| {
+        let mut cfg = PipelineConfig::default();
+        let mut fair = FairOptions::DEFAULT;
+        fair.mode = mode;
+        cfg.skin = cfg.skin.with_fair(fair);
+        pipeline::process(
+            json.as_bytes(),
+            &Source::new("cuts.json"),
+            &mut NoIncludes,
+            &cfg,
+            &mut NoClock,
+        )
+        .unwrap()
+    };
+    let out = run(FairMode::Auto);
+    let size = (200.0f64.powi(2) * 2.0 + 160.0f64.powi(2)).sqrt();
+    let tol = FairOptions::DEFAULT.tolerance.rel * size;
+    for c in &out.report.curves {
+        let f = c
+            .faired
+            .as_ref()
+            .unwrap_or_else(|| panic!("curve {} is not faired", c.index));
+        assert!(f.max_deviation <= tol + 1e-9 && f.roughness >= 0.8, "{f:?}");
+        assert!(f.control_points < c.input_points, "{f:?}");
+    }
+    for p in &out.report.pieces {
+        assert!(p.strain.max_abs < 2e-3, "{}: {}", p.id, p.strain.max_abs);
+        assert_eq!((p.flipped_triangles, p.boundary_self_intersections), (0, 0));
+        assert!(p.check.as_ref().unwrap().agrees, "{}", p.id);
+    }
+    let html = String::from_utf8(out.files.iter().find(|(n, _)| n == "report.html").unwrap().1.clone()).unwrap();
+    assert!(
+        html.contains("5 (5 faired, input points within"),
+        "the HTML counts them"
+    );
+    let off = run(FairMode::Off);
+    assert!(off.report.curves.iter().all(|c| c.faired.is_none()));
+}

@@ -126,6 +126,32 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             );
             assert!(s.pruned_samples > 0 && s.inverted_patches < 7, "{file}");
         }
+        // the torso's levels are raw cuts of a triangle mesh: every one is faired (the curve
+        // through every point creases at the facet kinks), within the fairing tolerance; the
+        // designed hulls' stations are kept through every point
+        let faired: Vec<_> = out.report.curves.iter().filter_map(|c| c.faired.as_ref()).collect();
+        if file == "makehuman_torso_sections.csv" {
+            assert_eq!(faired.len(), out.report.curves.len(), "{file}");
+            // the tolerance is a fraction of the model size; the report is in the file's cm
+            let size_mm = read_path(&path, &ReadOptions::default()).unwrap().set.bbox().diagonal();
+            let tol = flatloft::skin::fair::FairOptions::DEFAULT.tolerance.rel * size_mm / 10.0;
+            for f in &faired {
+                assert!(f.max_deviation <= tol && f.roughness >= 0.8, "{file}: {f:?}");
+            }
+            // faired, no patch turns inside out (22 on the raw cuts), and the check agrees on
+            // at least half of the pieces (none on the raw cuts; 9 of 18 measured)
+            assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
+            let agree = out
+                .report
+                .pieces
+                .iter()
+                .filter(|p| p.check.as_ref().is_some_and(|c| c.agrees))
+                .count();
+            eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
+            assert!(2 * agree >= out.report.pieces.len(), "{file}: {agree} checks agree");
+        } else {
+            assert!(faired.is_empty(), "{file}");
+        }
         for p in &out.report.pieces {
             assert_eq!(
                 (p.flipped_triangles, p.boundary_self_intersections),
@@ -146,10 +172,9 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 "{file} {}: {floor:?} ratio {ratio}",
                 p.id
             );
-            // the independent check confirms the hulls' figures on every piece; on the torso it
-            // does not (its G1 surface creases in the sliver fans of the raw mesh cut, faster than
-            // the piece's mesh follows, and turns inside out in some): the report then says so,
-            // piece by piece
+            // the independent check confirms the hulls' figures on every piece; on some of the
+            // torso's it does not (the faired levels still change shape fast between the hips and
+            // the armpits): the report then says so, piece by piece
             let c = p.check.as_ref().unwrap_or_else(|| panic!("{file} {}: a check", p.id));
             let warned = out
                 .report
