@@ -56,6 +56,10 @@ pub struct SkinOptions {
     /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
     /// its corners before it counts as a fold (radians).
     pub max_fold_angle: f64,
+    /// Longest bridge, as a multiple of the distance from its nearer end to the other curve,
+    /// before it counts as a shear of the correspondence and is refused like a fold
+    /// ([`optimize::Admissible`]).
+    pub max_skew: f64,
     /// Half-width (in samples) of the banded DP used by the joint descent's local moves on
     /// open strips with more than `band_min_nodes` lattice nodes; `None` always runs the full DP.
     pub band: Option<usize>,
@@ -80,6 +84,7 @@ impl SkinOptions {
         max_mesh_steps: 12,
         mesh_max_growth: 1.0,
         max_fold_angle: std::f64::consts::FRAC_PI_3,
+        max_skew: 2.0,
         crease_angle: std::f64::consts::FRAC_PI_6,
         band: Some(6),
         band_min_nodes: 2500,
@@ -267,7 +272,7 @@ fn assemble(
     let n1 = frames::geometric(&lat);
     let strips = lat.len() - 1;
     let ok: Vec<optimize::Admissible> = (0..strips)
-        .map(|k| optimize::Admissible::new(&lat, k, &n1, opts.max_fold_angle))
+        .map(|k| optimize::Admissible::limited(&lat, k, &n1, opts.max_fold_angle, opts.max_skew))
         .collect();
     let nodes = (0..strips).map(|k| lat.count(k) * lat.count(k + 1)).max().unwrap_or(0);
     let band = opts.band.filter(|_| nodes > opts.band_min_nodes);

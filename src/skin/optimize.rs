@@ -57,10 +57,27 @@ pub struct LocalCache {
 /// (4π, the whole Gauss sphere), so a path uses one only where no admissible path exists.
 pub const FOLD_PENALTY: f64 = 4.0 * PI;
 
+/// Largest angle (radians) between a sheared candidate's plane and the tangent planes at its
+/// corners ([`Admissible`]): 15°, where a developable's ruling triangles lie within a few
+/// degrees of them and the torso's sheared slivers tilt by 35–50°.
+pub const SHEAR_TILT: f64 = 15.0 * PI / 180.0;
+
 /// Which candidate triangles of a strip are admissible: the flat triangle's normal is within
-/// `max_fold` of the geometric (triangulation-independent) tangent plane at each corner. A
-/// patch spanning a fold can have a small |∫∫K| (its curvature cancels inside), so folds are
-/// excluded from the assembly by this rule rather than by the energy.
+/// `max_fold` of the geometric (triangulation-independent) tangent plane at each corner, and
+/// neither of its bridges is a shear. A patch spanning a fold can have a small |∫∫K| (its
+/// curvature cancels inside), so folds are excluded from the assembly by this rule rather than
+/// by the energy.
+///
+/// A bridge longer than `max_skew` times the distance from the nearer of its ends to the
+/// other curve (the larger of the two ends' nearest-sample distances) is a shear, and a
+/// candidate with a sheared bridge must lie within [`SHEAR_TILT`] of the tangent planes, as a
+/// developable's ruling triangle does (the tangent plane is constant along a ruling, however
+/// oblique: a helix's tangent developable, an oblique cylinder). Where the surface keeps the
+/// sign of its curvature (a body's hips, a bulb), Gauss–Bonnet fixes the sum of the patches'
+/// ∫∫K, so Σ|∫∫K| barely tells triangulations apart and the descent may drift into a
+/// correspondence sheared along the curves: fans of slivers 3–4 strip heights long, tilted
+/// 35–50° from the tangent planes, whose side-vertex patches crease (the MakeHuman torso's
+/// hips, 80 mm bridges across a 25 mm strip).
 #[derive(Clone, Debug)]
 pub struct Admissible {
     a: Vec<bool>,
@@ -71,25 +88,50 @@ pub struct Admissible {
 }
 
 impl Admissible {
-    /// The admissibility of strip `k`'s candidates against the normals `n1`.
+    /// The admissibility of strip `k`'s candidates against the normals `n1`, folds only (no
+    /// limit on shear).
     pub fn new(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64) -> Self {
+        Self::limited(lat, k, n1, max_fold, f64::INFINITY)
+    }
+
+    /// The admissibility of strip `k`'s candidates against the normals `n1`: folds beyond
+    /// `max_fold` (radians) and shears beyond `max_skew`.
+    pub fn limited(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64, max_skew: f64) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let rows_a = if closed { m } else { m - 1 };
         let cols_b = if closed { n } else { n - 1 };
-        let cos = max_fold.cos();
-        let check = |p: [crate::geom::Point3; 3], ns: [Vec3; 3]| -> bool {
+        let (cos, cos_shear) = (max_fold.cos(), max_fold.min(SHEAR_TILT).cos());
+        // a sheared candidate must lie in the tangent planes as a ruling does
+        let check = |p: [crate::geom::Point3; 3], ns: [Vec3; 3], sheared: bool| -> bool {
+            let c = if sheared { cos_shear } else { cos };
             match (p[1] - p[0]).cross(p[2] - p[0]).try_normalize() {
-                Some(f) => ns.iter().all(|nn| f.dot(*nn) >= cos),
+                Some(f) => ns.iter().all(|nn| f.dot(*nn) >= c),
                 None => false,
             }
         };
         let (nl, nu) = (&n1.above[k], &n1.below[k + 1]);
+        // each sample's distance to the nearest sample of the other curve
+        let (mut near_lower, mut near_upper) = (vec![f64::INFINITY; m], vec![f64::INFINITY; n]);
+        if max_skew.is_finite() {
+            for (i, lo) in near_lower.iter_mut().enumerate() {
+                for (j, up) in near_upper.iter_mut().enumerate() {
+                    let d = lat.p(k, i).distance(lat.p(k + 1, j));
+                    *lo = lo.min(d);
+                    *up = up.min(d);
+                }
+            }
+        }
+        let sheared = |i: usize, j: usize| -> bool {
+            let (i, j) = (i % m, j % n);
+            max_skew.is_finite() && lat.p(k, i).distance(lat.p(k + 1, j)) > max_skew * near_lower[i].max(near_upper[j])
+        };
         let mut a = Vec::with_capacity(rows_a * n);
         for i in 0..rows_a {
             for j in 0..n {
                 a.push(check(
                     [lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j)],
                     [nl[i % m], nl[(i + 1) % m], nu[j % n]],
+                    sheared(i, j) || sheared(i + 1, j),
                 ));
             }
         }
@@ -99,6 +141,7 @@ impl Admissible {
                 b.push(check(
                     [lat.p(k, i), lat.p(k + 1, j + 1), lat.p(k + 1, j)],
                     [nl[i % m], nu[(j + 1) % n], nu[j % n]],
+                    sheared(i, j) || sheared(i, j + 1),
                 ));
             }
         }

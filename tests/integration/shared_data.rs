@@ -138,8 +138,9 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             for f in &faired {
                 assert!(f.max_deviation <= tol && f.roughness >= 0.8, "{file}: {f:?}");
             }
-            // faired, no patch turns inside out (22 on the raw cuts), and the check agrees on
-            // at least half of the pieces (none on the raw cuts; 9 of 18 measured)
+            // faired (and with shears refused), no patch turns inside out (22 on the raw
+            // cuts), and the check agrees on at least two thirds of the pieces (none on the raw
+            // cuts; 15 of 18 measured), within 0.05 on every one (0.039 measured)
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
             let agree = out
                 .report
@@ -148,7 +149,11 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 .filter(|p| p.check.as_ref().is_some_and(|c| c.agrees))
                 .count();
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
-            assert!(2 * agree >= out.report.pieces.len(), "{file}: {agree} checks agree");
+            assert!(3 * agree >= 2 * out.report.pieces.len(), "{file}: {agree} checks agree");
+            for p in &out.report.pieces {
+                let d = p.check.as_ref().unwrap().max_abs_difference;
+                assert!(d <= 0.05, "{file} {}: check − solver {d}", p.id);
+            }
         } else {
             assert!(faired.is_empty(), "{file}");
         }
