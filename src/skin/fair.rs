@@ -450,7 +450,8 @@ fn correct(sp: &BSpline, points: &[Point3], t: &mut [f64], closed: bool, period:
 }
 
 /// The contour of the fitted spline: its points at the distinct knots of its domain (a
-/// closed curve's last one, which closes it, left out), the spline with their parameters.
+/// closed curve's last one, which closes it, left out, and its points starting at the knot
+/// nearest the input's first point), the spline with their parameters.
 fn curve_at_knots(c: &Curve, spline: BSpline) -> Option<Curve> {
     let (a, b) = spline.domain();
     let mut params: Vec<f64> = Vec::new();
@@ -461,6 +462,18 @@ fn curve_at_knots(c: &Curve, spline: BSpline) -> Option<Curve> {
     }
     if c.closed {
         params.pop();
+        // start where the input starts (a cut's position is given from the first point)
+        let first = params
+            .iter()
+            .enumerate()
+            .min_by(|a, b| {
+                spline
+                    .eval(*a.1)
+                    .distance(c.points[0])
+                    .total_cmp(&spline.eval(*b.1).distance(c.points[0]))
+            })
+            .map_or(0, |(i, _)| i);
+        params.rotate_left(first);
     }
     let points: Vec<Point3> = params.iter().map(|&u| spline.eval(u)).collect();
     let n = points.len();
@@ -556,5 +569,24 @@ mod tests {
         // and it is still a corner of the smooth contour
         let sc = crate::skin::curve::SmoothCurve::new(&f, 0.5);
         assert_eq!((0..f.points.len()).filter(|&k| sc.is_corner(k)).count(), 1);
+    }
+
+    #[test]
+    fn a_closed_curve_with_a_corner_starts_where_its_input_starts() {
+        // a noisy circle with a notch (a sharp corner) at its 45th point; the input starts at 0
+        let mut pts = circle(90, 100.0, 0.3);
+        pts[45] = Point3::new(-80.0, 0.0, 0.0);
+        let c = synth::curve("c".into(), true, pts.clone());
+        let (f, _) = fair(&c, &FairOptions::default(), SIZE, 0.5).expect("faired");
+        assert!(f.points[0].distance(pts[0]) < 1.6, "{:?}", f.points[0]);
+        assert!(
+            f.points.iter().any(|p| p.distance(pts[45]) < 1e-6),
+            "the corner is kept"
+        );
+        let sc = crate::skin::curve::SmoothCurve::new(&f, 0.5);
+        assert!((0..f.points.len()).any(|k| sc.is_corner(k)));
+        // the contour closes: its last segment runs back to its first point
+        let n = sc.segments() as f64;
+        assert!(sc.point(n).distance(f.points[0]) < 1e-9);
     }
 }
