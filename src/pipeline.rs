@@ -145,6 +145,14 @@ pub fn process(
     })?;
     lap(clock, "skin", &mut timings);
     tracing::info!(energy = skinned.chosen.energy, "skinned");
+    for (i, u) in &skinned.unfitted {
+        tracing::warn!(
+            curve = i,
+            roughness = u.roughness,
+            tolerance_mm = u.tolerance,
+            "a noisy contour could not be faired within the fairing tolerance; it runs through every point (see report.json warnings)"
+        );
+    }
     let faired: Vec<&skin::fair::Fairing> = skinned.fairing.iter().flatten().collect();
     if !faired.is_empty() {
         tracing::info!(

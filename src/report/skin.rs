@@ -282,6 +282,15 @@ pub fn build(
             .warnings
             .iter()
             .map(ToString::to_string)
+            .chain(skin.unfitted.iter().map(|(i, u)| {
+                let name = parsed.set.curves.get(*i).map_or("", |c| c.name.as_str());
+                format!(
+                    "curve {i} '{name}': its points are noisy (roughness {:.2}) but no B-spline keeps them within the fairing tolerance ({:.4} {}); the contour runs through every point (raise --fair-tol, or [skin] fair_tolerance)",
+                    u.roughness,
+                    u.tolerance * to_unit,
+                    parsed.set.unit.name()
+                )
+            }))
             .chain(check_warnings(
                 pieces,
                 figures,

@@ -113,36 +113,62 @@ const GROWTH: f64 = 1.25;
 /// size for the relative tolerance; `corner_angle` (radians) is the contour corner limit:
 /// corners stay corners (the spans between them are fitted apart and joined C0 there).
 pub fn fair(c: &Curve, opts: &FairOptions, size: f64, corner_angle: f64) -> Option<(Curve, Fairing)> {
+    fair_or_why(c, opts, size, corner_angle).ok().flatten()
+}
+
+/// A curve that was to be faired but that no B-spline fits within the tolerance (its noise is
+/// coarser than the tolerance): it is kept through every point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unfitted {
+    /// Its roughness.
+    pub roughness: f64,
+    /// The tolerance, mm.
+    pub tolerance: f64,
+}
+
+/// [`fair`], saying when a curve that was to be faired could not be: `Ok(None)` when the
+/// curve is kept by the mode's rule, `Err` when no fit met the tolerance.
+pub fn fair_or_why(
+    c: &Curve,
+    opts: &FairOptions,
+    size: f64,
+    corner_angle: f64,
+) -> Result<Option<(Curve, Fairing)>, Unfitted> {
     let n = c.points.len();
     if opts.mode == FairMode::Off || c.spline.is_some() || n < 4 {
-        return None;
+        return Ok(None);
     }
     let tol = opts.tolerance.at_size(size);
     if tol.is_nan() || tol <= 0.0 {
-        return None;
+        return Ok(None);
     }
     let corners = corners(&c.points, c.closed, corner_angle, tol);
     let (rough, turn) = roughness(&c.points, c.closed, &corners);
     if opts.mode == FairMode::Auto
         && (n < opts.min_points || turn < opts.min_turn || rough.is_nan() || rough < opts.roughness)
     {
-        return None;
+        return Ok(None);
     }
-    let (spline, _, dev, controls) = if c.closed && corners.is_empty() {
-        let (params, period) = chord_params(&c.points, true);
-        fit_fewest(&c.points, true, &params, period, tol)?
-    } else {
-        fit_spans(&c.points, c.closed, &corners, tol)?
+    let unfitted = Unfitted {
+        roughness: rough,
+        tolerance: tol,
     };
-    let faired = curve_at_knots(c, spline)?;
-    Some((
+    let fitted = if c.closed && corners.is_empty() {
+        let (params, period) = chord_params(&c.points, true);
+        fit_fewest(&c.points, true, &params, period, tol)
+    } else {
+        fit_spans(&c.points, c.closed, &corners, tol)
+    };
+    let (spline, _, dev, controls) = fitted.ok_or(unfitted)?;
+    let faired = curve_at_knots(c, spline).ok_or(unfitted)?;
+    Ok(Some((
         faired,
         Fairing {
             control_points: controls,
             max_deviation: dev,
             roughness: rough,
         },
-    ))
+    )))
 }
 
 /// The fit with the fewest control points whose points all lie within `tol`: the spline,
@@ -569,6 +595,20 @@ mod tests {
         // and it is still a corner of the smooth contour
         let sc = crate::skin::curve::SmoothCurve::new(&f, 0.5);
         assert_eq!((0..f.points.len()).filter(|&k| sc.is_corner(k)).count(), 1);
+    }
+
+    #[test]
+    fn noise_coarser_than_the_tolerance_is_reported_not_faired() {
+        // a 3 mm wobble cannot be fitted within 0.16 mm by fewer control points than points
+        let c = synth::curve("c".into(), true, circle(90, 100.0, 3.0));
+        let tight = FairOptions {
+            tolerance: Tolerance { abs_mm: 0.0, rel: 2e-4 },
+            ..FairOptions::default()
+        };
+        // (a corner limit above the wobble's 65° turns: no point is a corner)
+        let e = fair_or_why(&c, &tight, SIZE, 1.5).unwrap_err();
+        assert!(e.roughness >= 0.8 && (e.tolerance - 0.16).abs() < 1e-12, "{e:?}");
+        assert!(fair(&c, &tight, SIZE, 1.5).is_none());
     }
 
     #[test]

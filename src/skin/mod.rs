@@ -153,6 +153,8 @@ pub struct Skin {
     pub pruned_samples: usize,
     /// Per curve, what fairing did (`None`: the curve runs through every input point).
     pub fairing: Vec<Option<fair::Fairing>>,
+    /// Curves that were to be faired but that no fit kept within the tolerance (by index).
+    pub unfitted: Vec<(usize, fair::Unfitted)>,
     /// Largest angle between the two patches' normals across any shared edge, radians.
     pub g1_max_normal_jump: f64,
     /// Largest distance of the surface's contour edges from the input points and curves, mm.
@@ -198,16 +200,26 @@ const PRUNE_ROUNDS: usize = 1;
 pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     set.check_invariants().map_err(SkinError::Invalid)?;
     let size = set.bbox().diagonal().max(1e-9);
-    let fairing: Vec<Option<fair::Fairing>>;
-    let curves: Vec<curve::SmoothCurve>;
-    (curves, fairing) = set
-        .curves
-        .iter()
-        .map(|c| match fair::fair(c, &opts.fair, size, opts.corner_angle) {
-            Some((faired, info)) => (curve::SmoothCurve::new(&faired, opts.corner_angle), Some(info)),
-            None => (curve::SmoothCurve::new(c, opts.corner_angle), None),
-        })
-        .unzip();
+    let mut fairing: Vec<Option<fair::Fairing>> = Vec::with_capacity(set.curves.len());
+    let mut unfitted = Vec::new();
+    let mut curves: Vec<curve::SmoothCurve> = Vec::with_capacity(set.curves.len());
+    for (i, c) in set.curves.iter().enumerate() {
+        match fair::fair_or_why(c, &opts.fair, size, opts.corner_angle) {
+            Ok(Some((faired, info))) => {
+                curves.push(curve::SmoothCurve::new(&faired, opts.corner_angle));
+                fairing.push(Some(info));
+            }
+            Ok(None) => {
+                curves.push(curve::SmoothCurve::new(c, opts.corner_angle));
+                fairing.push(None);
+            }
+            Err(why) => {
+                curves.push(curve::SmoothCurve::new(c, opts.corner_angle));
+                fairing.push(None);
+                unfitted.push((i, why));
+            }
+        }
+    }
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
     let mut best = assemble(curves.clone(), samples, opts, None);
     let mut pruned_samples = 0;
@@ -233,6 +245,7 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let mut skin = best.finish(size, opts);
     skin.pruned_samples = pruned_samples;
     skin.fairing = fairing;
+    skin.unfitted = unfitted;
     Ok(skin)
 }
 
@@ -399,6 +412,7 @@ impl Assembled {
             inversions: self.inversions,
             pruned_samples: 0,
             fairing: Vec::new(),
+            unfitted: Vec::new(),
             g1_max_normal_jump: g1,
             interpolation_max_error: interp,
             size,

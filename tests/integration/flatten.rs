@@ -572,10 +572,11 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
     use flatloft::pipeline::{self, NoClock, PipelineConfig};
     use flatloft::skin::fair::{FairMode, FairOptions};
     let json = faceted_cylinder_cuts(5);
-    let run = |mode: FairMode| {
+    let run_with = |mode: FairMode, rel: f64| {
         let mut cfg = PipelineConfig::default();
         let mut fair = FairOptions::DEFAULT;
         fair.mode = mode;
+        fair.tolerance.rel = rel;
         cfg.skin = cfg.skin.with_fair(fair);
         pipeline::process(
             json.as_bytes(),
@@ -586,6 +587,7 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
         )
         .unwrap()
     };
+    let run = |mode: FairMode| run_with(mode, FairOptions::DEFAULT.tolerance.rel);
     let out = run(FairMode::Auto);
     let size = (200.0f64.powi(2) * 2.0 + 160.0f64.powi(2)).sqrt();
     let tol = FairOptions::DEFAULT.tolerance.rel * size;
@@ -609,4 +611,16 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
     );
     let off = run(FairMode::Off);
     assert!(off.report.curves.iter().all(|c| c.faired.is_none()));
+    assert!(off.report.warnings.iter().all(|w| !w.contains("fairing tolerance")));
+    // a tolerance far below the facets' sagitta (0.02 mm here): nothing can be faired, and
+    // the report says so for every curve rather than staying silent
+    let tight = run_with(FairMode::Auto, 1e-7);
+    assert!(tight.report.curves.iter().all(|c| c.faired.is_none()));
+    let said = tight
+        .report
+        .warnings
+        .iter()
+        .filter(|w| w.contains("are noisy") && w.contains("fairing tolerance"))
+        .count();
+    assert_eq!(said, 5, "{:?}", tight.report.warnings);
 }
