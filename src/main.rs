@@ -383,16 +383,13 @@ fn run(args: &RunArgs) -> ExitCode {
     sampling.chord_tolerance.rel = args.chord_tol;
     sampling.max_spacing.rel = args.max_spacing;
     sampling.max_ratio = args.max_ratio;
-    if !(args.fair_tol.is_finite() && args.fair_tol > 0.0 && args.fair_tol < 0.1) {
-        eprintln!(
-            "error: --fair-tol must be a fraction of the model size above 0 and below 0.1, found {}",
-            args.fair_tol
-        );
-        return ExitCode::from(2);
-    }
-    let mut fair = FairOptions::DEFAULT;
-    fair.mode = args.fair;
-    fair.tolerance.rel = args.fair_tol;
+    let fair = match FairOptions::with(args.fair, args.fair_tol) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: --fair-tol {e}");
+            return ExitCode::from(2);
+        }
+    };
     cfg.skin = SkinOptions::default()
         .with_correspondence(args.correspondence)
         .with_sampling(sampling)

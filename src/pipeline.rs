@@ -145,7 +145,8 @@ pub fn process(
     })?;
     lap(clock, "skin", &mut timings);
     tracing::info!(energy = skinned.chosen.energy, "skinned");
-    for (i, u) in &skinned.unfitted {
+    for (i, o) in skinned.fairing.iter().enumerate() {
+        let skin::fair::Outcome::Unfitted(u) = o else { continue };
         tracing::warn!(
             curve = i,
             roughness = u.roughness,
@@ -153,7 +154,7 @@ pub fn process(
             "a noisy contour could not be faired within the fairing tolerance; it runs through every point (see report.json warnings)"
         );
     }
-    let faired: Vec<&skin::fair::Fairing> = skinned.fairing.iter().flatten().collect();
+    let faired: Vec<&skin::fair::Fairing> = skinned.fairing.iter().filter_map(skin::fair::Outcome::faired).collect();
     if !faired.is_empty() {
         tracing::info!(
             curves = faired.len(),
@@ -376,7 +377,7 @@ fn refine_disagreeing(
         let mut frozen = skin::refine::Frozen::new();
         for (k, path) in skinned.chosen.paths.iter().enumerate() {
             if !strips.contains(&k) {
-                frozen.extend((0..path.triangles().len() as u32).map(|t| (k as u32, t)));
+                frozen.extend((0..path.steps.len() as u32).map(|t| (k as u32, t)));
             }
         }
         let mesh = grid.refined(&skinned.lattice, &skinned.chosen, &frozen, &opts);

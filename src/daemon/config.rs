@@ -272,19 +272,12 @@ impl Config {
             .correspondence
             .parse::<Correspondence>()
             .map_err(|e| err("skin.correspondence", format!("is wrong: {e}")))?;
-        self.skin
+        let mode = self
+            .skin
             .fair
             .parse::<FairMode>()
             .map_err(|e| err("skin.fair", format!("is wrong: {e}")))?;
-        if !(self.skin.fair_tolerance.is_finite() && self.skin.fair_tolerance > 0.0 && self.skin.fair_tolerance < 0.1) {
-            return Err(err(
-                "skin.fair_tolerance",
-                format!(
-                    "must be a fraction of the model size above 0 and below 0.1, found {}",
-                    self.skin.fair_tolerance
-                ),
-            ));
-        }
+        FairOptions::with(mode, self.skin.fair_tolerance).map_err(|e| err("skin.fair_tolerance", e))?;
         self.flatten
             .objective
             .parse::<Objective>()
@@ -327,12 +320,14 @@ impl Config {
             origin: "skin.correspondence".into(),
             message: e,
         })?;
-        let mut fair = FairOptions::DEFAULT;
-        fair.mode = self.skin.fair.parse().map_err(|e: String| ConfigError {
+        let mode = self.skin.fair.parse().map_err(|e: String| ConfigError {
             origin: "skin.fair".into(),
             message: e,
         })?;
-        fair.tolerance.rel = self.skin.fair_tolerance;
+        let fair = FairOptions::with(mode, self.skin.fair_tolerance).map_err(|e| ConfigError {
+            origin: "skin.fair_tolerance".into(),
+            message: e,
+        })?;
         cfg.skin = SkinOptions::default().with_correspondence(corr).with_fair(fair);
         fn wrong(key: &'static str) -> impl Fn(String) -> ConfigError {
             move |message| ConfigError {

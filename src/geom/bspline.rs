@@ -186,34 +186,7 @@ impl BSpline {
 
     /// The knot span index `k` with `u_k <= u < u_{k+1}` (NURBS Book A2.1), clamped to the domain.
     fn span(&self, u: f64) -> usize {
-        let n = self.control.len() - 1;
-        let p = self.degree;
-        if u >= self.knots[n + 1] {
-            // last non-empty span
-            let mut k = n;
-            while k > p && self.knots[k] >= self.knots[n + 1] {
-                k -= 1;
-            }
-            return k;
-        }
-        if u <= self.knots[p] {
-            let mut k = p;
-            while k < n && self.knots[k + 1] <= self.knots[p] {
-                k += 1;
-            }
-            return k;
-        }
-        // binary search in [p, n]
-        let (mut lo, mut hi) = (p, n + 1);
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if u < self.knots[mid] {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        lo
+        find_span(self.degree, &self.knots, self.control.len(), u)
     }
 
     /// The point at parameter `u` (clamped to the domain), by de Boor's algorithm in
@@ -278,6 +251,60 @@ impl BSpline {
             out.push((u1, p1));
         }
     }
+}
+
+/// The knot span index `k` with `u_k <= u < u_{k+1}` of a B-spline of degree `p` with
+/// `controls` control points on `knots` (NURBS Book A2.1), clamped to the domain
+/// `[u_p, u_controls]`: the last non-empty span at its end.
+pub(crate) fn find_span(p: usize, knots: &[f64], controls: usize, u: f64) -> usize {
+    let n = controls - 1;
+    if u >= knots[n + 1] {
+        // last non-empty span
+        let mut k = n;
+        while k > p && knots[k] >= knots[n + 1] {
+            k -= 1;
+        }
+        return k;
+    }
+    if u <= knots[p] {
+        let mut k = p;
+        while k < n && knots[k + 1] <= knots[p] {
+            k += 1;
+        }
+        return k;
+    }
+    // binary search in [p, n]
+    let (mut lo, mut hi) = (p, n + 1);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if u < knots[mid] {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    lo
+}
+
+/// The `p + 1` basis functions of degree `p` that are nonzero at `u` in knot span `span`
+/// (`N_{span−p,p} … N_{span,p}`; NURBS Book A2.2).
+pub(crate) fn basis_functions(p: usize, knots: &[f64], span: usize, u: f64) -> Vec<f64> {
+    let mut n = vec![0.0; p + 1];
+    let (mut left, mut right) = (vec![0.0; p + 1], vec![0.0; p + 1]);
+    n[0] = 1.0;
+    for j in 1..=p {
+        left[j] = u - knots[span + 1 - j];
+        right[j] = knots[span + j] - u;
+        let mut saved = 0.0;
+        for r in 0..j {
+            let den = right[r + 1] + left[j - r];
+            let tmp = if den > 0.0 { n[r] / den } else { 0.0 };
+            n[r] = saved + right[r + 1] * tmp;
+            saved = left[j - r] * tmp;
+        }
+        n[j] = saved;
+    }
+    n
 }
 
 /// Distance from `p` to the segment `a`–`b`.

@@ -9,8 +9,8 @@ use super::inspect::round;
 use crate::contour::Parsed;
 use crate::flatten::strip::StripPiece;
 use crate::pipeline::PieceFigures;
-use crate::skin::Skin;
 use crate::skin::tessellate::Mesh;
+use crate::skin::{Skin, fair};
 
 /// The whole report.
 #[derive(Debug, Serialize, JsonSchema)]
@@ -267,7 +267,7 @@ pub fn build(
                 input_points: c.points.len(),
                 samples: skin.lattice.count(i),
                 length: round(c.length() * to_unit, 6),
-                faired: skin.fairing.get(i).copied().flatten().map(|f| FairReport {
+                faired: skin.fairing.get(i).and_then(fair::Outcome::faired).map(|f| FairReport {
                     control_points: f.control_points,
                     max_deviation: round(f.max_deviation * to_unit, 9),
                     roughness: round(f.roughness, 6),
@@ -282,14 +282,15 @@ pub fn build(
             .warnings
             .iter()
             .map(ToString::to_string)
-            .chain(skin.unfitted.iter().map(|(i, u)| {
-                let name = parsed.set.curves.get(*i).map_or("", |c| c.name.as_str());
-                format!(
+            .chain(skin.fairing.iter().enumerate().filter_map(|(i, o)| {
+                let fair::Outcome::Unfitted(u) = o else { return None };
+                let name = parsed.set.curves.get(i).map_or("", |c| c.name.as_str());
+                Some(format!(
                     "curve {i} '{name}': its points are noisy (roughness {:.2}) but no B-spline keeps them within the fairing tolerance ({:.4} {}); the contour runs through every point (raise --fair-tol, or [skin] fair_tolerance)",
                     u.roughness,
                     u.tolerance * to_unit,
                     parsed.set.unit.name()
-                )
+                ))
             }))
             .chain(check_warnings(
                 pieces,

@@ -31,7 +31,7 @@ use faer::Side;
 use faer::prelude::*;
 
 use crate::contour::Curve;
-use crate::geom::{BSpline, Point3, SplineCurve, Tolerance, Vec3};
+use crate::geom::{BSpline, Point3, SplineCurve, Tolerance, Vec3, basis_functions, find_span};
 
 /// When contours are faired.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,6 +83,26 @@ impl FairOptions {
     };
 }
 
+impl FairOptions {
+    /// Largest fairing tolerance accepted, as a fraction of the model size.
+    pub const MAX_TOLERANCE: f64 = 0.1;
+
+    /// The default options with `mode` and a tolerance of `rel` times the model size, which
+    /// must be above 0 and below [`FairOptions::MAX_TOLERANCE`].
+    pub fn with(mode: FairMode, rel: f64) -> Result<FairOptions, String> {
+        if !(rel.is_finite() && rel > 0.0 && rel < Self::MAX_TOLERANCE) {
+            return Err(format!(
+                "must be a fraction of the model size above 0 and below {}, found {rel}",
+                Self::MAX_TOLERANCE
+            ));
+        }
+        let mut o = FairOptions::DEFAULT;
+        o.mode = mode;
+        o.tolerance.rel = rel;
+        Ok(o)
+    }
+}
+
 impl Default for FairOptions {
     fn default() -> Self {
         Self::DEFAULT
@@ -108,14 +128,6 @@ const PENALTY: f64 = 1e-4;
 /// Growth of the control-point count between attempts.
 const GROWTH: f64 = 1.25;
 
-/// The faired curve of `c` (its points at the B-spline's knots, the spline as its exact
-/// definition) and what was done, or `None` when `c` is kept as it is. `size` is the model
-/// size for the relative tolerance; `corner_angle` (radians) is the contour corner limit:
-/// corners stay corners (the spans between them are fitted apart and joined C0 there).
-pub fn fair(c: &Curve, opts: &FairOptions, size: f64, corner_angle: f64) -> Option<(Curve, Fairing)> {
-    fair_or_why(c, opts, size, corner_angle).ok().flatten()
-}
-
 /// A curve that was to be faired but that no B-spline fits within the tolerance (its noise is
 /// coarser than the tolerance): it is kept through every point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -126,14 +138,33 @@ pub struct Unfitted {
     pub tolerance: f64,
 }
 
-/// [`fair`], saying when a curve that was to be faired could not be: `Ok(None)` when the
-/// curve is kept by the mode's rule, `Err` when no fit met the tolerance.
-pub fn fair_or_why(
-    c: &Curve,
-    opts: &FairOptions,
-    size: f64,
-    corner_angle: f64,
-) -> Result<Option<(Curve, Fairing)>, Unfitted> {
+/// What fairing did to one curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    /// Kept through every point by the mode's rule.
+    Kept,
+    /// Faired.
+    Faired(Fairing),
+    /// To be faired, but no fit met the tolerance: kept through every point.
+    Unfitted(Unfitted),
+}
+
+impl Outcome {
+    /// What was done, if the curve was faired.
+    pub fn faired(&self) -> Option<&Fairing> {
+        match self {
+            Outcome::Faired(f) => Some(f),
+            _ => None,
+        }
+    }
+}
+
+/// The faired curve of `c` (its points at the B-spline's knots, the spline as its exact
+/// definition) and what was done; `Ok(None)` when the mode's rule keeps `c` as it is, `Err`
+/// when `c` was to be faired but no fit met the tolerance. `size` is the model size for the
+/// relative tolerance; `corner_angle` (radians) is the contour corner limit: corners stay
+/// corners (the spans between them are fitted apart and joined C0 there).
+pub fn fair(c: &Curve, opts: &FairOptions, size: f64, corner_angle: f64) -> Result<Option<(Curve, Fairing)>, Unfitted> {
     let n = c.points.len();
     if opts.mode == FairMode::Off || c.spline.is_some() || n < 4 {
         return Ok(None);
@@ -322,34 +353,6 @@ fn knots(closed: bool, period: f64, count: usize) -> Vec<f64> {
     }
 }
 
-/// Index of the knot span containing `u` and the four nonzero cubic basis functions there
-/// (L. Piegl, W. Tiller, The NURBS Book, A2.1 and A2.2).
-fn basis(knots: &[f64], controls: usize, u: f64) -> (usize, [f64; 4]) {
-    let p = 3;
-    let (lo, hi) = (knots[p], knots[controls]);
-    let u = u.clamp(lo, hi);
-    let mut span = p;
-    while span + 1 < controls && knots[span + 1] <= u {
-        span += 1;
-    }
-    let mut n = [0.0; 4];
-    let (mut left, mut right) = ([0.0; 4], [0.0; 4]);
-    n[0] = 1.0;
-    for j in 1..=p {
-        left[j] = u - knots[span + 1 - j];
-        right[j] = knots[span + j] - u;
-        let mut saved = 0.0;
-        for r in 0..j {
-            let den = right[r + 1] + left[j - r];
-            let tmp = if den > 0.0 { n[r] / den } else { 0.0 };
-            n[r] = saved + right[r + 1] * tmp;
-            saved = left[j - r] * tmp;
-        }
-        n[j] = saved;
-    }
-    (span, n)
-}
-
 /// Least-squares fit of `count` control points to `points` at parameters `params`, then
 /// [`CORRECTIONS`] rounds of re-projecting each point onto the curve and fitting again.
 /// Returns the spline, the final parameters and the largest point-to-curve distance.
@@ -357,13 +360,16 @@ fn fit(points: &[Point3], closed: bool, params: &[f64], period: f64, count: usiz
     let kn = knots(closed, period, count);
     let total = if closed { count + 3 } else { count };
     let unknown = |j: usize| if closed { j % count } else { j };
+    // a closed curve's parameters may run past its period after a correction
+    let wrap = |u: f64| if closed { u.rem_euclid(period) } else { u };
     let mut t = params.to_vec();
     let mut spline = None;
     for round in 0..=CORRECTIONS {
         let mut a = Mat::<f64>::zeros(count, count);
         let mut rhs = Mat::<f64>::zeros(count, 3);
         for (q, &u) in points.iter().zip(&t) {
-            let (span, b) = basis(&kn, total, u);
+            let span = find_span(3, &kn, total, wrap(u));
+            let b = basis_functions(3, &kn, span, wrap(u).clamp(kn[3], kn[total]));
             for r in 0..4 {
                 let jr = unknown(span - 3 + r);
                 for s in 0..4 {
@@ -419,54 +425,40 @@ fn fit(points: &[Point3], closed: bool, params: &[f64], period: f64, count: usiz
     let dev = points
         .iter()
         .zip(&t)
-        .map(|(q, &u)| sp.eval(u).distance(*q))
+        .map(|(q, &u)| sp.eval(wrap(u)).distance(*q))
         .fold(0.0, f64::max);
     Some((sp, t, dev))
 }
 
 /// One Newton step of each point's parameter towards its foot on the curve (Hoschek's
-/// correction), limited to a quarter of the distance to the neighbouring parameters so that
-/// the order is kept.
+/// correction, with the spline's exact derivative), limited to a quarter of the distance to
+/// the neighbouring parameters so that the order is kept. A closed curve's parameters stay
+/// unwrapped (the first may go below 0); they are evaluated modulo the period.
 fn correct(sp: &BSpline, points: &[Point3], t: &mut [f64], closed: bool, period: f64) {
+    let Some(d1) = sp.derivative() else { return };
     let n = t.len();
     let old = t.to_vec();
-    let h = 1e-7 * period.max(1e-12);
+    let wrap = |u: f64| if closed { u.rem_euclid(period) } else { u };
     for i in 0..n {
         let u = old[i];
-        let (lo, hi) = if closed {
-            (u - period, u + period)
-        } else {
-            (0.0, period)
+        let prev = match (i > 0, closed) {
+            (true, _) => old[i - 1],
+            (false, true) => old[n - 1] - period,
+            (false, false) => 0.0,
         };
-        let prev = if i > 0 {
-            old[i - 1]
-        } else if closed {
-            old[n - 1] - period
-        } else {
-            lo
+        let next = match (i + 1 < n, closed) {
+            (true, _) => old[i + 1],
+            (false, true) => old[0] + period,
+            (false, false) => period,
         };
-        let next = if i + 1 < n {
-            old[i + 1]
-        } else if closed {
-            old[0] + period
-        } else {
-            hi
-        };
-        let at = |v: f64| sp.eval(if closed { v.rem_euclid(period) } else { v });
-        let c = at(u);
-        let d = (at(u + h) - at(u - h)) / (2.0 * h);
+        let d = d1.eval(wrap(u)).0;
         let l2 = d.length_squared();
         if l2 <= 0.0 || !l2.is_finite() {
             continue;
         }
-        let step = (points[i] - c).dot(d) / l2;
-        let limit_lo = u - 0.25 * (u - prev).max(0.0);
-        let limit_hi = u + 0.25 * (next - u).max(0.0);
-        let mut v = (u + step).clamp(limit_lo, limit_hi);
-        if !closed {
-            v = v.clamp(0.0, period);
-        }
-        t[i] = v;
+        let step = (points[i] - sp.eval(wrap(u))).dot(d) / l2;
+        let v = (u + step).clamp(u - 0.25 * (u - prev).max(0.0), u + 0.25 * (next - u).max(0.0));
+        t[i] = if closed { v } else { v.clamp(0.0, period) };
     }
     if !closed {
         // the ends stay at the ends
@@ -538,7 +530,7 @@ mod tests {
     #[test]
     fn a_noisy_closed_curve_is_faired_within_the_tolerance() {
         let c = synth::curve("c".into(), true, circle(90, 100.0, 0.3));
-        let (f, info) = fair(&c, &FairOptions::default(), SIZE, 0.5).expect("faired");
+        let (f, info) = fair(&c, &FairOptions::default(), SIZE, 0.5).unwrap().expect("faired");
         assert!(info.max_deviation <= 1.6, "{info:?}");
         assert!(info.roughness >= 0.8, "{info:?}");
         assert!(info.control_points < 90, "{info:?}");
@@ -558,19 +550,19 @@ mod tests {
     #[test]
     fn a_smooth_curve_is_kept_in_auto_and_faired_when_asked() {
         let c = synth::curve("c".into(), true, circle(90, 100.0, 0.0));
-        assert!(fair(&c, &FairOptions::default(), SIZE, 0.5).is_none());
+        assert_eq!(fair(&c, &FairOptions::default(), SIZE, 0.5), Ok(None));
         let always = FairOptions {
             mode: FairMode::Always,
             ..FairOptions::default()
         };
-        let (_, info) = fair(&c, &always, SIZE, 0.5).expect("faired");
+        let (_, info) = fair(&c, &always, SIZE, 0.5).unwrap().expect("faired");
         assert!(info.max_deviation <= 1.6 && info.roughness < 0.1, "{info:?}");
         let off = FairOptions {
             mode: FairMode::Off,
             ..FairOptions::default()
         };
         let noisy = synth::curve("c".into(), true, circle(90, 100.0, 0.3));
-        assert!(fair(&noisy, &off, SIZE, 0.5).is_none());
+        assert_eq!(fair(&noisy, &off, SIZE, 0.5), Ok(None));
     }
 
     #[test]
@@ -584,7 +576,7 @@ mod tests {
             })
             .collect();
         let c = synth::curve("c".into(), false, pts.clone());
-        let (f, info) = fair(&c, &FairOptions::default(), SIZE, 0.5).expect("faired");
+        let (f, info) = fair(&c, &FairOptions::default(), SIZE, 0.5).unwrap().expect("faired");
         assert!(info.max_deviation <= 1.6, "{info:?}");
         assert!(f.points[0].distance(pts[0]) < 1e-6);
         assert!(f.points.last().unwrap().distance(pts[40]) < 1e-6);
@@ -606,9 +598,8 @@ mod tests {
             ..FairOptions::default()
         };
         // (a corner limit above the wobble's 65° turns: no point is a corner)
-        let e = fair_or_why(&c, &tight, SIZE, 1.5).unwrap_err();
+        let e = fair(&c, &tight, SIZE, 1.5).unwrap_err();
         assert!(e.roughness >= 0.8 && (e.tolerance - 0.16).abs() < 1e-12, "{e:?}");
-        assert!(fair(&c, &tight, SIZE, 1.5).is_none());
     }
 
     #[test]
@@ -617,7 +608,7 @@ mod tests {
         let mut pts = circle(90, 100.0, 0.3);
         pts[45] = Point3::new(-80.0, 0.0, 0.0);
         let c = synth::curve("c".into(), true, pts.clone());
-        let (f, _) = fair(&c, &FairOptions::default(), SIZE, 0.5).expect("faired");
+        let (f, _) = fair(&c, &FairOptions::default(), SIZE, 0.5).unwrap().expect("faired");
         assert!(f.points[0].distance(pts[0]) < 1.6, "{:?}", f.points[0]);
         assert!(
             f.points.iter().any(|p| p.distance(pts[45]) < 1e-6),

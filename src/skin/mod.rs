@@ -151,10 +151,8 @@ pub struct Skin {
     pub inversions: Vec<Inversion>,
     /// Samples removed because patches on their contour edges turned inside out.
     pub pruned_samples: usize,
-    /// Per curve, what fairing did (`None`: the curve runs through every input point).
-    pub fairing: Vec<Option<fair::Fairing>>,
-    /// Curves that were to be faired but that no fit kept within the tolerance (by index).
-    pub unfitted: Vec<(usize, fair::Unfitted)>,
+    /// Per curve, what fairing did.
+    pub fairing: Vec<fair::Outcome>,
     /// Largest angle between the two patches' normals across any shared edge, radians.
     pub g1_max_normal_jump: f64,
     /// Largest distance of the surface's contour edges from the input points and curves, mm.
@@ -200,26 +198,21 @@ const PRUNE_ROUNDS: usize = 1;
 pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     set.check_invariants().map_err(SkinError::Invalid)?;
     let size = set.bbox().diagonal().max(1e-9);
-    let mut fairing: Vec<Option<fair::Fairing>> = Vec::with_capacity(set.curves.len());
-    let mut unfitted = Vec::new();
-    let mut curves: Vec<curve::SmoothCurve> = Vec::with_capacity(set.curves.len());
-    for (i, c) in set.curves.iter().enumerate() {
-        match fair::fair_or_why(c, &opts.fair, size, opts.corner_angle) {
-            Ok(Some((faired, info))) => {
-                curves.push(curve::SmoothCurve::new(&faired, opts.corner_angle));
-                fairing.push(Some(info));
-            }
-            Ok(None) => {
-                curves.push(curve::SmoothCurve::new(c, opts.corner_angle));
-                fairing.push(None);
-            }
-            Err(why) => {
-                curves.push(curve::SmoothCurve::new(c, opts.corner_angle));
-                fairing.push(None);
-                unfitted.push((i, why));
-            }
-        }
-    }
+    let (curves, fairing): (Vec<curve::SmoothCurve>, Vec<fair::Outcome>) = set
+        .curves
+        .iter()
+        .map(|c| {
+            let (faired, outcome) = match fair::fair(c, &opts.fair, size, opts.corner_angle) {
+                Ok(Some((f, info))) => (Some(f), fair::Outcome::Faired(info)),
+                Ok(None) => (None, fair::Outcome::Kept),
+                Err(why) => (None, fair::Outcome::Unfitted(why)),
+            };
+            (
+                curve::SmoothCurve::new(faired.as_ref().unwrap_or(c), opts.corner_angle),
+                outcome,
+            )
+        })
+        .unzip();
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
     let mut best = assemble(curves.clone(), samples, opts, None);
     let mut pruned_samples = 0;
@@ -245,7 +238,6 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
     let mut skin = best.finish(size, opts);
     skin.pruned_samples = pruned_samples;
     skin.fairing = fairing;
-    skin.unfitted = unfitted;
     Ok(skin)
 }
 
@@ -412,7 +404,6 @@ impl Assembled {
             inversions: self.inversions,
             pruned_samples: 0,
             fairing: Vec::new(),
-            unfitted: Vec::new(),
             g1_max_normal_jump: g1,
             interpolation_max_error: interp,
             size,

@@ -31,7 +31,7 @@ pub struct Mesh {
     pub face_params: Vec<Vec<(u32, [[f64; 2]; 3])>>,
     /// Grid subdivisions per patch edge of the uniform grid.
     pub steps: usize,
-    /// Vertices added by the adaptive refinement ([`tessellate_refined`]) to the grid's.
+    /// Vertices added by the adaptive refinement ([`Grid::refined`]) to the grid's.
     pub refined_vertices: usize,
     /// The contour curve each vertex lies on (corners and contour-edge points), if any.
     pub on_curve: Vec<Option<u32>>,
@@ -75,12 +75,6 @@ pub fn choose_steps(lat: &Lattice, s: &Scored, tol: f64, max_steps: usize) -> us
 /// Tessellate the chosen assembly with `steps` subdivisions per patch edge.
 pub fn tessellate(lat: &Lattice, s: &Scored, steps: usize) -> Mesh {
     grid(lat, s, steps).mesh
-}
-
-/// Tessellate the chosen assembly with `steps` subdivisions per patch edge, then refine it
-/// where the surface bows from its faces ([`super::refine`]); patches in `frozen` keep the grid.
-pub fn tessellate_refined(lat: &Lattice, s: &Scored, steps: usize, frozen: &Frozen, opts: &Refinement) -> Mesh {
-    grid(lat, s, steps).refined(lat, s, frozen, opts)
 }
 
 /// The uniform grid: its mesh, and every face with its corners' normals in its own patch (a
@@ -140,8 +134,9 @@ fn build_grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> M
             for a in 0..=r {
                 for b in 0..=r - a {
                     let key = grid_key(k, ti, t, a, b, r, m, n);
-                    // every node's normal in this patch (a crease's two sides differ); the
-                    // point itself is evaluated once
+                    // every node's normal in this patch (a crease's two sides differ), so a
+                    // node on a patch edge is evaluated in both its patches; its point is
+                    // stored once
                     let (p, nrm) = grid_point(&patch, a, b, r);
                     side.insert((a, b), nrm);
                     let id = *index.entry(key).or_insert_with(|| {

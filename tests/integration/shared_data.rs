@@ -140,8 +140,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             }
             // faired (and with shears refused), no patch turns inside out (22 on the raw
             // cuts), and the check agrees on at least two thirds of the pieces (none on the raw
-            // cuts; 14 of 18 measured), within 0.1 on every one (0.082 measured, at the
-            // gluteal cleft, a corner of the crotch levels)
+            // cuts; 14 of 18 measured), within 0.1 on every one (0.045 measured)
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
             let agree = out
                 .report

@@ -397,8 +397,9 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
         min_edge: 0.1 * tol,
         max_growth: 4.0,
     };
-    let grid = tessellate::tessellate(&s.lattice, &s.chosen, 1);
-    let mesh = tessellate::tessellate_refined(&s.lattice, &s.chosen, 1, &Frozen::new(), &opts);
+    let g = tessellate::grid(&s.lattice, &s.chosen, 1);
+    let mesh = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &opts);
+    let grid = &g.mesh;
     let euler = |m: &tessellate::Mesh| {
         let mut edges = std::collections::BTreeSet::new();
         for f in m.strips.iter().flatten() {
@@ -418,7 +419,7 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
     assert!(mesh.refined_vertices > grid.positions.len() / 2, "the tips are refined");
     assert_eq!(mesh.positions.len(), grid.positions.len() + mesh.refined_vertices);
     assert_eq!(mesh.edge_report().0, 0, "manifold");
-    assert_eq!(euler(&mesh), euler(&grid), "same topology");
+    assert_eq!(euler(&mesh), euler(grid), "same topology");
     // every face corner is the surface point at its parameters in the face's own patch, and a
     // face's chords bow from the surface by at most about the tolerance
     let mut worst_gap: f64 = 0.0;
@@ -475,7 +476,7 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
     let all: Frozen = (0..s.chosen.paths[0].triangles().len() as u32)
         .map(|t| (0, t))
         .collect();
-    let frozen = tessellate::tessellate_refined(&s.lattice, &s.chosen, 1, &all, &opts);
+    let frozen = g.refined(&s.lattice, &s.chosen, &all, &opts);
     assert_eq!(frozen.positions, grid.positions);
     assert_eq!(frozen.strips, grid.strips);
 }
