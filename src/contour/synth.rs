@@ -249,3 +249,57 @@ pub fn duct(radius: f64, length: f64, square_exp: f64, levels: usize, points: us
         curves,
     }
 }
+
+/// A cone over a section with a corner: `levels` sections in the planes `z = spacing·l`, each
+/// the base section scaled by `(apex + z)/apex` about the z axis (a general cone with its
+/// apex at `z = −apex`, so developable), its corners on one straight crease line through the
+/// apex. Open: a V of two parabolic arms `y = 0.6|x| + 0.003x²`, `|x| ≤ 100` (a 62° turn at
+/// the keel). Closed: a teardrop, the arc of a circle of radius 100 through ±(180° − 40°)
+/// closed by its two tangents, which meet at a corner turning by 80°. `points` per section
+/// (odd, for the open V to have its corner).
+pub fn creased_cone(closed: bool, levels: usize, spacing: f64, apex: f64, points: usize) -> ContourSet {
+    let base: Vec<(f64, f64)> = if closed {
+        // the corner at (R / cos β, 0); tangent points at angles ±β; the arc between them
+        let (r, beta) = (100.0, 40f64.to_radians());
+        let tip = (r / beta.cos(), 0.0);
+        let (arc, side) = (points * 3 / 4, points - points * 3 / 4);
+        let on_arc = |t: f64| {
+            let a = beta + t * (TAU - 2.0 * beta);
+            (r * a.cos(), r * a.sin())
+        };
+        let mut pts = vec![tip];
+        let (s0, s1) = (on_arc(0.0), on_arc(1.0));
+        // tip → first tangent point, the arc, last tangent point → tip
+        pts.extend((1..side / 2).map(|k| {
+            let f = k as f64 / (side / 2) as f64;
+            (tip.0 + f * (s0.0 - tip.0), tip.1 + f * (s0.1 - tip.1))
+        }));
+        pts.extend((0..=arc).map(|k| on_arc(k as f64 / arc as f64)));
+        let back = side - side / 2;
+        pts.extend((1..back).map(|k| {
+            let f = k as f64 / back as f64;
+            (s1.0 + f * (tip.0 - s1.0), s1.1 + f * (tip.1 - s1.1))
+        }));
+        pts
+    } else {
+        (0..points)
+            .map(|k| {
+                let x = -100.0 + 200.0 * k as f64 / (points - 1) as f64;
+                (x, 0.6 * x.abs() + 0.003 * x * x)
+            })
+            .collect()
+    };
+    let curves = (0..levels)
+        .map(|l| {
+            let z = spacing * l as f64;
+            let s = (apex + z) / apex;
+            let pts = base.iter().map(|&(x, y)| Point3::new(s * x, s * y, z)).collect();
+            curve(format!("section {l}"), closed, pts)
+        })
+        .collect();
+    ContourSet {
+        name: if closed { "creased_cone_closed" } else { "creased_cone" }.into(),
+        unit: LengthUnit::Mm,
+        curves,
+    }
+}

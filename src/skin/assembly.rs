@@ -97,8 +97,13 @@ pub struct Lattice {
     pub samples: Vec<Vec<Sample>>,
     /// Sample parameters made increasing along each curve (closed curves wrap past the end).
     pub unwrapped: Vec<Vec<f64>>,
-    /// Curves where the strips on either side meet at an angle (G0, not G1).
+    /// Curves where the strips on either side meet at an angle (G0, not G1); set with
+    /// [`Lattice::set_creases`].
     pub creases: Vec<bool>,
+    /// Per strip, the crease lines across it from the corners of its curves.
+    pub crossings: Vec<Crossings>,
+    /// Per curve and sample, the two tangent planes of a corner sample (`None` elsewhere).
+    pub planes: Vec<Vec<Option<CornerPlanes>>>,
     /// Per curve, per contour edge (sample i → i + 1): its quadrature forward and backward,
     /// computed once (it depends only on the curve and the two samples, not on normals).
     quad: Vec<Vec<(EdgeQuad, EdgeQuad)>>,
@@ -107,6 +112,12 @@ pub struct Lattice {
 impl Lattice {
     /// Build from curves and their samples.
     pub fn new(curves: Vec<SmoothCurve>, samples: Vec<Vec<Sample>>) -> Self {
+        Self::reusing(curves, samples, None)
+    }
+
+    /// [`Lattice::new`], taking each curve's contour-edge quadrature from `earlier` where that
+    /// lattice has the same samples on the same curve (a pruning round's lattice).
+    pub fn reusing(curves: Vec<SmoothCurve>, samples: Vec<Vec<Sample>>, earlier: Option<&Lattice>) -> Self {
         let unwrapped = curves
             .iter()
             .zip(&samples)
@@ -128,10 +139,15 @@ impl Lattice {
             samples,
             unwrapped,
             creases,
+            crossings: Vec::new(),
+            planes: Vec::new(),
             quad: Vec::new(),
         };
         lat.quad = (0..lat.len())
             .map(|c| {
+                if let Some(e) = earlier.filter(|e| e.samples.get(c) == Some(&lat.samples[c])) {
+                    return e.quad[c].clone();
+                }
                 let n = lat.count(c);
                 let edges = if lat.closed() { n } else { n.saturating_sub(1) };
                 (0..edges)
@@ -159,6 +175,7 @@ impl Lattice {
                     .collect()
             })
             .collect();
+        lat.corner_creases();
         lat
     }
 
@@ -232,10 +249,11 @@ impl Lattice {
     /// normals `nl` (lower curve) and `nu` (upper curve).
     pub fn corner_normals(&self, k: usize, t: Tri, nl: &[Vec3], nu: &[Vec3]) -> [Vec3; 3] {
         let (m, n) = (self.count(k), self.count(k + 1));
-        match t.step {
+        let base = match t.step {
             Step::A => [nl[t.i % m], nl[(t.i + 1) % m], nu[t.j % n]],
             Step::B => [nl[t.i % m], nu[(t.j + 1) % n], nu[t.j % n]],
-        }
+        };
+        self.with_planes(k, t, base)
     }
 
     /// The patch of triangle `t` in strip `k` with the given normals at its corners V0, V1, V2
@@ -270,7 +288,11 @@ impl Lattice {
                     a: v0,
                     b: v1,
                 };
-                ([v0, v1, v2], [Edge::bridge(v1, v2), Edge::bridge(v2, v0), e2])
+                let (e0, e1) = (
+                    self.bridge(k, i + 1, j, v1, v2),
+                    self.bridge(k, i, j, v0, v2).reversed(),
+                );
+                ([v0, v1, v2], [e0, e1, e2])
             }
             Step::B => {
                 let v0 = Corner {
@@ -292,7 +314,303 @@ impl Lattice {
                     a: v1,
                     b: v2,
                 };
-                ([v0, v1, v2], [e0, Edge::bridge(v2, v0), Edge::bridge(v0, v1)])
+                let (e1, e2) = (
+                    self.bridge(k, i, j, v0, v2).reversed(),
+                    self.bridge(k, i, j + 1, v0, v1),
+                );
+                ([v0, v1, v2], [e0, e1, e2])
+            }
+        }
+    }
+}
+
+/// How close a corner of the other curve must be, as a multiple of the nearest sample's
+/// distance, for a corner to be joined to it (corner to corner: a chine continues as one
+/// crease line) rather than to the nearest sample.
+const CORNER_MATCH: f64 = 1.5;
+
+/// The crease lines across one strip from the corners of its two curves.
+///
+/// A corner of a contour (a hard chine, the cleft of a body section) is where the surface has
+/// two tangent planes, one through each one-sided tangent; the surface creases along a line
+/// that runs from it across the strip. That line is a bridge from the corner to its partner on
+/// the other curve (the other curve's nearest corner if that is about as near as its nearest
+/// sample, else its nearest sample). The triangles before the crease bridge take the plane of
+/// the incoming tangent, those after it the plane of the outgoing one, and the crease bridge
+/// leaves the corner along the line both planes contain, so that one curve serves both
+/// sides. Each side's patches are then G1 with their own plane at the corner, where a single
+/// plane makes the patches on one side twist through up to 90° (the MakeHuman torso's
+/// gluteal cleft).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Crossings {
+    /// Per sample of the lower curve: its partner on the upper curve, if it is a corner.
+    pub lower: Vec<Option<usize>>,
+    /// Per sample of the upper curve: its partner on the lower curve, if it is a corner.
+    pub upper: Vec<Option<usize>>,
+    /// The crease bridges (lower sample, upper sample) every admissible path contains: the
+    /// partners that fit one monotone path, in path order.
+    pub forced: Vec<(usize, usize)>,
+}
+
+/// The two tangent planes of a corner sample, seen from the strip above (`[0]`) and from the
+/// strip below (`[1]`; they differ only on a crease curve, as [`super::frames::Normals`] do).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerPlanes {
+    /// Unit normal of the plane through the incoming tangent.
+    pub before: [Vec3; 2],
+    /// Unit normal of the plane through the outgoing tangent.
+    pub after: [Vec3; 2],
+    /// Unit direction of the crease line, which both planes contain: towards the curve above
+    /// (`[0]`), towards the curve below (`[1]`).
+    pub line: [Vec3; 2],
+    /// Unit direction in the plane before the corner, normal to the line, back along the
+    /// incoming curve.
+    pub back: [Vec3; 2],
+    /// Unit direction in the plane after the corner, normal to the line, on along the curve.
+    pub on: [Vec3; 2],
+}
+
+/// `x` wrapped into (−n/2, n/2] on closed curves (the nearest lap), `x` itself on open ones.
+fn wrap(x: i64, n: usize, closed: bool) -> i64 {
+    if !closed {
+        return x;
+    }
+    let n = n as i64;
+    let r = x.rem_euclid(n);
+    if 2 * r > n { r - n } else { r }
+}
+
+impl Lattice {
+    /// Set the crease curves (which make the corners' planes one-sided too).
+    pub fn set_creases(&mut self, creases: Vec<bool>) {
+        self.creases = creases;
+        self.corner_creases();
+    }
+
+    fn corner_creases(&mut self) {
+        let strips = self.len().saturating_sub(1);
+        self.crossings = (0..strips).map(|k| self.crossings_of(k)).collect();
+        self.planes = (0..self.len())
+            .map(|c| (0..self.count(c)).map(|i| self.planes_of(c, i)).collect())
+            .collect();
+    }
+
+    /// The partner of corner sample `i` of curve `from` on curve `to`.
+    fn partner(&self, from: usize, i: usize, to: usize) -> usize {
+        let p = self.samples[from][i].p;
+        let others = &self.samples[to];
+        let dist = |j: &usize| others[*j].p.distance(p);
+        let nearest = |it: &mut dyn Iterator<Item = usize>| it.min_by(|a, b| dist(a).total_cmp(&dist(b)));
+        let near = nearest(&mut (0..others.len())).unwrap_or(0);
+        match nearest(&mut (0..others.len()).filter(|&j| others[j].corner)) {
+            Some(j) if dist(&j) <= CORNER_MATCH * dist(&near) => j,
+            _ => near,
+        }
+    }
+
+    fn crossings_of(&self, k: usize) -> Crossings {
+        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
+        let lower: Vec<Option<usize>> = (0..m)
+            .map(|i| self.samples[k][i].corner.then(|| self.partner(k, i, k + 1)))
+            .collect();
+        let upper: Vec<Option<usize>> = (0..n)
+            .map(|j| self.samples[k + 1][j].corner.then(|| self.partner(k + 1, j, k)))
+            .collect();
+        let mut nodes: Vec<(usize, usize)> = lower
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| p.map(|j| (i, j)))
+            .chain(upper.iter().enumerate().filter_map(|(j, p)| p.map(|i| (i, j))))
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        // keep those that one monotone path can contain (on a closed strip, within one lap)
+        let mut forced: Vec<(usize, usize)> = Vec::new();
+        let (mut first, mut last) = (0, 0);
+        for (i, j) in nodes {
+            let jj = if closed && !forced.is_empty() {
+                j + n * (last.max(j) - j).div_ceil(n)
+            } else {
+                j
+            };
+            let fits = match forced.is_empty() {
+                true => true,
+                false if closed => jj <= first + n,
+                false => j >= last,
+            };
+            if fits {
+                if forced.is_empty() {
+                    first = jj;
+                }
+                last = jj;
+                forced.push((i, j));
+            }
+        }
+        Crossings { lower, upper, forced }
+    }
+
+    /// The two planes of sample `i` of curve `c` if it is a corner (see [`Crossings`]): each
+    /// through one of its one-sided tangents and the cross direction towards its partners,
+    /// combined as [`super::frames::normal`] combines the fan directions.
+    fn planes_of(&self, c: usize, i: usize) -> Option<CornerPlanes> {
+        let s = &self.samples[c][i];
+        if !s.corner {
+            return None;
+        }
+        let towards = |q: Option<Point3>| q.and_then(|q| (q - s.p).try_normalize());
+        let up = towards(
+            self.crossings
+                .get(c)
+                .and_then(|x| x.lower[i])
+                .map(|j| self.samples[c + 1][j].p),
+        );
+        let down = towards(
+            c.checked_sub(1)
+                .and_then(|b| self.crossings[b].upper[i])
+                .map(|j| self.samples[c - 1][j].p),
+        );
+        let both = match (up, down) {
+            (Some(u), Some(w)) => Some(u - w),
+            (Some(u), None) => Some(u),
+            (None, Some(w)) => Some(-w),
+            (None, None) => None,
+        };
+        // the cross direction (pointing up) seen from above and from below
+        let (da, db) = if self.creases[c] {
+            (up.or(both), down.map(|w| -w).or(both))
+        } else {
+            (both, both)
+        };
+        let t_in = self.curves[c].tangent(s.u, true);
+        let normal_to = |v: Vec3, line: Vec3| (v - line * v.dot(line)).try_normalize();
+        let side = |d: Option<Vec3>| -> Option<[Vec3; 5]> {
+            let d = d?.try_normalize()?;
+            Some([
+                t_in.cross(d).try_normalize()?,
+                s.t.cross(d).try_normalize()?,
+                d,
+                normal_to(-t_in, d)?,
+                normal_to(s.t, d)?,
+            ])
+        };
+        let (a, b) = (side(da)?, side(db)?);
+        Some(CornerPlanes {
+            before: [a[0], b[0]],
+            after: [a[1], b[1]],
+            line: [a[2], -b[2]],
+            back: [a[3], b[3]],
+            on: [a[4], b[4]],
+        })
+    }
+
+    /// Curve, sample and view (0 from the strip above it, 1 from below) of corner `c` of
+    /// triangle `t` of strip `k`.
+    fn corner_sample(&self, k: usize, t: Tri, c: usize) -> (usize, usize, usize) {
+        let (m, n) = (self.count(k), self.count(k + 1));
+        match (t.step, c) {
+            (_, 0) => (k, t.i % m, 0),
+            (Step::A, 1) => (k, (t.i + 1) % m, 0),
+            (Step::A, _) => (k + 1, t.j % n, 1),
+            (Step::B, 1) => (k + 1, (t.j + 1) % n, 1),
+            (Step::B, _) => (k + 1, t.j % n, 1),
+        }
+    }
+
+    /// Does triangle `t` of strip `k` lie before (`Some(true)`) or after (`Some(false)`) the
+    /// crease at its corner `c`, or is that corner no corner sample (`None`)?
+    fn side(&self, k: usize, t: Tri, c: usize) -> Option<bool> {
+        let (curve, s, _) = self.corner_sample(k, t, c);
+        self.planes[curve][s]?;
+        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
+        let x = &self.crossings[k];
+        Some(match (t.step, c) {
+            // the contour edge leaves the corner / arrives at it
+            (Step::A, 0) | (Step::B, 2) => false,
+            (Step::A, 1) | (Step::B, 1) => true,
+            // a fan triangle: before the crease bridge if its far edge ends at or before it
+            (Step::B, _) => wrap(t.j as i64 - x.lower[s]? as i64, n, closed) < 0,
+            (Step::A, _) => wrap(t.i as i64 - x.upper[s]? as i64, m, closed) < 0,
+        })
+    }
+
+    /// `normals` of triangle `t`'s corners with each corner sample's plane of the side the
+    /// triangle lies on (see [`Crossings`]).
+    pub fn with_planes(&self, k: usize, t: Tri, mut normals: [Vec3; 3]) -> [Vec3; 3] {
+        for (c, n) in normals.iter_mut().enumerate() {
+            let (curve, s, view) = self.corner_sample(k, t, c);
+            if !self.samples[curve][s].corner {
+                continue;
+            }
+            if let (Some(pl), Some(before)) = (&self.planes[curve][s], self.side(k, t, c)) {
+                *n = if before { pl.before[view] } else { pl.after[view] };
+            }
+        }
+        normals
+    }
+
+    /// The unit tangent at which bridge `i → j` of strip `k` (unwrapped) leaves its end on
+    /// curve `curve` (`lower`: curve k at sample i) towards `chord`, the other end minus this
+    /// one, if that end is a corner sample: in the plane of the side the bridge lies on, or
+    /// along the crease line if it is the crease bridge.
+    fn corner_tangent(&self, k: usize, i: usize, j: usize, lower: bool, chord: Vec3) -> Option<Vec3> {
+        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
+        let x = &self.crossings[k];
+        let (curve, s) = if lower { (k, i % m) } else { (k + 1, j % n) };
+        if !self.samples[curve][s].corner {
+            return None;
+        }
+        let (view, off) = if lower {
+            (0, wrap(j as i64 - x.lower[i % m]? as i64, n, closed))
+        } else {
+            (1, wrap(i as i64 - x.upper[j % n]? as i64, m, closed))
+        };
+        let pl = self.planes[curve][s].as_ref()?;
+        let line = pl.line[view];
+        let side = match off.cmp(&0) {
+            std::cmp::Ordering::Less => pl.back[view],
+            std::cmp::Ordering::Greater => pl.on[view],
+            std::cmp::Ordering::Equal => return Some(line),
+        };
+        // the chord turned about the crease line into the side's plane, at its own angle from
+        // the line: the bridges of a fan keep their order about the corner, however thin the
+        // fan and however far its plane is tilted from the side's (a projection into the plane
+        // swaps two nearly parallel bridges)
+        let alpha = chord.angle_between(line);
+        Some(line * alpha.cos() + side * alpha.sin())
+    }
+
+    /// Is bridge `i → j` of strip `k` (unwrapped) a crease bridge (G0 by design)?
+    pub fn is_crease_bridge(&self, k: usize, i: usize, j: usize) -> bool {
+        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
+        let x = &self.crossings[k];
+        let lower = self.planes[k][i % m].is_some()
+            && x.lower[i % m].is_some_and(|p| wrap(j as i64 - p as i64, n, closed) == 0);
+        let upper = self.planes[k + 1][j % n].is_some()
+            && x.upper[j % n].is_some_and(|p| wrap(i as i64 - p as i64, m, closed) == 0);
+        lower || upper
+    }
+
+    /// The bridge of strip `k` from `a` (lower sample `i`) to `b` (upper sample `j`), both
+    /// unwrapped: the Hermite cubic of [`Edge::bridge`], whose end derivatives at a corner
+    /// sample follow [`Crossings`].
+    fn bridge(&self, k: usize, i: usize, j: usize, a: Corner, b: Corner) -> Edge<'_> {
+        let chord = b.p - a.p;
+        let d = chord.length() * super::patch::FULLNESS;
+        match (
+            self.corner_tangent(k, i, j, true, chord),
+            self.corner_tangent(k, i, j, false, -chord),
+        ) {
+            (None, None) => Edge::bridge(a, b),
+            (t0, t1) => {
+                let Edge::Bridge { m0, m1, .. } = Edge::bridge(a, b) else {
+                    unreachable!("a bridge")
+                };
+                Edge::Bridge {
+                    a,
+                    b,
+                    m0: t0.map_or(m0, |t| t * d),
+                    m1: t1.map_or(m1, |t| -t * d),
+                }
             }
         }
     }

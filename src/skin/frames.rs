@@ -93,6 +93,11 @@ impl Normals {
                 let fb = fallback
                     .map(|f| if above { f.above[k][i] } else { f.below[k][i] })
                     .unwrap_or_else(|| any_perpendicular(s.t));
+                // a corner sample's planes are fixed by its crease (`assembly::Crossings`);
+                // this is the one after it
+                if let Some(pl) = lat.planes[k][i] {
+                    return pl.after[usize::from(!above)];
+                }
                 let (u, d) = match (lat.creases[k], above) {
                     (false, _) => (up[k][i], down[k][i]),
                     (true, true) => (up[k][i], None),

@@ -186,7 +186,7 @@ pub enum SkinError {
 }
 
 /// Rounds of sample pruning after the first assembly ([`prune_inverted`]).
-const PRUNE_ROUNDS: usize = 1;
+const PRUNE_ROUNDS: usize = 2;
 
 /// Skin a validated contour set.
 ///
@@ -248,6 +248,10 @@ struct Assembled {
     chosen: optimize::Scored,
     arc_energy: f64,
     ind_energy: f64,
+    /// The independent baseline's paths (a pruning round reuses those of unchanged strips).
+    ind_paths: Vec<StripPath>,
+    /// Each strip's admissibility (likewise).
+    ok: Vec<optimize::Admissible>,
     joint_energy: f64,
     iterations: usize,
     accepted: usize,
@@ -272,20 +276,43 @@ fn assemble(
     opts: &SkinOptions,
     warm: Option<Warm<'_>>,
 ) -> Assembled {
-    let mut lat = Lattice::new(curves, samples);
-    lat.creases = frames::detect_creases(&lat, opts.crease_angle);
+    let mut lat = Lattice::reusing(curves, samples, warm.as_ref().map(|w| &w.before.lat));
+    let creases = frames::detect_creases(&lat, opts.crease_angle);
+    lat.set_creases(creases);
     let n1 = frames::geometric(&lat);
     let strips = lat.len() - 1;
+    // a pruning round keeps what depends only on a strip it did not change: its samples,
+    // corner planes and crease bridges are as before, and so are its N1 normals (from the
+    // curves, not their samples), its admissibility and its per-strip optimum
+    let unchanged: Vec<bool> = match warm.as_ref() {
+        Some(w) => {
+            let b = &w.before.lat;
+            let curve_same = |c: usize| lat.samples[c] == b.samples[c] && lat.planes[c] == b.planes[c];
+            (0..strips)
+                .map(|k| curve_same(k) && curve_same(k + 1) && lat.crossings[k] == b.crossings[k])
+                .collect()
+        }
+        None => vec![false; strips],
+    };
     let ok: Vec<optimize::Admissible> = (0..strips)
-        .map(|k| optimize::Admissible::limited(&lat, k, &n1, opts.max_fold_angle, opts.max_skew))
+        .map(|k| match warm.as_ref().filter(|_| unchanged[k]) {
+            Some(w) => w.before.ok[k].clone(),
+            None => optimize::Admissible::limited(&lat, k, &n1, opts.max_fold_angle, opts.max_skew),
+        })
         .collect();
     let nodes = (0..strips).map(|k| lat.count(k) * lat.count(k + 1)).max().unwrap_or(0);
     let band = opts.band.filter(|_| nodes > opts.band_min_nodes);
+    let known: Vec<Option<StripPath>> = match warm.as_ref() {
+        Some(w) => (0..strips)
+            .map(|k| unchanged[k].then(|| w.before.ind_paths[k].clone()))
+            .collect(),
+        None => Vec::new(),
+    };
     let baselines = || {
         let arc_paths = (0..strips).map(|k| optimize::arclength_path(&lat, k)).collect();
         rayon::join(
             || optimize::score(&lat, arc_paths, &n1, &ok),
-            || optimize::score(&lat, optimize::independent(&lat, &n1, &ok), &n1, &ok),
+            || optimize::score(&lat, optimize::independent_reusing(&lat, &n1, &ok, &known), &n1, &ok),
         )
     };
     let descend = |start: optimize::Scored, dirty: Option<&[bool]>| {
@@ -319,6 +346,7 @@ fn assemble(
     // the joint descent runs for every correspondence: its energy is reported beside the others
     let r = run.unwrap_or_else(|| descend(start, None));
     let (arc_energy, ind_energy, joint_energy) = (arc.energy, ind.energy, r.best.energy);
+    let ind_paths = ind.paths.clone();
     let (chosen, iterations, accepted) = match opts.correspondence {
         Correspondence::Arclength => (arc, 0, 0),
         Correspondence::Independent => (ind, 0, 0),
@@ -369,6 +397,8 @@ fn assemble(
         chosen,
         arc_energy,
         ind_energy,
+        ind_paths,
+        ok,
         joint_energy,
         iterations,
         accepted,
@@ -559,6 +589,13 @@ fn g1_jump(lat: &Lattice, s: &optimize::Scored) -> f64 {
                 Step::A => 0,
                 Step::B => 2,
             };
+            let (bi, bj) = match a.step {
+                Step::A => (a.i + 1, a.j),
+                Step::B => (a.i, a.j + 1),
+            };
+            if lat.is_crease_bridge(k, bi, bj) {
+                continue; // joined G0 by design: a contour's corner continues across the strip
+            }
             for &t in &G1_POINTS {
                 let na = normal_on(k, a, ea, t);
                 let nb = normal_on(k, b, 1, 1.0 - t);

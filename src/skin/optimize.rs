@@ -125,22 +125,38 @@ impl Admissible {
             let (i, j) = (i % m, j % n);
             max_skew.is_finite() && lat.p(k, i).distance(lat.p(k + 1, j)) > max_skew * near_lower[i].max(near_upper[j])
         };
+        // a path that passes a crease bridge by is inadmissible: it contains (I, J) iff it
+        // enters row I at a column ≤ J and leaves it at one ≥ J (on a closed strip, within
+        // half a lap)
+        let half = |d: i64| if closed { d.rem_euclid(n as i64) } else { d };
+        let skips = |i: usize, j: usize| -> bool {
+            lat.crossings[k].forced.iter().any(|&(fi, fj)| {
+                let d = half(j as i64 - fj as i64);
+                let ahead = if closed { d > 0 && 2 * d <= n as i64 } else { d > 0 };
+                let behind = if closed { 2 * d > n as i64 } else { d < 0 };
+                ((i + 1) % m == fi && ahead) || (i % m == fi && behind)
+            })
+        };
         let mut a = Vec::with_capacity(rows_a * n);
         for i in 0..rows_a {
             for j in 0..n {
-                a.push(check(
-                    [lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j)],
-                    [nl[i % m], nl[(i + 1) % m], nu[j % n]],
-                    sheared(i, j) || sheared(i + 1, j),
-                ));
+                let t = Tri { step: Step::A, i, j };
+                a.push(
+                    check(
+                        [lat.p(k, i), lat.p(k, i + 1), lat.p(k + 1, j)],
+                        lat.corner_normals(k, t, nl, nu),
+                        sheared(i, j) || sheared(i + 1, j),
+                    ) && !skips(i, j),
+                );
             }
         }
         let mut b = Vec::with_capacity(m * cols_b);
         for i in 0..m {
             for j in 0..cols_b {
+                let t = Tri { step: Step::B, i, j };
                 b.push(check(
                     [lat.p(k, i), lat.p(k + 1, j + 1), lat.p(k + 1, j)],
-                    [nl[i % m], nu[(j + 1) % n], nu[j % n]],
+                    lat.corner_normals(k, t, nl, nu),
                     sheared(i, j) || sheared(i, j + 1),
                 ));
             }
@@ -266,6 +282,26 @@ impl StripCosts {
                 b.push(th - PI - (k1 - kq - k0));
             }
         }
+        // triangles at a corner sample take the plane of their side of its crease, and their
+        // bridges there leave in it (or along the crease): the per-edge terms above assume
+        // one plane per sample, so these few are integrated whole
+        let corner = |c: usize, x: usize, count: usize| lat.planes[c][x % count].is_some();
+        for i in 0..rows_a {
+            for j in 0..n {
+                if corner(k, i, m) || corner(k, i + 1, m) || corner(k + 1, j, n) {
+                    let t = Tri { step: Step::A, i, j };
+                    a[i * n + j] = lat.gauss_bonnet(k, t, lat.corner_normals(k, t, nl, nu));
+                }
+            }
+        }
+        for i in 0..m {
+            for j in 0..cols_b {
+                if corner(k, i, m) || corner(k + 1, j, n) || corner(k + 1, j + 1, n) {
+                    let t = Tri { step: Step::B, i, j };
+                    b[i * cols_b + j] = lat.gauss_bonnet(k, t, lat.corner_normals(k, t, nl, nu));
+                }
+            }
+        }
         StripCosts::assemble(m, n, closed, a, b, ok)
     }
 
@@ -313,7 +349,7 @@ impl StripCosts {
             (Some(x), Some(y)) => (x + y).try_normalize(),
             (x, y) => x.or(y),
         };
-        let cost_of = |t: Tri, normals: [Vec3; 3]| lat.gauss_bonnet(k, t, normals);
+        let cost_of = |t: Tri, normals: [Vec3; 3]| lat.gauss_bonnet(k, t, lat.with_planes(k, t, normals));
         let prev = cache.take().filter(|c| c.down.len() == m && c.up.len() == n);
         // the cached cost of a triangle whose neighbouring fans are unchanged
         let (down, up) = (&f.down[k], &f.up[k + 1]);
@@ -875,8 +911,23 @@ impl Scored {
 
 /// Independent per-strip optima with N1 normals.
 pub fn independent(lat: &Lattice, n1: &frames::Normals, ok: &[Admissible]) -> Vec<StripPath> {
+    independent_reusing(lat, n1, ok, &[])
+}
+
+/// [`independent`], taking strip `k`'s optimum from `known[k]` where it is given (a strip
+/// whose samples, planes and admissibility are those of an earlier lattice's, whose optimum
+/// it is).
+pub fn independent_reusing(
+    lat: &Lattice,
+    n1: &frames::Normals,
+    ok: &[Admissible],
+    known: &[Option<StripPath>],
+) -> Vec<StripPath> {
     (0..lat.len() - 1)
-        .map(|k| dp(&StripCosts::new(lat, k, &n1.above[k], &n1.below[k + 1], &ok[k])).1)
+        .map(|k| match known.get(k) {
+            Some(Some(p)) => p.clone(),
+            _ => dp(&StripCosts::new(lat, k, &n1.above[k], &n1.below[k + 1], &ok[k])).1,
+        })
         .collect()
 }
 

@@ -19,7 +19,7 @@ use crate::geom::{Jet, Point3, Scalar, V3, Vec3, cubic_hermite};
 use super::curve::SmoothCurve;
 
 /// Tension of the Hermite curves ("fullness" in salvipeter/nielson); 1 is Nielson's choice.
-const FULLNESS: f64 = 1.0;
+pub(crate) const FULLNESS: f64 = 1.0;
 
 /// A corner of a patch: a sample point and the unit normal of its tangent plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,7 +116,13 @@ impl<'a> Edge<'a> {
                 a: b,
                 b: a,
             },
-            Edge::Bridge { a, b, .. } => Edge::bridge(b, a),
+            // the same curve backwards (C(1 − t)); exactly Edge::bridge(b, a) for a plain bridge
+            Edge::Bridge { a, b, m0, m1 } => Edge::Bridge {
+                a: b,
+                b: a,
+                m0: -m1,
+                m1: -m0,
+            },
         }
     }
 

@@ -624,3 +624,62 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
         .count();
     assert_eq!(said, 5, "{:?}", tight.report.warnings);
 }
+
+/// A contour's corner continues across the strips as a crease (`skin::assembly::Crossings`):
+/// on a cone over a section with a corner (developable, its crease a straight line through the
+/// apex), every corner is joined to the next section's corner by a bridge of the chosen
+/// assembly, the surface is G1 everywhere else, and every piece unrolls without strain, as
+/// the independent check confirms. With one tangent plane per sample (before the crease
+/// bridges), the patches on one side of each corner twisted through it: 2.9 % strain on the
+/// open cone, and 1.0 % on the closed one with the check at 5.0 % (not agreeing), measured.
+#[test]
+fn creased_cones_keep_their_crease_and_unroll_without_strain() {
+    use flatloft::contour::synth;
+    use flatloft::pipeline::{PipelineConfig, piece_figures};
+    use flatloft::skin::{self, tessellate};
+    for closed in [false, true] {
+        let set = synth::creased_cone(closed, 4, 150.0, 500.0, 49);
+        let cfg = PipelineConfig::default();
+        let s = skin::skin(&set, &cfg.skin).unwrap();
+        let lat = &s.lattice;
+        for k in 0..lat.len() - 1 {
+            let corner = |c: usize| -> Vec<usize> { (0..lat.count(c)).filter(|&i| lat.samples[c][i].corner).collect() };
+            let (lo, up) = (corner(k), corner(k + 1));
+            assert_eq!((lo.len(), up.len()), (1, 1), "closed {closed}, strip {k}");
+            assert_eq!(
+                lat.crossings[k].forced,
+                vec![(lo[0], up[0])],
+                "closed {closed}, strip {k}"
+            );
+            let (m, n) = (lat.count(k), lat.count(k + 1));
+            let joined = s.chosen.paths[k]
+                .bridges()
+                .iter()
+                .any(|&(i, j)| (i % m, j % n) == (lo[0], up[0]));
+            assert!(joined, "closed {closed}, strip {k}: the corners are not joined");
+        }
+        assert!(
+            s.g1_max_normal_jump <= 1e-9,
+            "closed {closed}: G1 {}",
+            s.g1_max_normal_jump
+        );
+        assert!(s.inversions.is_empty(), "closed {closed}");
+        let tol = cfg.skin.mesh_tolerance.at_size(s.size);
+        let steps = tessellate::choose_steps(&s.lattice, &s.chosen, tol, cfg.skin.max_mesh_steps);
+        let grid = tessellate::grid(&s.lattice, &s.chosen, steps);
+        let pieces = flatten::strip::flatten_strips(&grid.mesh, &cfg.flatten).unwrap();
+        let all: Vec<usize> = (0..pieces.len()).collect();
+        let figures = piece_figures(&pieces, &s, &grid.mesh, &all);
+        for (p, f) in pieces.iter().zip(&figures) {
+            let d = &p.flat.distortion;
+            let c = f.check.as_ref().expect("a check");
+            eprintln!(
+                "creased cone (closed {closed}) piece {}: strain {:.2e}, check {:.2e}",
+                p.strip, d.max_abs, c.distortion.max_abs
+            );
+            assert!(d.max_abs <= 1e-4, "closed {closed}, piece {}: {}", p.strip, d.max_abs);
+            assert_eq!((d.flipped_triangles, d.boundary_self_intersections), (0, 0));
+            assert!(c.agrees(d.max_abs), "closed {closed}, piece {}", p.strip);
+        }
+    }
+}

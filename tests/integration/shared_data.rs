@@ -118,6 +118,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         assert!(out.files.iter().any(|(n, _)| n == "pattern-astm.dxf"), "{file}");
         // the Series 60's first assembly has patches that turn inside out at its stern and stem
         // fans (7, measured); pruning one end of each such patch's contour edge leaves fewer
+        // (2 after the first round, 0 after the second)
         if file == "series60_cb060_stations.csv" {
             let s = &out.report.skin;
             eprintln!(
@@ -138,9 +139,10 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             for f in &faired {
                 assert!(f.max_deviation <= tol && f.roughness >= 0.8, "{file}: {f:?}");
             }
-            // faired (and with shears refused), no patch turns inside out (22 on the raw
-            // cuts), and the check agrees on at least two thirds of the pieces (none on the raw
-            // cuts; 14 of 18 measured), within 0.1 on every one (0.045 measured)
+            // faired (and with shears refused, and the corners of the crotch levels continued
+            // across the strips as creases), no patch turns inside out (22 on the raw cuts),
+            // and the check agrees on at least two thirds of the pieces (none on the raw cuts;
+            // 15 of 18 measured), within 0.1 on every one (0.045 measured)
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
             let agree = out
                 .report
