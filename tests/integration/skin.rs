@@ -251,6 +251,56 @@ fn cached_costs_equal_gauss_bonnet_of_the_patch() {
     }
 }
 
+/// With a crease across the strip (a cone over a V and over a teardrop, `synth::creased_cone`):
+/// the DP's optimum is the brute force's, it contains the crease bridge, and the cached costs
+/// of the triangles at the corner (integrated whole, with their side's plane) are the Gauss–
+/// Bonnet integrals of their patches.
+#[test]
+fn creased_strips_keep_the_dp_exact_and_the_costs_true() {
+    for closed in [false, true] {
+        let set = synth::creased_cone(closed, 2, 150.0, 500.0, if closed { 10 } else { 7 });
+        let mut opts = SkinOptions::default();
+        opts.sampling.max_turn = 10.0;
+        opts.sampling.chord_tolerance.rel = 1.0;
+        opts.sampling.max_spacing.rel = 10.0;
+        opts.sampling.min_intervals = 1;
+        opts.sampling.max_ratio = 10.0;
+        let s = skin::skin(&set, &opts).unwrap();
+        let lat = &s.lattice;
+        let forced = lat.crossings[0].forced.clone();
+        assert_eq!(forced.len(), 1, "closed {closed}: {forced:?}");
+        let n1 = frames::geometric(lat);
+        let ok = Admissible::new(lat, 0, &n1, std::f64::consts::PI);
+        let costs = StripCosts::new(lat, 0, &n1.above[0], &n1.below[1], &ok);
+        if !closed {
+            let (best, path) = dp(&costs);
+            let brute = brute_force(&costs);
+            assert!(
+                (best - brute).abs() <= 1e-12 * brute.max(1.0),
+                "dp {best} brute {brute}"
+            );
+            assert!(path.bridges().contains(&forced[0]), "{path:?} misses {forced:?}");
+        }
+        let n = &s.chosen.normals;
+        let ok = Admissible::new(lat, 0, n, std::f64::consts::PI);
+        let costs = StripCosts::new(lat, 0, &n.above[0], &n.below[1], &ok);
+        let (m, q) = (lat.count(0), lat.count(1));
+        let path = &s.chosen.paths[0];
+        assert!(
+            path.bridges().iter().any(|&(i, j)| (i % m, j % q) == forced[0]),
+            "closed {closed}: the chosen path misses the crease bridge"
+        );
+        for t in path.triangles() {
+            let direct = skin::curvature::gauss_bonnet(&s.chosen.patch(lat, 0, t));
+            assert!(
+                (costs.signed(t) - direct).abs() < 1e-12,
+                "closed {closed} {t:?}: {} vs {direct}",
+                costs.signed(t)
+            );
+        }
+    }
+}
+
 #[test]
 fn closed_result_does_not_depend_on_start_index() {
     let base = synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 3, &[48, 36, 30], 0.35);
