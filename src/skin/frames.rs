@@ -119,7 +119,14 @@ impl Normals {
 }
 
 /// Unit directions from each sample to the closest points of the neighbouring curves.
-fn closest_dirs(lat: &Lattice) -> Fans {
+pub fn closest_dirs(lat: &Lattice) -> Fans {
+    closest_dirs_reusing(lat, None)
+}
+
+/// [`closest_dirs`], taking a curve's directions from `earlier` (the directions of an earlier
+/// lattice of the same curves) where its samples are the same there: they depend only on the
+/// curve's samples and on its neighbouring curves.
+pub fn closest_dirs_reusing(lat: &Lattice, earlier: Option<(&Lattice, &Fans)>) -> Fans {
     // closed curves: repeat the first point so the closing segment is searched too
     let dense: Vec<Vec<(f64, Point3)>> = lat
         .curves
@@ -139,22 +146,46 @@ fn closest_dirs(lat: &Lattice) -> Fans {
             .map(|s| other.and_then(|o| (closest(&dense[o], s.p) - s.p).try_normalize()))
             .collect()
     };
-    let up = (0..lat.len()).map(|k| dirs(k, (k < last).then_some(k + 1))).collect();
-    let down = (0..lat.len()).map(|k| dirs(k, k.checked_sub(1))).collect();
+    let same = |k: usize| {
+        earlier
+            .filter(|(e, _)| e.samples.get(k) == Some(&lat.samples[k]))
+            .map(|(_, f)| f)
+    };
+    let up = (0..lat.len())
+        .map(|k| match same(k) {
+            Some(f) => f.up[k].clone(),
+            None => dirs(k, (k < last).then_some(k + 1)),
+        })
+        .collect();
+    let down = (0..lat.len())
+        .map(|k| match same(k) {
+            Some(f) => f.down[k].clone(),
+            None => dirs(k, k.checked_sub(1)),
+        })
+        .collect();
     Fans { up, down }
 }
 
 /// N1: normals from closest points on the neighbouring curves.
 pub fn geometric(lat: &Lattice) -> Normals {
-    let f = closest_dirs(lat);
-    Normals::from_dirs(lat, &f.up, &f.down, None)
+    geometric_from(lat, &closest_dirs(lat))
+}
+
+/// N1 from the directions [`closest_dirs`] gives.
+pub fn geometric_from(lat: &Lattice, closest: &Fans) -> Normals {
+    Normals::from_dirs(lat, &closest.up, &closest.down, None)
 }
 
 /// Interior curves where the surface has a crease: the median angle, across the curve,
 /// between the directions to the two neighbouring curves (each projected normal to the
 /// tangent) exceeds `min_angle`. A straight continuation gives 0.
 pub fn detect_creases(lat: &Lattice, min_angle: f64) -> Vec<bool> {
-    let Fans { up, down } = closest_dirs(lat);
+    detect_creases_from(lat, &closest_dirs(lat), min_angle)
+}
+
+/// [`detect_creases`] from the directions [`closest_dirs`] gives.
+pub fn detect_creases_from(lat: &Lattice, closest: &Fans, min_angle: f64) -> Vec<bool> {
+    let Fans { up, down } = closest;
     (0..lat.len())
         .map(|k| {
             if k == 0 || k + 1 == lat.len() {

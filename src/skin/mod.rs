@@ -252,6 +252,8 @@ struct Assembled {
     ind_paths: Vec<StripPath>,
     /// Each strip's admissibility (likewise).
     ok: Vec<optimize::Admissible>,
+    /// The directions from each sample to the neighbouring curves ([`frames::closest_dirs`]).
+    closest: frames::Fans,
     joint_energy: f64,
     iterations: usize,
     accepted: usize,
@@ -277,9 +279,12 @@ fn assemble(
     warm: Option<Warm<'_>>,
 ) -> Assembled {
     let mut lat = Lattice::reusing(curves, samples, warm.as_ref().map(|w| &w.before.lat));
-    let creases = frames::detect_creases(&lat, opts.crease_angle);
+    // the directions to the neighbouring curves, found once (a pruning round keeps those of
+    // the curves whose samples it did not change)
+    let closest = frames::closest_dirs_reusing(&lat, warm.as_ref().map(|w| (&w.before.lat, &w.before.closest)));
+    let creases = frames::detect_creases_from(&lat, &closest, opts.crease_angle);
     lat.set_creases(creases);
-    let n1 = frames::geometric(&lat);
+    let n1 = frames::geometric_from(&lat, &closest);
     let strips = lat.len() - 1;
     // a pruning round keeps what depends only on a strip it did not change: its samples,
     // corner planes and crease bridges are as before, and so are its N1 normals (from the
@@ -399,6 +404,7 @@ fn assemble(
         ind_energy,
         ind_paths,
         ok,
+        closest,
         joint_energy,
         iterations,
         accepted,
