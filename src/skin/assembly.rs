@@ -384,12 +384,17 @@ impl Lattice {
     /// Set the crease curves (which make the corners' planes one-sided too).
     pub fn set_creases(&mut self, creases: Vec<bool>) {
         self.creases = creases;
-        self.corner_creases();
+        self.corner_planes();
     }
 
+    /// The crease bridges (which depend on the samples only) and the corners' planes.
     fn corner_creases(&mut self) {
         let strips = self.len().saturating_sub(1);
         self.crossings = (0..strips).map(|k| self.crossings_of(k)).collect();
+        self.corner_planes();
+    }
+
+    fn corner_planes(&mut self) {
         self.planes = (0..self.len())
             .map(|c| (0..self.count(c)).map(|i| self.planes_of(c, i)).collect())
             .collect();
@@ -469,12 +474,7 @@ impl Lattice {
                 .and_then(|b| self.crossings[b].upper[i])
                 .map(|j| self.samples[c - 1][j].p),
         );
-        let both = match (up, down) {
-            (Some(u), Some(w)) => Some(u - w),
-            (Some(u), None) => Some(u),
-            (None, Some(w)) => Some(-w),
-            (None, None) => None,
-        };
+        let both = super::frames::cross_direction(up, down);
         // the cross direction (pointing up) seen from above and from below
         let (da, db) = if self.creases[c] {
             (up.or(both), down.map(|w| -w).or(both))
@@ -516,20 +516,37 @@ impl Lattice {
         }
     }
 
+    /// How far along the other curve bridge `i → j` of strip `k` (unwrapped) lies from the
+    /// crease bridge at its end on the lower curve (`lower`) or the upper one, in samples of
+    /// the other curve (negative: before it; 0: the crease bridge itself), or `None` if that
+    /// end is no corner with planes.
+    fn crease_offset(&self, k: usize, i: usize, j: usize, lower: bool) -> Option<i64> {
+        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
+        let x = &self.crossings[k];
+        let (curve, s) = if lower { (k, i % m) } else { (k + 1, j % n) };
+        if !self.samples[curve][s].corner {
+            return None;
+        }
+        self.planes[curve][s].as_ref()?;
+        Some(if lower {
+            wrap(j as i64 - x.lower[s]? as i64, n, closed)
+        } else {
+            wrap(i as i64 - x.upper[s]? as i64, m, closed)
+        })
+    }
+
     /// Does triangle `t` of strip `k` lie before (`Some(true)`) or after (`Some(false)`) the
     /// crease at its corner `c`, or is that corner no corner sample (`None`)?
     fn side(&self, k: usize, t: Tri, c: usize) -> Option<bool> {
-        let (curve, s, _) = self.corner_sample(k, t, c);
-        self.planes[curve][s]?;
-        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
-        let x = &self.crossings[k];
         Some(match (t.step, c) {
             // the contour edge leaves the corner / arrives at it
-            (Step::A, 0) | (Step::B, 2) => false,
-            (Step::A, 1) | (Step::B, 1) => true,
+            (Step::A, 0) => self.crease_offset(k, t.i, t.j, true).map(|_| false)?,
+            (Step::B, 2) => self.crease_offset(k, t.i, t.j, false).map(|_| false)?,
+            (Step::A, 1) => self.crease_offset(k, t.i + 1, t.j, true).map(|_| true)?,
+            (Step::B, 1) => self.crease_offset(k, t.i, t.j + 1, false).map(|_| true)?,
             // a fan triangle: before the crease bridge if its far edge ends at or before it
-            (Step::B, _) => wrap(t.j as i64 - x.lower[s]? as i64, n, closed) < 0,
-            (Step::A, _) => wrap(t.i as i64 - x.upper[s]? as i64, m, closed) < 0,
+            (Step::B, _) => self.crease_offset(k, t.i, t.j, true)? < 0,
+            (Step::A, _) => self.crease_offset(k, t.i, t.j, false)? < 0,
         })
     }
 
@@ -538,10 +555,7 @@ impl Lattice {
     pub fn with_planes(&self, k: usize, t: Tri, mut normals: [Vec3; 3]) -> [Vec3; 3] {
         for (c, n) in normals.iter_mut().enumerate() {
             let (curve, s, view) = self.corner_sample(k, t, c);
-            if !self.samples[curve][s].corner {
-                continue;
-            }
-            if let (Some(pl), Some(before)) = (&self.planes[curve][s], self.side(k, t, c)) {
+            if let (Some(before), Some(pl)) = (self.side(k, t, c), &self.planes[curve][s]) {
                 *n = if before { pl.before[view] } else { pl.after[view] };
             }
         }
@@ -553,16 +567,11 @@ impl Lattice {
     /// one, if that end is a corner sample: in the plane of the side the bridge lies on, or
     /// along the crease line if it is the crease bridge.
     fn corner_tangent(&self, k: usize, i: usize, j: usize, lower: bool, chord: Vec3) -> Option<Vec3> {
-        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
-        let x = &self.crossings[k];
-        let (curve, s) = if lower { (k, i % m) } else { (k + 1, j % n) };
-        if !self.samples[curve][s].corner {
-            return None;
-        }
-        let (view, off) = if lower {
-            (0, wrap(j as i64 - x.lower[i % m]? as i64, n, closed))
+        let off = self.crease_offset(k, i, j, lower)?;
+        let (curve, s, view) = if lower {
+            (k, i % self.count(k), 0)
         } else {
-            (1, wrap(i as i64 - x.upper[j % n]? as i64, m, closed))
+            (k + 1, j % self.count(k + 1), 1)
         };
         let pl = self.planes[curve][s].as_ref()?;
         let line = pl.line[view];
@@ -581,13 +590,9 @@ impl Lattice {
 
     /// Is bridge `i → j` of strip `k` (unwrapped) a crease bridge (G0 by design)?
     pub fn is_crease_bridge(&self, k: usize, i: usize, j: usize) -> bool {
-        let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
-        let x = &self.crossings[k];
-        let lower = self.planes[k][i % m].is_some()
-            && x.lower[i % m].is_some_and(|p| wrap(j as i64 - p as i64, n, closed) == 0);
-        let upper = self.planes[k + 1][j % n].is_some()
-            && x.upper[j % n].is_some_and(|p| wrap(i as i64 - p as i64, m, closed) == 0);
-        lower || upper
+        [true, false]
+            .into_iter()
+            .any(|lower| self.crease_offset(k, i, j, lower) == Some(0))
     }
 
     /// The bridge of strip `k` from `a` (lower sample `i`) to `b` (upper sample `j`), both

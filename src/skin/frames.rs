@@ -34,13 +34,21 @@ pub(crate) fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
     best.1
 }
 
+/// The cross direction (pointing up) from the unit directions `up` and `down` towards the
+/// neighbouring curves: their difference, or the one that exists.
+pub fn cross_direction(up: Option<Vec3>, down: Option<Vec3>) -> Option<Vec3> {
+    match (up, down) {
+        (Some(u), Some(w)) => Some(u - w),
+        (Some(u), None) => Some(u),
+        (None, Some(w)) => Some(-w),
+        (None, None) => None,
+    }
+}
+
 /// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
 pub fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
-    let d = match (up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) {
-        (Some(u), Some(w)) => u - w,
-        (Some(u), None) => u,
-        (None, Some(w)) => -w,
-        (None, None) => return fallback,
+    let Some(d) = cross_direction(up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) else {
+        return fallback;
     };
     t.cross(d).try_normalize().unwrap_or(fallback)
 }
@@ -95,7 +103,7 @@ impl Normals {
                     .unwrap_or_else(|| any_perpendicular(s.t));
                 // a corner sample's planes are fixed by its crease (`assembly::Crossings`);
                 // this is the one after it
-                if let Some(pl) = lat.planes[k][i] {
+                if let Some(pl) = &lat.planes[k][i] {
                     return pl.after[usize::from(!above)];
                 }
                 let (u, d) = match (lat.creases[k], above) {
@@ -177,14 +185,9 @@ pub fn geometric_from(lat: &Lattice, closest: &Fans) -> Normals {
 }
 
 /// Interior curves where the surface has a crease: the median angle, across the curve,
-/// between the directions to the two neighbouring curves (each projected normal to the
-/// tangent) exceeds `min_angle`. A straight continuation gives 0.
-pub fn detect_creases(lat: &Lattice, min_angle: f64) -> Vec<bool> {
-    detect_creases_from(lat, &closest_dirs(lat), min_angle)
-}
-
-/// [`detect_creases`] from the directions [`closest_dirs`] gives.
-pub fn detect_creases_from(lat: &Lattice, closest: &Fans, min_angle: f64) -> Vec<bool> {
+/// between the directions to the two neighbouring curves (`closest`, from [`closest_dirs`];
+/// each projected normal to the tangent) exceeds `min_angle`. A straight continuation gives 0.
+pub fn detect_creases(lat: &Lattice, closest: &Fans, min_angle: f64) -> Vec<bool> {
     let Fans { up, down } = closest;
     (0..lat.len())
         .map(|k| {

@@ -282,7 +282,7 @@ fn assemble(
     // the directions to the neighbouring curves, found once (a pruning round keeps those of
     // the curves whose samples it did not change)
     let closest = frames::closest_dirs_reusing(&lat, warm.as_ref().map(|w| (&w.before.lat, &w.before.closest)));
-    let creases = frames::detect_creases_from(&lat, &closest, opts.crease_angle);
+    let creases = frames::detect_creases(&lat, &closest, opts.crease_angle);
     lat.set_creases(creases);
     let n1 = frames::geometric_from(&lat, &closest);
     let strips = lat.len() - 1;

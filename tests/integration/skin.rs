@@ -177,6 +177,17 @@ fn non_developable_controls_keep_their_curvature() {
     assert!(cone.energies.joint < 0.05, "{}", cone.energies.joint);
 }
 
+/// Options that sample exactly the input points: no refinement limits.
+fn at_input_points() -> SkinOptions {
+    let mut opts = SkinOptions::default();
+    opts.sampling.max_turn = 10.0;
+    opts.sampling.chord_tolerance.rel = 1.0;
+    opts.sampling.max_spacing.rel = 10.0;
+    opts.sampling.min_intervals = 1;
+    opts.sampling.max_ratio = 10.0;
+    opts
+}
+
 #[test]
 fn dp_equals_brute_force_on_small_strips() {
     for (m, n, seed) in [(4, 5, 1.0), (6, 6, 2.0), (7, 5, 3.0), (5, 7, 0.5)] {
@@ -209,14 +220,7 @@ fn dp_equals_brute_force_on_small_strips() {
                 },
             ],
         };
-        let mut opts = SkinOptions::default();
-        // sample exactly the input points: no refinement limits
-        opts.sampling.max_turn = 10.0;
-        opts.sampling.chord_tolerance.rel = 1.0;
-        opts.sampling.max_spacing.rel = 10.0;
-        opts.sampling.min_intervals = 1;
-        opts.sampling.max_ratio = 10.0;
-        let s = skin::skin(&set, &opts).unwrap();
+        let s = skin::skin(&set, &at_input_points()).unwrap();
         let lat = &s.lattice;
         let n1 = frames::geometric(lat);
         let ok = Admissible::new(lat, 0, &n1, std::f64::consts::PI);
@@ -259,13 +263,7 @@ fn cached_costs_equal_gauss_bonnet_of_the_patch() {
 fn creased_strips_keep_the_dp_exact_and_the_costs_true() {
     for closed in [false, true] {
         let set = synth::creased_cone(closed, 2, 150.0, 500.0, if closed { 10 } else { 7 });
-        let mut opts = SkinOptions::default();
-        opts.sampling.max_turn = 10.0;
-        opts.sampling.chord_tolerance.rel = 1.0;
-        opts.sampling.max_spacing.rel = 10.0;
-        opts.sampling.min_intervals = 1;
-        opts.sampling.max_ratio = 10.0;
-        let s = skin::skin(&set, &opts).unwrap();
+        let s = skin::skin(&set, &at_input_points()).unwrap();
         let lat = &s.lattice;
         let forced = lat.crossings[0].forced.clone();
         assert_eq!(forced.len(), 1, "closed {closed}: {forced:?}");
