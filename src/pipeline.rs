@@ -477,6 +477,7 @@ pub fn piece_figures(
             let triangles = skinned.chosen.paths[k].triangles();
             let lift = |f: usize, b: [f64; 3]| skinned.lift(mesh, k, &triangles, f, b);
             let check = flatten::cdt::check(
+                &p.mesh.positions,
                 &p.flat.uv,
                 &p.mesh.faces,
                 &p.flat.disk.boundary,

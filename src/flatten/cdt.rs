@@ -60,6 +60,13 @@ pub struct CdtCheck {
     pub faces: usize,
     /// The distortion measured on it.
     pub distortion: Distortion,
+    /// Its largest |edge strain| measured on the piece's own mesh instead of the design
+    /// surface (each edge by the solver's map on the faces at its ends, see [`check`]): the
+    /// solver's own map, sampled by well-shaped triangles. Where this agrees with the solver and
+    /// `distortion` does not, the piece's mesh does not follow the design surface; where this
+    /// too differs, the piece's edges miss the direction of the largest strain (thin faces
+    /// along the rulings measure little across them).
+    pub on_mesh_max_abs: f64,
     /// The 3D centroid of its most strained triangle (largest principal strain).
     pub worst_at: Point3,
 }
@@ -76,24 +83,31 @@ impl CdtCheck {
     }
 }
 
-/// Mesh the flat piece (`uv`, `faces`, its `boundary` loop) with a refined CDT and measure it;
-/// `lift(face, barycentric)` gives the 3D surface point under a point of a solver face and
-/// the unit surface normal there.
-///
-/// Each check edge's 3D length is its length along the surface, not its chord: a check
-/// triangle may span a curved place that the solver's mesh resolves with smaller triangles
-/// (a developable strip's solver mesh runs along the rulings), and a chord there is shorter
-/// than the surface by (Lκ)²/24 — a strain of the check mesh, not of the flattening. The arc
-/// is estimated from the chord c and the end normals as a circular arc:
-/// `s = c · (θ/2) / sin(θ/2)` with θ the turn of the normals in the plane of the chord,
-/// `θ = asin(n_a·d) − asin(n_b·d)`, d = chord / c (error O((cκ)⁴)).
-pub fn check(
+/// A flat piece remeshed by a refined constrained Delaunay triangulation, its nodes lifted
+/// onto the surface ([`remesh`]).
+struct Remeshed {
+    /// The new mesh: its vertices are the lifted surface points.
+    mesh: TriMesh,
+    /// Each vertex's 2D position (in the flat piece it was made from).
+    uv: Vec<[f64; 2]>,
+    /// The unit surface normal at each vertex.
+    normals: Vec<Vec3>,
+    /// Where each vertex lies in the piece it was made from: a face and barycentric
+    /// coordinates in it.
+    located: Vec<(u32, [f64; 3])>,
+}
+
+/// Mesh the flat piece (`uv`, `faces`, its `boundary` loop; `locator` finds points in it)
+/// with a refined CDT inside its outline (the outline's edges kept whole) and lift every node
+/// onto the surface with `lift` (see [`check`]).
+fn remesh(
     uv: &[[f64; 2]],
     faces: &[[u32; 3]],
     boundary: &[u32],
-    lift: impl Fn(usize, [f64; 3]) -> (Point3, Vec3),
+    locator: &Locator<'_>,
+    lift: &impl Fn(usize, [f64; 3]) -> (Point3, Vec3),
     opts: &CdtOptions,
-) -> Result<CdtCheck, FlattenError> {
+) -> Result<Remeshed, FlattenError> {
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
     let mut handles = Vec::with_capacity(boundary.len());
     for &v in boundary {
@@ -117,20 +131,6 @@ pub fn check(
         .with_max_allowed_area(area / faces.len().max(1) as f64 * opts.max_area_factor)
         .with_max_additional_vertices(opts.max_added_vertices);
     let excluded: std::collections::HashSet<_> = cdt.refine(params).excluded_faces.into_iter().collect();
-    // locate every CDT vertex in the solver's flat mesh (uniform grid of face boxes) and lift it
-    let locator = Locator::new(uv, faces);
-    let mut pos3 = Vec::with_capacity(cdt.num_vertices());
-    let mut nrm3 = Vec::with_capacity(cdt.num_vertices());
-    let mut pos2 = Vec::with_capacity(cdt.num_vertices());
-    for v in cdt.vertices() {
-        let p = v.position();
-        let q = [p.x, p.y];
-        let (f, bary) = locator.locate(q);
-        let (x, n) = lift(f, bary);
-        pos3.push(x);
-        nrm3.push(n);
-        pos2.push(q);
-    }
     let mut tri = Vec::new();
     for f in cdt.inner_faces() {
         if excluded.contains(&f.fix()) {
@@ -139,24 +139,63 @@ pub fn check(
         let [a, b, c] = f.vertices().map(|v| v.fix().index() as u32);
         tri.push([a, b, c]);
     }
-    // drop vertices no face uses (outside the outline)
-    let mut used = vec![u32::MAX; pos3.len()];
-    let (mut p3, mut n3, mut p2) = (Vec::new(), Vec::new(), Vec::new());
+    // number the vertices the faces use (those outside the outline are dropped) in order of
+    // first use, and lift each: locate it in the piece's flat mesh (a uniform grid of face
+    // boxes)
+    let vertices: Vec<_> = cdt.vertices().map(|v| v.position()).collect();
+    let mut used = vec![u32::MAX; vertices.len()];
+    let mut out = Remeshed {
+        mesh: TriMesh {
+            positions: Vec::new(),
+            faces: Vec::new(),
+        },
+        uv: Vec::new(),
+        normals: Vec::new(),
+        located: Vec::new(),
+    };
     for f in tri.iter_mut() {
         for v in f.iter_mut() {
-            if used[*v as usize] == u32::MAX {
-                used[*v as usize] = p3.len() as u32;
-                p3.push(pos3[*v as usize]);
-                n3.push(nrm3[*v as usize]);
-                p2.push(pos2[*v as usize]);
+            let i = *v as usize;
+            if used[i] == u32::MAX {
+                used[i] = out.uv.len() as u32;
+                let q = [vertices[i].x, vertices[i].y];
+                let (face, bary) = locator.locate(q);
+                let (x, n) = lift(face, bary);
+                out.mesh.positions.push(x);
+                out.normals.push(n);
+                out.uv.push(q);
+                out.located.push((face as u32, bary));
             }
-            *v = used[*v as usize];
+            *v = used[i];
         }
     }
-    let mesh = TriMesh {
-        positions: p3,
-        faces: tri,
-    };
+    out.mesh.faces = tri;
+    Ok(out)
+}
+
+/// Mesh the flat piece (`uv`, `faces` over 3D `positions`, its `boundary` loop) with a refined
+/// CDT ([`remesh`]) and measure it; `lift(face, barycentric)` gives the 3D surface point under
+/// a point of a piece face and the unit surface normal there. The same CDT mesh is measured on
+/// the piece's own mesh too ([`CdtCheck::on_mesh_max_abs`]).
+///
+/// Each check edge's 3D length is its length along the surface, not its chord: a check
+/// triangle may span a curved place that the solver's mesh resolves with smaller triangles
+/// (a developable strip's solver mesh runs along the rulings), and a chord there is shorter
+/// than the surface by (Lκ)²/24 — a strain of the check mesh, not of the flattening. The arc
+/// is estimated from the chord c and the end normals as a circular arc:
+/// `s = c · (θ/2) / sin(θ/2)` with θ the turn of the normals in the plane of the chord,
+/// `θ = asin(n_a·d) − asin(n_b·d)`, d = chord / c (error O((cκ)⁴)).
+pub fn check(
+    positions: &[Point3],
+    uv: &[[f64; 2]],
+    faces: &[[u32; 3]],
+    boundary: &[u32],
+    lift: impl Fn(usize, [f64; 3]) -> (Point3, Vec3),
+    opts: &CdtOptions,
+) -> Result<CdtCheck, FlattenError> {
+    let locator = Locator::new(uv, faces);
+    let r = remesh(uv, faces, boundary, &locator, &lift, opts)?;
+    let (mesh, p2, n3) = (&r.mesh, &r.uv, &r.normals);
     let disk = mesh.disk()?;
     // an edge whose normals turn by more than the arc estimate can follow (a wing's nose) is
     // measured in pieces: its 2D midpoint lifted, and each half measured again
@@ -174,7 +213,7 @@ pub fn check(
             opts.max_splits,
         )
     };
-    let distortion = metrics::distortion_with(&mesh, &disk, &p2, Some(&along));
+    let distortion = metrics::distortion_with(mesh, &disk, p2, Some(&along));
     let worst = (0..mesh.faces.len())
         .max_by(|&a, &b| {
             let m = |f: usize| distortion.principal[f][0].abs().max(distortion.principal[f][1].abs());
@@ -182,9 +221,39 @@ pub fn check(
         })
         .unwrap_or(0);
     let worst_at = Point3::affine(&mesh.faces[worst].map(|i| mesh.positions[i as usize]), &[1.0 / 3.0; 3]);
+    // the solver's own map on each of its faces: J = E3 · E2⁻¹ (the face's 3D edge vectors
+    // over its 2D ones), so that a 2D direction d has the 3D length |J d| on it. A check edge
+    // is measured on the mesh by its ends' faces, |J d| averaged: a chord between points of
+    // two faces would cut across the mesh's folds (a crease) and read a stretch there
+    let jacobian: Vec<Option<[Vec3; 2]>> = faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|i| uv[i as usize]);
+            let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+            let det = e1[0] * e2[1] - e1[1] * e2[0];
+            if det.abs() < 1e-300 {
+                return None;
+            }
+            let [p0, p1, p2] = f.map(|i| positions[i as usize]);
+            let (q1, q2) = (p1 - p0, p2 - p0);
+            let cols = [(q1 * e2[1] - q2 * e1[1]) / det, (q2 * e1[0] - q1 * e2[0]) / det];
+            cols.iter().all(|v| v.is_finite()).then_some(cols)
+        })
+        .collect();
+    let on_mesh_length = |i: usize, j: usize| {
+        let d = [p2[j][0] - p2[i][0], p2[j][1] - p2[i][1]];
+        let along = |v: usize| jacobian[r.located[v].0 as usize].map(|[a, b]| (a * d[0] + b * d[1]).length());
+        match (along(i), along(j)) {
+            (Some(x), Some(y)) => 0.5 * (x + y),
+            (Some(x), None) | (None, Some(x)) => x,
+            (None, None) => mesh.positions[i].distance(mesh.positions[j]),
+        }
+    };
+    let on_mesh_max_abs = metrics::distortion_with(mesh, &disk, p2, Some(&on_mesh_length)).max_abs;
     Ok(CdtCheck {
         vertices: mesh.positions.len(),
         faces: mesh.faces.len(),
+        on_mesh_max_abs,
         distortion,
         worst_at,
     })

@@ -122,6 +122,11 @@ pub struct Check {
     pub max_abs: f64,
     /// Its RMS edge strain.
     pub rms: f64,
+    /// Its largest |edge strain| with its nodes on the piece's own mesh instead of the design
+    /// surface: where the check disagrees, this says why. Near the solver's max strain, the
+    /// piece's mesh does not follow the surface; far from it as well, the piece's edges miss
+    /// the direction of the largest strain.
+    pub on_mesh_max_abs: f64,
     /// |check max − solver max|.
     pub max_abs_difference: f64,
     /// The largest `max_abs_difference` at which the check confirms the solver's figures

@@ -332,18 +332,33 @@ fn check_warnings<'a>(
         let check = f.check.as_ref().and_then(|c| {
             let solver = p.flat.distortion.max_abs;
             (!c.agrees(solver)).then(|| {
-                let why = if turned.is_empty() {
-                    "the surface bends there faster than the piece's mesh follows"
-                } else {
-                    "the surface bends there faster than the piece's mesh follows, or turns inside out (see above)"
-                };
+                // the same check mesh on the piece's own mesh says which of the two it is
+                let agree = crate::flatten::cdt::AGREEMENT;
+                let mut why = Vec::new();
+                if (c.on_mesh_max_abs - solver).abs() > agree {
+                    why.push(format!(
+                        "the piece's edges miss the direction of the largest strain (on its own mesh the check already gives {:.4}; thin faces along the rulings measure little across them)",
+                        c.on_mesh_max_abs
+                    ));
+                }
+                if (c.distortion.max_abs - c.on_mesh_max_abs).abs() > agree || why.is_empty() {
+                    why.push(format!(
+                        "the surface bends faster than the piece's mesh follows (on its own mesh the check gives {:.4})",
+                        c.on_mesh_max_abs
+                    ));
+                }
+                if !turned.is_empty() {
+                    why.push("the surface turns inside out there (see above)".into());
+                }
                 format!(
-                    "piece-{k}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near {}: {why}, so the solver's figures describe the mesh",
+                    "piece-{k}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near {}, so the solver's figures {} the piece's strain there: {}",
                     c.distortion.max_abs,
                     solver,
                     c.difference(solver),
-                    crate::flatten::cdt::AGREEMENT,
+                    agree,
                     at(c.worst_at),
+                    if c.distortion.max_abs > solver { "understate" } else { "overstate" },
+                    why.join("; "),
                 )
             })
         });
@@ -394,6 +409,7 @@ fn pieces_report(
                 faces: c.faces,
                 max_abs: round(c.distortion.max_abs, 9),
                 rms: round(c.distortion.rms, 9),
+                on_mesh_max_abs: round(c.on_mesh_max_abs, 9),
                 max_abs_difference: round(c.difference(p.flat.distortion.max_abs), 9),
                 tolerance: crate::flatten::cdt::AGREEMENT,
                 agrees: c.agrees(p.flat.distortion.max_abs),

@@ -355,7 +355,15 @@ fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
             let c = m.faces[face].map(|i| m.positions[i as usize]);
             (Point3::affine(&c, &b), (c[1] - c[0]).cross(c[2] - c[0]).normalize())
         };
-        let c = flatten::cdt::check(&f.uv, &m.faces, &f.disk.boundary, lift, &Default::default()).unwrap();
+        let c = flatten::cdt::check(
+            &m.positions,
+            &f.uv,
+            &m.faces,
+            &f.disk.boundary,
+            lift,
+            &Default::default(),
+        )
+        .unwrap();
         eprintln!(
             "{name}: solver max {:.3e} rms {:.3e}; check max {:.3e} rms {:.3e} ({} faces)",
             f.distortion.max_abs, f.distortion.rms, c.distortion.max_abs, c.distortion.rms, c.faces
@@ -363,6 +371,10 @@ fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
         assert!(c.faces > 0);
         assert!(c.distortion.max_abs <= f.distortion.max_abs + 1e-3, "{name}");
         assert!((c.distortion.rms - f.distortion.rms).abs() <= 5e-4, "{name}");
+        // measured on the solver's mesh itself (chords between points of its faces), the
+        // check is the solver's map sampled by other triangles
+        eprintln!("{name}: on the solver's mesh {:.3e}", c.on_mesh_max_abs);
+        assert!(c.on_mesh_max_abs <= f.distortion.max_abs + 1e-3, "{name}");
     }
 }
 
@@ -417,8 +429,17 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
                 .as_ref()
                 .unwrap_or_else(|| panic!("{file}: {} has a check", p.id));
             eprintln!(
-                "{file} {}: solver {:.3e}, check {:.3e} ({} faces)",
-                p.id, p.strain.max_abs, c.max_abs, c.faces
+                "{file} {}: solver {:.3e}, check {:.3e}, on the solver's mesh {:.3e} ({} faces)",
+                p.id, p.strain.max_abs, c.max_abs, c.on_mesh_max_abs, c.faces
+            );
+            // the check's triangles on the solver's own mesh sample the solver's map in other
+            // directions than its edges: on these clean pieces they find what its edges find
+            // (measured: at most 9.2e-4 apart, on the duct)
+            assert!(
+                (c.on_mesh_max_abs - p.strain.max_abs).abs() <= tol,
+                "{file} {}: on the mesh {:.3e}",
+                p.id,
+                c.on_mesh_max_abs
             );
             assert!(
                 c.max_abs_difference <= tol,

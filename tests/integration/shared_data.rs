@@ -189,6 +189,20 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 .iter()
                 .any(|w| w.starts_with(&format!("{}: the independent check", p.id)));
             assert_eq!(warned, !c.agrees, "{file} {}", p.id);
+            // and names the cause the same check mesh on the piece's own mesh points to: the
+            // piece's edges (the check on its own mesh already differs from the solver) or the
+            // surface (the check differs between the mesh and the surface)
+            if let Some(w) = out
+                .report
+                .warnings
+                .iter()
+                .find(|w| w.starts_with(&format!("{}: the independent check", p.id)))
+            {
+                let edges = (c.on_mesh_max_abs - p.strain.max_abs).abs() > c.tolerance;
+                let surface = (c.max_abs - c.on_mesh_max_abs).abs() > c.tolerance;
+                assert_eq!(w.contains("edges miss"), edges, "{file} {}: {w}", p.id);
+                assert_eq!(w.contains("bends faster"), surface || !edges, "{file} {}: {w}", p.id);
+            }
             // patches that turn inside out are counted per piece and named in a warning
             let inverted = p.inverted_patches.expect("a strip piece counts its inverted patches");
             let named = out
