@@ -205,15 +205,19 @@ pub fn process(
         output: output.into(),
         message,
     };
-    let mut files: Vec<(String, Vec<u8>, Option<&str>, &str)> = Vec::new();
-    let mut obj = Vec::new();
-    export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
-        .map_err(|e| export_err("surface.obj", e.to_string()))?;
-    files.push(("surface.obj".into(), obj, None, "obj"));
+    // the outputs are independent of each other: the surface, each profile's cutting file and
+    // the strain map (with, when no SVG profile was chosen, the HTML's pattern drawn by the
+    // built-in laser-svg profile) are written in parallel, and listed in this order
     let plates = part_data(&job, &parsed.set, &pieces, &figures);
     let anchors = export::sheet::anchors(&pieces);
-    let mut pattern: Option<(String, String)> = None; // the first SVG written, for the HTML
-    for profile in &cfg.export.profiles {
+    let has_svg = cfg.export.profiles.iter().any(|p| p.format == export::Format::Svg);
+    let surface = || {
+        let mut obj = Vec::new();
+        export::obj::write_surface(&mut obj, &mesh, parsed.set.unit, &job, &pieces)
+            .map_err(|e| export_err("surface.obj", e.to_string()))
+            .map(|()| obj)
+    };
+    let cutting_file = |profile: &export::Profile| {
         let sheet =
             export::sheet::build(&pieces, &anchors, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
         let mut buf = Vec::new();
@@ -231,27 +235,50 @@ pub fn process(
             export::Format::Hpgl => export::hpgl::write(&mut buf, &sheet, &profile.pens),
         };
         written.map_err(|e| export_err(&profile.file, e.to_string()))?;
+        Ok::<_, JobError>(buf)
+    };
+    let strain_map = || {
+        let preview = export::Profile::built_in("laser-svg").expect("built in");
+        let sheet =
+            export::sheet::build(&pieces, &anchors, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
+        let pattern = if has_svg {
+            None
+        } else {
+            let mut buf = Vec::new();
+            export::svg::write(&mut buf, &sheet, &preview.colors, &format!("flatloft {job}"))
+                .map_err(|e| export_err("report.html", e.to_string()))?;
+            Some((String::from_utf8_lossy(&buf).into_owned(), preview.name.clone()))
+        };
+        let (png, end) = export::heatmap::render(&pieces, &sheet).map_err(|e| export_err("strain.png", e))?;
+        Ok::<_, JobError>((png, end, pattern))
+    };
+    let (obj, (cutting, strain)) = {
+        use rayon::prelude::*;
+        rayon::join(surface, || {
+            rayon::join(
+                || {
+                    cfg.export
+                        .profiles
+                        .par_iter()
+                        .map(cutting_file)
+                        .collect::<Result<Vec<_>, _>>()
+                },
+                strain_map,
+            )
+        })
+    };
+    let (cutting, (png, strain_end, preview_pattern)) = (cutting?, strain?);
+    let mut files: Vec<(String, Vec<u8>, Option<&str>, &str)> = vec![("surface.obj".into(), obj?, None, "obj")];
+    // the first SVG written, for the HTML
+    let mut pattern = preview_pattern;
+    for (profile, buf) in cfg.export.profiles.iter().zip(cutting) {
         if profile.format == export::Format::Svg && pattern.is_none() {
             pattern = Some((String::from_utf8_lossy(&buf).into_owned(), profile.name.clone()));
         }
         files.push((profile.file.clone(), buf, Some(&profile.name), profile.format.name()));
     }
-    lap(clock, "cutting_files", &mut timings);
-    // the strain map (and, when no SVG profile was chosen, the HTML's pattern) use the
-    // built-in laser-svg drawing
-    let preview = export::Profile::built_in("laser-svg").expect("built in");
-    let preview_sheet =
-        export::sheet::build(&pieces, &anchors, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
-    if pattern.is_none() {
-        let mut buf = Vec::new();
-        export::svg::write(&mut buf, &preview_sheet, &preview.colors, &format!("flatloft {job}"))
-            .map_err(|e| export_err("report.html", e.to_string()))?;
-        pattern = Some((String::from_utf8_lossy(&buf).into_owned(), preview.name.clone()));
-    }
-    let (png, strain_end) =
-        export::heatmap::render(&pieces, &preview_sheet).map_err(|e| export_err("strain.png", e))?;
     files.push(("strain.png".into(), png, None, "png"));
-    lap(clock, "strain_map", &mut timings);
+    lap(clock, "outputs", &mut timings);
     let input = skin_report::JobInput {
         file: &source.display,
         bytes,
