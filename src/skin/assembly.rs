@@ -104,6 +104,9 @@ pub struct Lattice {
     pub crossings: Vec<Crossings>,
     /// Per curve and sample, the two tangent planes of a corner sample (`None` elsewhere).
     pub planes: Vec<Vec<Option<CornerPlanes>>>,
+    /// Has any sample corner planes? (Most inputs have no corner: their patches skip the
+    /// corner tests.)
+    any_planes: bool,
     /// Per curve, per contour edge (sample i → i + 1): its quadrature forward and backward,
     /// computed once (it depends only on the curve and the two samples, not on normals).
     quad: Vec<Vec<(EdgeQuad, EdgeQuad)>>,
@@ -141,6 +144,7 @@ impl Lattice {
             creases,
             crossings: Vec::new(),
             planes: Vec::new(),
+            any_planes: false,
             quad: Vec::new(),
         };
         lat.quad = (0..lat.len())
@@ -398,6 +402,7 @@ impl Lattice {
         self.planes = (0..self.len())
             .map(|c| (0..self.count(c)).map(|i| self.planes_of(c, i)).collect())
             .collect();
+        self.any_planes = self.planes.iter().flatten().any(Option::is_some);
     }
 
     /// The partner of corner sample `i` of curve `from` on curve `to`.
@@ -521,6 +526,9 @@ impl Lattice {
     /// the other curve (negative: before it; 0: the crease bridge itself), or `None` if that
     /// end is no corner with planes.
     fn crease_offset(&self, k: usize, i: usize, j: usize, lower: bool) -> Option<i64> {
+        if !self.any_planes {
+            return None;
+        }
         let (m, n, closed) = (self.count(k), self.count(k + 1), self.closed());
         let x = &self.crossings[k];
         let (curve, s) = if lower { (k, i % m) } else { (k + 1, j % n) };
@@ -553,6 +561,9 @@ impl Lattice {
     /// `normals` of triangle `t`'s corners with each corner sample's plane of the side the
     /// triangle lies on (see [`Crossings`]).
     pub fn with_planes(&self, k: usize, t: Tri, mut normals: [Vec3; 3]) -> [Vec3; 3] {
+        if !self.any_planes {
+            return normals;
+        }
         for (c, n) in normals.iter_mut().enumerate() {
             let (curve, s, view) = self.corner_sample(k, t, c);
             if let (Some(before), Some(pl)) = (self.side(k, t, c), &self.planes[curve][s]) {
