@@ -369,13 +369,17 @@ pub struct PieceFigures {
     pub check: Option<flatten::cdt::CdtCheck>,
 }
 
+/// The strain a face's bow may hide before the pipeline refines it in a strip whose check
+/// disagrees ([`skin::refine::Refinement::strain`]): half the agreement tolerance, so that
+/// what is left cannot by itself part the check from the solver.
+const REFINE_STRAIN: f64 = 0.5 * flatten::cdt::AGREEMENT;
+
 /// Refine the mesh of the strips whose independent check does not confirm the solver
 /// (`flatten::cdt::AGREEMENT`) and whose patches do not turn inside out, where the surface
 /// bends faster than the grid follows (`skin::refine`; other strips keep the grid), and flatten
-/// and measure those strips again. A strip whose refined mesh cannot be flattened into a piece
-/// that can be cut, or whose check does not come closer to the solver, keeps the grid (the
-/// refinement is redone without it, since neighbouring refined strips share the halved
-/// contour edges). Returns the mesh the pieces now come from.
+/// and measure those strips again ([`Round::run`]). First by the bow tolerance alone; then the
+/// strips that still disagree (and do not neighbour one refined first) by the strain their
+/// faces' bow hides, too ([`REFINE_STRAIN`]). Returns the mesh the pieces now come from.
 fn refine_disagreeing(
     skinned: &skin::Skin,
     grid: tessellate::Grid,
@@ -383,100 +387,163 @@ fn refine_disagreeing(
     pieces: &mut [flatten::strip::StripPiece],
     figures: &mut [PieceFigures],
 ) -> tessellate::Mesh {
-    use rayon::prelude::*;
     // a strip with patches that turn inside out disagrees through its fold (reported as such),
     // which no finer mesh of the same surface removes
     let folded: BTreeSet<usize> = skinned.inversions.iter().map(|i| i.strip).collect();
-    let mut strips: BTreeSet<usize> = pieces
-        .iter()
-        .zip(figures.iter())
-        .filter(|(p, f)| f.check.as_ref().is_some_and(|c| !c.agrees(p.flat.distortion.max_abs)))
-        .map(|(p, _)| p.strip)
-        .filter(|k| !folded.contains(k))
-        .collect();
+    let disagreeing = |pieces: &[flatten::strip::StripPiece], figures: &[PieceFigures]| -> BTreeSet<usize> {
+        pieces
+            .iter()
+            .zip(figures.iter())
+            .filter(|(p, f)| f.check.as_ref().is_some_and(|c| !c.agrees(p.flat.distortion.max_abs)))
+            .map(|(p, _)| p.strip)
+            .filter(|k| !folded.contains(k))
+            .collect()
+    };
     let tol = cfg.skin.mesh_tolerance.at_size(skinned.size);
     let opts = skin::refine::Refinement {
         tolerance: tol,
+        strain: REFINE_STRAIN,
         min_edge: 0.1 * tol,
         max_growth: cfg.skin.mesh_max_growth,
     };
-    while !strips.is_empty() {
-        let mut frozen = skin::refine::Frozen::new();
-        for (k, path) in skinned.chosen.paths.iter().enumerate() {
-            if !strips.contains(&k) {
-                frozen.extend((0..path.steps.len() as u32).map(|t| (k as u32, t)));
+    let round = Round {
+        skinned,
+        grid: &grid,
+        cfg,
+        opts,
+    };
+    // first by the bow tolerance alone
+    let every: BTreeSet<u32> = (0..pieces.len() as u32).collect();
+    let first = disagreeing(pieces, figures);
+    let (mesh, refined) = match round.run(pieces, figures, first, &BTreeSet::new(), &every) {
+        Some((mesh, refined)) => (Some(mesh), refined),
+        None => (None, BTreeSet::new()),
+    };
+    // then the strips that still disagree, by the strain their faces' bow hides as well; not
+    // next to a strip refined first, which keeps its mesh (they share contour edges)
+    let near = |k: usize| refined.iter().any(|&r| r.abs_diff(k) <= 1);
+    let second: BTreeSet<usize> = disagreeing(pieces, figures).into_iter().filter(|&k| !near(k)).collect();
+    let plain: BTreeSet<u32> = refined.iter().map(|&k| k as u32).collect();
+    let strips: BTreeSet<usize> = refined.union(&second).copied().collect();
+    let again = (!second.is_empty())
+        .then(|| round.run(pieces, figures, strips, &refined, &plain))
+        .flatten();
+    match (again, mesh) {
+        (Some((again, _)), _) => again,
+        (None, Some(mesh)) => mesh,
+        (None, None) => grid.mesh,
+    }
+}
+
+/// One refinement of the grid ([`refine_disagreeing`]).
+struct Round<'a> {
+    skinned: &'a skin::Skin,
+    grid: &'a tessellate::Grid,
+    cfg: &'a PipelineConfig,
+    opts: skin::refine::Refinement,
+}
+
+impl Round<'_> {
+    /// Refine `strips` (those in `plain` by the bow tolerance alone), the others frozen, and
+    /// flatten and measure them again. A strip that cannot be flattened into a piece that can
+    /// be cut, or whose check does not come closer to the solver than in `pieces`, is left out
+    /// and the refinement redone without it (neighbouring strips share halved contour edges);
+    /// a strip in `keep` (refined as before) is never left out, and none is kept if it fails.
+    /// On success `pieces` and `figures` are updated, and the mesh and the strips refined
+    /// returned.
+    fn run(
+        &self,
+        pieces: &mut [flatten::strip::StripPiece],
+        figures: &mut [PieceFigures],
+        mut strips: BTreeSet<usize>,
+        keep: &BTreeSet<usize>,
+        plain: &BTreeSet<u32>,
+    ) -> Option<(tessellate::Mesh, BTreeSet<usize>)> {
+        use rayon::prelude::*;
+        let (skinned, cfg) = (self.skinned, self.cfg);
+        while strips.iter().any(|k| !keep.contains(k)) {
+            let mut frozen = skin::refine::Frozen::new();
+            for (k, path) in skinned.chosen.paths.iter().enumerate() {
+                if !strips.contains(&k) {
+                    frozen.extend((0..path.steps.len() as u32).map(|t| (k as u32, t)));
+                }
             }
-        }
-        let mesh = grid.refined(&skinned.lattice, &skinned.chosen, &frozen, &opts);
-        let list: Vec<usize> = strips.iter().copied().collect();
-        let flat: Vec<_> = list
-            .par_iter()
-            .map(|&k| flatten::strip::flatten_strip(&mesh, k, &cfg.flatten))
-            .collect();
-        let failed: Vec<usize> = list
-            .iter()
-            .zip(&flat)
-            .filter_map(|(&k, r)| {
-                let e = r.as_ref().err()?;
-                tracing::info!(piece = k, error = %e, "the refined strip could not be flattened; it keeps the grid");
-                Some(k)
-            })
-            .collect();
-        if !failed.is_empty() {
-            for k in failed {
-                strips.remove(&k);
+            let mesh = self
+                .grid
+                .refined(&skinned.lattice, &skinned.chosen, &frozen, plain, &self.opts);
+            let list: Vec<usize> = strips.iter().copied().collect();
+            let flat: Vec<_> = list
+                .par_iter()
+                .map(|&k| flatten::strip::flatten_strip(&mesh, k, &cfg.flatten))
+                .collect();
+            let failed: Vec<usize> = list
+                .iter()
+                .zip(&flat)
+                .filter_map(|(&k, r)| {
+                    let e = r.as_ref().err()?;
+                    tracing::info!(piece = k, error = %e, "the refined strip could not be flattened; it keeps its mesh");
+                    Some(k)
+                })
+                .collect();
+            if !failed.is_empty() {
+                if failed.iter().any(|k| keep.contains(k)) {
+                    return None;
+                }
+                for k in failed {
+                    strips.remove(&k);
+                }
+                continue;
             }
-            continue;
-        }
-        // every other strip's faces and vertices are the grid's, so its piece stands
-        let mut trial = pieces.to_vec();
-        for (k, piece) in list.iter().zip(flat) {
-            trial[*k] = piece.expect("none failed");
-        }
-        let again = piece_figures(&trial, skinned, &mesh, &list);
-        // kept only where the check and the solver come closer, and the solver does not now
-        // see more strain than the surface has (a mesh defect of its own)
-        let worse: Vec<usize> =
-            list.iter()
+            // every other strip's faces and vertices are as before, so its piece stands
+            let mut trial = pieces.to_vec();
+            for (k, piece) in list.iter().zip(flat) {
+                trial[*k] = piece.expect("none failed");
+            }
+            let again = piece_figures(&trial, skinned, &mesh, &list);
+            // kept only where the check and the solver come closer, and the solver does not
+            // now see more strain than the surface has (a mesh defect of its own)
+            let worse: Vec<usize> = list
+                .iter()
                 .zip(&again)
                 .filter(|&(&k, f)| {
                     let over = f.check.as_ref().is_none_or(|c| {
                         trial[k].flat.distortion.max_abs > c.distortion.max_abs + flatten::cdt::AGREEMENT
                     });
-                    over || difference(&trial[k], f) >= difference(&pieces[k], &figures[k])
+                    !keep.contains(&k) && (over || difference(&trial[k], f) >= difference(&pieces[k], &figures[k]))
                 })
                 .map(|(&k, _)| k)
                 .collect();
-        if !worse.is_empty() {
-            for k in worse {
-                tracing::info!(
-                    piece = k,
-                    "refining did not bring the check closer; the strip keeps the grid"
-                );
-                strips.remove(&k);
+            if !worse.is_empty() {
+                for k in worse {
+                    tracing::info!(
+                        piece = k,
+                        "refining did not bring the check closer; the strip keeps its mesh"
+                    );
+                    strips.remove(&k);
+                }
+                continue;
             }
-            continue;
+            pieces.clone_from_slice(&trial);
+            for (&k, f) in list.iter().zip(again) {
+                figures[k] = f;
+            }
+            // the neighbours' seams changed with them
+            for k in list
+                .iter()
+                .flat_map(|&k| [k.wrapping_sub(1), k + 1])
+                .filter(|k| *k < pieces.len())
+            {
+                figures[k].seam_mismatch = flatten::strip::seam_mismatch(pieces, k);
+            }
+            tracing::info!(
+                strips = list.len(),
+                vertices = mesh.refined_vertices,
+                "refined where the check disagreed"
+            );
+            return Some((mesh, strips));
         }
-        pieces.clone_from_slice(&trial);
-        for (&k, f) in list.iter().zip(again) {
-            figures[k] = f;
-        }
-        // the neighbours' seams changed with them
-        for k in list
-            .iter()
-            .flat_map(|&k| [k.wrapping_sub(1), k + 1])
-            .filter(|k| *k < pieces.len())
-        {
-            figures[k].seam_mismatch = flatten::strip::seam_mismatch(pieces, k);
-        }
-        tracing::info!(
-            strips = list.len(),
-            vertices = mesh.refined_vertices,
-            "refined where the check disagreed"
-        );
-        return mesh;
+        None
     }
-    grid.mesh
 }
 
 /// |check max strain − solver max strain| of a piece (infinite without a check).

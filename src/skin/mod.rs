@@ -51,7 +51,7 @@ pub struct SkinOptions {
     pub max_mesh_steps: usize,
     /// Most vertices the refinement adds where the surface bends faster than the uniform
     /// grid follows ([`refine`]: faces halved until their edges' sagitta is within the mesh
-    /// tolerance), as a multiple of the grid's vertices.
+    /// tolerance), as a multiple of each strip's vertices in the grid.
     pub mesh_max_growth: f64,
     /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
     /// its corners before it counts as a fold (radians).

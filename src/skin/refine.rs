@@ -16,7 +16,15 @@
 //! it. Halving the edge that bows, rather than the longest (Rivara's bisection), keeps a
 //! developable strip's faces long along its rulings, where the surface is straight; Rivara's
 //! rule halves those rulings first and spent the whole budget on them in a measured case.
-//! The worst faces go first, so a budget that runs out is spent where it matters.
+//! The worst faces go first, so a budget that runs out is spent where it matters; each strip
+//! has its own budget.
+//!
+//! A face is refined, too, where the strain its bow hides exceeds a limit
+//! ([`Refinement::strain`]): a face a distance s off a surface that curves by κ measures lengths
+//! that differ from the surface's by about s·κ in every direction. Thin faces that bow less
+//! than the tolerance along a ridge of small radius hide several per cent that way (the torso
+//! below the arm: 0.36 mm over 11 mm edges, across a 5 mm ridge). Such a face has its longest
+//! edge halved, which shrinks its extent fastest and makes it rounder.
 //!
 //! A new vertex is evaluated on the G1 surface at the midpoint parameter: on a patch edge by
 //! that edge's own curve (the same point from either side), inside a patch by the patch.
@@ -33,9 +41,18 @@ use super::tessellate::Mesh;
 pub struct Refinement {
     /// A face with an edge whose surface bows from its chord by more than this (mm) is refined.
     pub tolerance: f64,
+    /// A face is refined, too, where the strain its bow hides exceeds this (0: never). A face
+    /// a distance s off a surface that curves by κ measures lengths that differ from the
+    /// surface's by about s·κ (a curve offset by s from one of radius R is longer by s/R), in
+    /// every direction, however small s is against the model: a face that bows 0.36 mm along
+    /// its 11 mm edge, across a ridge of 5 mm radius, measures the surface 7 % short (the
+    /// torso below the arm). κ is the fastest turn of the face's corner normals along its
+    /// edges (angle / length), s its edges' largest bow.
+    pub strain: f64,
     /// Edges shorter than twice this (mm) are not halved.
     pub min_edge: f64,
-    /// Most vertices the refinement may add, as a multiple of the uniform mesh's vertices.
+    /// Most vertices the refinement may add to a strip, as a multiple of the strip's vertices
+    /// in the uniform mesh.
     pub max_growth: f64,
 }
 
@@ -62,6 +79,8 @@ const NONE: u32 = u32::MAX;
 struct Work<'p, 'a> {
     patches: &'p [Vec<Patch<'a>>],
     frozen: &'p Frozen,
+    /// Strips refined by the tolerance alone ([`Refinement::strain`] does not apply).
+    plain: &'p std::collections::BTreeSet<u32>,
     mesh: Mesh,
     faces: Vec<Face>,
     /// Each undirected edge (lower vertex, higher vertex) → its one or two faces.
@@ -79,13 +98,23 @@ pub(super) fn refine(
     faces: Vec<Face>,
     patches: &[Vec<Patch<'_>>],
     frozen: &Frozen,
+    plain: &std::collections::BTreeSet<u32>,
     opts: &Refinement,
 ) -> Mesh {
     let base = mesh.positions.len();
-    let budget = (base as f64 * opts.max_growth.max(0.0)) as usize;
+    // each strip's budget, from its own vertices (a strip that the hidden strain drives
+    // towards a singular corner cannot spend another's)
+    let strips = mesh.strips.len();
+    let mut budget = vec![0usize; strips];
+    for (k, faces) in mesh.strips.iter().enumerate() {
+        let vertices: std::collections::BTreeSet<u32> = faces.iter().flatten().copied().collect();
+        budget[k] = (vertices.len() as f64 * opts.max_growth.max(0.0)) as usize;
+    }
+    let mut added = vec![0usize; strips];
     let mut w = Work {
         patches,
         frozen,
+        plain,
         mesh,
         faces,
         edges: HashMap::new(),
@@ -97,20 +126,26 @@ pub(super) fn refine(
     }
     let min_len = 2.0 * opts.min_edge.max(0.0);
     // rounds: the worst faces first, so that a budget that runs out is spent where it matters
-    'rounds: for _ in 0..64 {
-        let mut marked: Vec<(f64, u32)> = (0..w.faces.len() as u32)
-            .filter_map(|f| w.needs(f, opts.tolerance, min_len).map(|d| (d, f)))
-            .collect();
+    for _ in 0..64 {
+        let mut marked: Vec<(f64, u32)> = Vec::new();
+        for f in 0..w.faces.len() as u32 {
+            let k = w.faces[f as usize].strip as usize;
+            if added[k] < budget[k]
+                && let Some(d) = w.needs(f, opts, min_len)
+            {
+                marked.push((d, f));
+            }
+        }
         if marked.is_empty() {
             break;
         }
         marked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         for (_, f) in marked {
-            if w.mesh.positions.len() - base >= budget {
-                break 'rounds;
-            }
-            if w.needs(f, opts.tolerance, min_len).is_some() {
-                w.refine(f);
+            let k = w.faces[f as usize].strip as usize;
+            if added[k] < budget[k] && w.needs(f, opts, min_len).is_some() {
+                let before = w.mesh.positions.len();
+                w.refine(f, opts);
+                added[k] += w.mesh.positions.len() - before;
             }
         }
     }
@@ -161,31 +196,55 @@ impl Work<'_, '_> {
         distance_to_segment(m, self.mesh.positions[a as usize], self.mesh.positions[b as usize])
     }
 
-    /// The edge of face `f` whose surface bows furthest from its chord, and by how much; edges
-    /// shared with a frozen face do not count (they cannot be halved).
-    fn worst_edge(&mut self, f: u32) -> (usize, f64) {
-        let mut worst = (0, f64::NEG_INFINITY);
+    /// The edge of face `f` to halve and by how much the face exceeds the limits (above 1 it
+    /// needs halving): the edge that bows furthest from its chord, by bow / tolerance; or,
+    /// where bow · κ / strain is larger (on strips not in `plain`), the face's longest edge by
+    /// that (halving it shrinks the face's extent, which the offset comes from, fastest, and
+    /// makes a thin face rounder). Edges shared with a frozen face do not count (they cannot
+    /// be halved).
+    fn worst_edge(&mut self, f: u32, opts: &Refinement) -> (usize, f64) {
+        let mut bow = (0, f64::NEG_INFINITY);
+        let mut long = (0, f64::NEG_INFINITY);
         for e in 0..3 {
             let (a, b) = self.edge(f, e);
             if self.across(f, a, b).is_some_and(|g| self.is_frozen(g)) {
                 continue;
             }
             let s = self.edge_sagitta(f, e);
-            if s > worst.1 {
-                worst = (e, s);
+            if s > bow.1 {
+                bow = (e, s);
+            }
+            let l = self.length(e, f);
+            if l > long.1 {
+                long = (e, l);
             }
         }
-        worst
+        let by_bow = bow.1 / opts.tolerance.max(f64::MIN_POSITIVE);
+        let face = self.faces[f as usize];
+        if opts.strain > 0.0 && bow.1 > 0.0 && !self.plain.contains(&face.strip) {
+            let kappa = (0..3)
+                .map(|e| {
+                    let turn = face.n[e].angle_between(face.n[(e + 1) % 3]);
+                    let len = self.length(e, f);
+                    if len > 0.0 && turn.is_finite() { turn / len } else { 0.0 }
+                })
+                .fold(0.0, f64::max);
+            let by_strain = bow.1 * kappa / opts.strain;
+            if by_strain > by_bow {
+                return (long.0, by_strain);
+            }
+        }
+        (bow.0, by_bow)
     }
 
-    /// Does face `f` need halving, and by how much does it bow?
-    fn needs(&mut self, f: u32, tolerance: f64, min_len: f64) -> Option<f64> {
+    /// Does face `f` need halving, and by how much does it exceed the limits?
+    fn needs(&mut self, f: u32, opts: &Refinement, min_len: f64) -> Option<f64> {
         if self.is_frozen(f) {
             return None;
         }
-        let (_, sag) = self.worst_edge(f);
+        let (_, excess) = self.worst_edge(f, opts);
         let long = (0..3).map(|e| self.length(e, f)).fold(0.0, f64::max);
-        (sag > tolerance && long > min_len).then_some(sag)
+        (excess > 1.0 && long > min_len).then_some(excess)
     }
 
     /// Edge `e` of face `f` as (vertex, next vertex).
@@ -210,9 +269,9 @@ impl Work<'_, '_> {
         self.frozen.contains(&(face.strip, face.tri))
     }
 
-    /// Halve the edge of `f` that bows furthest from the surface, and with it the face across.
-    fn refine(&mut self, f: u32) {
-        let (e, _) = self.worst_edge(f);
+    /// Halve the edge of `f` that [`Work::worst_edge`] picks, and with it the face across.
+    fn refine(&mut self, f: u32, opts: &Refinement) {
+        let (e, _) = self.worst_edge(f, opts);
         let (a, b) = self.edge(f, e);
         let g = self.across(f, a, b);
         self.bisect(f, a, b, g);

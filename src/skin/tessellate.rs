@@ -88,15 +88,22 @@ pub struct Grid {
 
 impl Grid {
     /// The grid refined where the surface bows from its faces ([`super::refine`]); patches in
-    /// `frozen` keep the grid.
-    pub fn refined(&self, lat: &Lattice, s: &Scored, frozen: &Frozen, opts: &Refinement) -> Mesh {
+    /// `frozen` keep the grid, strips in `plain` are refined by the bow tolerance alone.
+    pub fn refined(
+        &self,
+        lat: &Lattice,
+        s: &Scored,
+        frozen: &Frozen,
+        plain: &std::collections::BTreeSet<u32>,
+        opts: &Refinement,
+    ) -> Mesh {
         let patches: Vec<Vec<Patch>> = s
             .paths
             .iter()
             .enumerate()
             .map(|(k, path)| path.triangles().into_iter().map(|t| s.patch(lat, k, t)).collect())
             .collect();
-        refine(self.mesh.clone(), self.faces.clone(), &patches, frozen, opts)
+        refine(self.mesh.clone(), self.faces.clone(), &patches, frozen, plain, opts)
     }
 }
 

@@ -141,8 +141,10 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             }
             // faired (and with shears refused, and the corners of the crotch levels continued
             // across the strips as creases), no patch turns inside out (22 on the raw cuts),
-            // and the check agrees on at least two thirds of the pieces (none on the raw cuts;
-            // 15 of 18 measured), within 0.1 on every one (0.045 measured)
+            // and the check agrees on all pieces but two (none on the raw cuts; 17 of 18
+            // measured: the pieces below the arm and at the crotch front agree once refined by
+            // the strain their faces' bow hides, 15 of 18 without), within 0.1 on every one
+            // (0.036 measured)
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
             let agree = out
                 .report
@@ -151,7 +153,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 .filter(|p| p.check.as_ref().is_some_and(|c| c.agrees))
                 .count();
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
-            assert!(3 * agree >= 2 * out.report.pieces.len(), "{file}: {agree} checks agree");
+            assert!(agree + 2 >= out.report.pieces.len(), "{file}: {agree} checks agree");
             for p in &out.report.pieces {
                 let d = p.check.as_ref().unwrap().max_abs_difference;
                 assert!(d <= 0.1, "{file} {}: check − solver {d}", p.id);

@@ -442,11 +442,12 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
     let tol = SkinOptions::default().mesh_tolerance.at_size(s.size);
     let opts = Refinement {
         tolerance: tol,
+        strain: 0.0,
         min_edge: 0.1 * tol,
         max_growth: 4.0,
     };
     let g = tessellate::grid(&s.lattice, &s.chosen, 1);
-    let mesh = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &opts);
+    let mesh = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &Default::default(), &opts);
     let grid = &g.mesh;
     let euler = |m: &tessellate::Mesh| {
         let mut edges = std::collections::BTreeSet::new();
@@ -524,7 +525,69 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
     let all: Frozen = (0..s.chosen.paths[0].triangles().len() as u32)
         .map(|t| (0, t))
         .collect();
-    let frozen = g.refined(&s.lattice, &s.chosen, &all, &opts);
+    let frozen = g.refined(&s.lattice, &s.chosen, &all, &Default::default(), &opts);
     assert_eq!(frozen.positions, grid.positions);
     assert_eq!(frozen.strips, grid.strips);
+}
+
+/// The refinement by hidden strain (`Refinement::strain`): with a bow tolerance far above the
+/// elliptic cylinder's sagitta, the bow alone refines nothing; with a strain limit, faces are
+/// halved until their bow times the turn of their normals per length is within it (or their
+/// strip's budget runs out, or they reach the shortest edge), and strips in `plain` are left
+/// to the bow tolerance alone.
+#[test]
+fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
+    use flatloft::skin::refine::{Frozen, Refinement};
+    use flatloft::skin::tessellate;
+    let set = synth::elliptic_cone(400.0, 40.0, 300.0, 1.0, 2, &[64], 0.0);
+    let s = skin::skin(&set, &SkinOptions::default()).unwrap();
+    let tol = SkinOptions::default().mesh_tolerance.at_size(s.size);
+    let g = tessellate::grid(&s.lattice, &s.chosen, 2);
+    let strain = 0.01;
+    let opts = |strain: f64| Refinement {
+        tolerance: 1e3 * tol,
+        strain,
+        min_edge: 0.01 * tol,
+        max_growth: 8.0,
+    };
+    let none = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &Default::default(), &opts(0.0));
+    assert_eq!(none.refined_vertices, 0, "the bow tolerance alone refines nothing");
+    let plain: std::collections::BTreeSet<u32> = [0].into();
+    let left = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &plain, &opts(strain));
+    assert_eq!(left.refined_vertices, 0, "a plain strip is refined by the bow alone");
+    let mesh = g.refined(
+        &s.lattice,
+        &s.chosen,
+        &Frozen::new(),
+        &Default::default(),
+        &opts(strain),
+    );
+    assert_eq!(mesh.edge_report().0, 0, "manifold");
+    // every face: its largest bow times the fastest turn of its normals per length
+    let tris = s.chosen.paths[0].triangles();
+    let measure = |m: &tessellate::Mesh| {
+        let mut worst: f64 = 0.0;
+        for (f, (ti, uv)) in m.strips[0].iter().zip(&m.face_params[0]) {
+            let patch = s.chosen.patch(&s.lattice, 0, tris[*ti as usize]);
+            let (mut bow, mut kappa): (f64, f64) = (0.0, 0.0);
+            for c in 0..3 {
+                let d = (c + 1) % 3;
+                let (p, q) = (m.positions[f[c] as usize], m.positions[f[d] as usize]);
+                let mid = patch.point(0.5 * (uv[c][0] + uv[d][0]), 0.5 * (uv[c][1] + uv[d][1]));
+                bow = bow.max(flatloft::geom::distance_to_segment(mid, p, q));
+                let (na, nb) = (patch.normal(uv[c][0], uv[c][1]), patch.normal(uv[d][0], uv[d][1]));
+                kappa = kappa.max(na.angle_between(nb) / p.distance(q));
+            }
+            worst = worst.max(bow * kappa);
+        }
+        worst
+    };
+    let (before, after) = (measure(&g.mesh), measure(&mesh));
+    eprintln!(
+        "elliptic cylinder: bow x curvature {before:.2e} on the grid, {after:.2e} refined (+{} vertices)",
+        mesh.refined_vertices
+    );
+    assert!(before > 4.0 * strain, "the test needs a coarse grid: {before}");
+    assert!(mesh.refined_vertices > 0);
+    assert!(after <= 1.05 * strain, "{after}");
 }
