@@ -413,20 +413,21 @@ fn refine_disagreeing(
         opts,
     };
     // first by the bow tolerance alone
-    let every: BTreeSet<u32> = (0..pieces.len() as u32).collect();
     let first = disagreeing(pieces, figures);
-    let (mesh, refined) = match round.run(pieces, figures, first, &BTreeSet::new(), &every) {
+    let (mesh, refined) = match round.run(pieces, figures, first, BTreeSet::new(), &BTreeSet::new(), false) {
         Some((mesh, refined)) => (Some(mesh), refined),
         None => (None, BTreeSet::new()),
     };
     // then the strips that still disagree, by the strain their faces' bow hides as well; not
-    // next to a strip refined first, which keeps its mesh (they share contour edges)
-    let near = |k: usize| refined.iter().any(|&r| r.abs_diff(k) <= 1);
+    // next to another strip refined first, which keeps its mesh (they share contour edges). A
+    // strip refined first falls back to that refinement if this one fails
+    let near = |k: usize| refined.iter().any(|&r| r != k && r.abs_diff(k) <= 1);
     let second: BTreeSet<usize> = disagreeing(pieces, figures).into_iter().filter(|&k| !near(k)).collect();
-    let plain: BTreeSet<u32> = refined.iter().map(|&k| k as u32).collect();
+    let keep: BTreeSet<usize> = refined.difference(&second).copied().collect();
+    let fallback: BTreeSet<usize> = refined.intersection(&second).copied().collect();
     let strips: BTreeSet<usize> = refined.union(&second).copied().collect();
     let again = (!second.is_empty())
-        .then(|| round.run(pieces, figures, strips, &refined, &plain))
+        .then(|| round.run(pieces, figures, strips, keep, &fallback, true))
         .flatten();
     match (again, mesh) {
         (Some((again, _)), _) => again,
@@ -444,23 +445,34 @@ struct Round<'a> {
 }
 
 impl Round<'_> {
-    /// Refine `strips` (those in `plain` by the bow tolerance alone), the others frozen, and
-    /// flatten and measure them again. A strip that cannot be flattened into a piece that can
-    /// be cut, or whose check does not come closer to the solver than in `pieces`, is left out
-    /// and the refinement redone without it (neighbouring strips share halved contour edges);
-    /// a strip in `keep` (refined as before) is never left out, and none is kept if it fails.
-    /// On success `pieces` and `figures` are updated, and the mesh and the strips refined
-    /// returned.
+    /// Refine `strips`, the others frozen, and flatten and measure them again: by the bow
+    /// tolerance alone, or (`by_strain`) the strips not in `keep` by the strain their faces'
+    /// bow hides too. A strip that cannot be
+    /// flattened into a piece that can be cut, or whose check does not come closer to the
+    /// solver than in `pieces`, is left out and the refinement redone without it (neighbouring
+    /// strips share halved contour edges) — or, if in `fallback`, refined by the bow alone and
+    /// kept; a strip in `keep` is never left out, and none is kept if it fails. On success
+    /// `pieces` and `figures` are updated, and the mesh and the strips refined returned.
     fn run(
         &self,
         pieces: &mut [flatten::strip::StripPiece],
         figures: &mut [PieceFigures],
         mut strips: BTreeSet<usize>,
-        keep: &BTreeSet<usize>,
-        plain: &BTreeSet<u32>,
+        mut keep: BTreeSet<usize>,
+        fallback: &BTreeSet<usize>,
+        by_strain: bool,
     ) -> Option<(tessellate::Mesh, BTreeSet<usize>)> {
         use rayon::prelude::*;
         let (skinned, cfg) = (self.skinned, self.cfg);
+        // a strip that fails: a fallback one is refined by the bow alone and kept, any other
+        // is left out
+        let drop = |k: usize, strips: &mut BTreeSet<usize>, keep: &mut BTreeSet<usize>| {
+            if fallback.contains(&k) {
+                keep.insert(k);
+            } else {
+                strips.remove(&k);
+            }
+        };
         while strips.iter().any(|k| !keep.contains(k)) {
             let mut frozen = skin::refine::Frozen::new();
             for (k, path) in skinned.chosen.paths.iter().enumerate() {
@@ -468,9 +480,14 @@ impl Round<'_> {
                     frozen.extend((0..path.steps.len() as u32).map(|t| (k as u32, t)));
                 }
             }
+            let plain: BTreeSet<u32> = if by_strain {
+                keep.iter().map(|&k| k as u32).collect()
+            } else {
+                (0..skinned.chosen.paths.len() as u32).collect()
+            };
             let mesh = self
                 .grid
-                .refined(&skinned.lattice, &skinned.chosen, &frozen, plain, &self.opts);
+                .refined(&skinned.lattice, &skinned.chosen, &frozen, &plain, &self.opts);
             let list: Vec<usize> = strips.iter().copied().collect();
             let flat: Vec<_> = list
                 .par_iter()
@@ -490,7 +507,7 @@ impl Round<'_> {
                     return None;
                 }
                 for k in failed {
-                    strips.remove(&k);
+                    drop(k, &mut strips, &mut keep);
                 }
                 continue;
             }
