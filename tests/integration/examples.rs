@@ -46,8 +46,12 @@ fn every_bundled_example_reads_with_its_format() {
 #[test]
 fn bundled_examples_are_current() {
     let tmp = tempfile::tempdir().unwrap();
+    // in the profile the tests were built in, whose build of the example `cargo test` made
+    let profile: &[&str] = if cfg!(debug_assertions) { &[] } else { &["--release"] };
     let status = std::process::Command::new(env!("CARGO"))
-        .args(["run", "-q", "--example", "make_examples", "--"])
+        .args(["run", "-q"])
+        .args(profile)
+        .args(["--example", "make_examples", "--"])
         .arg(tmp.path())
         .current_dir(root())
         .status()
