@@ -464,9 +464,13 @@ impl Round<'_> {
     ) -> Option<(tessellate::Mesh, BTreeSet<usize>)> {
         use rayon::prelude::*;
         let (skinned, cfg) = (self.skinned, self.cfg);
+        let opts = skin::refine::Refinement {
+            strain: if by_strain { self.opts.strain } else { 0.0 },
+            ..self.opts
+        };
         // a strip that fails: a fallback one is refined by the bow alone and kept, any other
         // is left out
-        let drop = |k: usize, strips: &mut BTreeSet<usize>, keep: &mut BTreeSet<usize>| {
+        let leave = |k: usize, strips: &mut BTreeSet<usize>, keep: &mut BTreeSet<usize>| {
             if fallback.contains(&k) {
                 keep.insert(k);
             } else {
@@ -480,14 +484,10 @@ impl Round<'_> {
                     frozen.extend((0..path.steps.len() as u32).map(|t| (k as u32, t)));
                 }
             }
-            let plain: BTreeSet<u32> = if by_strain {
-                keep.iter().map(|&k| k as u32).collect()
-            } else {
-                (0..skinned.chosen.paths.len() as u32).collect()
-            };
+            let plain: BTreeSet<u32> = keep.iter().map(|&k| k as u32).collect();
             let mesh = self
                 .grid
-                .refined(&skinned.lattice, &skinned.chosen, &frozen, &plain, &self.opts);
+                .refined(&skinned.lattice, &skinned.chosen, &frozen, &plain, &opts);
             let list: Vec<usize> = strips.iter().copied().collect();
             let flat: Vec<_> = list
                 .par_iter()
@@ -507,7 +507,7 @@ impl Round<'_> {
                     return None;
                 }
                 for k in failed {
-                    drop(k, &mut strips, &mut keep);
+                    leave(k, &mut strips, &mut keep);
                 }
                 continue;
             }
@@ -536,7 +536,7 @@ impl Round<'_> {
                         piece = k,
                         "refining did not bring the check closer; the strip keeps its mesh"
                     );
-                    strips.remove(&k);
+                    leave(k, &mut strips, &mut keep);
                 }
                 continue;
             }
