@@ -418,11 +418,11 @@ fn refine_disagreeing(
         Some((mesh, refined)) => (Some(mesh), refined),
         None => (None, BTreeSet::new()),
     };
-    // then the strips that still disagree, by the strain their faces' bow hides as well; not
-    // next to another strip refined first, which keeps its mesh (they share contour edges). A
-    // strip refined first falls back to that refinement if this one fails
-    let near = |k: usize| refined.iter().any(|&r| r != k && r.abs_diff(k) <= 1);
-    let second: BTreeSet<usize> = disagreeing(pieces, figures).into_iter().filter(|&k| !near(k)).collect();
+    // then the strips that still disagree, by the strain their faces' bow hides as well. The
+    // other strips refined first are refined by the bow again, with the contour edges that
+    // their neighbours halve; a strip refined first falls back to that refinement if this one
+    // fails
+    let second: BTreeSet<usize> = disagreeing(pieces, figures);
     let keep: BTreeSet<usize> = refined.difference(&second).copied().collect();
     let fallback: BTreeSet<usize> = refined.intersection(&second).copied().collect();
     let strips: BTreeSet<usize> = refined.union(&second).copied().collect();
@@ -447,11 +447,12 @@ struct Round<'a> {
 impl Round<'_> {
     /// Refine `strips`, the others frozen, and flatten and measure them again: by the bow
     /// tolerance alone, or (`by_strain`) the strips not in `keep` by the strain their faces'
-    /// bow hides too. A strip that cannot be
-    /// flattened into a piece that can be cut, or whose check does not come closer to the
-    /// solver than in `pieces`, is left out and the refinement redone without it (neighbouring
-    /// strips share halved contour edges) — or, if in `fallback`, refined by the bow alone and
-    /// kept; a strip in `keep` is never left out, and none is kept if it fails. On success
+    /// bow hides too. A strip that cannot be flattened into a piece that can be cut, whose
+    /// check does not come closer to the solver than in `pieces`, or next to a strip in `keep`
+    /// whose check agreed and no longer does, is left out and the refinement redone without it
+    /// (neighbouring strips share halved contour edges) — or, if in `fallback`, refined by the
+    /// bow alone and kept; a strip in `keep` is never left out, and none is kept if it fails.
+    /// On success
     /// `pieces` and `figures` are updated, and the mesh and the strips refined returned.
     fn run(
         &self,
@@ -530,11 +531,29 @@ impl Round<'_> {
                 })
                 .map(|(&k, _)| k)
                 .collect();
+            // a kept strip changes only by the contour edges its neighbours halve: if its
+            // check agreed and now does not, the neighbours refined for their own sake go
+            let agrees = |p: &flatten::strip::StripPiece, f: &PieceFigures| {
+                f.check.as_ref().is_some_and(|c| c.agrees(p.flat.distortion.max_abs))
+            };
+            let spoilt: Vec<usize> = list
+                .iter()
+                .zip(&again)
+                .filter(|&(&k, f)| keep.contains(&k) && agrees(&pieces[k], &figures[k]) && !agrees(&trial[k], f))
+                .flat_map(|(&k, _)| [k.wrapping_sub(1), k + 1])
+                .filter(|k| strips.contains(k) && !keep.contains(k))
+                .collect();
+            let worse: Vec<usize> = worse
+                .into_iter()
+                .chain(spoilt)
+                .collect::<BTreeSet<_>>()
+                .into_iter()
+                .collect();
             if !worse.is_empty() {
                 for k in worse {
                     tracing::info!(
                         piece = k,
-                        "refining did not bring the check closer; the strip keeps its mesh"
+                        "refining did not bring the check closer, or it parted a kept neighbour's; the strip keeps its mesh"
                     );
                     leave(k, &mut strips, &mut keep);
                 }

@@ -24,7 +24,11 @@
 //! that differ from the surface's by about s·κ in every direction. Thin faces that bow less
 //! than the tolerance along a ridge of small radius hide several per cent that way (the torso
 //! below the arm: 0.36 mm over 11 mm edges, across a 5 mm ridge). Such a face has its longest
-//! edge halved, which shrinks its extent fastest and makes it rounder.
+//! edge halved, which shrinks its extent fastest and makes it rounder, by Rivara's
+//! longest-edge propagation: the face across is first halved along its own longest edge, so no
+//! face is cut across its short side into slivers. (Halving the face across at whatever edge
+//! came from the other side cut the torso's hip into 0.1° slivers: a piece that could not be
+//! cut, and on the DTC's keel a 4° sliver the solver stretched 12 %.)
 //!
 //! A new vertex is evaluated on the G1 surface at the midpoint parameter: on a patch edge by
 //! that edge's own curve (the same point from either side), inside a patch by the patch.
@@ -71,6 +75,15 @@ pub(super) struct Face {
     pub v: [u32; 3],
     pub uv: [[f64; 2]; 3],
     pub n: [Vec3; 3],
+}
+
+/// Why a face is refined ([`Work::worst_edge`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Why {
+    /// An edge bows from its chord by more than the tolerance.
+    Bow,
+    /// The strain the face's bow hides exceeds the limit.
+    Strain,
 }
 
 /// No face on that side of an edge.
@@ -202,7 +215,7 @@ impl Work<'_, '_> {
     /// that (halving it shrinks the face's extent, which the offset comes from, fastest, and
     /// makes a thin face rounder). Edges shared with a frozen face do not count (they cannot
     /// be halved).
-    fn worst_edge(&mut self, f: u32, opts: &Refinement) -> (usize, f64) {
+    fn worst_edge(&mut self, f: u32, opts: &Refinement) -> (usize, f64, Why) {
         let mut bow = (0, f64::NEG_INFINITY);
         let mut long = (0, f64::NEG_INFINITY);
         for e in 0..3 {
@@ -231,10 +244,10 @@ impl Work<'_, '_> {
                 .fold(0.0, f64::max);
             let by_strain = bow.1 * kappa / opts.strain;
             if by_strain > by_bow {
-                return (long.0, by_strain);
+                return (long.0, by_strain, Why::Strain);
             }
         }
-        (bow.0, by_bow)
+        (bow.0, by_bow, Why::Bow)
     }
 
     /// Does face `f` need halving, and by how much does it exceed the limits?
@@ -242,7 +255,7 @@ impl Work<'_, '_> {
         if self.is_frozen(f) {
             return None;
         }
-        let (_, excess) = self.worst_edge(f, opts);
+        let (_, excess, _) = self.worst_edge(f, opts);
         let long = (0..3).map(|e| self.length(e, f)).fold(0.0, f64::max);
         (excess > 1.0 && long > min_len).then_some(excess)
     }
@@ -269,12 +282,69 @@ impl Work<'_, '_> {
         self.frozen.contains(&(face.strip, face.tri))
     }
 
-    /// Halve the edge of `f` that [`Work::worst_edge`] picks, and with it the face across.
+    /// Halve the edge of `f` that [`Work::worst_edge`] picks, and with it the face across: by
+    /// the bow, that edge and the face across it; by the hidden strain, `f`'s longest edge by
+    /// Rivara's longest-edge propagation ([`Work::bisect_longest`]).
     fn refine(&mut self, f: u32, opts: &Refinement) {
-        let (e, _) = self.worst_edge(f, opts);
+        let (e, _, why) = self.worst_edge(f, opts);
         let (a, b) = self.edge(f, e);
-        let g = self.across(f, a, b);
-        self.bisect(f, a, b, g);
+        match why {
+            Why::Bow => {
+                let g = self.across(f, a, b);
+                self.bisect(f, a, b, g);
+            }
+            Why::Strain => self.bisect_longest(f),
+        }
+    }
+
+    /// The longest edge of face `f` that is not shared with a frozen face (ties broken by the
+    /// vertex keys, so that lengths along a propagation path strictly increase).
+    fn longest_free(&self, f: u32) -> Option<(u32, u32)> {
+        (0..3)
+            .map(|e| self.edge(f, e))
+            .filter(|&(a, b)| !self.across(f, a, b).is_some_and(|g| self.is_frozen(g)))
+            .max_by(|&(a, b), &(c, d)| {
+                let l = |x: u32, y: u32| self.mesh.positions[x as usize].distance(self.mesh.positions[y as usize]);
+                l(a, b).total_cmp(&l(c, d)).then(key(a, b).cmp(&key(c, d)))
+            })
+    }
+
+    /// Halve face `f`'s longest edge conformingly by Rivara's longest-edge propagation path
+    /// (LEPP; M.-C. Rivara, "New longest-edge algorithms for the refinement and/or improvement
+    /// of unstructured triangulations", IJNME 40, 1997): the face across an edge that is not
+    /// its own longest is halved along its longest first, and so on until two faces share
+    /// their longest edge (or it lies on the boundary), which is halved. Repeated until `f`'s
+    /// edge is halved. Halving a face's short edge from the other side would cut it into two
+    /// slivers (measured: 0.1° angles on the torso's hip, a piece that could not be cut);
+    /// longest-edge bisection keeps every angle above half the smallest angle of the mesh.
+    fn bisect_longest(&mut self, f: u32) {
+        let Some((a0, b0)) = self.longest_free(f) else {
+            return;
+        };
+        // a path's edges strictly lengthen, so it ends within the mesh's edge count; the cap
+        // only guards against a defect
+        for _ in 0..self.edges.len() + 1 {
+            if self.split.contains_key(&key(a0, b0)) {
+                return;
+            }
+            let mut t = f;
+            let Some(mut edge) = self.longest_free(t) else {
+                return;
+            };
+            for _ in 0..self.edges.len() + 1 {
+                match self.across(t, edge.0, edge.1) {
+                    Some(g) if !self.is_frozen(g) => match self.longest_free(g) {
+                        Some(next) if key(next.0, next.1) != key(edge.0, edge.1) => {
+                            (t, edge) = (g, next);
+                        }
+                        _ => break,
+                    },
+                    _ => break,
+                }
+            }
+            let g = self.across(t, edge.0, edge.1).filter(|&g| !self.is_frozen(g));
+            self.bisect(t, edge.0, edge.1, g);
+        }
     }
 
     /// Halve edge (a, b) of face `f` (and of `g`, the face across it).

@@ -104,6 +104,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         "series60_cb060_stations.csv",
         "wigley_hull_stations.csv",
         "makehuman_torso_sections.csv",
+        "dtc_container_ship_stations.csv",
     ] {
         let path = d.join(file);
         let bytes = std::fs::read(&path).unwrap();
@@ -127,11 +128,23 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             );
             assert!(s.pruned_samples > 0 && s.inverted_patches < 7, "{file}");
         }
-        // the torso's levels are raw cuts of a triangle mesh: every one is faired (the curve
-        // through every point creases at the facet kinks), within the fairing tolerance; the
-        // designed hulls' stations are kept through every point
+        // the torso's levels and the DTC's stations are raw cuts of a triangle mesh: every one
+        // is faired (the curve through every point creases at the facet kinks), within the
+        // fairing tolerance; the designed hulls' stations are kept through every point
         let faired: Vec<_> = out.report.curves.iter().filter_map(|c| c.faired.as_ref()).collect();
-        if file == "makehuman_torso_sections.csv" {
+        let agree = out
+            .report
+            .pieces
+            .iter()
+            .filter(|p| p.check.as_ref().is_some_and(|c| c.agrees))
+            .count();
+        if file == "dtc_container_ship_stations.csv" {
+            assert_eq!(faired.len(), out.report.curves.len(), "{file}");
+            // every check agrees (19 of 20 before the hidden strain's refinement halved by
+            // longest-edge propagation: its keel piece refined with a 4° sliver)
+            eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
+            assert_eq!(agree, out.report.pieces.len(), "{file}");
+        } else if file == "makehuman_torso_sections.csv" {
             assert_eq!(faired.len(), out.report.curves.len(), "{file}");
             // the tolerance is a fraction of the model size; the report is in the file's cm
             let size_mm = read_path(&path, &ReadOptions::default()).unwrap().set.bbox().diagonal();
@@ -141,19 +154,13 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             }
             // faired (and with shears refused, and the corners of the crotch levels continued
             // across the strips as creases), no patch turns inside out (22 on the raw cuts),
-            // and the check agrees on all pieces but two (none on the raw cuts; 17 of 18
+            // and the check agrees on all pieces but one (none on the raw cuts; 17 of 18
             // measured: the pieces below the arm and at the crotch front agree once refined by
             // the strain their faces' bow hides, 15 of 18 without), within 0.1 on every one
-            // (0.036 measured)
+            // (0.031 measured, the hip)
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
-            let agree = out
-                .report
-                .pieces
-                .iter()
-                .filter(|p| p.check.as_ref().is_some_and(|c| c.agrees))
-                .count();
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
-            assert!(agree + 2 >= out.report.pieces.len(), "{file}: {agree} checks agree");
+            assert!(agree + 1 >= out.report.pieces.len(), "{file}: {agree} checks agree");
             for p in &out.report.pieces {
                 let d = p.check.as_ref().unwrap().max_abs_difference;
                 assert!(d <= 0.1, "{file} {}: check − solver {d}", p.id);

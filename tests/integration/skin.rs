@@ -548,7 +548,10 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
         tolerance: 1e3 * tol,
         strain,
         min_edge: 0.01 * tol,
-        max_growth: 8.0,
+        // longest-edge bisection rounds the cylinder's needles before it shortens their bowing
+        // edges: 3074 vertices, where halving the face across from the side (not kept: it cut
+        // the grid's smallest angle from 0.62 to 0.39 degrees) added 351
+        max_growth: 16.0,
     };
     let none = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &Default::default(), &opts(0.0));
     assert_eq!(none.refined_vertices, 0, "the bow tolerance alone refines nothing");
@@ -583,11 +586,29 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
         worst
     };
     let (before, after) = (measure(&g.mesh), measure(&mesh));
+    // the smallest face angle: longest-edge bisection keeps it above half the grid's (Rivara's
+    // bound); measured 0.62 -> 0.61 degrees. Halving a face's short edge from the other side
+    // cuts slivers (0.62 -> 0.39)
+    let smallest = |m: &tessellate::Mesh| {
+        m.strips[0]
+            .iter()
+            .flat_map(|f| {
+                let p = f.map(|i| m.positions[i as usize]);
+                (0..3).map(move |c| {
+                    (p[(c + 1) % 3] - p[c])
+                        .angle_between(p[(c + 2) % 3] - p[c])
+                        .to_degrees()
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (sharp_before, sharp_after) = (smallest(&g.mesh), smallest(&mesh));
     eprintln!(
-        "elliptic cylinder: bow x curvature {before:.2e} on the grid, {after:.2e} refined (+{} vertices)",
+        "elliptic cylinder: bow x curvature {before:.2e} on the grid, {after:.2e} refined (+{} vertices); smallest angle {sharp_before:.2} -> {sharp_after:.2} deg",
         mesh.refined_vertices
     );
     assert!(before > 4.0 * strain, "the test needs a coarse grid: {before}");
     assert!(mesh.refined_vertices > 0);
     assert!(after <= 1.05 * strain, "{after}");
+    assert!(sharp_after >= 0.9 * sharp_before, "{sharp_before} -> {sharp_after}");
 }
