@@ -28,6 +28,15 @@ pub struct CdtOptions {
     pub max_turn_deg: f64,
     /// How many times an edge may be halved.
     pub max_splits: usize,
+    /// An edge longer than this multiple of the longest edge of the solver's faces at its two
+    /// ends is measured with its lifted midpoint too: the solver's mesh is that fine there
+    /// because the surface bends on that scale, and a wrinkle between the edge's ends can
+    /// leave their normals alike (the torso's hip: normals turning 25° and back across a
+    /// 1.3 mm edge, 5 % longer on the surface than its arc).
+    pub fine_span: f64,
+    /// Such an edge is measured in halves where the two halves' arcs differ from the whole
+    /// edge's by more than this fraction.
+    pub arc_tolerance: f64,
 }
 
 impl Default for CdtOptions {
@@ -38,6 +47,8 @@ impl Default for CdtOptions {
             max_added_vertices: 20_000,
             max_turn_deg: 10.0,
             max_splits: 5,
+            fine_span: 1.0,
+            arc_tolerance: 1e-3,
         }
     }
 }
@@ -198,19 +209,33 @@ pub fn check(
     let (mesh, p2, n3) = (&r.mesh, &r.uv, &r.normals);
     let disk = mesh.disk()?;
     // an edge whose normals turn by more than the arc estimate can follow (a wing's nose) is
-    // measured in pieces: its 2D midpoint lifted, and each half measured again
+    // measured in pieces: its 2D midpoint lifted, and each half measured again; so is an
+    // edge longer than the solver's faces at its ends where the arcs through its lifted
+    // midpoint differ from its own (a wrinkle between ends whose normals are alike)
     let cos_turn = opts.max_turn_deg.to_radians().cos();
     let lift2 = |q: [f64; 2]| {
         let (f, bary) = locator.locate(q);
         lift(f, bary)
     };
+    let size: Vec<f64> = faces
+        .iter()
+        .map(|f| {
+            let p = f.map(|i| positions[i as usize]);
+            p[0].distance(p[1]).max(p[1].distance(p[2])).max(p[2].distance(p[0]))
+        })
+        .collect();
     let along = |i: usize, j: usize| {
+        let (fi, fj) = (r.located[i].0 as usize, r.located[j].0 as usize);
+        let fine = mesh.positions[i].distance(mesh.positions[j]) > opts.fine_span * size[fi].min(size[fj]);
         along_surface(
             (p2[i], mesh.positions[i], n3[i]),
             (p2[j], mesh.positions[j], n3[j]),
             &lift2,
-            cos_turn,
-            opts.max_splits,
+            Splits {
+                cos_turn,
+                depth: opts.max_splits,
+                fine: fine.then_some(opts.arc_tolerance),
+            },
         )
     };
     let distortion = metrics::distortion_with(mesh, &disk, p2, Some(&along));
@@ -259,24 +284,51 @@ pub fn check(
     })
 }
 
+/// When [`along_surface`] measures an edge in halves.
+#[derive(Clone, Copy)]
+struct Splits {
+    /// Halve where the end normals turn by more than acos of this.
+    cos_turn: f64,
+    /// Halvings left.
+    depth: usize,
+    /// With `Some(tol)`, halve too where the arcs through the lifted midpoint differ from the
+    /// whole edge's by more than `tol` of it ([`CdtOptions::fine_span`]).
+    fine: Option<f64>,
+}
+
 /// Length along the surface of the lifted 2D segment between `a` and `b` (each a 2D point, its
 /// lifted 3D point and unit normal): the circular-arc estimate [`arc_length`] where the
-/// normals turn by less than `acos(cos_turn)`, else the sum over the two halves at the lifted
-/// 2D midpoint, at most `depth` times deep.
+/// normals turn by less than `acos(cos_turn)` (and, for a `fine` edge, the arcs through the
+/// lifted 2D midpoint agree with it), else the sum over the two halves at that midpoint, at
+/// most `depth` times deep.
 fn along_surface(
     a: ([f64; 2], Point3, Vec3),
     b: ([f64; 2], Point3, Vec3),
     lift: &impl Fn([f64; 2]) -> (Point3, Vec3),
-    cos_turn: f64,
-    depth: usize,
+    s: Splits,
 ) -> f64 {
-    if depth == 0 || a.2.dot(b.2) >= cos_turn {
-        return arc_length(a.1, a.2, b.1, b.2);
+    let whole = arc_length(a.1, a.2, b.1, b.2);
+    if s.depth == 0 {
+        return whole;
+    }
+    let smooth = a.2.dot(b.2) >= s.cos_turn;
+    if smooth && s.fine.is_none() {
+        return whole;
     }
     let m2 = [0.5 * (a.0[0] + b.0[0]), 0.5 * (a.0[1] + b.0[1])];
     let (m3, nm) = lift(m2);
+    if smooth && let Some(tol) = s.fine {
+        let halves = arc_length(a.1, a.2, m3, nm) + arc_length(m3, nm, b.1, b.2);
+        if (halves - whole).abs() <= tol * whole {
+            return whole;
+        }
+    }
     let m = (m2, m3, nm);
-    along_surface(a, m, lift, cos_turn, depth - 1) + along_surface(m, b, lift, cos_turn, depth - 1)
+    let s = Splits {
+        depth: s.depth - 1,
+        ..s
+    };
+    along_surface(a, m, lift, s) + along_surface(m, b, lift, s)
 }
 
 /// Length along the surface between `a` and `b` (unit normals `na`, `nb`), as the circular
@@ -396,5 +448,56 @@ impl<'a> Locator<'a> {
         let b = best.2.map(|x| x.max(0.0));
         let s = b[0] + b[1] + b[2];
         (best.1, [b[0] / s, b[1] / s, b[2] / s])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ridge z = h·exp(−(x/w)²) across the segment from x = −L to L: the normals at both
+    /// ends are alike (the surface is flat there), so the arc estimate is the chord; measured
+    /// as a `fine` edge, through its lifted midpoints, it is the length of the ridge's profile.
+    #[test]
+    fn a_fine_edge_measures_a_wrinkle_its_end_normals_hide() {
+        let (h, w, l) = (0.2, 0.3, 1.5);
+        let lift = |q: [f64; 2]| {
+            let x = q[0];
+            let z = h * (-(x / w).powi(2)).exp();
+            let slope = -2.0 * x / (w * w) * z;
+            (Point3::new(x, q[1], z), Vec3::new(-slope, 0.0, 1.0).normalize())
+        };
+        let end = |x: f64| {
+            let (p, n) = lift([x, 0.0]);
+            ([x, 0.0], p, n)
+        };
+        // the profile's length by the trapezoidal rule on a fine partition
+        let n = 200_000;
+        let exact: f64 = (0..n)
+            .map(|i| {
+                let (x0, x1) = (
+                    -l + 2.0 * l * i as f64 / n as f64,
+                    -l + 2.0 * l * (i + 1) as f64 / n as f64,
+                );
+                lift([x0, 0.0]).0.distance(lift([x1, 0.0]).0)
+            })
+            .sum();
+        let splits = |fine| Splits {
+            cos_turn: 10f64.to_radians().cos(),
+            depth: 6,
+            fine,
+        };
+        let coarse = along_surface(end(-l), end(l), &lift, splits(None));
+        let fine = along_surface(end(-l), end(l), &lift, splits(Some(1e-4)));
+        eprintln!("ridge: exact {exact:.6}, end arcs {coarse:.6}, fine {fine:.6}");
+        assert!(
+            (coarse - 2.0 * l).abs() < 1e-6,
+            "the end normals alone see a flat edge: {coarse}"
+        );
+        assert!(
+            exact > 2.0 * l * 1.02,
+            "the test needs a ridge that lengthens the edge: {exact}"
+        );
+        assert!((fine - exact).abs() <= 2e-3 * exact, "fine {fine} exact {exact}");
     }
 }

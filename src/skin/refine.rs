@@ -242,7 +242,18 @@ impl Work<'_, '_> {
                     if len > 0.0 && turn.is_finite() { turn / len } else { 0.0 }
                 })
                 .fold(0.0, f64::max);
-            let by_strain = bow.1 * kappa / opts.strain;
+            // a face whose plane tilts against the surface (a sliver along a curved line: a
+            // fan's wedge) has more area than the surface under it by 1/cos(tilt) − 1
+            let q = face.v.map(|i| self.mesh.positions[i as usize]);
+            let normal = (q[1] - q[0]).cross(q[2] - q[0]);
+            let mean = face.n[0] + face.n[1] + face.n[2];
+            let cos = normal.dot(mean) / (normal.length() * mean.length());
+            let tilt = if cos.is_finite() && cos > 0.0 {
+                1.0 / cos - 1.0
+            } else {
+                0.0
+            };
+            let by_strain = (bow.1 * kappa).max(tilt) / opts.strain;
             if by_strain > by_bow {
                 return (long.0, by_strain, Why::Strain);
             }

@@ -154,17 +154,12 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             }
             // faired (and with shears refused, and the corners of the crotch levels continued
             // across the strips as creases), no patch turns inside out (22 on the raw cuts),
-            // and the check agrees on all pieces but one (none on the raw cuts; 17 of 18
-            // measured: the pieces below the arm and at the crotch front agree once refined by
-            // the strain their faces' bow hides, 15 of 18 without), within 0.1 on every one
-            // (0.031 measured, the hip)
+            // and the check agrees on every piece (none on the raw cuts; 15 of 18 before the
+            // refinement by the strain their faces' bow and tilt hide, 17 before the check
+            // measured its edges through their midpoints where the solver's faces are finer)
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
-            assert!(agree + 1 >= out.report.pieces.len(), "{file}: {agree} checks agree");
-            for p in &out.report.pieces {
-                let d = p.check.as_ref().unwrap().max_abs_difference;
-                assert!(d <= 0.1, "{file} {}: check − solver {d}", p.id);
-            }
+            assert_eq!(agree, out.report.pieces.len(), "{file}");
         } else {
             assert!(faired.is_empty(), "{file}");
         }

@@ -566,13 +566,21 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
         &opts(strain),
     );
     assert_eq!(mesh.edge_report().0, 0, "manifold");
-    // every face: its largest bow times the fastest turn of its normals per length
+    // every face: its largest bow times the fastest turn of its normals per length, or the
+    // strain its tilt hides
     let tris = s.chosen.paths[0].triangles();
     let measure = |m: &tessellate::Mesh| {
         let mut worst: f64 = 0.0;
         for (f, (ti, uv)) in m.strips[0].iter().zip(&m.face_params[0]) {
             let patch = s.chosen.patch(&s.lattice, 0, tris[*ti as usize]);
             let (mut bow, mut kappa): (f64, f64) = (0.0, 0.0);
+            // and its tilt against the surface: area 1/cos(tilt) − 1 more than the surface's
+            let q = f.map(|i| m.positions[i as usize]);
+            let mean = (0..3).fold(flatloft::geom::Vec3::ZERO, |acc, c| {
+                acc + patch.normal(uv[c][0], uv[c][1])
+            });
+            let cos = (q[1] - q[0]).cross(q[2] - q[0]).normalize().dot(mean.normalize());
+            worst = worst.max(1.0 / cos - 1.0);
             for c in 0..3 {
                 let d = (c + 1) % 3;
                 let (p, q) = (m.positions[f[c] as usize], m.positions[f[d] as usize]);
