@@ -409,6 +409,22 @@ pub fn cubic_hermite<S: Scalar>(p0: V3<S>, p1: V3<S>, m0: V3<S>, m1: V3<S>, t: S
     p0.scale(h0) + p1.scale(h1) + m0.scale(h2) + m1.scale(h3)
 }
 
+/// The derivative of [`cubic_hermite`] with respect to `t`: `p0 H0' + p1 H1' + m0 H2' + m1 H3'`
+/// with `H0' = 6t² − 6t = −H1'`, `H2' = 3t² − 4t + 1`, `H3' = 3t² − 2t`.
+pub fn cubic_hermite_derivative<S: Scalar>(
+    p0: crate::geom::Vec3,
+    p1: crate::geom::Vec3,
+    m0: crate::geom::Vec3,
+    m1: crate::geom::Vec3,
+    t: S,
+) -> V3<S> {
+    let t2 = t * t;
+    let h0 = t2 * 6.0 - t * 6.0;
+    let h2 = t2 * 3.0 - t * 4.0 + 1.0;
+    let h3 = t2 * 3.0 - t * 2.0;
+    V3::cst(p0 - p1).scale(h0) + V3::cst(m0).scale(h2) + V3::cst(m1).scale(h3)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

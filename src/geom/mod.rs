@@ -14,7 +14,7 @@ mod units;
 pub use aabb::Aabb3;
 pub use bspline::{BSpline, BSplineError, SplineCurve, distance_to_segment};
 pub(crate) use bspline::{basis_functions, find_span};
-pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite};
+pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite, cubic_hermite_derivative};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;

@@ -210,6 +210,12 @@ impl SmoothCurve {
         Point3(self.eval(u).val())
     }
 
+    /// The derivative with respect to `u` on segment `i` at local `s`, over any scalar.
+    pub fn derivative_in<S: Scalar>(&self, i: usize, s: S) -> V3<S> {
+        let g = &self.segs[i];
+        crate::geom::cubic_hermite_derivative(g.p0, g.p1, g.m0, g.m1, s)
+    }
+
     /// First and second derivative with respect to `u` on segment `i` at local `s`.
     pub fn derivs_in(&self, i: usize, s: f64) -> (Vec3, Vec3) {
         let g = &self.segs[i];

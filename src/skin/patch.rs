@@ -202,17 +202,7 @@ pub fn contour_param<S: Scalar>(curve: &SmoothCurve, u0: f64, u1: f64, t: S) -> 
 
 /// dC/ds of a contour segment at local parameter `s`, generic over the scalar.
 fn contour_derivative<S: Scalar>(curve: &SmoothCurve, seg: usize, s: S) -> V3<S> {
-    // Differentiate the Hermite form through eval_in at a jet would nest jets; instead use
-    // the cubic's derivative basis directly via two evaluations of the plain derivative at
-    // s and its polynomial structure: dC/ds is quadratic in s, so it is determined by its
-    // values at s = 0, 1/2, 1 (exact Lagrange interpolation).
-    let (d0, _) = curve.derivs_in(seg, 0.0);
-    let (dh, _) = curve.derivs_in(seg, 0.5);
-    let (d1, _) = curve.derivs_in(seg, 1.0);
-    let l0 = (s - 0.5) * (s - 1.0) * 2.0;
-    let lh = s * (s - 1.0) * -4.0;
-    let l1 = s * (s - 0.5) * 2.0;
-    V3::cst(d0).scale(l0) + V3::cst(dh).scale(lh) + V3::cst(d1).scale(l1)
+    curve.derivative_in(seg, s)
 }
 
 /// A Nielson side-vertex patch. Vertex `i`'s opposite edge `edges[i]` runs from vertex
