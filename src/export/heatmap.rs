@@ -110,19 +110,23 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
         anti_alias: false,
         ..Paint::default()
     };
+    // the faces of one colour are filled as one path (the faces do not overlap): a fill per
+    // face spent more on setting up the fill than on its pixels
+    let mut by_colour: std::collections::BTreeMap<[u8; 3], PathBuilder> = Default::default();
     for ((p, d), s) in pieces.iter().zip(&sheet.pieces).zip(&strains) {
         for (f, tri) in p.mesh.faces.iter().enumerate() {
-            let mut pb = PathBuilder::new();
+            let pb = by_colour.entry(ramp(s[f] / end)).or_default();
             for (j, &v) in tri.iter().enumerate() {
                 let (x, y) = px(d.placement.map(p.flat.uv[v as usize]));
                 if j == 0 { pb.move_to(x, y) } else { pb.line_to(x, y) }
             }
             pb.close();
-            let [r, g, b] = ramp(s[f] / end);
-            fill.set_color_rgba8(r, g, b, 255);
-            if let Some(path) = pb.finish() {
-                pm.fill_path(&path, &fill, FillRule::Winding, Transform::identity(), None);
-            }
+        }
+    }
+    for ([r, g, b], pb) in by_colour {
+        fill.set_color_rgba8(r, g, b, 255);
+        if let Some(path) = pb.finish() {
+            pm.fill_path(&path, &fill, FillRule::Winding, Transform::identity(), None);
         }
     }
     let mut ink = Paint::default();

@@ -274,7 +274,7 @@ pub fn check(
             (None, None) => mesh.positions[i].distance(mesh.positions[j]),
         }
     };
-    let on_mesh_max_abs = metrics::distortion_with(mesh, &disk, p2, Some(&on_mesh_length)).max_abs;
+    let on_mesh_max_abs = metrics::max_abs_strain_with(&disk, p2, &on_mesh_length);
     Ok(CdtCheck {
         vertices: mesh.positions.len(),
         faces: mesh.faces.len(),

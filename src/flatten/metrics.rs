@@ -73,6 +73,20 @@ pub fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
     distortion_with(m, disk, uv, None)
 }
 
+/// The largest |l2d/l3d − 1| over the edges of `disk`, 3D lengths from `length3`: the
+/// `max_abs` of [`distortion_with`] without the rest of its figures.
+pub fn max_abs_strain_with(disk: &Disk, uv: &[[f64; 2]], length3: &dyn Fn(usize, usize) -> f64) -> f64 {
+    let (mut stretch, mut compression) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for (e, _) in &disk.edges {
+        let (i, j) = (e[0] as usize, e[1] as usize);
+        let l2 = ((uv[i][0] - uv[j][0]).powi(2) + (uv[i][1] - uv[j][1]).powi(2)).sqrt();
+        let s = l2 / length3(i, j) - 1.0;
+        stretch = stretch.max(s);
+        compression = compression.max(-s);
+    }
+    stretch.max(compression)
+}
+
 /// [`distortion`] with the 3D length of each edge given by `length3(i, j)` instead of the
 /// chord between its end vertices (the CDT check measures its edges along the surface).
 pub fn distortion_with(

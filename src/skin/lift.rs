@@ -8,8 +8,10 @@ use crate::geom::{Dual, Point3, Vec3};
 use super::{Skin, Step, Tri, patch, tessellate};
 
 /// The lift's Gauss–Newton stops once a step moves the patch parameters by less than this
-/// (the parameters run over [0, 1]: a thousand-millimetre patch moves by 1e-7 mm).
-const LIFT_STEP: f64 = 1e-10;
+/// (the parameters run over [0, 1]: a thousand-millimetre patch moves by 1e-4 mm, and the
+/// step after it would be smaller by the residual times the curvature). Measured against
+/// 1e-10: the Series 60's check strains change by at most 1e-9, with 22 % fewer steps.
+const LIFT_STEP: f64 = 1e-7;
 /// Gauss–Newton steps of the lift on one patch.
 const LIFT_STEPS: usize = 8;
 /// Distances this close (mm) count as equal in the lift's descent.
