@@ -1,4 +1,5 @@
-//! Flattening speed: `cargo bench --bench flatten` prints median wall times.
+//! Flattening speed: `cargo bench --bench flatten` prints median wall times, and the fastest
+//! run (on a shared machine the load only ever adds time).
 //!
 //! - The unit-sphere band between latitudes 20° and 30° over 90° of longitude as a 241 × 33
 //!   grid (7,953 vertices), L2 objective. libigl's ARAP on the same band, measured on this
@@ -42,6 +43,10 @@ fn median(mut v: Vec<Duration>) -> f64 {
     v[v.len() / 2].as_secs_f64() * 1e3
 }
 
+fn fastest(v: &[Duration]) -> f64 {
+    v.iter().min().map_or(f64::NAN, |d| d.as_secs_f64() * 1e3)
+}
+
 fn main() {
     let m = band(241, 33);
     let mut t = Vec::new();
@@ -53,9 +58,10 @@ fn main() {
     }
     let f = last.expect("ran");
     println!(
-        "sphere band 241 x 33 ({} vertices), l2        {:>8.1} ms  ({} iterations, max strain {:.5} %, rms {:.5} %)",
+        "sphere band 241 x 33 ({} vertices), l2        {:>8.1} ms, fastest {:.1}  ({} iterations, max strain {:.5} %, rms {:.5} %)",
         m.positions.len(),
-        median(t),
+        median(t.clone()),
+        fastest(&t),
         f.iterations,
         f.distortion.max_abs * 100.0,
         f.distortion.rms * 100.0
@@ -92,8 +98,9 @@ fn main() {
             };
             let parts: Vec<String> = stages.into_iter().map(|(k, v)| format!("{k} {:.0}", med(v))).collect();
             println!(
-                "Series 60 end to end (read, skin, flatten, write)  {:>8.1} ms  (median ms per stage: {})",
-                median(t),
+                "Series 60 end to end (read, skin, flatten, write)  {:>8.1} ms, fastest {:.1}  (median ms per stage: {})",
+                median(t.clone()),
+                fastest(&t),
                 parts.join(", ")
             );
         }
