@@ -32,7 +32,9 @@ pub struct CdtOptions {
     /// ends is measured with its lifted midpoint too: the solver's mesh is that fine there
     /// because the surface bends on that scale, and a wrinkle between the edge's ends can
     /// leave their normals alike (the torso's hip: normals turning 25° and back across a
-    /// 1.3 mm edge, 5 % longer on the surface than its arc).
+    /// 1.3 mm edge, 5 % longer on the surface than its arc; read from the torso's OBJ, 40°
+    /// and back across a 0.22 mm edge whose end faces' longest edges are 0.25 and 0.27 mm,
+    /// missed at 1.0). At 0.7 the Series 60's job takes 0.6 % more instructions.
     pub fine_span: f64,
     /// Such an edge is measured in halves where the two halves' arcs differ from the whole
     /// edge's by more than this fraction.
@@ -47,7 +49,7 @@ impl Default for CdtOptions {
             max_added_vertices: 20_000,
             max_turn_deg: 10.0,
             max_splits: 5,
-            fine_span: 1.0,
+            fine_span: 0.7,
             arc_tolerance: 1e-3,
         }
     }

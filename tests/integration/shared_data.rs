@@ -104,6 +104,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         "series60_cb060_stations.csv",
         "wigley_hull_stations.csv",
         "makehuman_torso_sections.csv",
+        "makehuman_torso_sections.obj",
         "dtc_container_ship_stations.csv",
     ] {
         let path = d.join(file);
@@ -144,11 +145,13 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             // longest-edge propagation: its keel piece refined with a 4° sliver)
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
             assert_eq!(agree, out.report.pieces.len(), "{file}");
-        } else if file == "makehuman_torso_sections.csv" {
+        } else if file.starts_with("makehuman_torso_sections") {
             assert_eq!(faired.len(), out.report.curves.len(), "{file}");
-            // the tolerance is a fraction of the model size; the report is in the file's cm
-            let size_mm = read_path(&path, &ReadOptions::default()).unwrap().set.bbox().diagonal();
-            let tol = flatloft::skin::fair::FairOptions::DEFAULT.tolerance.rel * size_mm / 10.0;
+            // the tolerance is a fraction of the model size; the report is in the file's unit
+            // (the CSV says cm; an OBJ says none, so it is read as mm)
+            let set = read_path(&path, &ReadOptions::default()).unwrap().set;
+            let size_mm = set.bbox().diagonal();
+            let tol = flatloft::skin::fair::FairOptions::DEFAULT.tolerance.rel * size_mm / set.unit.mm_per_unit();
             for f in &faired {
                 assert!(f.max_deviation <= tol && f.roughness >= 0.8, "{file}: {f:?}");
             }
@@ -218,7 +221,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             if file == "wigley_hull_stations.csv" {
                 assert_eq!(inverted, 0, "{file} {}", p.id);
             }
-            if file != "makehuman_torso_sections.csv" {
+            if !file.starts_with("makehuman_torso_sections") {
                 assert!(
                     c.agrees,
                     "{file} {}: check {} vs solver {}",
