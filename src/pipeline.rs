@@ -452,8 +452,8 @@ impl Round<'_> {
     /// whose check agreed and no longer does, is left out and the refinement redone without it
     /// (neighbouring strips share halved contour edges) — or, if in `fallback`, refined by the
     /// bow alone and kept; a strip in `keep` is never left out, and none is kept if it fails.
-    /// On success
-    /// `pieces` and `figures` are updated, and the mesh and the strips refined returned.
+    /// On success `pieces` and `figures` are updated, and the mesh and the strips refined
+    /// returned.
     fn run(
         &self,
         pieces: &mut [flatten::strip::StripPiece],

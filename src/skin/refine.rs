@@ -23,7 +23,9 @@
 //! ([`Refinement::strain`]): a face a distance s off a surface that curves by κ measures lengths
 //! that differ from the surface's by about s·κ in every direction. Thin faces that bow less
 //! than the tolerance along a ridge of small radius hide several per cent that way (the torso
-//! below the arm: 0.36 mm over 11 mm edges, across a 5 mm ridge). Such a face has its longest
+//! below the arm: 0.36 mm over 11 mm edges, across a 5 mm ridge); so does a face whose plane
+//! tilts against the surface, by 1/cos(tilt) − 1 of area (a sliver of a fan's wedge, its three
+//! corners nearly on one curved bridge, tilted 50° on the torso's hip). Such a face has its longest
 //! edge halved, which shrinks its extent fastest and makes it rounder, by Rivara's
 //! longest-edge propagation: the face across is first halved along its own longest edge, so no
 //! face is cut across its short side into slivers. (Halving the face across at whatever edge
@@ -51,7 +53,9 @@ pub struct Refinement {
     /// every direction, however small s is against the model: a face that bows 0.36 mm along
     /// its 11 mm edge, across a ridge of 5 mm radius, measures the surface 7 % short (the
     /// torso below the arm). κ is the fastest turn of the face's corner normals along its
-    /// edges (angle / length), s its edges' largest bow.
+    /// edges (angle / length), s its edges' largest bow. A face whose plane tilts by α
+    /// against the mean of its corner normals counts 1/cos α − 1 too: the area it has beyond
+    /// the surface under it (a sliver of a fan's wedge along a curved bridge, tilted 50°: 56 %).
     pub strain: f64,
     /// Edges shorter than twice this (mm) are not halved.
     pub min_edge: f64,
@@ -82,7 +86,7 @@ pub(super) struct Face {
 enum Why {
     /// An edge bows from its chord by more than the tolerance.
     Bow,
-    /// The strain the face's bow hides exceeds the limit.
+    /// The strain the face's bow or tilt hides exceeds the limit.
     Strain,
 }
 
