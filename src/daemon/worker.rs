@@ -22,7 +22,7 @@ use super::hotfolder::{self, Layout, Outcome};
 pub struct Request {
     /// The hot folder's root.
     pub root: PathBuf,
-    /// The claimed input (inside processing/<host>-<pid>/ of the service).
+    /// The claimed input (inside `processing/<host>-<pid>/` of the service).
     pub claimed: PathBuf,
     /// The configuration in force.
     pub config: Config,

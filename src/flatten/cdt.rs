@@ -187,7 +187,7 @@ fn remesh(
 }
 
 /// Mesh the flat piece (`uv`, `faces` over 3D `positions`, its `boundary` loop) with a refined
-/// CDT ([`remesh`]) and measure it; `lift(face, barycentric)` gives the 3D surface point under
+/// CDT (`remesh`) and measure it; `lift(face, barycentric)` gives the 3D surface point under
 /// a point of a piece face and the unit surface normal there. The same CDT mesh is measured on
 /// the piece's own mesh too ([`CdtCheck::on_mesh_max_abs`]).
 ///

@@ -147,7 +147,7 @@ fn project_on_patch(patch: &patch::Patch<'_>, t: Tri, target: Point3, mut u: f64
 impl Skin {
     /// The point of the G1 surface under barycentric point `bary` of face `face` of strip
     /// `k` of `mesh`: the surface point closest to the face's point (from the interpolated
-    /// patch parameters, [`project_on_patch`] on the face's patch and on across bridges into its
+    /// patch parameters, `project_on_patch` on the face's patch and on across bridges into its
     /// neighbours, the closest point found kept), with the unit surface normal there. `triangles` are strip `k`'s (`chosen.paths[k].triangles()`, computed once by the
     /// caller).
     pub fn lift(

@@ -192,7 +192,7 @@ const PRUNE_ROUNDS: usize = 2;
 ///
 /// Where the chosen assembly has patches that turn inside out, one end of each such patch's
 /// contour edge is removed from the samples and the lattice assembled again, at most
-/// [`PRUNE_ROUNDS`] times, while that lowers their number (a clean skin is assembled once).
+/// `PRUNE_ROUNDS` (2) times, while that lowers their number (a clean skin is assembled once).
 /// The descent of such a round starts from the previous assembly and solves the strips next to
 /// a pruned curve again (`warm_start`), so a round costs a fraction of the first assembly.
 pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
