@@ -51,6 +51,10 @@ struct WatchArgs {
     /// Process what is in the inbox now, then exit (for cron, CI and demos).
     #[arg(long)]
     once: bool,
+    /// Check the configuration (its keys, profiles and report template), print what it
+    /// selects and exit: 0 when it is good, 2 with the error otherwise. Creates nothing.
+    #[arg(long, conflicts_with_all = ["once", "seed"])]
+    check: bool,
     /// auto (native events, polling on network file systems), native or poll.
     #[arg(long, value_parser = parse_mode)]
     mode: Option<WatchMode>,
@@ -150,6 +154,14 @@ fn watch(args: &WatchArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if args.check {
+        println!(
+            "configuration good: hot folder {}, profiles {}",
+            cfg.watch.dir.display(),
+            cfg.output.profiles.join(", ")
+        );
+        return ExitCode::SUCCESS;
+    }
     init_logging(&cfg.log.level, cfg.log.format);
     let root = cfg.watch.dir.clone();
     if let Some(from) = &args.seed {

@@ -235,12 +235,12 @@ pub fn process(
             export::Format::Hpgl => export::hpgl::write(&mut buf, &sheet, &profile.pens),
         };
         written.map_err(|e| export_err(&profile.file, e.to_string()))?;
-        Ok::<_, JobError>(buf)
+        Ok::<_, JobError>((buf, too_wide(&sheet, profile)))
     };
     let strain_map = || {
         let preview = export::Profile::built_in("laser-svg").expect("built in");
-        let sheet =
-            export::sheet::build(&pieces, &anchors, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
+        let sheet = export::sheet::build_picture(&pieces, &anchors, &preview)
+            .map_err(|e| export_err("strain.png", e.to_string()))?;
         let pattern = if has_svg {
             None
         } else {
@@ -271,7 +271,9 @@ pub fn process(
     let mut files: Vec<(String, Vec<u8>, Option<&str>, &str)> = vec![("surface.obj".into(), obj?, None, "obj")];
     // the first SVG written, for the HTML
     let mut pattern = preview_pattern;
-    for (profile, buf) in cfg.export.profiles.iter().zip(cutting) {
+    let mut export_warnings = Vec::new();
+    for (profile, (buf, wide)) in cfg.export.profiles.iter().zip(cutting) {
+        export_warnings.extend(wide);
         if profile.format == export::Format::Svg && pattern.is_none() {
             pattern = Some((String::from_utf8_lossy(&buf).into_owned(), profile.name.clone()));
         }
@@ -285,6 +287,10 @@ pub fn process(
         flatten: &cfg.flatten,
     };
     let mut report = skin_report::build(input, &parsed, &skinned, &mesh, &pieces, &figures, timings);
+    if !export_warnings.is_empty() {
+        tracing::warn!("a piece is wider than a profile's sheet in every direction (see report.json warnings)");
+        report.warnings.extend(export_warnings);
+    }
     report.outputs = files
         .iter()
         .map(|(name, b, profile, format)| skin_report::OutputFile {
@@ -312,6 +318,33 @@ pub fn process(
     files.push(("report.html".into(), html.into_bytes()));
     files.push(("report.json".into(), json));
     Ok(JobOutput { job, files, report })
+}
+
+/// A warning per piece that no turn fits within the profile's sheet width: it is laid out on a
+/// shelf of its own, and the file's sheet is widened to hold it.
+fn too_wide(sheet: &export::sheet::Sheet, profile: &export::Profile) -> Vec<String> {
+    sheet
+        .pieces
+        .iter()
+        .filter(|d| !d.placement.fits)
+        .map(|d| {
+            let b = d.placement.bbox;
+            let (how, fix) = if profile.rotate_to_fit {
+                ("at its narrowest", "split the piece, or raise `sheet_width_mm`")
+            } else {
+                ("across the sheet", "set `rotate_to_fit`, split the piece, or raise `sheet_width_mm`")
+            };
+            format!(
+                "{}: {} is {:.1} mm {how}, wider than the sheet ({:.1} mm less {:.1} mm spacing at each edge); it runs past the sheet's width in {} ({fix})",
+                profile.name,
+                d.id,
+                b[1][0] - b[0][0],
+                profile.sheet_width_mm,
+                profile.spacing_mm,
+                profile.file
+            )
+        })
+        .collect()
 }
 
 /// PARTDATA of each shipyard plate: `KEY: VALUE` lines for the people at the machine.

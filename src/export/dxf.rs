@@ -146,10 +146,10 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
             g.line("8", *r)?;
         }
         let h = p.label_height;
-        g.text("1", [p.grain[0][0], p.label_at[1]], h, &format!("Piece Name: {}", p.id))?;
+        g.text("1", [p.text_at[0], p.label_at[1]], h, &format!("Piece Name: {}", p.id))?;
         g.text(
             "1",
-            [p.grain[0][0], p.label_at[1] - 1.6 * h],
+            [p.text_at[0], p.label_at[1] - 1.6 * h],
             h,
             &format!("Quantity: {}", style.quantity),
         )?;
@@ -243,8 +243,8 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
         }
         g.line("MARK", p.grain)?;
         let h = (p.label_height * 0.4).max(1.0);
-        let x = p.grain[0][0];
-        let mut y = p.grain[0][1] - 1.8 * h;
+        let x = p.text_at[0];
+        let mut y = p.text_at[1] - 1.8 * h;
         for (k, v) in part_data.get(i).into_iter().flatten() {
             g.text("PARTDATA", [x, y], h, &format!("{k}: {v}"))?;
             y -= 1.6 * h;

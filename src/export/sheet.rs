@@ -31,6 +31,9 @@ pub struct PieceDrawing {
     pub rulings: Vec<[[f64; 2]; 2]>,
     /// Label baseline centre and cap height (the label fits inside the piece).
     pub label_at: [f64; 2],
+    /// Where left-aligned texts (piece name, plate data) start: the left end of a horizontal
+    /// line under the label, inside the piece.
+    pub text_at: [f64; 2],
     /// Label cap height, mm.
     pub label_height: f64,
     /// How the piece's own plane maps onto the sheet.
@@ -199,16 +202,41 @@ pub fn anchors(pieces: &[StripPiece]) -> Vec<([f64; 2], f64)> {
         .collect()
 }
 
+/// The piece's 2D boundary, counter-clockwise, in its own plane (mm).
+fn outline_of(p: &StripPiece) -> Polyline {
+    let uv = &p.flat.uv;
+    let mut outline: Polyline = p.flat.disk.boundary.iter().map(|&v| uv[v as usize]).collect();
+    if signed_area(&outline) < 0.0 {
+        outline.reverse();
+    }
+    outline
+}
+
+/// [`build`] for a picture rather than a cutting file (the strain map; the report's pattern
+/// when no SVG profile is chosen): the sheet is widened to the longest piece, so that no piece
+/// is turned across it and the picture reads the long way, as a screen does.
+pub fn build_picture(
+    pieces: &[StripPiece],
+    anchors: &[([f64; 2], f64)],
+    profile: &Profile,
+) -> Result<Sheet, SheetError> {
+    let longest = pieces
+        .iter()
+        .map(|p| layout::long_extent(&outline_of(p)))
+        .fold(0.0, f64::max);
+    let mut wide = profile.clone();
+    wide.sheet_width_mm = wide
+        .sheet_width_mm
+        .max(longest + 2.0 * (profile.spacing_mm + profile.seam_allowance_mm));
+    build(pieces, anchors, &wide)
+}
+
 /// Lay out the pieces for one profile; `anchors` from [`anchors`] of the same pieces.
 pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profile) -> Result<Sheet, SheetError> {
     let count = pieces.len();
     let mut drawn = Vec::with_capacity(count);
     for (i, p) in pieces.iter().enumerate() {
-        let uv = &p.flat.uv;
-        let mut outline: Polyline = p.flat.disk.boundary.iter().map(|&v| uv[v as usize]).collect();
-        if signed_area(&outline) < 0.0 {
-            outline.reverse();
-        }
+        let outline = outline_of(p);
         let cut = offset_outward(&outline, profile.seam_allowance_mm);
         let crossings = if profile.seam_allowance_mm > 0.0 {
             self_crossings(&cut)
@@ -242,12 +270,15 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             grain: [[0.0; 2]; 2],
             rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
             label_at: [0.0; 2],
+            text_at: [0.0; 2],
             label_height: profile.text_height_mm,
             placement: Placed {
                 index: i,
                 angle: 0.0,
                 offset: [0.0; 2],
                 bbox: [[0.0; 2]; 2],
+                grain_angle: 0.0,
+                fits: true,
             },
         });
     }
@@ -264,8 +295,8 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
         .fold(profile.sheet_width_mm, f64::max);
     for ((d, at), &(c, r)) in drawn.iter_mut().zip(&placed).zip(anchors) {
         place(d, at);
-        // label and grain line: around the roomiest interior point, horizontal on the sheet,
-        // which is the piece's principal (long) axis when the layout turned it
+        // label and grain line: around the roomiest interior point; the label horizontal on
+        // the sheet, the grain line along the piece's principal (long) axis
         let c = at.map(c);
         let r = r.max(0.0);
         let h = profile
@@ -275,7 +306,13 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
         d.label_height = h;
         d.label_at = [c[0], c[1] + 0.25 * h];
         let half = 0.9 * r;
-        d.grain = [[c[0] - half, c[1] - 0.1 * r], [c[0] + half, c[1] - 0.1 * r]];
+        d.text_at = [c[0] - half, c[1] - 0.1 * r];
+        let (dx, dy) = (at.grain_angle.cos(), at.grain_angle.sin());
+        let mid = [c[0] + 0.1 * r * dy, c[1] - 0.1 * r * dx];
+        d.grain = [
+            [mid[0] - half * dx, mid[1] - half * dy],
+            [mid[0] + half * dx, mid[1] + half * dy],
+        ];
     }
     Ok(Sheet {
         width,

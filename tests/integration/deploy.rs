@@ -1,6 +1,8 @@
 //! deploy/: the systemd unit passes `systemd-analyze verify` without a warning (a misspelt
 //! key is only a warning there, so any output fails) and `systemd-analyze security` below
-//! exposure 2.0; the sample config is valid (see also the config unit tests).
+//! exposure 2.0; the template unit of deploy/instance.sh (a hot folder per machine) differs
+//! from it only per instance and verifies too; the sample config is valid (see also the
+//! config unit tests).
 
 use std::process::Command;
 
@@ -23,13 +25,29 @@ fn analyze() -> bool {
 
 /// The unit with ExecStart pointing at the built binary (verify needs it to exist).
 fn unit(dir: &std::path::Path, extra: &str) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(root().join("deploy/flatloft.service"))
-        .unwrap()
+    let text = std::fs::read_to_string(root().join("deploy/flatloft.service")).unwrap();
+    write_unit(dir, "flatloft.service", &text, extra)
+}
+
+fn write_unit(dir: &std::path::Path, name: &str, text: &str, extra: &str) -> std::path::PathBuf {
+    let text = text
         .replace("/usr/local/bin/flatloft", env!("CARGO_BIN_EXE_flatloft"))
         .replace("[Install]", &format!("{extra}[Install]"));
-    let p = dir.join("flatloft.service");
+    let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
+}
+
+/// `systemd-analyze verify` of `unit` passes and says nothing about it.
+fn assert_verifies(unit: &std::path::Path, name: &str) {
+    let out = Command::new("systemd-analyze")
+        .args(["verify", "--man=no"])
+        .arg(unit)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains(name)).collect();
+    assert!(out.status.success() && warnings.is_empty(), "{err}");
 }
 
 #[test]
@@ -39,14 +57,7 @@ fn the_unit_verifies_without_warnings_and_is_hardened() {
     }
     let d = tempfile::tempdir().unwrap();
     let u = unit(d.path(), "");
-    let out = Command::new("systemd-analyze")
-        .args(["verify", "--man=no"])
-        .arg(&u)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("flatloft.service")).collect();
-    assert!(out.status.success() && warnings.is_empty(), "{err}");
+    assert_verifies(&u, "flatloft.service");
     let out = Command::new("systemd-analyze")
         .args(["security", "--offline=yes", "--threshold=20"])
         .arg(&u)
@@ -95,4 +106,37 @@ fn the_sample_config_and_snippets_are_consistent() {
         .and_then(|v| v.trim_end_matches('s').parse().ok())
         .unwrap();
     assert!(cfg.jobs.stop_timeout_s < stop as f64, "jobs stop before systemd kills");
+}
+
+/// deploy/instance.sh's template unit (one more hot folder per machine, flatloft@NAME) is
+/// flatloft.service with only the folder and config made per instance, and an instance of it
+/// verifies as cleanly.
+#[test]
+fn the_template_unit_for_more_hot_folders_keeps_the_hardening() {
+    let out = Command::new("bash")
+        .arg(root().join("deploy/instance.sh"))
+        .arg("--print-unit")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let template = String::from_utf8(out.stdout).unwrap();
+    let plain = std::fs::read_to_string(root().join("deploy/flatloft.service")).unwrap();
+    let changed: Vec<(&str, &str)> = plain.lines().zip(template.lines()).filter(|(a, b)| a != b).collect();
+    assert_eq!(plain.lines().count(), template.lines().count());
+    for (a, b) in &changed {
+        assert!(b.contains("%i"), "{a} -> {b}");
+        assert!(
+            !a.starts_with("ExecStart") || b.ends_with("--config /etc/flatloft/%i.toml"),
+            "{b}"
+        );
+    }
+    for key in ["ExecStart=", "ReadWritePaths=", "RequiresMountsFor="] {
+        assert!(changed.iter().any(|(a, _)| a.starts_with(key)), "{key} is per instance");
+    }
+    if !analyze() {
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    write_unit(d.path(), "flatloft@.service", &template, "");
+    assert_verifies(&d.path().join("flatloft@laser.service"), "flatloft@");
 }

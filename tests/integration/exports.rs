@@ -293,6 +293,65 @@ fn hpgl_reads_back_to_the_same_outlines() {
     }
 }
 
+/// A user's own profile, passed as a file to `flatloft run --profile`: a 1000 mm roll turns the
+/// skiff's 3.8 m panels down the roll so that every cut lies on it; a 300 mm roll, narrower
+/// than the side panel every way, still gets its file, with a warning naming the piece.
+#[test]
+fn user_profile_files_lay_long_pieces_down_the_roll_and_warn_when_none_fits() {
+    let d = tempfile::tempdir().unwrap();
+    for (name, width, fits) in [("roll", 1000.0, true), ("strip", 300.0, false)] {
+        let prof = d.path().join(format!("{name}.toml"));
+        std::fs::write(
+            &prof,
+            format!(
+                "name = \"{name}\"\nformat = \"hpgl\"\nfile = \"{name}.plt\"\nsheet_width_mm = {width}\nspacing_mm = 10.0\n"
+            ),
+        )
+        .unwrap();
+        let out_dir = d.path().join(name);
+        let out = Command::new(env!("CARGO_BIN_EXE_flatloft"))
+            .arg("run")
+            .arg(crate::common::root().join("watch/examples/skiff_offsets.csv"))
+            .arg("--out")
+            .arg(&out_dir)
+            .arg("--profile")
+            .arg(&prof)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let job = out_dir.join("skiff_offsets");
+        let plt = std::fs::read_to_string(job.join(format!("{name}.plt"))).unwrap();
+        let cuts: Vec<Vec<[f64; 2]>> = read_hpgl(&plt, 40.0)
+            .into_iter()
+            .filter(|(pen, _)| *pen == 1)
+            .map(|(_, l)| l)
+            .collect();
+        assert_eq!(cuts.len(), 2, "{name}");
+        let right = cuts.iter().flatten().map(|p| p[0]).fold(f64::MIN, f64::max);
+        let report: Value = serde_json::from_slice(&std::fs::read(job.join("report.json")).unwrap()).unwrap();
+        let warned: Vec<&str> = report["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(Value::as_str)
+            .filter(|w| w.contains("wider than the sheet"))
+            .collect();
+        if fits {
+            assert!(right <= width - 10.0 + 0.025, "{name}: a cut reaches x = {right} mm");
+            assert!(warned.is_empty(), "{warned:?}");
+        } else {
+            assert!(right > width, "{name}: {right}");
+            assert!(!warned.is_empty(), "{:?}", report["warnings"]);
+            assert!(
+                warned
+                    .iter()
+                    .all(|w| w.starts_with(&format!("{name}: piece-")) && w.contains(&format!("{name}.plt"))),
+                "{warned:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn svg_parses_with_the_svg_crate_and_is_sized_in_mm() {
     for ex in EXAMPLES {

@@ -120,6 +120,17 @@ fn workers_of(pid: u32) -> Vec<u32> {
         .collect()
 }
 
+/// `flatloft watch ROOT --once --config CFG`, run to its end.
+fn once_with(root: &Path, cfg: &Path) -> std::process::Output {
+    flatloft()
+        .arg("watch")
+        .arg(root)
+        .args(["--once", "--config"])
+        .arg(cfg)
+        .output()
+        .unwrap()
+}
+
 fn example(name: &str) -> Vec<u8> {
     std::fs::read(crate::common::root().join("watch/examples").join(name)).unwrap()
 }
@@ -495,13 +506,7 @@ fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     }
     std::fs::write(root.join("inbox/duct.csv"), heavy).unwrap();
     std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
-    let out = flatloft()
-        .arg("watch")
-        .arg(&root)
-        .args(["--once", "--config"])
-        .arg(&cfg)
-        .output()
-        .unwrap();
+    let out = once_with(&root, &cfg);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(names(&root.join("done")), ["skiff.csv"]);
     let err: serde_json::Value =
@@ -512,13 +517,7 @@ fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     let root = d.path().join("m");
     std::fs::create_dir_all(root.join("inbox")).unwrap();
     std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
-    let out = flatloft()
-        .arg("watch")
-        .arg(&root)
-        .args(["--once", "--config"])
-        .arg(&cfg)
-        .output()
-        .unwrap();
+    let out = once_with(&root, &cfg);
     assert!(out.status.success());
     let err: serde_json::Value =
         serde_json::from_slice(&std::fs::read(root.join("failed/duct.obj.error.json")).unwrap()).unwrap();
@@ -537,17 +536,29 @@ fn config_errors_and_an_unwritable_out_exit_non_zero_clearly() {
         ("[log]\nlevel = \"loud=?=\"\n", "log.level"),
     ] {
         std::fs::write(&cfg, text).unwrap();
-        let out = flatloft()
-            .arg("watch")
-            .arg(d.path().join("h"))
-            .args(["--once", "--config"])
-            .arg(&cfg)
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{text}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(key) && err.contains("bad.toml"), "{text}: {err}");
+        for mode in ["--once", "--check"] {
+            let out = flatloft()
+                .arg("watch")
+                .arg(d.path().join("h"))
+                .args([mode, "--config"])
+                .arg(&cfg)
+                .output()
+                .unwrap();
+            assert_eq!(out.status.code(), Some(2), "{text}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains(key) && err.contains("bad.toml"), "{text}: {err}");
+        }
     }
+    std::fs::write(&cfg, "[output]\nprofiles = [\"laser-svg\"]\n").unwrap();
+    let out = flatloft()
+        .arg("watch")
+        .arg(d.path().join("h"))
+        .args(["--check", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("profiles laser-svg"));
     assert!(!d.path().join("h").exists(), "nothing created for a bad config");
     // out/ is not a writable folder
     let root = d.path().join("r");
@@ -594,17 +605,7 @@ fn two_daemons_on_one_folder_do_each_job_once() {
     ];
     for k in 0..12 {
         let src = files[k % files.len()];
-        // distinct contents: a comment line makes each file its own job
-        let mut body = example(src);
-        if src.ends_with(".csv") {
-            body = [format!("# copy {k}\n").into_bytes(), body].concat();
-        } else {
-            body = String::from_utf8(body)
-                .unwrap()
-                .replacen("{", &format!("{{\"_copy\": {k},"), 1)
-                .into_bytes();
-        }
-        std::fs::write(d.path().join("inbox").join(format!("{k:02}-{src}")), body).unwrap();
+        std::fs::write(d.path().join("inbox").join(format!("{k:02}-{src}")), distinct(src, k)).unwrap();
     }
     let a = flatloft().arg("watch").arg(d.path()).arg("--once").spawn().unwrap();
     let b = flatloft().arg("watch").arg(d.path()).arg("--once").spawn().unwrap();
@@ -614,6 +615,80 @@ fn two_daemons_on_one_folder_do_each_job_once() {
     assert_eq!(names(&d.path().join("done")).len(), 12, "every input once in done/");
     assert_eq!(names(&d.path().join("out")).len(), 12, "every job once in out/");
     assert!(names(&d.path().join("failed")).is_empty());
+}
+
+/// One hot folder per cutting machine: each folder's config names its profiles, one of them
+/// a user's own profile from `profiles_dir`, and each job writes exactly those files with
+/// that profile's settings.
+#[test]
+fn each_hot_folder_writes_its_own_profiles_and_user_profiles_work() {
+    let d = tempfile::tempdir().unwrap();
+    let profiles = d.path().join("profiles");
+    std::fs::create_dir_all(&profiles).unwrap();
+    // a user's profile: a narrow vinyl cutter driven by SVG, green cut lines
+    std::fs::write(
+        profiles.join("vinyl.toml"),
+        "name = \"vinyl\"\nformat = \"svg\"\nfile = \"vinyl.svg\"\nsheet_width_mm = 600.0\n\
+         spacing_mm = 4.0\n[colors]\ncut = \"#00aa00\"\nmark = \"#0000ff\"\nengrave = \"#000000\"\n",
+    )
+    .unwrap();
+    let folders = [
+        ("laser", "profiles = [\"laser-svg\"]".to_string(), vec!["pattern.svg"]),
+        (
+            "yard",
+            format!(
+                "profiles = [\"vinyl\", \"shipyard-plate\"]\nprofiles_dir = \"{}\"",
+                profiles.display()
+            ),
+            vec!["plates.dxf", "vinyl.svg"],
+        ),
+    ];
+    for (name, output, files) in &folders {
+        let root = d.path().join(name);
+        std::fs::create_dir_all(root.join("inbox")).unwrap();
+        std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
+        let cfg = d.path().join(format!("{name}.toml"));
+        std::fs::write(&cfg, format!("[output]\n{output}\n")).unwrap();
+        let out = once_with(&root, &cfg);
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let jobs = names(&root.join("out"));
+        assert_eq!(jobs.len(), 1, "{name}");
+        let job = root.join("out").join(&jobs[0]);
+        let mut expect: Vec<&str> = files.clone();
+        expect.extend(["report.html", "report.json", "strain.png", "surface.obj"]);
+        expect.sort();
+        assert_eq!(names(&job), expect, "{name}");
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(job.join("report.json")).unwrap()).unwrap();
+        let written: Vec<(String, String)> = report["outputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|o| !o["profile"].is_null())
+            .map(|o| {
+                (
+                    o["file"].as_str().unwrap().into(),
+                    o["profile"].as_str().unwrap().into(),
+                )
+            })
+            .collect();
+        assert_eq!(written.len(), files.len(), "{name}: {written:?}");
+        if *name == "yard" {
+            assert!(written.contains(&("vinyl.svg".into(), "vinyl".into())), "{written:?}");
+            let svg = std::fs::read_to_string(job.join("vinyl.svg")).unwrap();
+            assert!(
+                svg.contains("#00aa00") && !svg.contains("#ff0000"),
+                "the user's cut colour"
+            );
+            let width: f64 = svg
+                .split("width=\"")
+                .nth(1)
+                .and_then(|r| r.split("mm\"").next())
+                .and_then(|w| w.parse().ok())
+                .unwrap();
+            assert!(width <= 600.0 + 1e-9, "the user's sheet width: {width} mm");
+        }
+    }
 }
 
 #[test]
