@@ -288,7 +288,7 @@ pub fn process(
     };
     let mut report = skin_report::build(input, &parsed, &skinned, &mesh, &pieces, &figures, timings);
     if !export_warnings.is_empty() {
-        tracing::warn!("a piece is wider than a profile's sheet in every direction (see report.json warnings)");
+        tracing::warn!("some pieces are wider than a profile's sheet every way (see report.json warnings)");
         report.warnings.extend(export_warnings);
     }
     report.outputs = files
@@ -320,31 +320,38 @@ pub fn process(
     Ok(JobOutput { job, files, report })
 }
 
-/// A warning per piece that no turn fits within the profile's sheet width: it is laid out on a
-/// shelf of its own, and the file's sheet is widened to hold it.
-fn too_wide(sheet: &export::sheet::Sheet, profile: &export::Profile) -> Vec<String> {
-    sheet
+/// A warning for a profile whose sheet is narrower than some pieces every way: they are laid
+/// out on rows of their own, and the file's sheet is widened to hold them.
+fn too_wide(sheet: &export::sheet::Sheet, profile: &export::Profile) -> Option<String> {
+    let wide: Vec<String> = sheet
         .pieces
         .iter()
         .filter(|d| !d.placement.fits)
         .map(|d| {
             let b = d.placement.bbox;
-            let (how, fix) = if profile.rotate_to_fit {
-                ("at its narrowest", "split the piece, or raise `sheet_width_mm`")
-            } else {
-                ("across the sheet", "set `rotate_to_fit`, split the piece, or raise `sheet_width_mm`")
-            };
-            format!(
-                "{}: {} is {:.1} mm {how}, wider than the sheet ({:.1} mm less {:.1} mm spacing at each edge); it runs past the sheet's width in {} ({fix})",
-                profile.name,
-                d.id,
-                b[1][0] - b[0][0],
-                profile.sheet_width_mm,
-                profile.spacing_mm,
-                profile.file
-            )
+            format!("{} {:.1} mm", d.id, b[1][0] - b[0][0])
         })
-        .collect()
+        .collect();
+    if wide.is_empty() {
+        return None;
+    }
+    let (how, fix) = if profile.rotate_to_fit {
+        ("at its narrowest", "split the piece, or raise `sheet_width_mm`")
+    } else {
+        (
+            "across the sheet",
+            "set `rotate_to_fit`, split the piece, or raise `sheet_width_mm`",
+        )
+    };
+    Some(format!(
+        "{}: {} piece(s) wider than the sheet ({:.1} mm less {:.1} mm spacing at each edge), each {how}: {}; they run past the sheet's width in {} ({fix})",
+        profile.name,
+        wide.len(),
+        profile.sheet_width_mm,
+        profile.spacing_mm,
+        wide.join(", "),
+        profile.file
+    ))
 }
 
 /// PARTDATA of each shipyard plate: `KEY: VALUE` lines for the people at the machine.

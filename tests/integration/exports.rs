@@ -341,12 +341,14 @@ fn user_profile_files_lay_long_pieces_down_the_roll_and_warn_when_none_fits() {
             assert!(warned.is_empty(), "{warned:?}");
         } else {
             assert!(right > width, "{name}: {right}");
-            assert!(!warned.is_empty(), "{:?}", report["warnings"]);
+            assert_eq!(warned.len(), 1, "one warning for the profile: {:?}", report["warnings"]);
+            let w = warned[0];
             assert!(
-                warned
-                    .iter()
-                    .all(|w| w.starts_with(&format!("{name}: piece-")) && w.contains(&format!("{name}.plt"))),
-                "{warned:?}"
+                w.starts_with(&format!("{name}: 2 piece(s)"))
+                    && w.contains("piece-0 ")
+                    && w.contains("piece-1 ")
+                    && w.contains(&format!("{name}.plt")),
+                "{w}"
             );
         }
     }
