@@ -6,7 +6,7 @@
 For each file: the DXF version, the audit's error and fix counts, the layers, blocks and
 inserts used, and every POLYLINE/LWPOLYLINE as {layer, block, closed, area, perimeter}
 (area by the shoelace formula, positive; perimeter including the closing segment).
-Exit status 1 if a file cannot be read strictly. Used by tests/integration/dxf.rs; .ci/run
+Exit status 1 if a file cannot be read strictly. Used by tests/integration/exports.rs; .ci/run
 installs ezdxf with pip.
 """
 import json

@@ -15,7 +15,7 @@
 use std::io::{self, Write};
 
 use super::font::{self, Anchor};
-use super::sheet::{Polyline, Sheet};
+use super::sheet::{Polyline, SectionKind, Sheet};
 
 /// Group-code/value pairs.
 struct Groups<W: Write> {
@@ -145,6 +145,9 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
         for r in &p.rulings {
             g.line("8", *r)?;
         }
+        for l in &p.sections {
+            g.polyline("8", &l.points, false)?;
+        }
         let h = p.label_height;
         g.text("1", [p.text_at[0], p.label_at[1]], h, &format!("Piece Name: {}", p.id))?;
         g.text(
@@ -182,6 +185,13 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
 
 /// Plate DXF: one entry of PARTDATA text per piece, `(KEY, VALUE)` in order.
 pub type PartData = Vec<(String, String)>;
+
+/// A level in mm for PARTDATA: up to 3 decimals, trailing zeros dropped (1000, 62.5).
+fn mm(v: f64) -> String {
+    let t = format!("{v:.3}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" { "0".into() } else { t.into() }
+}
 
 const PLATE_LAYERS: [(&str, i64); 4] = [("CUT", 1), ("MARK", 3), ("BEND", 5), ("PARTDATA", 7)];
 
@@ -242,10 +252,26 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
             g.polyline("MARK", s, false)?;
         }
         g.line("MARK", p.grain)?;
+        for l in &p.sections {
+            g.polyline("MARK", &l.points, false)?;
+        }
         let h = (p.label_height * 0.4).max(1.0);
         let x = p.text_at[0];
         let mut y = p.text_at[1] - 1.8 * h;
-        for (k, v) in part_data.get(i).into_iter().flatten() {
+        let marked = [
+            (SectionKind::Station, "STATIONS", "x"),
+            (SectionKind::Waterline, "WATERLINES", "z"),
+        ]
+        .into_iter()
+        .filter_map(|(kind, key, axis)| {
+            let mut levels: Vec<f64> = p.sections.iter().filter(|l| l.kind == kind).map(|l| l.level).collect();
+            levels.dedup();
+            (!levels.is_empty()).then(|| {
+                let list: Vec<String> = levels.iter().map(|&v| mm(v)).collect();
+                (key.to_string(), format!("{axis} = {} mm", list.join(", ")))
+            })
+        });
+        for (k, v) in part_data.get(i).into_iter().flatten().cloned().chain(marked) {
             g.text("PARTDATA", [x, y], h, &format!("{k}: {v}"))?;
             y -= 1.6 * h;
         }

@@ -39,6 +39,9 @@ pub fn write(mut w: impl Write, sheet: &Sheet, pens: &Pens) -> io::Result<()> {
         for m in p.marks.iter().chain(&p.rulings).chain(std::iter::once(&p.grain)) {
             stroke(&mut w, m, false, k)?;
         }
+        for l in &p.sections {
+            stroke(&mut w, &l.points, false, k)?;
+        }
         writeln!(w, "SP{};", pens.text)?;
         for s in font::strokes(&p.id, p.label_at, p.label_height, Anchor::Middle) {
             stroke(&mut w, &s, false, k)?;

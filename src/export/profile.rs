@@ -119,6 +119,13 @@ pub struct Profile {
     /// Draw the rulings (bending or roll lines) at least this far apart, mm (0: none).
     #[serde(default)]
     pub ruling_spacing_mm: f64,
+    /// Mark station (frame) lines, where the surface crosses the planes x = k · this, mm in
+    /// the model's axes (0: none).
+    #[serde(default)]
+    pub station_spacing_mm: f64,
+    /// Mark waterlines, where the surface crosses the planes z = k · this, mm (0: none).
+    #[serde(default)]
+    pub waterline_spacing_mm: f64,
     /// Pieces to cut of each pattern (garment `Quantity:`).
     #[serde(default = "defaults::quantity")]
     pub quantity: u32,
@@ -205,6 +212,8 @@ impl Profile {
             ("mark_spacing_mm", p.mark_spacing_mm),
             ("seam_allowance_mm", p.seam_allowance_mm),
             ("ruling_spacing_mm", p.ruling_spacing_mm),
+            ("station_spacing_mm", p.station_spacing_mm),
+            ("waterline_spacing_mm", p.waterline_spacing_mm),
         ];
         for (key, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

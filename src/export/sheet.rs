@@ -29,6 +29,9 @@ pub struct PieceDrawing {
     pub grain: [[f64; 2]; 2],
     /// Rulings (bending or roll lines), thinned to the profile's spacing.
     pub rulings: Vec<[[f64; 2]; 2]>,
+    /// Station and waterline lines (where the surface crosses the profile's planes), stations
+    /// first, each by ascending level.
+    pub sections: Vec<SectionLine>,
     /// Label baseline centre and cap height (the label fits inside the piece).
     pub label_at: [f64; 2],
     /// Where left-aligned texts (piece name, plate data) start: the left end of a horizontal
@@ -38,6 +41,26 @@ pub struct PieceDrawing {
     pub label_height: f64,
     /// How the piece's own plane maps onto the sheet.
     pub placement: Placed,
+}
+
+/// Which planes a section line comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SectionKind {
+    /// x = const: a station, the frame line of a plate.
+    Station,
+    /// z = const: a waterline.
+    Waterline,
+}
+
+/// A station or waterline marked on a piece.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SectionLine {
+    /// Station or waterline.
+    pub kind: SectionKind,
+    /// The plane's coordinate, model mm.
+    pub level: f64,
+    /// The line on the piece (on the sheet once placed).
+    pub points: Polyline,
 }
 
 /// The pieces laid out on a sheet.
@@ -65,6 +88,16 @@ pub enum SheetError {
         allowance_mm: f64,
         /// Crossings found.
         crossings: usize,
+    },
+    /// A station or waterline spacing so small that it would mark thousands of lines.
+    #[error("piece-{strip}: `{key}`: {source}; raise it, or 0 for none")]
+    Sections {
+        /// The strip.
+        strip: usize,
+        /// The profile key.
+        key: &'static str,
+        /// What the tracing found.
+        source: crate::flatten::levels::LevelsError,
     },
 }
 
@@ -261,6 +294,32 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
         } else {
             Vec::new()
         };
+        let mut sections = Vec::new();
+        for (kind, axis, key, spacing) in [
+            (
+                SectionKind::Station,
+                0,
+                "station_spacing_mm",
+                profile.station_spacing_mm,
+            ),
+            (
+                SectionKind::Waterline,
+                2,
+                "waterline_spacing_mm",
+                profile.waterline_spacing_mm,
+            ),
+        ] {
+            let found = p.sections(axis, spacing).map_err(|source| SheetError::Sections {
+                strip: p.strip,
+                key,
+                source,
+            })?;
+            sections.extend(found.into_iter().map(|s| SectionLine {
+                kind,
+                level: s.level,
+                points: s.points,
+            }));
+        }
         drawn.push(PieceDrawing {
             id: format!("piece-{}", p.strip),
             strip: p.strip,
@@ -269,6 +328,7 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             marks,
             grain: [[0.0; 2]; 2],
             rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
+            sections,
             label_at: [0.0; 2],
             text_at: [0.0; 2],
             label_height: profile.text_height_mm,
@@ -326,6 +386,9 @@ fn place(d: &mut PieceDrawing, at: &Placed) {
     let m = |v: &mut [f64; 2]| *v = at.map(*v);
     d.outline.iter_mut().for_each(m);
     d.cut.iter_mut().for_each(m);
+    for l in &mut d.sections {
+        l.points.iter_mut().for_each(m);
+    }
     for s in d.marks.iter_mut().chain(d.rulings.iter_mut()) {
         s.iter_mut().for_each(m);
     }

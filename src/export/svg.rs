@@ -52,6 +52,9 @@ pub fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) ->
         for m in p.marks.iter().chain(&p.rulings).chain(std::iter::once(&p.grain)) {
             writeln!(w, r#"<polyline points="{}"/>"#, pts(m))?;
         }
+        for l in &p.sections {
+            writeln!(w, r#"<polyline points="{}"/>"#, pts(&l.points))?;
+        }
         writeln!(w, "</g>")?;
         writeln!(
             w,

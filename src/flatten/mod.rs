@@ -6,6 +6,7 @@
 pub mod arap;
 pub mod cdt;
 pub mod floor;
+pub mod levels;
 pub mod mesh;
 pub mod metrics;
 pub mod newton;

@@ -64,6 +64,16 @@ impl StripPiece {
         run
     }
 
+    /// Where the piece crosses the planes `axis = k · spacing` (model axes, mm): its station
+    /// (axis 0, x) or waterline (axis 2, z) lines, on the flat piece ([`super::levels`]).
+    pub fn sections(
+        &self,
+        axis: usize,
+        spacing: f64,
+    ) -> Result<Vec<super::levels::Section>, super::levels::LevelsError> {
+        super::levels::sections(&self.mesh.positions, &self.mesh.faces, &self.flat.uv, axis, spacing)
+    }
+
     /// Match marks on the seam along contour `c`: short ticks into the piece, `tick` long, at
     /// every `spacing` of arc length (3D) from the seam's start, as 2D segments.
     pub fn match_marks(&self, c: u32, spacing: f64, tick: f64) -> Vec<[[f64; 2]; 2]> {

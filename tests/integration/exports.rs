@@ -213,6 +213,19 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
                 "{ex}: {key}"
             );
         }
+        // the stations and waterlines marked on a plate are listed with it
+        for (key, axis) in [("STATIONS: ", "x = "), ("WATERLINES: ", "z = ")] {
+            let listed: Vec<&&str> = partdata.iter().filter(|t| t.starts_with(key)).collect();
+            assert!(listed.len() <= out.report.pieces.len(), "{ex}: {key}");
+            for t in &listed {
+                assert!(t[key.len()..].starts_with(axis) && t.ends_with(" mm"), "{ex}: {t}");
+            }
+            if ex == "skiff_offsets.csv" {
+                // 3.6 m long, 0.8 m high: every plate crosses stations 1000 mm and waterlines
+                // 250 mm apart
+                assert_eq!(listed.len(), out.report.pieces.len(), "{ex}: {key}");
+            }
+        }
         // the plate id is marked as stroked geometry on MARK, not as font text
         assert!(
             polys(plate, "MARK").len() >= out.report.pieces.len() * 5,

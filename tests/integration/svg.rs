@@ -44,6 +44,100 @@ fn svg_is_sized_in_mm_and_draws_each_piece() {
     assert_eq!(svg, pattern("skiff_offsets.csv"), "byte-identical on a second run");
 }
 
+/// The pieces of an example: skinned, tessellated at the default tolerance and flattened.
+fn pieces_of(ex: &str) -> Vec<flatloft::flatten::strip::StripPiece> {
+    let bytes = std::fs::read(crate::common::root().join("watch/examples").join(ex)).unwrap();
+    let parsed = crate::common::read_bytes(ex, &bytes, &Default::default()).unwrap();
+    let skinned = flatloft::skin::skin(&parsed.set, &Default::default()).unwrap();
+    let opts = flatloft::skin::SkinOptions::default();
+    let steps = flatloft::skin::tessellate::choose_steps(
+        &skinned.lattice,
+        &skinned.chosen,
+        opts.mesh_tolerance.at_size(skinned.size),
+        opts.max_mesh_steps,
+    );
+    let mesh = flatloft::skin::tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
+    flatloft::flatten::strip::flatten_strips(&mesh, &Default::default()).unwrap()
+}
+
+/// The station and waterline lines a plate is marked with lie on their planes: every point,
+/// mapped back onto the 3D piece through the flat triangle it lies on, has the level's x (or
+/// z); and each line keeps its 3D length to within the piece's largest principal strain.
+/// The shipyard profile draws them inside the piece, and lists them in PARTDATA (exports.rs).
+#[test]
+fn station_and_waterline_lines_lie_on_their_planes() {
+    use flatloft::export::{Profile, sheet};
+    for ex in ["skiff_offsets.csv", "wigley_stations.csv"] {
+        let pieces = pieces_of(ex);
+        let mut lines = 0;
+        for p in &pieces {
+            let (uv, pos) = (&p.flat.uv, &p.mesh.positions);
+            // the 3D point under a 2D point of the piece, by barycentric coordinates in the flat
+            // triangle that holds it best
+            let lift = |q: [f64; 2]| {
+                let mut best = (f64::NEG_INFINITY, flatloft::geom::Point3::ORIGIN);
+                for f in &p.mesh.faces {
+                    let [a, b, c] = f.map(|v| uv[v as usize]);
+                    let d = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+                    let l1 = ((b[0] - q[0]) * (c[1] - q[1]) - (c[0] - q[0]) * (b[1] - q[1])) / d;
+                    let l2 = ((c[0] - q[0]) * (a[1] - q[1]) - (a[0] - q[0]) * (c[1] - q[1])) / d;
+                    let l3 = 1.0 - l1 - l2;
+                    let worst = l1.min(l2).min(l3);
+                    if worst > best.0 {
+                        let [pa, pb, pc] = f.map(|v| pos[v as usize].to_vec());
+                        best = (worst, flatloft::geom::Point3(pa * l1 + pb * l2 + pc * l3));
+                    }
+                }
+                assert!(best.0 > -1e-6, "{ex}: a section point off the piece");
+                best.1
+            };
+            for (axis, spacing) in [(0, 300.0), (2, 100.0)] {
+                for s in p.sections(axis, spacing).unwrap() {
+                    lines += 1;
+                    let pts: Vec<flatloft::geom::Point3> = s.points.iter().map(|&q| lift(q)).collect();
+                    for x in &pts {
+                        let v = x.to_array()[axis];
+                        assert!(
+                            (v - s.level).abs() < 1e-6 * spacing,
+                            "{ex}: {v} on the plane {}",
+                            s.level
+                        );
+                    }
+                    let l3: f64 = pts.windows(2).map(|w| w[0].distance(w[1])).sum();
+                    let l2: f64 = s
+                        .points
+                        .windows(2)
+                        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                        .sum();
+                    // a line across a triangle stretches within its principal strains
+                    let strain = p.flat.distortion.principal_max.max(p.flat.distortion.max_abs);
+                    assert!(
+                        (l2 - l3).abs() <= (strain + 1e-9) * l3 + 1e-9,
+                        "{ex} piece-{}: {l2} flat vs {l3} on the surface (max strain {strain})",
+                        p.strip
+                    );
+                }
+            }
+        }
+        assert!(lines > 10, "{ex}: {lines} lines");
+        // the plate sheet carries them, moved with their piece
+        let plate = Profile::built_in("shipyard-plate").unwrap();
+        let sh = sheet::build(&pieces, &sheet::anchors(&pieces), &plate).unwrap();
+        for (d, p) in sh.pieces.iter().zip(&pieces) {
+            let own: Vec<_> = [(0, plate.station_spacing_mm), (2, plate.waterline_spacing_mm)]
+                .into_iter()
+                .flat_map(|(axis, sp)| p.sections(axis, sp).unwrap())
+                .collect();
+            assert_eq!(d.sections.len(), own.len(), "{ex} {}", d.id);
+            for (l, o) in d.sections.iter().zip(&own) {
+                assert_eq!(l.level, o.level);
+                let m = d.placement.map(o.points[0]);
+                assert!((m[0] - l.points[0][0]).hypot(m[1] - l.points[0][1]) < 1e-9);
+            }
+        }
+    }
+}
+
 /// The cut outlines of every profile's sheet, for every example with several pieces, do not
 /// overlap: no outline vertex lies inside another piece's outline and the boxes keep the
 /// profile's spacing apart or are disjoint.
@@ -67,18 +161,7 @@ fn pieces_never_overlap_on_any_profile_sheet() {
         "skiff_offsets.csv",
         "duct.obj",
     ] {
-        let bytes = std::fs::read(crate::common::root().join("watch/examples").join(ex)).unwrap();
-        let parsed = crate::common::read_bytes(ex, &bytes, &Default::default()).unwrap();
-        let skinned = flatloft::skin::skin(&parsed.set, &Default::default()).unwrap();
-        let opts = flatloft::skin::SkinOptions::default();
-        let steps = flatloft::skin::tessellate::choose_steps(
-            &skinned.lattice,
-            &skinned.chosen,
-            opts.mesh_tolerance.at_size(skinned.size),
-            opts.max_mesh_steps,
-        );
-        let mesh = flatloft::skin::tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
-        let pieces = flatloft::flatten::strip::flatten_strips(&mesh, &Default::default()).unwrap();
+        let pieces = pieces_of(ex);
         for profile in Profile::all_built_in() {
             let s = sheet::build(&pieces, &sheet::anchors(&pieces), &profile).unwrap();
             for (i, a) in s.pieces.iter().enumerate() {
