@@ -20,29 +20,36 @@ use super::sheet::{Polyline, SectionKind, Sheet};
 /// Group-code/value pairs.
 struct Groups<W: Write> {
     w: W,
+    /// Scratch for formatting numbers (one allocation per file, not per value).
+    buf: String,
 }
 
-fn ascii(s: &str) -> String {
+/// `s` in printable 7-bit ASCII: any other character becomes `_`.
+fn ascii(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.bytes().all(|b| b.is_ascii_graphic() || b == b' ') {
+        return s.into();
+    }
     s.chars()
         .map(|c| if c.is_ascii_graphic() || c == ' ' { c } else { '_' })
-        .collect()
-}
-
-fn num(v: f64) -> String {
-    let s = format!("{v:.6}");
-    if s.trim_start_matches('-').bytes().all(|b| b == b'0' || b == b'.') {
-        "0.000000".into()
-    } else {
-        s
-    }
+        .collect::<String>()
+        .into()
 }
 
 impl<W: Write> Groups<W> {
+    fn new(w: W) -> Self {
+        Groups { w, buf: String::new() }
+    }
     fn pair(&mut self, code: u16, value: &str) -> io::Result<()> {
         write!(self.w, "{code:>3}\r\n{}\r\n", ascii(value))
     }
+    /// A real with 6 decimals; a value that rounds to zero is written `0.000000` (no `-0`).
     fn real(&mut self, code: u16, v: f64) -> io::Result<()> {
-        self.pair(code, &num(v))
+        use std::fmt::Write as _;
+        self.buf.clear();
+        let _ = write!(self.buf, "{v:.6}");
+        let zero = self.buf.trim_start_matches('-').bytes().all(|b| b == b'0' || b == b'.');
+        let s = if zero { "0.000000" } else { self.buf.as_str() };
+        write!(self.w, "{code:>3}\r\n{s}\r\n")
     }
     fn int(&mut self, code: u16, v: i64) -> io::Result<()> {
         write!(self.w, "{code:>3}\r\n{v:>6}\r\n")
@@ -121,7 +128,7 @@ fn block_name(id: &str) -> String {
 
 /// Garment DXF (ASTM D6673 / AAMA, Gerber-safe R12).
 pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()> {
-    let mut g = Groups { w };
+    let mut g = Groups::new(w);
     g.section("HEADER")?;
     g.end_section()?;
     g.section("BLOCKS")?;
@@ -197,7 +204,7 @@ const PLATE_LAYERS: [(&str, i64); 4] = [("CUT", 1), ("MARK", 3), ("BEND", 5), ("
 
 /// Shipyard plate DXF (R12, flat entities, mm).
 pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::Result<()> {
-    let mut g = Groups { w };
+    let mut g = Groups::new(w);
     let (lo, hi) = ([0.0, 0.0], [sheet.width, sheet.height]);
     g.section("HEADER")?;
     g.pair(9, "$ACADVER")?;
@@ -288,8 +295,14 @@ mod tests {
     #[test]
     fn values_are_ascii_and_numbers_fixed() {
         assert_eq!(ascii("Piece Name: Ärmel-1"), "Piece Name: _rmel-1");
-        assert_eq!(num(-0.0000001), "0.000000");
-        assert_eq!(num(12.5), "12.500000");
+        let mut g = Groups::new(Vec::new());
+        for v in [-0.0000001, 12.5, -3.25] {
+            g.real(10, v).unwrap();
+        }
+        assert_eq!(
+            String::from_utf8(g.w).unwrap(),
+            " 10\r\n0.000000\r\n 10\r\n12.500000\r\n 10\r\n-3.250000\r\n"
+        );
         assert_eq!(block_name("piece-12 long name that goes on"), "PIECE_12_LONG_NAME_T");
     }
 }

@@ -189,6 +189,7 @@ pub fn self_crossings(p: &[[f64; 2]]) -> usize {
 }
 
 /// Distance from `x` to the closed polygon `p`.
+#[cfg(test)]
 fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
     let n = p.len();
     (0..n)
@@ -200,10 +201,22 @@ fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
 /// vertices, evenly chosen), and that distance: where the label and grain line go.
 fn roomiest_point(uv: &[[f64; 2]], outline: &[[f64; 2]]) -> ([f64; 2], f64) {
     let step = (uv.len() / 400).max(1);
-    uv.iter()
-        .step_by(step)
-        .map(|&x| (x, distance_to_polygon(x, outline)))
-        .fold(([0.0, 0.0], -1.0), |best, c| if c.1 > best.1 { c } else { best })
+    let n = outline.len();
+    let mut best = ([0.0, 0.0], -1.0);
+    for &x in uv.iter().step_by(step) {
+        // the distance to the outline, given up as soon as it cannot beat the best so far
+        let mut d = f64::INFINITY;
+        for i in 0..n {
+            d = d.min(distance_to_segment(x, outline[i], outline[(i + 1) % n]));
+            if d <= best.1 {
+                break;
+            }
+        }
+        if d > best.1 {
+            best = (x, d);
+        }
+    }
+    best
 }
 
 /// Keep rulings whose midpoints lie at least `spacing` from the last one kept (in their order
@@ -222,12 +235,12 @@ fn thin_rulings(rulings: &[[[f64; 2]; 2]], spacing: f64) -> Vec<[[f64; 2]; 2]> {
     out
 }
 
-/// Lay out the pieces for one profile.
 /// Where each piece's label and grain line go, in its own plane: its roomiest interior point
 /// and that point's distance from the outline (the same for every profile, so computed once).
 pub fn anchors(pieces: &[StripPiece]) -> Vec<([f64; 2], f64)> {
+    use rayon::prelude::*;
     pieces
-        .iter()
+        .par_iter()
         .map(|p| {
             let outline: Polyline = p.flat.disk.boundary.iter().map(|&v| p.flat.uv[v as usize]).collect();
             roomiest_point(&p.flat.uv, &outline)
