@@ -14,8 +14,7 @@
 
 use std::io::{self, Write};
 
-use super::font::{self, Anchor};
-use super::sheet::{Polyline, SectionKind, Sheet};
+use super::sheet::{SectionKind, Sheet};
 
 /// Group-code/value pairs.
 struct Groups<W: Write> {
@@ -87,12 +86,17 @@ impl<W: Write> Groups<W> {
         self.point(10, s[0])?;
         self.point(11, s[1])
     }
-    fn text(&mut self, layer: &str, at: [f64; 2], height: f64, value: &str) -> io::Result<()> {
+    /// TEXT at `at`, `height` high, turned `angle` radians (group 50, in degrees, when not 0).
+    fn text(&mut self, layer: &str, at: [f64; 2], height: f64, angle: f64, value: &str) -> io::Result<()> {
         self.pair(0, "TEXT")?;
         self.pair(8, layer)?;
         self.point(10, at)?;
         self.real(40, height)?;
-        self.pair(1, value)
+        self.pair(1, value)?;
+        if angle != 0.0 {
+            self.real(50, angle.to_degrees())?;
+        }
+        Ok(())
     }
     fn eof(&mut self) -> io::Result<()> {
         self.pair(0, "EOF")
@@ -156,13 +160,17 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
             g.polyline("8", &l.points, false)?;
         }
         let h = p.label_height;
-        g.text("1", [p.text_at[0], p.label_at[1]], h, &format!("Piece Name: {}", p.id))?;
-        g.text(
-            "1",
-            [p.text_at[0], p.label_at[1] - 1.6 * h],
-            h,
-            &format!("Quantity: {}", style.quantity),
-        )?;
+        // left-aligned at the text start, on the label's baseline and one line under it, in
+        // the label's frame (x along the text): the label's height above the start, minus k lines
+        let left = p.text_at;
+        let down = |k: f64| {
+            let (c, s) = (p.label_angle.cos(), p.label_angle.sin());
+            let dy = (p.label_at[0] - left[0]) * -s + (p.label_at[1] - left[1]) * c - k * 1.6 * h;
+            [left[0] - s * dy, left[1] + c * dy]
+        };
+        let a = p.label_angle;
+        g.text("1", down(0.0), h, a, &format!("Piece Name: {}", p.id))?;
+        g.text("1", down(1.0), h, a, &format!("Quantity: {}", style.quantity))?;
         g.pair(0, "ENDBLK")?;
         g.pair(8, "1")?;
     }
@@ -178,7 +186,7 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
         "ASTM/D13 Proposal 1 Version: D6673-10".to_string(),
     ];
     for (i, t) in lines.iter().enumerate() {
-        g.text("1", [10.0, top + 8.0 * (lines.len() - i) as f64], 5.0, t)?;
+        g.text("1", [10.0, top + 8.0 * (lines.len() - i) as f64], 5.0, 0.0, t)?;
     }
     for p in &sheet.pieces {
         g.pair(0, "INSERT")?;
@@ -254,8 +262,7 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
         for m in &p.marks {
             g.line("MARK", *m)?;
         }
-        let label: Vec<Polyline> = font::strokes(&p.id, p.label_at, p.label_height, Anchor::Middle);
-        for s in &label {
+        for s in &p.label_strokes() {
             g.polyline("MARK", s, false)?;
         }
         g.line("MARK", p.grain)?;
@@ -263,8 +270,11 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
             g.polyline("MARK", &l.points, false)?;
         }
         let h = (p.label_height * 0.4).max(1.0);
-        let x = p.text_at[0];
-        let mut y = p.text_at[1] - 1.8 * h;
+        let (c, s) = (p.label_angle.cos(), p.label_angle.sin());
+        let line_at = |k: usize| {
+            let dy = -1.8 * h - 1.6 * h * k as f64;
+            [p.text_at[0] - s * dy, p.text_at[1] + c * dy]
+        };
         let marked = [
             (SectionKind::Station, "STATIONS", "x"),
             (SectionKind::Waterline, "WATERLINES", "z"),
@@ -278,9 +288,15 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
                 (key.to_string(), format!("{axis} = {} mm", list.join(", ")))
             })
         });
-        for (k, v) in part_data.get(i).into_iter().flatten().cloned().chain(marked) {
-            g.text("PARTDATA", [x, y], h, &format!("{k}: {v}"))?;
-            y -= 1.6 * h;
+        for (n, (k, v)) in part_data
+            .get(i)
+            .into_iter()
+            .flatten()
+            .cloned()
+            .chain(marked)
+            .enumerate()
+        {
+            g.text("PARTDATA", line_at(n), h, p.label_angle, &format!("{k}: {v}"))?;
         }
         g.polyline("CUT", &p.cut, true)?;
     }

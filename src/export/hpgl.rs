@@ -6,7 +6,6 @@
 
 use std::io::{self, Write};
 
-use super::font::{self, Anchor};
 use super::profile::Pens;
 use super::sheet::Sheet;
 
@@ -43,7 +42,7 @@ pub fn write(mut w: impl Write, sheet: &Sheet, pens: &Pens) -> io::Result<()> {
             stroke(&mut w, &l.points, false, k)?;
         }
         writeln!(w, "SP{};", pens.text)?;
-        for s in font::strokes(&p.id, p.label_at, p.label_height, Anchor::Middle) {
+        for s in p.label_strokes() {
             stroke(&mut w, &s, false, k)?;
         }
         writeln!(w, "SP{};", pens.cut)?;

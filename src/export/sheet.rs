@@ -34,9 +34,14 @@ pub struct PieceDrawing {
     pub sections: Vec<SectionLine>,
     /// Label baseline centre and cap height (the label fits inside the piece).
     pub label_at: [f64; 2],
-    /// Where left-aligned texts (piece name, plate data) start: the left end of a horizontal
-    /// line under the label, inside the piece.
+    /// Where left-aligned texts (piece name, plate data) start: the left end of a line under
+    /// the label, inside the piece.
     pub text_at: [f64; 2],
+    /// The direction the label and texts run, radians from the sheet's x: 0, or along the
+    /// grain (reading left to right or upwards) when the layout turned the piece across.
+    pub label_angle: f64,
+    /// The roomiest interior point the label, texts and grain line are placed around.
+    pub centre: [f64; 2],
     /// Label cap height, mm.
     pub label_height: f64,
     /// How the piece's own plane maps onto the sheet.
@@ -344,6 +349,8 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             sections,
             label_at: [0.0; 2],
             text_at: [0.0; 2],
+            label_angle: 0.0,
+            centre: [0.0; 2],
             label_height: profile.text_height_mm,
             placement: Placed {
                 index: i,
@@ -377,9 +384,19 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             .min(0.4 * r)
             .min(1.6 * r / (super::font::width(&d.id, 1.0)).max(1e-9));
         d.label_height = h;
-        d.label_at = [c[0], c[1] + 0.25 * h];
+        // a piece turned across the sheet is labelled along its grain, reading upwards
+        // (the grain folded into [0, π): between 45° and 135° it runs up the sheet)
+        let folded = at.grain_angle.rem_euclid(std::f64::consts::PI);
+        let turn = if (std::f64::consts::FRAC_PI_4..3.0 * std::f64::consts::FRAC_PI_4).contains(&folded) {
+            folded
+        } else {
+            0.0
+        };
+        d.label_angle = turn;
+        d.centre = c;
+        d.label_at = d.at(0.0, 0.25 * h);
         let half = 0.9 * r;
-        d.text_at = [c[0] - half, c[1] - 0.1 * r];
+        d.text_at = d.at(-half, -0.1 * r);
         let (dx, dy) = (at.grain_angle.cos(), at.grain_angle.sin());
         let mid = [c[0] + 0.1 * r * dy, c[1] - 0.1 * r * dx];
         d.grain = [
@@ -392,6 +409,29 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
         height,
         pieces: drawn,
     })
+}
+
+impl PieceDrawing {
+    /// The point `(dx, dy)` from the label's centre in the label's own frame (x along the
+    /// text), on the sheet.
+    pub fn at(&self, dx: f64, dy: f64) -> [f64; 2] {
+        let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
+        [self.centre[0] + (c * dx - s * dy), self.centre[1] + (s * dx + c * dy)]
+    }
+
+    /// The label's stroked glyphs (the piece id), centred on `label_at`, along `label_angle`.
+    pub fn label_strokes(&self) -> Vec<Polyline> {
+        let mut strokes = super::font::strokes(&self.id, self.label_at, self.label_height, super::font::Anchor::Middle);
+        if self.label_angle != 0.0 {
+            let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
+            let o = self.label_at;
+            for p in strokes.iter_mut().flatten() {
+                let (x, y) = (p[0] - o[0], p[1] - o[1]);
+                *p = [o[0] + c * x - s * y, o[1] + s * x + c * y];
+            }
+        }
+        strokes
+    }
 }
 
 fn place(d: &mut PieceDrawing, at: &Placed) {

@@ -7,7 +7,6 @@
 
 use std::io::{self, Write};
 
-use super::font::{self, Anchor};
 use super::profile::Colors;
 use super::sheet::Sheet;
 
@@ -61,7 +60,7 @@ pub fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) ->
             r#"<g class="engrave" fill="none" stroke="{}" stroke-width="{sw}">"#,
             c.engrave
         )?;
-        for s in font::strokes(&p.id, p.label_at, p.label_height, Anchor::Middle) {
+        for s in p.label_strokes() {
             writeln!(w, r#"<polyline points="{}"/>"#, pts(&s))?;
         }
         writeln!(w, "</g>")?;

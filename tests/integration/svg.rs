@@ -194,6 +194,20 @@ fn pieces_never_overlap_on_any_profile_sheet() {
                     profile.name,
                     a.id
                 );
+                // the label's strokes lie inside the piece, and a piece turned across the
+                // sheet is labelled along its grain, reading upwards
+                assert!(
+                    a.label_strokes().iter().flatten().all(|q| inside(*q, &a.outline)),
+                    "{ex} {}: label strokes of {}",
+                    profile.name,
+                    a.id
+                );
+                let folded = a.placement.grain_angle.rem_euclid(std::f64::consts::PI);
+                if (0.8..2.35).contains(&folded) {
+                    assert_eq!(a.label_angle, folded, "{ex} {}: {}", profile.name, a.id);
+                } else if !(0.78..2.36).contains(&folded) {
+                    assert_eq!(a.label_angle, 0.0, "{ex} {}: {}", profile.name, a.id);
+                }
             }
         }
     }
