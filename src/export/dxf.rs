@@ -160,17 +160,17 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
             g.polyline("8", &l.points, false)?;
         }
         let h = p.label_height;
-        // left-aligned at the text start, on the label's baseline and one line under it, in
-        // the label's frame (x along the text): the label's height above the start, minus k lines
-        let left = p.text_at;
-        let down = |k: f64| {
-            let (c, s) = (p.label_angle.cos(), p.label_angle.sin());
-            let dy = (p.label_at[0] - left[0]) * -s + (p.label_at[1] - left[1]) * c - k * 1.6 * h;
-            [left[0] - s * dy, left[1] + c * dy]
-        };
+        // left-aligned at the text start, on the label's baseline and one line under it
+        let base = p.label_above_text();
         let a = p.label_angle;
-        g.text("1", down(0.0), h, a, &format!("Piece Name: {}", p.id))?;
-        g.text("1", down(1.0), h, a, &format!("Quantity: {}", style.quantity))?;
+        g.text("1", p.from_text(base), h, a, &format!("Piece Name: {}", p.id))?;
+        g.text(
+            "1",
+            p.from_text(base - 1.6 * h),
+            h,
+            a,
+            &format!("Quantity: {}", style.quantity),
+        )?;
         g.pair(0, "ENDBLK")?;
         g.pair(8, "1")?;
     }
@@ -270,11 +270,7 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
             g.polyline("MARK", &l.points, false)?;
         }
         let h = (p.label_height * 0.4).max(1.0);
-        let (c, s) = (p.label_angle.cos(), p.label_angle.sin());
-        let line_at = |k: usize| {
-            let dy = -1.8 * h - 1.6 * h * k as f64;
-            [p.text_at[0] - s * dy, p.text_at[1] + c * dy]
-        };
+        let line_at = |k: usize| p.from_text(-1.8 * h - 1.6 * h * k as f64);
         let marked = [
             (SectionKind::Station, "STATIONS", "x"),
             (SectionKind::Waterline, "WATERLINES", "z"),

@@ -419,6 +419,19 @@ impl PieceDrawing {
         [self.centre[0] + (c * dx - s * dy), self.centre[1] + (s * dx + c * dy)]
     }
 
+    /// The point `dy` above `text_at` across the text's direction (negative: below): where
+    /// a line of left-aligned text starts.
+    pub fn from_text(&self, dy: f64) -> [f64; 2] {
+        let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
+        [self.text_at[0] - s * dy, self.text_at[1] + c * dy]
+    }
+
+    /// How far the label's baseline lies above `text_at`, across the text's direction.
+    pub fn label_above_text(&self) -> f64 {
+        let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
+        (self.label_at[1] - self.text_at[1]) * c - (self.label_at[0] - self.text_at[0]) * s
+    }
+
     /// The label's stroked glyphs (the piece id), centred on `label_at`, along `label_angle`.
     pub fn label_strokes(&self) -> Vec<Polyline> {
         let mut strokes = super::font::strokes(&self.id, self.label_at, self.label_height, super::font::Anchor::Middle);
