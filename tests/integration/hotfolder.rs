@@ -491,15 +491,16 @@ fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
 fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    // 40 twisted closed sections take about 4 s on this machine, the skiff 0.1 s
-    std::fs::write(&cfg, "[jobs]\ntimeout_s = 1.0\n").unwrap();
+    // 80 twisted closed sections of 600 points take about 2 s on this machine (40 of 300 took
+    // 4 s once, 1 s by 2026-12-20: too close to the limit), the skiff 0.1 s
+    std::fs::write(&cfg, "[jobs]\ntimeout_s = 0.8\n").unwrap();
     let root = d.path().join("t");
     std::fs::create_dir_all(root.join("inbox")).unwrap();
     let mut heavy = String::from("curve,x,y,z,closed\n");
-    for c in 0..40 {
+    for c in 0..80 {
         let r = 200.0 + 50.0 * (c as f64 / 5.0).sin();
-        for i in 0..300 {
-            let t = std::f64::consts::TAU * i as f64 / 300.0 + 0.05 * c as f64;
+        for i in 0..600 {
+            let t = std::f64::consts::TAU * i as f64 / 600.0 + 0.05 * c as f64;
             let (x, y) = (r * t.cos() * (1.0 + 0.2 * (3.0 * t).cos()), r * t.sin());
             heavy.push_str(&format!("{c},{x:.6},{y:.6},{:.1},1\n", c as f64 * 30.0));
         }
