@@ -246,10 +246,7 @@ pub fn anchors(pieces: &[StripPiece]) -> Vec<([f64; 2], f64)> {
     use rayon::prelude::*;
     pieces
         .par_iter()
-        .map(|p| {
-            let outline: Polyline = p.flat.disk.boundary.iter().map(|&v| p.flat.uv[v as usize]).collect();
-            roomiest_point(&p.flat.uv, &outline)
-        })
+        .map(|p| roomiest_point(&p.flat.uv, &outline_of(p)))
         .collect()
 }
 
