@@ -8,7 +8,8 @@ use clap::{Args, Parser, Subcommand};
 
 use flatloft::contour::{self, Format, Limits, ReadOptions, Source};
 use flatloft::daemon::config::{Config, ConfigError, LogFormat, WatchMode, resolve_profiles};
-use flatloft::daemon::fs::{FsIncludes, read_limited};
+use flatloft::daemon::fs::{FsIncludes, InputPolicy, read_input};
+use flatloft::daemon::guard::Guard;
 use flatloft::flatten::{self, CutChoice, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
 use flatloft::pipeline::{self, Clock, PipelineConfig};
@@ -228,17 +229,10 @@ fn parse_cut(s: &str) -> Result<CutChoice, String> {
 
 fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
     let display = args.mesh.display().to_string();
-    let bytes = match read_limited(&args.mesh, Limits::DEFAULT.max_file_bytes) {
-        Ok(b) if b.len() <= Limits::DEFAULT.max_file_bytes => b,
-        Ok(_) => {
-            eprintln!(
-                "error: {display}: over the size limit of {} bytes",
-                Limits::DEFAULT.max_file_bytes
-            );
-            return ExitCode::from(1);
-        }
+    let bytes = match read_input(&args.mesh, InputPolicy::own(Limits::DEFAULT.max_file_bytes)) {
+        Ok(b) => b,
         Err(e) => {
-            eprintln!("error: {display}: cannot read: {e}");
+            eprintln!("error: {e}");
             return ExitCode::from(1);
         }
     };
@@ -332,6 +326,10 @@ struct RunArgs {
     /// Largest ratio of sample counts on neighbouring curves.
     #[arg(long, default_value_t = 3.0)]
     max_ratio: f64,
+    /// Most lattice nodes of one strip (the product of its two curves' sample counts); a job
+    /// over it is refused before it is assembled.
+    #[arg(long, default_value_t = SkinOptions::DEFAULT.max_strip_nodes)]
+    max_strip_nodes: usize,
     /// Fairing of noisy raw contours (mesh cuts): auto (the curves whose curvature jumps
     /// from point to point), always (every curve without a corner) or off (every curve runs
     /// through all its points).
@@ -353,8 +351,25 @@ struct RunArgs {
     /// every built-in profile (garment-astm, shipyard-plate, laser-svg, plotter-hpgl).
     #[arg(long = "profile", value_name = "PROFILE")]
     profiles: Vec<String>,
+    /// Stop (exit 1, naming the input) when the process's resident memory passes this, MiB;
+    /// the hot folder's workers have the same limit (jobs.max_memory_mb).
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(1..=1 << 20))]
+    max_memory_mb: u64,
+    /// Stop (exit 1, naming the input) when one input takes longer than this, s (jobs.timeout_s).
+    #[arg(long, default_value_t = 300.0, value_parser = parse_seconds)]
+    timeout_s: f64,
     #[command(flatten)]
     input: InputArgs,
+}
+
+/// A job time limit: more than 0 and at most a week of seconds.
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 && v <= 7.0 * 86_400.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be more than 0 and at most 604800 seconds, found {s}"))
+    }
 }
 
 fn parse_correspondence(s: &str) -> Result<Correspondence, String> {
@@ -372,6 +387,23 @@ impl Clock for WallClock {
     fn now_ms(&mut self) -> f64 {
         self.0.elapsed().as_secs_f64() * 1e3
     }
+}
+
+/// The folder name of job `job` from `input`: the job's name, or `<job>-2`, `<job>-3`, … when
+/// an earlier input of this run had the same name (two inputs never write into one folder).
+fn job_folder(written: &mut Vec<(String, String)>, job: &str, input: &str) -> String {
+    let first = written.iter().find(|(j, _)| j == job).map(|(_, i)| i.clone());
+    let mut name = job.to_string();
+    let mut k = 1;
+    while written.iter().any(|(j, _)| *j == name) {
+        k += 1;
+        name = format!("{job}-{k}");
+    }
+    if let Some(first) = first {
+        eprintln!("note: {input}: job name '{job}' is also {first}'s; writing it as {name}");
+    }
+    written.push((name.clone(), input.to_string()));
+    name
 }
 
 /// Write a job's files into `dir/<job>/`, each to a temporary name first and then renamed,
@@ -406,6 +438,7 @@ fn run(args: &RunArgs) -> ExitCode {
         .with_correspondence(args.correspondence)
         .with_sampling(sampling)
         .with_fair(fair);
+    cfg.skin.max_strip_nodes = args.max_strip_nodes;
     cfg.flatten.objective = args.objective;
     cfg.flatten.cut = args.cut;
     if !args.profiles.is_empty() {
@@ -418,25 +451,42 @@ fn run(args: &RunArgs) -> ExitCode {
         }
     }
     let mut failed = false;
+    let guard = Guard::start(
+        args.max_memory_mb << 20,
+        std::time::Duration::from_secs_f64(args.timeout_s),
+    );
+    let mut written: Vec<(String, String)> = Vec::new();
     for input in &args.inputs {
         let display = input.display().to_string();
-        let bytes = match read_limited(input, cfg.read.limits.max_file_bytes) {
+        let bytes = match read_input(input, InputPolicy::own(cfg.read.limits.max_file_bytes)) {
             Ok(b) => b,
             Err(e) => {
-                eprintln!("error: {display}: cannot read: {e}");
+                eprintln!("error: {e}");
                 failed = true;
                 continue;
             }
         };
         let mut includes = FsIncludes::beside(input, cfg.read.limits.max_file_bytes);
         let mut clock = WallClock(std::time::Instant::now());
+        // the report records the file's name, not the path it was given by (reports are mailed)
+        let name = input
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or(display.clone());
         let shown = display.clone();
         let span = tracing::info_span!("job", file = shown.as_str());
         let _g = span.enter();
-        match pipeline::process(&bytes, &Source::new(display.clone()), &mut includes, &cfg, &mut clock) {
-            Ok(out) => match write_job(&args.out, &out.job, &out.files) {
+        guard.job(Some(&display));
+        let processed = pipeline::process(&bytes, &Source::new(name), &mut includes, &cfg, &mut clock);
+        guard.job(None);
+        match processed {
+            Ok(mut out) => match write_job(&args.out, &job_folder(&mut written, &out.job, &display), &out.files) {
                 Ok(dir) => {
                     let s = &out.report.skin;
+                    out.job = dir
+                        .file_name()
+                        .map(|n| n.to_string_lossy().to_string())
+                        .unwrap_or(out.job);
                     println!(
                         "{display}: {} -> {} (energy {:.6} [{}], arc-length {:.6}, independent {:.6}, G1 {:.1e} rad)",
                         out.job,
@@ -538,7 +588,7 @@ fn parse_unit(s: &str) -> Result<LengthUnit, String> {
 /// Read and validate one file from disk.
 fn read_file(path: &std::path::Path, opts: &ReadOptions) -> Result<contour::Parsed, String> {
     let display = path.display().to_string();
-    let bytes = read_limited(path, opts.limits.max_file_bytes).map_err(|e| format!("{display}: cannot read: {e}"))?;
+    let bytes = read_input(path, InputPolicy::own(opts.limits.max_file_bytes)).map_err(|e| e.to_string())?;
     let mut includes = FsIncludes::beside(path, opts.limits.max_file_bytes);
     contour::read(&bytes, &Source::new(display), opts, &mut includes).map_err(|e| e.to_string())
 }

@@ -45,13 +45,18 @@ fn ocs_axes(n: Vec3) -> Option<(Vec3, Vec3, Vec3)> {
     Some((ax, ay, n))
 }
 
-/// Points of a 2D vertex list with bulges, in OCS (x, y), sampled within `tol`.
-fn bulged(verts: &[(f64, f64, f64)], closed: bool, tol: f64) -> Vec<(f64, f64)> {
+/// Points of a 2D vertex list with bulges, in OCS (x, y), sampled within `tol`; `Err(n)`
+/// as soon as more than `room` points would be made (`n`: the points the arcs ask for so
+/// far), so that a drawing of many tight arcs is refused before its points are made.
+fn bulged(verts: &[(f64, f64, f64)], closed: bool, tol: f64, room: usize) -> Result<Vec<(f64, f64)>, usize> {
     let n = verts.len();
+    if n > room {
+        return Err(n);
+    }
     let mut out = Vec::with_capacity(n);
     let segs = if closed { n } else { n.saturating_sub(1) };
     if n == 0 {
-        return out;
+        return Ok(out);
     }
     out.push((verts[0].0, verts[0].1));
     for i in 0..segs {
@@ -74,6 +79,11 @@ fn bulged(verts: &[(f64, f64, f64)], closed: bool, tol: f64) -> Vec<(f64, f64)> 
                     std::f64::consts::PI / 2.0
                 };
                 let k = ((theta.abs() / phi_max.max(1e-6)).ceil() as usize).clamp(1, 1 << MAX_DEPTH);
+                // this arc's points, and one for every vertex still to come
+                let asked = out.len() + k + (segs - i);
+                if asked > room {
+                    return Err(asked);
+                }
                 for s in 1..k {
                     let a = a0 + theta * s as f64 / k as f64;
                     out.push((ox + r * a.cos(), oy + r * a.sin()));
@@ -84,7 +94,7 @@ fn bulged(verts: &[(f64, f64, f64)], closed: bool, tol: f64) -> Vec<(f64, f64)> 
             out.push((x1, y1));
         }
     }
-    out
+    Ok(out)
 }
 
 struct Found {
@@ -130,6 +140,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             continue;
         }
         let p3 = |p: &dxf::Point| Point3::new(p.x, p.y, p.z);
+        // sampled arcs and splines count against the budget as they are made
+        let (room, spent) = (budget.remaining(), budget.clone());
         let mut push = |kind: &str, pts: Vec<Point3>, closed: bool, spline: Option<SplineCurve>| -> ReadResult<()> {
             let at = entity_at(e, kind, index);
             budget.take(pts.len(), || at.clone())?;
@@ -170,11 +182,13 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                     )?;
                 } else {
                     let at = entity_at(e, "POLYLINE", index);
-                    let (ax, ay, az) = ocs_axes(Vec3::new(p.normal.x, p.normal.y, p.normal.z))
-                        .ok_or_else(|| Located::new(at, ErrorKind::Syntax("zero extrusion direction".into())))?;
+                    let (ax, ay, az) = ocs_axes(Vec3::new(p.normal.x, p.normal.y, p.normal.z)).ok_or_else(|| {
+                        Located::new(at.clone(), ErrorKind::Syntax("zero extrusion direction".into()))
+                    })?;
                     let elev = p.location.z;
                     let v: Vec<(f64, f64, f64)> = p.vertices().map(|v| (v.location.x, v.location.y, v.bulge)).collect();
-                    let pts = bulged(&v, closed, tol)
+                    let pts = bulged(&v, closed, tol, room)
+                        .map_err(|n| spent.overdrawn(n, at.clone()))?
                         .into_iter()
                         .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
                         .collect();
@@ -185,11 +199,12 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                 let at = entity_at(e, "LWPOLYLINE", index);
                 let n = &p.extrusion_direction;
                 let (ax, ay, az) = ocs_axes(Vec3::new(n.x, n.y, n.z))
-                    .ok_or_else(|| Located::new(at, ErrorKind::Syntax("zero extrusion direction".into())))?;
+                    .ok_or_else(|| Located::new(at.clone(), ErrorKind::Syntax("zero extrusion direction".into())))?;
                 let elev = e.common.elevation;
                 let closed = p.is_closed();
                 let v: Vec<(f64, f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
-                let pts = bulged(&v, closed, tol)
+                let pts = bulged(&v, closed, tol, room)
+                    .map_err(|n| spent.overdrawn(n, at.clone()))?
                     .into_iter()
                     .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
                     .collect();
@@ -211,7 +226,11 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                         weights,
                     )
                     .map_err(|err| Located::new(at.clone(), ErrorKind::Syntax(format!("invalid spline: {err}"))))?;
-                    let (mut params, mut pts): (Vec<f64>, Vec<Point3>) = sp.sample(tol, MAX_DEPTH).into_iter().unzip();
+                    let (mut params, mut pts): (Vec<f64>, Vec<Point3>) = sp
+                        .sample(tol, MAX_DEPTH, room)
+                        .map_err(|n| spent.overdrawn(n, at.clone()))?
+                        .into_iter()
+                        .unzip();
                     let closed = pts.len() > 3
                         && pts
                             .first()
@@ -476,7 +495,7 @@ mod tests {
     #[test]
     fn bulge_half_circle() {
         // bulge 1 = 180° CCW arc from (0,0) to (2,0): passes below, through (1,-1)
-        let pts = bulged(&[(0.0, 0.0, 1.0), (2.0, 0.0, 0.0)], false, 1e-4);
+        let pts = bulged(&[(0.0, 0.0, 1.0), (2.0, 0.0, 0.0)], false, 1e-4, 1 << 20).unwrap();
         assert!(pts.len() > 10);
         for (x, y) in &pts {
             assert!((((x - 1.0).powi(2) + y * y).sqrt() - 1.0).abs() < 1e-12);

@@ -70,12 +70,32 @@ impl fmt::Display for Location {
     }
 }
 
+/// The longest piece of an input an error message quotes, in characters.
+pub const EXCERPT_CHARS: usize = 40;
+
+/// At most [`EXCERPT_CHARS`] characters of `s`, control characters shown as `?`, with `…`
+/// when cut: an error message quotes enough of the input to find the place, never a whole
+/// line of it (error reports are read by more people than the input was).
+pub fn excerpt(s: &str) -> String {
+    let mut out: String = s
+        .chars()
+        .take(EXCERPT_CHARS)
+        .map(|c| if c.is_control() { '?' } else { c })
+        .collect();
+    if s.chars().nth(EXCERPT_CHARS).is_some() {
+        out.push('…');
+    }
+    out
+}
+
 /// What went wrong, with the facts a user needs to fix it.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ErrorKind {
     /// The file is larger than the configured limit.
-    #[error("file is {bytes} bytes, over the limit of {limit} bytes (raise limits.max_file_bytes)")]
+    #[error(
+        "file is {bytes} bytes, over the limit of {limit} bytes (raise --max-file-bytes, or jobs.max_file_bytes in the service)"
+    )]
     FileTooLarge {
         /// Size of the file.
         bytes: usize,
@@ -83,7 +103,7 @@ pub enum ErrorKind {
         limit: usize,
     },
     /// More points than the configured limit.
-    #[error("{count} points, over the limit of {limit} (raise limits.max_points)")]
+    #[error("{count} points, over the limit of {limit} (raise --max-points, or jobs.max_points in the service)")]
     TooManyPoints {
         /// Points read so far.
         count: usize,
@@ -106,7 +126,7 @@ pub enum ErrorKind {
     #[error("{0}")]
     Syntax(String),
     /// A value that should be a number is not.
-    #[error("'{text}' is not a number; accepted: {accepted}")]
+    #[error("'{}' is not a number; accepted: {accepted}", excerpt(.text))]
     NotANumber {
         /// The offending text.
         text: String,
@@ -116,8 +136,18 @@ pub enum ErrorKind {
     /// A coordinate is NaN or infinite.
     #[error("coordinate is {0}; every coordinate must be a finite number")]
     NonFinite(String),
+    /// A coordinate too large to measure with.
+    #[error(
+        "point {point:?} lies more than {limit_mm:e} mm from the origin along an axis; coordinates are accepted up to that (check the unit and the scale)"
+    )]
+    OutOfRange {
+        /// The point, in the file's unit.
+        point: [f64; 3],
+        /// The limit, mm.
+        limit_mm: f64,
+    },
     /// A unit name that is not known.
-    #[error("unknown unit '{0}'; accepted: mm, cm, m, in, ft")]
+    #[error("unknown unit '{}'; accepted: mm, cm, m, in, ft", excerpt(.0))]
     UnknownUnit(String),
     /// Two different units in one file.
     #[error("mixed units: {first} and {second} in one file; write every coordinate in one unit")]

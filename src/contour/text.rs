@@ -60,7 +60,7 @@ pub fn truncate(s: &str, max: usize) -> String {
 }
 
 /// Counts points against the limit as a reader adds them.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct PointBudget {
     count: usize,
     limit: usize,
@@ -70,6 +70,22 @@ impl PointBudget {
     /// A budget of `limit` points.
     pub fn new(limit: usize) -> Self {
         PointBudget { count: 0, limit }
+    }
+
+    /// Points that may still be taken.
+    pub fn remaining(&self) -> usize {
+        self.limit.saturating_sub(self.count)
+    }
+
+    /// The error for taking `n` more points than [`PointBudget::remaining`] allows.
+    pub fn overdrawn(&self, n: usize, at: Location) -> Located {
+        Located::new(
+            at,
+            ErrorKind::TooManyPoints {
+                count: self.count.saturating_add(n),
+                limit: self.limit,
+            },
+        )
     }
 
     /// Take `n` points, or fail at `at`.

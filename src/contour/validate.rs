@@ -6,6 +6,8 @@
 //! count and zero length; self-intersection; consistent direction of neighbouring curves
 //! (reversed with a warning, as VTK does not); the point limit.
 
+use rstar::primitives::{GeomWithData, Line};
+
 use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
 use crate::geom::{Aabb3, LengthUnit, Point3, SplineCurve, Tolerance, Vec3};
 
@@ -111,6 +113,23 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
         }
     }
     let scale = unit.mm_per_unit();
+    // coordinates whose squares would overflow (or lose every digit of a length) refused
+    // before anything measures them
+    for (i, c) in raw.curves.iter().enumerate() {
+        if let Some(p) = c
+            .points
+            .iter()
+            .position(|p| p.to_array().iter().any(|v| (v * scale).abs() > MAX_COORDINATE_MM))
+        {
+            return Err(Located::new(
+                curve_at(i, c, Some(p)),
+                ErrorKind::OutOfRange {
+                    point: c.points[p].to_array(),
+                    limit_mm: MAX_COORDINATE_MM,
+                },
+            ));
+        }
+    }
     let mut bb = Aabb3::EMPTY;
     for c in &raw.curves {
         for p in &c.points {
@@ -385,45 +404,50 @@ pub fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
     (p0 + d1 * s).distance(q0 + d2 * t)
 }
 
-/// The first pair of non-adjacent segments closer than `tol`, by sweep and prune along the
-/// axis of greatest extent: O(n log n + k) for k overlapping extents.
+/// A curve's segments in a bulk-loaded R*-tree, each with its index.
+fn segment_tree(c: &Curve) -> rstar::RTree<GeomWithData<Line<[f64; 3]>, usize>> {
+    rstar::RTree::bulk_load(
+        (0..c.segment_count())
+            .map(|i| {
+                let (a, b) = c.segment(i);
+                GeomWithData::new(Line::new(a.to_array(), b.to_array()), i)
+            })
+            .collect(),
+    )
+}
+
+/// The first pair (in index order) of non-adjacent segments closer than `tol`. The segments'
+/// boxes, grown by `tol`, go into a bulk-loaded R*-tree (rstar), and each segment asks it for
+/// the boxes that meet its own: O(n log n) to build, O(log n + k) a query for k boxes met, so
+/// a curve whose segments all overlap along one axis (a zigzag) costs no more than any other.
 fn self_intersection(c: &Curve, tol: f64) -> Option<(usize, usize)> {
     let n = c.points.len();
     let m = c.segment_count();
-    let axis = c.bbox().longest_axis();
-    let mut segs: Vec<(f64, f64, usize)> = (0..m)
-        .map(|i| {
-            let (a, b) = c.segment(i);
-            let (x0, x1) = (a.coord(axis), b.coord(axis));
-            (x0.min(x1) - tol, x0.max(x1) + tol, i)
-        })
-        .collect();
-    segs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    let boxed = |i: usize| {
+        let (a, b) = c.segment(i);
+        let lo = a.0.min(b.0) - tol;
+        let hi = a.0.max(b.0) + tol;
+        rstar::AABB::from_corners([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])
+    };
+    let tree = segment_tree(c);
     let adjacent = |i: usize, j: usize| {
         let d = i.abs_diff(j);
         d <= 1 || (c.closed && d == n - 1)
     };
-    let mut best: Option<(usize, usize)> = None;
-    let mut active: Vec<(f64, usize)> = Vec::new();
-    for &(lo, hi, i) in &segs {
-        active.retain(|&(h, _)| h >= lo);
-        for &(_, j) in &active {
-            if adjacent(i, j) {
-                continue;
-            }
-            let (a0, a1) = c.segment(i);
-            let (b0, b1) = c.segment(j);
-            if segment_distance(a0, a1, b0, b1) <= tol {
-                let pair = (i.min(j), i.max(j));
-                if best.is_none_or(|b| pair < b) {
-                    best = Some(pair);
-                }
-            }
+    for i in 0..m {
+        let (a0, a1) = c.segment(i);
+        let first = tree
+            .locate_in_envelope_intersecting(&boxed(i))
+            .map(|g| g.data)
+            .filter(|&j| j > i && !adjacent(i, j))
+            .filter(|&j| {
+                let (b0, b1) = c.segment(j);
+                segment_distance(a0, a1, b0, b1) <= tol
+            })
+            .min();
+        if let Some(j) = first {
+            return Some((i, j));
         }
-        active.push((hi, i));
-    }
-    if best.is_some() {
-        return best;
     }
     // Adjacent segments folding back onto each other (a spike) also self-overlap.
     for i in 0..m {
@@ -461,18 +485,19 @@ pub fn newell_normal(points: &[Point3]) -> Vec3 {
 /// contours are much further apart: stations a tenth of the hull's length, plank laps a few
 /// percent of their length.)
 fn coincident(curves: &[Curve]) -> Result<(), Located> {
-    let dist_to = |p: Point3, b: &Curve| -> f64 {
-        (0..b.segment_count())
-            .map(|s| {
-                let (q0, q1) = b.segment(s);
-                crate::geom::distance_to_segment(p, q0, q1)
-            })
-            .fold(f64::INFINITY, f64::min)
-    };
+    let trees: Vec<_> = curves.iter().map(segment_tree).collect();
     for (i, w) in curves.windows(2).enumerate() {
         let tol = COINCIDENT_FRACTION * w[0].length().min(w[1].length());
-        let within = |a: &Curve, b: &Curve| a.points.iter().all(|p| dist_to(*p, b) <= tol);
-        if within(&w[0], &w[1]) && within(&w[1], &w[0]) {
+        // every point of `a` within `tol` of a segment of `b` (R*-tree range query)
+        let within = |a: &Curve, b: usize| {
+            a.points.iter().all(|p| {
+                trees[b]
+                    .locate_within_distance(p.to_array(), tol * tol)
+                    .next()
+                    .is_some()
+            })
+        };
+        if within(&w[0], i + 1) && within(&w[1], i) {
             return Err(Located::new(
                 w[1].origin.clone(),
                 ErrorKind::CoincidentCurves {
@@ -487,6 +512,10 @@ fn coincident(curves: &[Curve]) -> Result<(), Located> {
     }
     Ok(())
 }
+
+/// The largest coordinate accepted, mm (1000 km): far beyond any hull, wing or garment, and
+/// far below where squared lengths overflow or the validation's tolerances underflow.
+pub const MAX_COORDINATE_MM: f64 = 1e12;
 
 /// See [`coincident`].
 const COINCIDENT_FRACTION: f64 = 0.005;

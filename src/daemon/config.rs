@@ -74,9 +74,14 @@ pub struct Jobs {
     pub max_file_bytes: usize,
     /// Most points in one input.
     pub max_points: usize,
+    /// Most lattice nodes (the product of two neighbouring curves' sample counts) of a strip.
+    pub max_strip_nodes: usize,
     /// On SIGTERM, running jobs get this long to finish before they are put back, s
     /// (fractions allowed).
     pub stop_timeout_s: f64,
+    /// An input found in processing/ after this many deaths of the service (it was being
+    /// processed each time) goes to failed/ instead of back to the inbox.
+    pub max_crashes: u32,
 }
 
 impl Default for Jobs {
@@ -88,7 +93,9 @@ impl Default for Jobs {
             max_memory_mb: 4096,
             max_file_bytes: Limits::DEFAULT.max_file_bytes,
             max_points: Limits::DEFAULT.max_points,
+            max_strip_nodes: SkinOptions::DEFAULT.max_strip_nodes,
             stop_timeout_s: 20.0,
+            max_crashes: 2,
         }
     }
 }
@@ -241,29 +248,40 @@ impl Config {
             origin: origin.into(),
             message: format!("key `{key}` {what}"),
         };
-        let positive = [
-            ("watch.poll_ms", self.watch.poll_ms),
-            ("jobs.queue", self.jobs.queue as u64),
-            ("jobs.max_memory_mb", self.jobs.max_memory_mb),
-            ("jobs.max_file_bytes", self.jobs.max_file_bytes as u64),
-            ("jobs.max_points", self.jobs.max_points as u64),
+        // every number has a range: a value outside it would overflow a duration or a byte
+        // count later (a panic or a limit of 0), so it is refused here, naming the key
+        let ints: [(&str, u64, u64, u64); 10] = [
+            ("watch.poll_ms", self.watch.poll_ms, 10, 3_600_000),
+            ("watch.quiet_ms", self.watch.quiet_ms, 0, 3_600_000),
+            ("watch.stale_claim_s", self.watch.stale_claim_s, 1, 30 * 86_400),
+            ("jobs.workers", self.jobs.workers as u64, 0, 256),
+            ("jobs.queue", self.jobs.queue as u64, 1, 1_000_000),
+            ("jobs.max_memory_mb", self.jobs.max_memory_mb, 1, 1 << 20),
+            ("jobs.max_file_bytes", self.jobs.max_file_bytes as u64, 1, 1 << 32),
+            ("jobs.max_points", self.jobs.max_points as u64, 1, 100_000_000),
+            ("jobs.max_crashes", u64::from(self.jobs.max_crashes), 1, 100),
+            ("jobs.max_strip_nodes", self.jobs.max_strip_nodes as u64, 16, 1 << 30),
         ];
-        for (key, v) in positive {
-            if v == 0 {
-                return Err(err(key, "must be at least 1".into()));
+        for (key, v, lo, hi) in ints {
+            if !(lo..=hi).contains(&v) {
+                return Err(err(key, format!("must be from {lo} to {hi}, found {v}")));
             }
         }
-        if !(self.jobs.timeout_s.is_finite() && self.jobs.timeout_s > 0.0) {
-            return Err(err(
-                "jobs.timeout_s",
-                format!("must be a positive number of seconds, found {}", self.jobs.timeout_s),
-            ));
-        }
-        if !(self.jobs.stop_timeout_s.is_finite() && self.jobs.stop_timeout_s >= 0.0) {
-            return Err(err(
-                "jobs.stop_timeout_s",
-                format!("must be 0 or more seconds, found {}", self.jobs.stop_timeout_s),
-            ));
+        let secs = [
+            ("jobs.timeout_s", self.jobs.timeout_s, false, 7.0 * 86_400.0),
+            ("jobs.stop_timeout_s", self.jobs.stop_timeout_s, true, 3600.0),
+        ];
+        for (key, v, zero, hi) in secs {
+            let low_ok = if zero { v >= 0.0 } else { v > 0.0 };
+            if !(v.is_finite() && low_ok && v <= hi) {
+                let lo = if zero { "from 0" } else { "more than 0 and at most" };
+                let range = if zero {
+                    format!("{lo} to {hi} seconds")
+                } else {
+                    format!("{lo} {hi} seconds")
+                };
+                return Err(err(key, format!("must be {range}, found {v}")));
+            }
         }
         if self.watch.dir.as_os_str().is_empty() {
             return Err(err("watch.dir", "must name a folder".into()));
@@ -329,6 +347,7 @@ impl Config {
             message: e,
         })?;
         cfg.skin = SkinOptions::default().with_correspondence(corr).with_fair(fair);
+        cfg.skin.max_strip_nodes = self.jobs.max_strip_nodes;
         fn wrong(key: &'static str) -> impl Fn(String) -> ConfigError {
             move |message| ConfigError {
                 origin: key.into(),

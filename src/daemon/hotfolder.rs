@@ -7,6 +7,7 @@
 //! leaves the input in `processing/`, which the next start puts back into `inbox/`; the
 //! content hash in the output folder's name makes a repeated input a no-op.
 
+use std::ffi::OsStr;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,7 +16,8 @@ use std::time::{Duration, SystemTime};
 use crate::contour::Source;
 use crate::pipeline::{self, Clock, PipelineConfig};
 
-use super::fs::{FsIncludes, read_limited};
+use super::fs::{FsIncludes, InputPolicy, hash_input, kind_of, read_input};
+use super::names::{ERROR_SUFFIX, NAME_MAX, cut_bytes, fitted, free_name, job_id};
 
 /// The folders under the hot folder's root.
 #[derive(Clone, Debug)]
@@ -59,13 +61,20 @@ impl Layout {
         }
         Ok(l)
     }
+
+    /// The crash ledger: one file per content id of an input that was being processed when
+    /// its service died, holding how many times that happened (made when first needed,
+    /// removed when empty).
+    fn crashes(&self) -> PathBuf {
+        self.processing.join(".crashes")
+    }
 }
 
 /// Names that are not (yet) jobs: hidden files, partial uploads, editor files.
 pub fn ignored(name: &str) -> bool {
     name.starts_with('.')
         || name.starts_with('~')
-        || [".part", ".tmp", ".swp", ".error.json"]
+        || [".part", ".tmp", ".swp", ERROR_SUFFIX]
             .iter()
             .any(|s| name.ends_with(s))
 }
@@ -85,8 +94,10 @@ pub enum Outcome {
     Requeued,
 }
 
-/// A critical error: the hot folder itself cannot be used (exit non-zero, let systemd restart).
-#[derive(Debug, thiserror::Error)]
+/// A critical error: the hot folder itself cannot be used (out/ unwritable, the disk full, a
+/// folder gone). The service stops with every input safe, and systemd restarts it. A job's own
+/// failure is never critical: it goes to failed/.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error, serde::Serialize, serde::Deserialize)]
 #[error("hot folder {path}: {message}")]
 pub struct Critical {
     /// The folder or file.
@@ -102,6 +113,18 @@ fn critical(path: &Path, e: impl std::fmt::Display) -> Critical {
     }
 }
 
+/// Whether an I/O error is the folder's (the service stops, inputs safe) rather than the
+/// job's (the job fails, the service goes on). Only errors that a job's own name or content
+/// can cause are the job's; an unknown error is taken as the folder's, since stopping keeps
+/// every input, and an input that keeps stopping the service is failed by the crash ledger.
+pub fn is_folder_error(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind as K;
+    !matches!(
+        e.kind(),
+        K::InvalidFilename | K::InvalidInput | K::InvalidData | K::FileTooLarge
+    )
+}
+
 struct WallClock(std::time::Instant);
 
 impl Clock for WallClock {
@@ -110,27 +133,21 @@ impl Clock for WallClock {
     }
 }
 
-/// A free name for `name` in `dir` (`name`, then `name.1`, `name.2`, …).
-fn free_name(dir: &Path, name: &str) -> PathBuf {
-    let mut p = dir.join(name);
-    let mut k = 1;
-    while p.exists() {
-        p = dir.join(format!("{name}.{k}"));
-        k += 1;
-    }
-    p
-}
-
 /// This daemon's claim folder under `processing/`: `<host>-<pid>`, so that daemons sharing a
 /// folder never take back each other's work.
 pub fn claim_dir(l: &Layout) -> PathBuf {
     l.processing.join(format!("{}-{}", host(), std::process::id()))
 }
 
+/// This machine's name, as a file-name part (at most 64 bytes, no separators).
 fn host() -> String {
-    fs::read_to_string("/etc/hostname")
-        .map(|h| h.trim().to_string())
-        .unwrap_or_else(|_| "host".into())
+    let h = fs::read_to_string("/etc/hostname").unwrap_or_default();
+    let h: String = h.trim().chars().map(|c| if c == '/' { '_' } else { c }).collect();
+    if h.is_empty() {
+        "host".into()
+    } else {
+        cut_bytes(&h, 64).to_string()
+    }
 }
 
 /// Whether process `pid` (decimal) of this host still runs. A zombie — dead, but not yet
@@ -149,78 +166,211 @@ fn alive(pid: &str) -> bool {
     }
 }
 
+/// A file name as text (a claimed name is always UTF-8: other names are refused as strays).
+fn name_of(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default()
+}
+
+/// Add one to the crash count of content `id`; the new count.
+fn bump_crashes(l: &Layout, id: &str) -> u32 {
+    let dir = l.crashes();
+    let _ = fs::create_dir_all(&dir);
+    let path = dir.join(id);
+    let n = fs::read_to_string(&path)
+        .ok()
+        .and_then(|s| s.trim().parse::<u32>().ok())
+        .unwrap_or(0)
+        .saturating_add(1);
+    // written beside and renamed: a crash while writing leaves the old count
+    let tmp = dir.join(format!(".{id}-{}", std::process::id()));
+    if fs::write(&tmp, format!("{n}\n"))
+        .and_then(|_| fs::rename(&tmp, &path))
+        .is_err()
+    {
+        let _ = fs::remove_file(&tmp);
+    }
+    n
+}
+
+/// Forget the crash count of content `id` (its job reached done/ or failed/).
+fn forget_crashes(l: &Layout, id: &str) {
+    if !id.is_empty() && fs::remove_file(l.crashes().join(id)).is_ok() {
+        let _ = fs::remove_dir(l.crashes());
+    }
+}
+
+/// What [`requeue`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Requeued {
+    /// Put back into the inbox.
+    pub back: usize,
+    /// Moved to failed/: they were being processed each of the last `max_crashes` times the
+    /// service died.
+    pub poisoned: usize,
+}
+
 /// Put back into the inbox what dead daemons left in `processing/`: claim folders of this
 /// host whose process is gone, files directly in `processing/`, and claim folders of other
-/// hosts untouched for `stale` (a shared folder whose other daemon died).
-pub fn requeue(l: &Layout, stale: Duration) -> Result<usize, Critical> {
-    let mut n = 0;
+/// hosts untouched for `stale` (a shared folder whose other daemon died). An input found there
+/// for the `max_crashes`-th time goes to failed/ instead (stage `crash`): it was being
+/// processed every time the service died, so it is taken to be what kills it (a poison pill),
+/// and it is never retried in a loop. `limit` bounds the bytes hashed to know the content.
+pub fn requeue(l: &Layout, stale: Duration, max_crashes: u32, limit: usize) -> Result<Requeued, Critical> {
+    let mut r = Requeued::default();
     let me = host();
+    let mut orphans = Vec::new();
     for e in fs::read_dir(&l.processing).map_err(|e| critical(&l.processing, e))? {
         let e = e.map_err(|e| critical(&l.processing, e))?;
         let path = e.path();
-        let name = e.file_name().to_string_lossy().to_string();
-        if path.is_file() {
-            fs::rename(&path, free_name(&l.inbox, &name)).map_err(|er| critical(&path, er))?;
-            n += 1;
+        let name = name_of(&path);
+        if name.starts_with('.') {
+            continue; // the crash ledger, a ledger entry being written
+        }
+        if !e.file_type().is_ok_and(|t| t.is_dir()) {
+            orphans.push(path);
             continue;
         }
         let dead = match name.rsplit_once('-') {
             Some((h, pid)) if h == me => !alive(pid),
-            _ => fs::metadata(&path)
+            _ => fs::symlink_metadata(&path)
                 .and_then(|m| m.modified())
                 .is_ok_and(|t| t.elapsed().is_ok_and(|a| a > stale)),
         };
         if !dead || path == claim_dir(l) {
             continue;
         }
-        for f in fs::read_dir(&path)
-            .map_err(|er| critical(&path, er))?
-            .filter_map(|f| f.ok())
-        {
-            let fname = f.file_name().to_string_lossy().to_string();
-            fs::rename(f.path(), free_name(&l.inbox, &fname)).map_err(|er| critical(&f.path(), er))?;
-            n += 1;
-        }
-        let _ = fs::remove_dir(&path);
+        orphans.extend(
+            fs::read_dir(&path)
+                .map_err(|er| critical(&path, er))?
+                .filter_map(|f| f.ok())
+                .map(|f| f.path()),
+        );
+        orphans.push(path); // removed once emptied
     }
-    Ok(n)
+    for path in orphans {
+        if path.is_dir() && path.parent() == Some(l.processing.as_path()) {
+            let _ = fs::remove_dir(&path);
+            continue;
+        }
+        let name = name_of(&path);
+        let id = hash_input(&path, InputPolicy::dropped(limit))
+            .map(|h| job_id(&h))
+            .unwrap_or_default();
+        let crashes = if id.is_empty() { 0 } else { bump_crashes(l, &id) };
+        if crashes >= max_crashes {
+            let message = format!(
+                "{name}: crashed the service {crashes} times (it was being processed each time the service died); not retried. Please report it with this file"
+            );
+            fail(l, &path, &name, "", "crash", &message)?;
+            forget_crashes(l, &id);
+            r.poisoned += 1;
+        } else {
+            move_to(&path, &l.inbox, &name)?;
+            r.back += 1;
+        }
+    }
+    Ok(r)
+}
+
+/// What the inbox holds: the files that may become jobs, and the entries that never can.
+#[derive(Debug, Default)]
+pub struct Inbox {
+    /// Regular files with UTF-8 names that are not ignored, sorted by name.
+    pub files: Vec<PathBuf>,
+    /// Everything else that is not ignored: links, folders, pipes, devices, names that are not
+    /// UTF-8. Each with what is wrong and its age (by its own time stamp).
+    pub strays: Vec<Stray>,
+}
+
+/// An inbox entry that can never be a job.
+#[derive(Debug, Clone)]
+pub struct Stray {
+    /// Where it is.
+    pub path: PathBuf,
+    /// What is wrong, in words.
+    pub problem: String,
+    /// How long since it last changed.
+    pub age: Duration,
+}
+
+/// Look at the inbox without following any link.
+pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
+    let mut inbox = Inbox::default();
+    for e in fs::read_dir(&l.inbox).map_err(|e| critical(&l.inbox, e))? {
+        let Ok(e) = e else { continue };
+        let os = e.file_name();
+        let name = os.to_string_lossy();
+        if ignored(&name) {
+            continue;
+        }
+        let Ok(meta) = fs::symlink_metadata(e.path()) else {
+            continue; // gone meanwhile
+        };
+        let problem = if os.to_str().is_none() {
+            Some(format!(
+                "{name}: the file name is not UTF-8 text (shown with \u{fffd}); rename it and drop it again"
+            ))
+        } else if !meta.file_type().is_file() {
+            Some(format!(
+                "{name}: is {}; the hot folder takes regular files only and never follows a link (copy the file itself in)",
+                kind_of(meta.file_type())
+            ))
+        } else {
+            None
+        };
+        match problem {
+            None => inbox.files.push(e.path()),
+            Some(problem) => inbox.strays.push(Stray {
+                path: e.path(),
+                problem,
+                age: meta.modified().ok().and_then(|t| t.elapsed().ok()).unwrap_or_default(),
+            }),
+        }
+    }
+    inbox.files.sort();
+    inbox.strays.sort_by(|a, b| a.path.cmp(&b.path));
+    Ok(inbox)
 }
 
 /// The job files waiting in the inbox, sorted by name.
 pub fn waiting(l: &Layout) -> Result<Vec<PathBuf>, Critical> {
-    let mut v: Vec<PathBuf> = fs::read_dir(&l.inbox)
-        .map_err(|e| critical(&l.inbox, e))?
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
-        .filter(|e| !ignored(&e.file_name().to_string_lossy()))
-        .map(|e| e.path())
-        .collect();
-    v.sort();
-    Ok(v)
+    Ok(scan_inbox(l)?.files)
+}
+
+/// Move a stray entry of the inbox to failed/ with its error report (stage `input`). A stray
+/// that cannot be moved stays where it is and the caller logs it.
+pub fn refuse_stray(l: &Layout, stray: &Stray) -> Result<Outcome, Critical> {
+    let name = name_of(&stray.path);
+    fail(l, &stray.path, &name, "", "input", &stray.problem)
 }
 
 /// Write `files` into a temporary folder beside `target`, fsync them, then rename the folder
-/// to `target` (report.json is the last file written).
+/// to `target` (report.json is the last file written). A temporary folder left by an error is
+/// removed.
 fn commit(target: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
     let parent = target.parent().unwrap_or(Path::new("."));
     // .tmp-<host>-<pid>-<job>: a later start removes it only if that process is gone
-    let tmp = parent.join(format!(
-        ".tmp-{}-{}-{}",
-        host(),
-        std::process::id(),
-        target.file_name().and_then(|n| n.to_str()).unwrap_or("job"),
-    ));
+    let prefix = format!(".tmp-{}-{}-", host(), std::process::id());
+    let tmp = parent.join(fitted(&format!("{prefix}{}", name_of(target)), "", 0));
     if tmp.exists() {
         fs::remove_dir_all(&tmp)?;
     }
-    fs::create_dir_all(&tmp)?;
-    for (name, bytes) in files {
-        let mut f = fs::File::create(tmp.join(name))?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    let written = (|| {
+        fs::create_dir_all(&tmp)?;
+        for (name, bytes) in files {
+            let mut f = fs::File::create(tmp.join(name))?;
+            f.write_all(bytes)?;
+            f.sync_all()?;
+        }
+        fs::File::open(&tmp)?.sync_all()?;
+        fs::rename(&tmp, target)
+    })();
+    if written.is_err() {
+        let _ = fs::remove_dir_all(&tmp);
     }
-    fs::File::open(&tmp)?.sync_all()?;
-    fs::rename(&tmp, target)?;
+    written?;
     // the rename itself is durable once the parent folder is
     fs::File::open(parent)?.sync_all()
 }
@@ -228,22 +378,18 @@ fn commit(target: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
 /// Claim an inbox file by renaming it into this daemon's claim folder. `None` when it is gone
 /// (another daemon took it, or its writer removed it).
 pub fn claim(l: &Layout, input: &Path) -> Result<Option<PathBuf>, Critical> {
-    let name = input
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
     let mine = claim_dir(l);
     fs::create_dir_all(&mine).map_err(|e| critical(&mine, e))?;
-    let claimed = free_name(&mine, &name);
-    Ok(fs::rename(input, &claimed).is_ok().then_some(claimed))
-}
-
-/// The name an input had in the inbox (its claimed copy may carry a `.N` suffix).
-fn original_name(claimed: &Path) -> String {
-    claimed
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default()
+    let claimed = free_name(&mine, &name_of(input), 0);
+    match fs::rename(input, &claimed) {
+        Ok(()) => Ok(Some(claimed)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) if is_folder_error(&e) => Err(critical(&l.inbox, format!("cannot claim {}: {e}", name_of(input)))),
+        Err(e) => {
+            tracing::warn!(file = %input.display(), error = %e, "cannot claim");
+            Ok(None)
+        }
+    }
 }
 
 /// Process a claimed input: read it, skip it when its content was done before (unless
@@ -255,39 +401,52 @@ pub fn run_claimed(
     cfg: &PipelineConfig,
     skip_duplicates: bool,
 ) -> Result<Outcome, Critical> {
-    let name = original_name(claimed);
-    let bytes = match read_limited(claimed, cfg.read.limits.max_file_bytes) {
+    let name = name_of(claimed);
+    let policy = InputPolicy::dropped(cfg.read.limits.max_file_bytes);
+    let bytes = match read_input(claimed, policy) {
         Ok(b) => b,
-        Err(e) => return fail(l, claimed, &name, "", "read", &e.to_string()),
+        Err(e) => return fail(l, claimed, &name, "", "read", &e.named(&name).to_string()),
     };
-    let hash = blake3::hash(&bytes).to_hex().to_string();
-    let short = &hash[..12];
+    let hash = blake3::hash(&bytes);
+    let (hex, short) = (hash.to_hex().to_string(), job_id(&hash));
     // the same content was done before: not processed twice
-    if skip_duplicates && let Some(existing) = committed_with_hash(&l.out, short) {
+    if skip_duplicates && let Some(existing) = committed_with_hash(&l.out, &short) {
         move_to(claimed, &l.done, &name)?;
+        forget_crashes(l, &short);
         return Ok(Outcome::Duplicate(existing));
     }
     // includes (airfoil files of a wing JSON) resolve beside the file as it was dropped
-    let mut includes = FsIncludes::new(l.inbox.clone(), cfg.read.limits.max_file_bytes);
+    let mut includes = FsIncludes::new(l.inbox.clone(), policy);
     let mut clock = WallClock(std::time::Instant::now());
-    let span = tracing::info_span!("job", file = name.as_str(), hash = short);
+    let span = tracing::info_span!("job", file = name.as_str(), hash = short.as_str());
     let _g = span.enter();
     let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         pipeline::process(&bytes, &Source::new(name.clone()), &mut includes, cfg, &mut clock)
     }));
     match run {
         Ok(Ok(out)) => {
-            let mut target = l.out.join(format!("{}-{short}", out.job));
+            let folder = format!("{}-{short}", cut_bytes(&out.job, super::names::JOB_NAME_MAX));
+            let mut target = l.out.join(&folder);
             if !skip_duplicates && target.exists() {
-                target = free_name(&l.out, &format!("{}-{short}", out.job));
+                target = free_name(&l.out, &folder, 0);
             }
-            commit(&target, &out.files).map_err(|e| critical(&l.out, e))?;
+            match commit(&target, &out.files) {
+                Ok(()) => {}
+                Err(e) if is_folder_error(&e) => {
+                    return Err(critical(&l.out, format!("cannot write the outputs of {name}: {e}")));
+                }
+                Err(e) => {
+                    let message = format!("{name}: the outputs cannot be written: {e}");
+                    return fail(l, claimed, &name, &hex, "write", &message);
+                }
+            }
             move_to(claimed, &l.done, &name)?;
+            forget_crashes(l, &short);
             let t = &out.report.timings_ms;
             tracing::info!(out = %target.display(), timings_ms = ?t, total_ms = t.values().sum::<f64>(), "done");
             Ok(Outcome::Done(target))
         }
-        Ok(Err(e)) => fail(l, claimed, &name, &hash, e.stage(), &e.to_string()),
+        Ok(Err(e)) => fail(l, claimed, &name, &hex, e.stage(), &e.to_string()),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<String>()
@@ -295,32 +454,37 @@ pub fn run_claimed(
                 .or_else(|| panic.downcast_ref::<&str>().copied())
                 .unwrap_or("a panic");
             let message = format!("{name}: internal error: {what} (please report it with the input file)");
-            fail(l, claimed, &name, &hash, "internal", &message)
+            fail(l, claimed, &name, &hex, "internal", &message)
         }
     }
 }
 
 /// Settle a claimed input whose worker was stopped before it finished: if its outputs were
 /// committed it goes to done/; if the daemon is stopping it goes back to the inbox; otherwise
-/// to failed/ with `stage` (`timeout`, `memory`, `crash`) and `message`.
+/// to failed/ with `stage` (`timeout`, `memory`, `crash`) and `message`. `limit` bounds the
+/// bytes hashed.
 pub fn settle_stopped(
     l: &Layout,
     claimed: &Path,
     stopping: bool,
     stage: &str,
     message: &str,
+    limit: usize,
 ) -> Result<Outcome, Critical> {
-    let name = original_name(claimed);
-    let hash = fs::read(claimed)
-        .map(|b| blake3::hash(&b).to_hex().to_string())
-        .unwrap_or_default();
-    if !claimed.exists() {
+    if claimed.symlink_metadata().is_err() {
         return Ok(Outcome::Taken); // the worker moved it on before it was stopped
     }
-    if hash.len() >= 12
-        && let Some(existing) = committed_with_hash(&l.out, &hash[..12])
+    let name = name_of(claimed);
+    let hash = hash_input(claimed, InputPolicy::dropped(limit))
+        .map(|h| h.to_hex().to_string())
+        .unwrap_or_default();
+    let short = hash.get(..12).unwrap_or("");
+    if let Some(existing) = (!short.is_empty())
+        .then(|| committed_with_hash(&l.out, short))
+        .flatten()
     {
         move_to(claimed, &l.done, &name)?;
+        forget_crashes(l, short);
         return Ok(Outcome::Done(existing));
     }
     if stopping {
@@ -347,7 +511,7 @@ pub fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
                 !pid.is_empty() && !alive(pid)
             } else {
                 name.starts_with(".tmp-")
-                    && fs::metadata(e.path())
+                    && fs::symlink_metadata(e.path())
                         .and_then(|m| m.modified())
                         .is_ok_and(|t| t.elapsed().is_ok_and(|a| a > stale))
             }
@@ -356,15 +520,17 @@ pub fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
         .count()
 }
 
-/// Check that out/ can be written (a probe file is created and removed).
+/// Check that out/ and failed/ can be written (a probe file is created and removed in each).
 pub fn check_writable(l: &Layout) -> Result<(), Critical> {
-    let probe = l.out.join(format!(".probe-{}", std::process::id()));
-    fs::write(&probe, b"").map_err(|e| critical(&l.out, format!("cannot write: {e}")))?;
-    let _ = fs::remove_file(&probe);
+    for dir in [&l.out, &l.failed] {
+        let probe = dir.join(format!(".probe-{}", std::process::id()));
+        fs::write(&probe, b"").map_err(|e| critical(dir, format!("cannot write: {e}")))?;
+        let _ = fs::remove_file(&probe);
+    }
     Ok(())
 }
 
-/// A committed job folder of `out/` for content hash `short` (its name ends in `-<short>`),
+/// A committed job folder of `out/` for content id `short` (its name ends in `-<short>`),
 /// whatever the input file was called.
 pub fn committed_with_hash(out: &Path, short: &str) -> Option<PathBuf> {
     let suffix = format!("-{short}");
@@ -378,9 +544,17 @@ pub fn committed_with_hash(out: &Path, short: &str) -> Option<PathBuf> {
 }
 
 fn move_to(from: &Path, dir: &Path, name: &str) -> Result<(), Critical> {
-    fs::rename(from, free_name(dir, name)).map_err(|e| critical(from, e))
+    let to = free_name(dir, name, 0);
+    fs::rename(from, &to).map_err(|e| critical(dir, format!("cannot move {name} here: {e}")))
 }
 
+/// The longest message an error report carries, in bytes: a message may quote the input,
+/// and the report is readable by more people than the input was.
+pub const MESSAGE_MAX: usize = 2000;
+
+/// Move a claimed (or stray) input to failed/ and write its error report beside it: `file`,
+/// `hash` (BLAKE3, when its content was read), `stage`, `message` (at most [`MESSAGE_MAX`]
+/// bytes), `time`. The names are fitted so that `<input>.error.json` fits too.
 pub fn fail(
     l: &Layout,
     claimed: &Path,
@@ -389,13 +563,19 @@ pub fn fail(
     stage: &str,
     message: &str,
 ) -> Result<Outcome, Critical> {
-    let dest = free_name(&l.failed, name);
+    let dest = free_name(&l.failed, name, ERROR_SUFFIX.len());
     let secs = SystemTime::now()
         .duration_since(SystemTime::UNIX_EPOCH)
         .map(|d| d.as_secs())
         .unwrap_or(0);
+    let message = if message.len() > MESSAGE_MAX {
+        format!("{} […]", cut_bytes(message, MESSAGE_MAX))
+    } else {
+        message.to_string()
+    };
     let report = serde_json::json!({
         "file": name,
+        "failed_as": dest.file_name().map(|n| n.to_string_lossy().to_string()),
         "hash": if hash.is_empty() { serde_json::Value::Null } else { format!("blake3:{hash}").into() },
         "stage": stage,
         "message": message,
@@ -403,11 +583,18 @@ pub fn fail(
         "time_unix": secs,
     });
     // the error report first, then the input: a failed input always has its report
-    let err_path = PathBuf::from(format!("{}.error.json", dest.display()));
-    fs::write(&err_path, serde_json::to_vec_pretty(&report).unwrap_or_default()).map_err(|e| critical(&err_path, e))?;
-    fs::rename(claimed, &dest).map_err(|e| critical(claimed, e))?;
-    tracing::warn!(stage, message, "failed");
-    Ok(Outcome::Failed(message.to_string()))
+    let mut err_name = dest.file_name().unwrap_or(OsStr::new("input")).to_os_string();
+    err_name.push(ERROR_SUFFIX);
+    debug_assert!(err_name.len() <= NAME_MAX);
+    let err_path = l.failed.join(err_name);
+    fs::write(&err_path, serde_json::to_vec_pretty(&report).unwrap_or_default())
+        .map_err(|e| critical(&l.failed, format!("cannot write the error report of {name}: {e}")))?;
+    fs::rename(claimed, &dest).map_err(|e| critical(&l.failed, format!("cannot move {name} here: {e}")))?;
+    if let Some(short) = hash.get(..12) {
+        forget_crashes(l, short);
+    }
+    tracing::warn!(file = name, stage, message, "failed");
+    Ok(Outcome::Failed(message))
 }
 
 /// UTC date and time of a Unix time, `YYYY-MM-DDTHH:MM:SSZ` (days to civil date after

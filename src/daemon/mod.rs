@@ -4,6 +4,8 @@
 
 pub mod config;
 pub mod fs;
+pub mod guard;
 pub mod hotfolder;
+pub mod names;
 pub mod service;
 pub mod worker;

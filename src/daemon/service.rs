@@ -25,12 +25,18 @@ use tokio::sync::watch;
 use tokio::task::JoinSet;
 
 use super::config::{Config, WatchMode};
+use super::fs::{InputPolicy, hash_input};
+use super::guard::{self, resident_bytes};
 use super::hotfolder::{self, Critical, Layout, Outcome};
+use super::names::job_id;
 use super::worker::{Reply, Request};
 
 /// How long a closed or renamed-in file must stay unchanged before it is taken (at most
 /// `quiet_ms`): a writer that closes and reopens the file within this time is not read early.
 pub const SETTLE: Duration = Duration::from_millis(250);
+
+/// What the service keeps of its own memory limit for itself, bytes.
+const SERVICE_RESERVE: u64 = 256 << 20;
 
 /// Counts of what the service did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -60,8 +66,9 @@ fn critical(path: &Path, e: impl std::fmt::Display) -> Critical {
     }
 }
 
+/// Size and time of a regular file (a link is not followed: it is no candidate).
 fn signature(p: &Path) -> Option<(u64, Option<SystemTime>)> {
-    let m = std::fs::metadata(p).ok()?;
+    let m = std::fs::symlink_metadata(p).ok()?;
     m.is_file().then(|| (m.len(), m.modified().ok()))
 }
 
@@ -105,13 +112,6 @@ pub fn effective_mode(mode: WatchMode, dir: &Path) -> WatchMode {
     }
 }
 
-/// Resident memory of a process, bytes (Linux /proc).
-fn resident_bytes(pid: u32) -> Option<u64> {
-    let statm = std::fs::read_to_string(format!("/proc/{pid}/statm")).ok()?;
-    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
-    Some(pages * 4096)
-}
-
 fn notify_systemd(states: &[sd_notify::NotifyState]) {
     if let Err(e) = sd_notify::notify(states) {
         tracing::debug!(error = %e, "sd_notify");
@@ -133,6 +133,8 @@ struct Launch {
     root: PathBuf,
     hard_stop: watch::Receiver<bool>,
     cores: usize,
+    /// The service's own memory limit (its cgroup's), bytes.
+    memory_max: Option<u64>,
 }
 
 impl Launch {
@@ -159,10 +161,13 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
         layout,
         root,
         mut hard_stop,
+        memory_max,
         ..
     } = launch;
-    let timeout = Duration::from_secs_f64(config.jobs.timeout_s);
-    let max_mem = config.jobs.max_memory_mb * 1024 * 1024;
+    // both checked against their ranges with the configuration
+    let timeout = Duration::try_from_secs_f64(config.jobs.timeout_s).unwrap_or(Duration::MAX);
+    let max_mem = guard::worker_limit(config.jobs.max_memory_mb, config.workers(), memory_max, SERVICE_RESERVE);
+    let limit = config.jobs.max_file_bytes;
     let request = Request {
         root,
         claimed: claimed.clone(),
@@ -207,6 +212,7 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
                 false,
                 "crash",
                 &format!("cannot start a worker: {e}"),
+                limit,
             );
             return done(r);
         }
@@ -219,7 +225,7 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
     }
     let mut stdout = child.stdout.take();
     let started = Instant::now();
-    let mut probe = tokio::time::interval(Duration::from_millis(200));
+    let mut probe = tokio::time::interval(guard::PROBE);
     let stopped = loop {
         tokio::select! {
             status = child.wait() => {
@@ -234,23 +240,23 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
                     Some(Reply::Duplicate(p)) => Ok(Outcome::Duplicate(p.into())),
                     Some(Reply::Failed(m)) => Ok(Outcome::Failed(m)),
                     Some(Reply::Taken) => Ok(Outcome::Taken),
-                    Some(Reply::Critical(m)) => Err(Critical { path: layout.out.display().to_string(), message: m }),
+                    Some(Reply::Critical(c)) => Err(c),
                     None => {
                         let why = match status {
                             Ok(s) => format!("the worker ended without a result ({s})"),
                             Err(e) => format!("the worker was lost: {e}"),
                         };
-                        hotfolder::settle_stopped(&layout, &claimed, false, "crash", &why)
+                        hotfolder::settle_stopped(&layout, &claimed, false, "crash", &why, limit)
                     }
                 };
                 return done(result);
             }
             _ = tokio::time::sleep(timeout.saturating_sub(started.elapsed())) => {
-                break ("timeout", format!("stopped after the job timeout of {} s", timeout.as_secs_f64()), false);
+                break ("timeout", guard::over_time(timeout), false);
             }
             _ = probe.tick() => {
                 if let Some(rss) = resident_bytes(pid) && rss > max_mem {
-                    break ("memory", format!("stopped at {} MiB, over the limit of {} MiB", rss >> 20, max_mem >> 20), false);
+                    break ("memory", guard::over_memory(rss, max_mem), false);
                 }
             }
             Ok(()) = hard_stop.changed() => {
@@ -263,7 +269,9 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
     let (stage, message, stopping) = stopped;
     let _ = child.kill().await;
     tracing::warn!(file = %claimed.display(), stage, "worker stopped");
-    done(hotfolder::settle_stopped(&layout, &claimed, stopping, stage, &message))
+    done(hotfolder::settle_stopped(
+        &layout, &claimed, stopping, stage, &message, limit,
+    ))
 }
 
 /// The running service's state.
@@ -279,13 +287,29 @@ struct State {
     /// Claimed inputs whose content is being processed by another job: they wait for it, and
     /// then find its outputs (one job per content, even when dropped twice at once).
     deferred: Vec<(PathBuf, String)>,
+    /// Stray inbox entries that could not be moved to failed/, logged once each.
+    stuck: std::collections::BTreeSet<PathBuf>,
     summary: Summary,
 }
 
 impl State {
     /// Look at the inbox: new files become candidates (at most `jobs.queue`), vanished ones go.
     fn scan(&mut self) -> Result<(), Critical> {
-        let files = hotfolder::waiting(&self.layout)?;
+        let inbox = hotfolder::scan_inbox(&self.layout)?;
+        let quiet = Duration::from_millis(self.config.watch.quiet_ms);
+        // what can never be a job is moved to failed/ once it is quiet, never left unseen
+        self.stuck.retain(|p| inbox.strays.iter().any(|s| &s.path == p));
+        for stray in inbox.strays.iter().filter(|s| s.age >= quiet) {
+            match hotfolder::refuse_stray(&self.layout, stray) {
+                Ok(o) => self.record(&o),
+                Err(e) => {
+                    if self.stuck.insert(stray.path.clone()) {
+                        tracing::error!(file = %stray.path.display(), problem = stray.problem, error = %e, "cannot move a stray inbox entry to failed/");
+                    }
+                }
+            }
+        }
+        let files = inbox.files;
         self.candidates.retain(|p, _| files.binary_search(p).is_ok());
         for f in files {
             if self.candidates.len() >= self.config.jobs.queue {
@@ -416,11 +440,18 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
             "removed unfinished output folders an earlier run left in out/"
         );
     }
-    let back = hotfolder::requeue(&layout, stale)?;
-    if back > 0 {
+    let left = hotfolder::requeue(&layout, stale, config.jobs.max_crashes, config.jobs.max_file_bytes)?;
+    if left.back > 0 {
         tracing::warn!(
-            files = back,
+            files = left.back,
             "put back into the inbox what an earlier run left in processing/"
+        );
+    }
+    if left.poisoned > 0 {
+        tracing::error!(
+            files = left.poisoned,
+            max_crashes = config.jobs.max_crashes,
+            "moved to failed/ inputs that were being processed each time the service died"
         );
     }
     let exe = std::env::current_exe().map_err(|e| critical(Path::new("flatloft"), e))?;
@@ -447,6 +478,15 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
             }
         }
     };
+    // the workers together stay under the service's own memory limit (the unit's MemoryMax)
+    let memory_max = guard::cgroup_memory_max();
+    let max_memory = guard::worker_limit(config.jobs.max_memory_mb, config.workers(), memory_max, SERVICE_RESERVE);
+    if max_memory < config.jobs.max_memory_mb << 20 {
+        tracing::info!(
+            max_memory_mb = max_memory >> 20,
+            "each worker's memory limit is its share of the service's own limit"
+        );
+    }
     let poll_every = Duration::from_millis(config.watch.poll_ms);
     let tick_ms = config.watch.poll_ms.min(config.watch.quiet_ms / 4).clamp(10, 100);
     let mut state = State {
@@ -458,6 +498,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         candidates: BTreeMap::new(),
         inflight: Default::default(),
         deferred: Vec::new(),
+        stuck: Default::default(),
         summary: Summary::default(),
     };
     state.scan()?;
@@ -484,6 +525,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         root: root.clone(),
         hard_stop: stop_rx,
         cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        memory_max,
     };
     let mut running: JoinSet<Finished> = JoinSet::new();
     let mut tick = tokio::time::interval(Duration::from_millis(tick_ms));
@@ -565,10 +607,12 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                     state.candidates.remove(&path);
                     match hotfolder::claim(&layout, &path) {
                         Ok(Some(claimed)) => {
-                            let hash = std::fs::read(&claimed)
-                                .map(|b| blake3::hash(&b).to_hex()[..12].to_string())
+                            // streamed and bounded, off the event loop's thread
+                            let policy = InputPolicy::dropped(state.config.jobs.max_file_bytes);
+                            let hash = tokio::task::block_in_place(|| hash_input(&claimed, policy))
+                                .map(|h| job_id(&h))
                                 .unwrap_or_default();
-                            if state.config.watch.skip_duplicates && state.inflight.contains(&hash) {
+                            if state.config.watch.skip_duplicates && !hash.is_empty() && state.inflight.contains(&hash) {
                                 state.deferred.push((claimed, hash));
                                 continue;
                             }
@@ -596,7 +640,14 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
     // stop: no new jobs; the running ones get stop_timeout_s, then are stopped and put back
     notify_systemd(&[sd_notify::NotifyState::Stopping]);
     for (claimed, _) in std::mem::take(&mut state.deferred) {
-        match hotfolder::settle_stopped(&layout, &claimed, true, "stopped", "the service stopped") {
+        match hotfolder::settle_stopped(
+            &layout,
+            &claimed,
+            true,
+            "stopped",
+            "the service stopped",
+            state.config.jobs.max_file_bytes,
+        ) {
             Ok(o) => state.record(&o),
             Err(e) => failure = failure.or(Some(e)),
         }
@@ -649,7 +700,11 @@ mod tests {
 
     #[test]
     fn worker_replies_round_trip() {
-        for r in [Reply::Done("out/x".into()), Reply::Taken, Reply::Critical("no".into())] {
+        let c = Critical {
+            path: "out".into(),
+            message: "no".into(),
+        };
+        for r in [Reply::Done("out/x".into()), Reply::Taken, Reply::Critical(c)] {
             let s = serde_json::to_string(&r).unwrap();
             assert_eq!(serde_json::from_str::<Reply>(&s).unwrap(), r);
         }

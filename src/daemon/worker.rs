@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use super::config::Config;
-use super::hotfolder::{self, Layout, Outcome};
+use super::hotfolder::{self, Critical, Layout, Outcome};
 
 /// What the service asks a worker to do.
 #[derive(Debug, Serialize, Deserialize)]
@@ -41,7 +41,7 @@ pub enum Reply {
     /// The input was gone.
     Taken,
     /// The hot folder cannot be used (unwritable out/ …): the service must stop.
-    Critical(String),
+    Critical(Critical),
 }
 
 impl From<Outcome> for Reply {
@@ -107,8 +107,11 @@ pub fn main() -> u8 {
     if critical { 2 } else { 0 }
 }
 
-fn run(req: &Request) -> Result<Outcome, String> {
+fn run(req: &Request) -> Result<Outcome, Critical> {
     let layout = Layout::open(&req.root);
-    let cfg = req.config.pipeline().map_err(|e| e.to_string())?;
-    hotfolder::run_claimed(&layout, &req.claimed, &cfg, req.config.watch.skip_duplicates).map_err(|e| e.to_string())
+    let cfg = req.config.pipeline().map_err(|e| Critical {
+        path: e.origin,
+        message: e.message,
+    })?;
+    hotfolder::run_claimed(&layout, &req.claimed, &cfg, req.config.watch.skip_duplicates)
 }

@@ -34,6 +34,21 @@ fn ascii(s: &str) -> std::borrow::Cow<'_, str> {
         .into()
 }
 
+/// The longest string value of a DXF R12 group, bytes.
+const R12_STRING_MAX: usize = 255;
+
+/// `s` as the value of a TEXT entity that every reader shows as written: printable ASCII
+/// ([`ascii`]), AutoCAD's control codes defused (`%%u`, `%%d`, … and `^J`, `^I`, … would
+/// underline, turn into symbols or break the line), and cut to R12's 255 characters.
+fn plain_text(s: &str) -> String {
+    let mut t = ascii(s).replace('^', "_");
+    while t.contains("%%") {
+        t = t.replace("%%", "%_");
+    }
+    t.truncate(R12_STRING_MAX);
+    t
+}
+
 impl<W: Write> Groups<W> {
     fn new(w: W) -> Self {
         Groups { w, buf: String::new() }
@@ -92,7 +107,7 @@ impl<W: Write> Groups<W> {
         self.pair(8, layer)?;
         self.point(10, at)?;
         self.real(40, height)?;
-        self.pair(1, value)?;
+        self.pair(1, &plain_text(value))?;
         if angle != 0.0 {
             self.real(50, angle.to_degrees())?;
         }
@@ -303,6 +318,14 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn text_values_are_plain_and_fit_r12() {
+        assert_eq!(plain_text("hull%%u^Jx"), "hull%_u_Jx");
+        assert_eq!(plain_text("%%%"), "%_%");
+        assert_eq!(plain_text("ж"), "_");
+        assert_eq!(plain_text(&"a".repeat(2015)).len(), 255);
+    }
 
     #[test]
     fn values_are_ascii_and_numbers_fixed() {

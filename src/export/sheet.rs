@@ -94,6 +94,20 @@ pub enum SheetError {
         /// Crossings found.
         crossings: usize,
     },
+    /// A mark spacing so small against the seams' length that the marks would outweigh the job.
+    #[error(
+        "{count} match marks at `mark_spacing_mm` = {spacing_mm} mm along seams of {length_mm:.0} mm, over the limit of {limit} a job; raise `mark_spacing_mm`, or 0 for none"
+    )]
+    Marks {
+        /// Marks the spacing asks for.
+        count: u64,
+        /// The spacing.
+        spacing_mm: f64,
+        /// Length of every shared seam, mm.
+        length_mm: f64,
+        /// The limit.
+        limit: u64,
+    },
     /// A station or waterline spacing so small that it would mark thousands of lines.
     #[error("piece-{strip}: `{key}`: {source}; raise it, or 0 for none")]
     Sections {
@@ -276,12 +290,51 @@ pub fn build_picture(
     wide.sheet_width_mm = wide
         .sheet_width_mm
         .max(longest + 2.0 * (profile.spacing_mm + profile.seam_allowance_mm));
+    // a picture has fewer pixels than a long job has marks: they are spaced to fit it
+    wide.mark_spacing_mm = wide
+        .mark_spacing_mm
+        .max(shared_seams_length(pieces) / PICTURE_MARKS as f64);
     build(pieces, anchors, &wide)
 }
+
+/// Most match marks in a picture of the pieces.
+const PICTURE_MARKS: u64 = MAX_MARKS / 10;
+
+/// The 3D length of every seam that two pieces share, counted on both pieces (each gets its
+/// own marks), mm.
+fn shared_seams_length(pieces: &[StripPiece]) -> f64 {
+    let count = pieces.len();
+    pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let k = p.strip as u32;
+            let below = if i > 0 { p.seam_length_3d(k) } else { 0.0 };
+            let above = if i + 1 < count { p.seam_length_3d(k + 1) } else { 0.0 };
+            below + above
+        })
+        .sum()
+}
+
+/// Most match marks in one job's cutting file.
+pub const MAX_MARKS: u64 = 100_000;
 
 /// Lay out the pieces for one profile; `anchors` from [`anchors`] of the same pieces.
 pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profile) -> Result<Sheet, SheetError> {
     let count = pieces.len();
+    if profile.mark_spacing_mm > 0.0 {
+        // counted before one is made: the marks' cost is known from the seams' length
+        let length_mm = shared_seams_length(pieces);
+        let marks = length_mm / profile.mark_spacing_mm;
+        if marks.is_nan() || marks > MAX_MARKS as f64 {
+            return Err(SheetError::Marks {
+                count: marks.min(u64::MAX as f64) as u64,
+                spacing_mm: profile.mark_spacing_mm,
+                length_mm,
+                limit: MAX_MARKS,
+            });
+        }
+    }
     let mut drawn = Vec::with_capacity(count);
     for (i, p) in pieces.iter().enumerate() {
         let outline = outline_of(p);

@@ -27,12 +27,12 @@ pub struct Section {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LevelsError {
     /// The spacing would give more planes across the piece than [`MAX_LEVELS`].
-    #[error("a spacing of {spacing} mm gives {count} planes across the piece (at most {MAX_LEVELS})")]
+    #[error("a spacing of {spacing} mm gives {count:.0} planes across the piece (at most {MAX_LEVELS})")]
     TooMany {
         /// The spacing asked for.
         spacing: f64,
-        /// The planes it would give.
-        count: usize,
+        /// The planes it would give (counted in floating point: it may be past any integer).
+        count: f64,
     },
 }
 
@@ -58,16 +58,17 @@ pub fn sections(
     let (lo, hi) = f
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    // planes strictly inside (lo, hi]: one through the lowest vertex only touches the mesh
-    let first = (lo / spacing).floor() as i64 + 1;
-    let last = (hi / spacing).floor() as i64;
-    if last < first {
-        return Ok(Vec::new());
-    }
-    let count = (last - first + 1) as usize;
-    if count > MAX_LEVELS {
+    // planes strictly inside (lo, hi]: one through the lowest vertex only touches the mesh;
+    // counted before the integers k are formed, which could overflow
+    let (first, last) = ((lo / spacing).floor() + 1.0, (hi / spacing).floor());
+    let count = last - first + 1.0;
+    if count.is_nan() || count > MAX_LEVELS as f64 {
         return Err(LevelsError::TooMany { spacing, count });
     }
+    if count < 1.0 {
+        return Ok(Vec::new());
+    }
+    let (first, last) = (first as i64, last as i64);
     let mut out = Vec::new();
     for k in first..=last {
         let level = k as f64 * spacing;
@@ -222,7 +223,7 @@ mod tests {
         // the diamond |x| + |y| = 50 has perimeter 4 · 50 · √2
         assert!((length(p) - 200.0 * 2f64.sqrt()).abs() < 1e-6, "{}", length(p));
         let e = sections(&m.positions, &m.faces, &uv, 0, 0.01).unwrap_err();
-        assert!(matches!(e, LevelsError::TooMany { count: 20000, .. }), "{e:?}");
+        assert!(matches!(e, LevelsError::TooMany { count: 20000.0, .. }), "{e:?}");
         assert!(sections(&m.positions, &m.faces, &uv, 0, 0.0).unwrap().is_empty());
     }
 }

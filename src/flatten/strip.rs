@@ -113,6 +113,13 @@ impl StripPiece {
         if fwd { 1.0 } else { -1.0 }
     }
 
+    /// 3D length of the seam along contour `c` (what match marks are spaced along).
+    pub fn seam_length_3d(&self, c: u32) -> f64 {
+        self.seam_edges(c)
+            .map(|(a, z)| self.mesh.positions[a].distance(self.mesh.positions[z]))
+            .sum()
+    }
+
     /// 2D length of the seam along contour `c`.
     pub fn seam_length_2d(&self, c: u32) -> f64 {
         self.seam_edges(c)

@@ -222,22 +222,31 @@ impl BSpline {
     /// Sample the curve as a polyline whose chords deviate from the curve by at most `tol`
     /// (measured at span midpoints, recursively halved, at most 2^`max_depth` pieces per knot
     /// span). Every distinct knot in the domain is a sample, so corners at multiple knots are kept.
-    pub fn sample(&self, tol: f64, max_depth: u32) -> Vec<(f64, Point3)> {
+    /// `Err(n)` as soon as more than `max_points` samples would be made (`n` of them so far).
+    pub fn sample(&self, tol: f64, max_depth: u32, max_points: usize) -> Result<Vec<(f64, Point3)>, usize> {
         let (a, b) = self.domain();
         let mut breaks: Vec<f64> = self.knots.iter().copied().filter(|k| *k >= a && *k <= b).collect();
         breaks.dedup();
+        // at least `degree` pieces per span so that the midpoint test cannot miss a wiggle
+        let pieces = self.degree.max(2);
+        // a point per piece at least: too many is refused before any is made
+        let least = breaks.len().saturating_mul(pieces);
+        if least > max_points {
+            return Err(least);
+        }
         let mut out = vec![(a, self.eval(a))];
         for w in breaks.windows(2) {
-            // at least `degree` pieces per span so that the midpoint test cannot miss a wiggle
-            let pieces = self.degree.max(2);
             for s in 0..pieces {
                 let u0 = w[0] + (w[1] - w[0]) * s as f64 / pieces as f64;
                 let u1 = w[0] + (w[1] - w[0]) * (s + 1) as f64 / pieces as f64;
                 let p0 = out.last().expect("out starts non-empty").1;
                 self.refine(u0, p0, u1, self.eval(u1), tol, max_depth, &mut out);
+                if out.len() > max_points {
+                    return Err(out.len());
+                }
             }
         }
-        out
+        Ok(out)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -367,7 +376,7 @@ mod tests {
             let p = c.eval(i as f64 / 20.0);
             assert!((p.to_vec().length() - 2.0).abs() < 1e-12, "{p:?}");
         }
-        let s = c.sample(1e-4, 12);
+        let s = c.sample(1e-4, 12, 1 << 20).unwrap();
         for w in s.windows(2) {
             let mid = w[0].1.midpoint(w[1].1);
             assert!(2.0 - mid.to_vec().length() <= 1e-4 + 1e-12);

@@ -29,6 +29,7 @@
 
 use faer::Side;
 use faer::prelude::*;
+use faer::sparse::{SparseColMat, Triplet};
 
 use crate::contour::Curve;
 use crate::geom::{BSpline, Point3, SplineCurve, Tolerance, Vec3, basis_functions, find_span};
@@ -365,7 +366,10 @@ fn fit(points: &[Point3], closed: bool, params: &[f64], period: f64, count: usiz
     let mut t = params.to_vec();
     let mut spline = None;
     for round in 0..=CORRECTIONS {
-        let mut a = Mat::<f64>::zeros(count, count);
+        // the normal equations are banded (each point meets 4 control points, cyclically when
+        // closed): a sparse Cholesky keeps memory and time linear in the control points
+        let mut a: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(16 * points.len() + 9 * count + 2);
+        let mut diag = 0.0;
         let mut rhs = Mat::<f64>::zeros(count, 3);
         for (q, &u) in points.iter().zip(&t) {
             let span = find_span(3, &kn, total, wrap(u));
@@ -374,14 +378,17 @@ fn fit(points: &[Point3], closed: bool, params: &[f64], period: f64, count: usiz
                 let jr = unknown(span - 3 + r);
                 for s in 0..4 {
                     let js = unknown(span - 3 + s);
-                    a[(jr, js)] += b[r] * b[s];
+                    a.push(Triplet::new(jr, js, b[r] * b[s]));
+                    if jr == js {
+                        diag += b[r] * b[s];
+                    }
                 }
                 for d in 0..3 {
                     rhs[(jr, d)] += b[r] * q.0[d];
                 }
             }
         }
-        let mean_diag = (0..count).map(|j| a[(j, j)]).sum::<f64>() / count as f64;
+        let mean_diag = diag / count as f64;
         let lambda = PENALTY * mean_diag;
         // second differences c_{j−1} − 2c_j + c_{j+1} (cyclic when closed)
         let rows = if closed { count } else { count - 2 };
@@ -390,7 +397,7 @@ fn fit(points: &[Point3], closed: bool, params: &[f64], period: f64, count: usiz
             let w = [1.0, -2.0, 1.0];
             for x in 0..3 {
                 for y in 0..3 {
-                    a[(idx[x], idx[y])] += lambda * w[x] * w[y];
+                    a.push(Triplet::new(idx[x], idx[y], lambda * w[x] * w[y]));
                 }
             }
         }
@@ -398,14 +405,16 @@ fn fit(points: &[Point3], closed: bool, params: &[f64], period: f64, count: usiz
             // the end points are kept: a stiff spring on the first and last control points
             let big = 1e8 * mean_diag.max(1.0);
             for (j, q) in [(0, points[0]), (count - 1, points[points.len() - 1])] {
-                a[(j, j)] += big;
+                a.push(Triplet::new(j, j, big));
                 for d in 0..3 {
                     rhs[(j, d)] += big * q.0[d];
                 }
             }
         }
-        let llt = a.as_ref().llt(Side::Lower).ok()?;
-        let c = llt.solve(&rhs);
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(count, count, &a).ok()?;
+        let llt = a.sp_cholesky(Side::Lower).ok()?;
+        let mut c = rhs;
+        llt.solve_in_place(c.as_mut());
         let mut control: Vec<Point3> = (0..count)
             .map(|j| Point3(Vec3::new(c[(j, 0)], c[(j, 1)], c[(j, 2)])))
             .collect();

@@ -65,6 +65,10 @@ pub struct SkinOptions {
     pub band: Option<usize>,
     /// Strips with fewer lattice nodes (m × n) use the full DP.
     pub band_min_nodes: usize,
+    /// Most lattice nodes (m × n samples of a strip's two curves) of one strip: the
+    /// assembly's time and memory grow with them, so a job over this is refused once its
+    /// curves are sampled, before any strip is assembled.
+    pub max_strip_nodes: usize,
     /// An interior curve whose neighbouring strips meet at more than this angle (radians,
     /// median along the curve) is a crease (a hard chine): joined G0, each side its own plane.
     pub crease_angle: f64,
@@ -88,6 +92,7 @@ impl SkinOptions {
         crease_angle: std::f64::consts::FRAC_PI_6,
         band: Some(6),
         band_min_nodes: 2500,
+        max_strip_nodes: 1_000_000,
     };
 
     /// Set the correspondence.
@@ -183,6 +188,22 @@ pub enum SkinError {
     /// The contour set does not satisfy the model's invariants.
     #[error("invalid contour set: {0}")]
     Invalid(String),
+    /// Curves sampled so densely that assembling a strip would outgrow its limit.
+    #[error(
+        "strip {strip}: its curves take {lower} and {upper} samples ({nodes} lattice nodes), over the limit of {limit} a strip (--max-strip-nodes, jobs.max_strip_nodes); noisy points (a scan, a mesh cut) want fairing (--fair always, skin.fair = \"always\"), and a coarser sampling (--chord-tol, --max-turn-deg) takes fewer"
+    )]
+    TooManyNodes {
+        /// The strip.
+        strip: usize,
+        /// Samples of its lower curve.
+        lower: usize,
+        /// Samples of its upper curve.
+        upper: usize,
+        /// Their product.
+        nodes: usize,
+        /// The limit.
+        limit: usize,
+    },
 }
 
 /// Rounds of sample pruning after the first assembly ([`prune_inverted`]).
@@ -214,6 +235,19 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
         })
         .unzip();
     let samples = sampling::sample_all(&curves, &opts.sampling, size);
+    for (strip, w) in samples.windows(2).enumerate() {
+        let (lower, upper) = (w[0].len(), w[1].len());
+        let nodes = lower.saturating_mul(upper);
+        if nodes > opts.max_strip_nodes {
+            return Err(SkinError::TooManyNodes {
+                strip,
+                lower,
+                upper,
+                nodes,
+                limit: opts.max_strip_nodes,
+            });
+        }
+    }
     let mut best = assemble(curves.clone(), samples, opts, None);
     let mut pruned_samples = 0;
     for _ in 0..PRUNE_ROUNDS {

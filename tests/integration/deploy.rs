@@ -1,6 +1,6 @@
 //! deploy/: the systemd unit passes `systemd-analyze verify` without a warning (a misspelt
 //! key is only a warning there, so any output fails) and `systemd-analyze security` below
-//! exposure 2.0; the template unit of deploy/instance.sh (a hot folder per machine) differs
+//! exposure 0.5; the template unit of deploy/instance.sh (a hot folder per machine) differs
 //! from it only per instance and verifies too; the sample config is valid (see also the
 //! config unit tests).
 
@@ -59,7 +59,7 @@ fn the_unit_verifies_without_warnings_and_is_hardened() {
     let u = unit(d.path(), "");
     assert_verifies(&u, "flatloft.service");
     let out = Command::new("systemd-analyze")
-        .args(["security", "--offline=yes", "--threshold=20"])
+        .args(["security", "--offline=yes", "--threshold=5"])
         .arg(&u)
         .output()
         .unwrap();

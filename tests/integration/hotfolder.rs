@@ -7,15 +7,15 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn flatloft() -> Command {
+pub(crate) fn flatloft() -> Command {
     Command::new(env!("CARGO_BIN_EXE_flatloft"))
 }
 
 /// A running `flatloft watch`, killed when dropped.
-struct Daemon(std::process::Child);
+pub(crate) struct Daemon(pub(crate) std::process::Child);
 
 impl Daemon {
-    fn start(dir: &Path, extra: &[&str]) -> Daemon {
+    pub(crate) fn start(dir: &Path, extra: &[&str]) -> Daemon {
         let child = flatloft()
             .arg("watch")
             .arg(dir)
@@ -33,7 +33,7 @@ impl Daemon {
         d
     }
 
-    fn signal(&self, sig: &str) {
+    pub(crate) fn signal(&self, sig: &str) {
         let st = Command::new("kill")
             .arg(format!("-{sig}"))
             .arg(self.0.id().to_string())
@@ -43,7 +43,7 @@ impl Daemon {
     }
 
     /// Wait for the exit (bounded); its status.
-    fn wait(&mut self, limit: Duration) -> Option<std::process::ExitStatus> {
+    pub(crate) fn wait(&mut self, limit: Duration) -> Option<std::process::ExitStatus> {
         let end = Instant::now() + limit;
         while Instant::now() < end {
             if let Some(st) = self.0.try_wait().unwrap() {
@@ -63,7 +63,7 @@ impl Drop for Daemon {
 }
 
 /// Poll `cond` until it holds or `limit` passes.
-fn wait_for(limit: Duration, mut cond: impl FnMut() -> bool) -> bool {
+pub(crate) fn wait_for(limit: Duration, mut cond: impl FnMut() -> bool) -> bool {
     let end = Instant::now() + limit;
     while Instant::now() < end {
         if cond() {
@@ -89,7 +89,7 @@ fn distinct(src: &str, k: usize) -> Vec<u8> {
 }
 
 /// Every committed job folder is complete: it has report.json and no temporary files.
-fn assert_outputs_complete(root: &Path) {
+pub(crate) fn assert_outputs_complete(root: &Path) {
     for j in names(&root.join("out")) {
         assert!(!j.starts_with('.'), "a temporary folder is visible in out/: {j}");
         let job = root.join("out").join(&j);
@@ -121,7 +121,7 @@ fn workers_of(pid: u32) -> Vec<u32> {
 }
 
 /// `flatloft watch ROOT --once --config CFG`, run to its end.
-fn once_with(root: &Path, cfg: &Path) -> std::process::Output {
+pub(crate) fn once_with(root: &Path, cfg: &Path) -> std::process::Output {
     flatloft()
         .arg("watch")
         .arg(root)
@@ -131,11 +131,25 @@ fn once_with(root: &Path, cfg: &Path) -> std::process::Output {
         .unwrap()
 }
 
-fn example(name: &str) -> Vec<u8> {
+/// A job of some seconds: 80 twisted closed sections of 600 points.
+pub(crate) fn heavy_duct() -> String {
+    let mut heavy = String::from("curve,x,y,z,closed\n");
+    for c in 0..80 {
+        let r = 200.0 + 50.0 * (c as f64 / 5.0).sin();
+        for i in 0..600 {
+            let t = std::f64::consts::TAU * i as f64 / 600.0 + 0.05 * c as f64;
+            let (x, y) = (r * t.cos() * (1.0 + 0.2 * (3.0 * t).cos()), r * t.sin());
+            heavy.push_str(&format!("{c},{x:.6},{y:.6},{:.1},1\n", c as f64 * 30.0));
+        }
+    }
+    heavy
+}
+
+pub(crate) fn example(name: &str) -> Vec<u8> {
     std::fs::read(crate::common::root().join("watch/examples").join(name)).unwrap()
 }
 
-fn names(dir: &Path) -> Vec<String> {
+pub(crate) fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
@@ -491,21 +505,11 @@ fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
 fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    // 80 twisted closed sections of 600 points take about 2 s on this machine (40 of 300 took
-    // 4 s once, 1 s by 2026-12-20: too close to the limit), the skiff 0.1 s
+    // the heavy job takes seconds, the skiff a tenth of one
     std::fs::write(&cfg, "[jobs]\ntimeout_s = 0.8\n").unwrap();
     let root = d.path().join("t");
     std::fs::create_dir_all(root.join("inbox")).unwrap();
-    let mut heavy = String::from("curve,x,y,z,closed\n");
-    for c in 0..80 {
-        let r = 200.0 + 50.0 * (c as f64 / 5.0).sin();
-        for i in 0..600 {
-            let t = std::f64::consts::TAU * i as f64 / 600.0 + 0.05 * c as f64;
-            let (x, y) = (r * t.cos() * (1.0 + 0.2 * (3.0 * t).cos()), r * t.sin());
-            heavy.push_str(&format!("{c},{x:.6},{y:.6},{:.1},1\n", c as f64 * 30.0));
-        }
-    }
-    std::fs::write(root.join("inbox/duct.csv"), heavy).unwrap();
+    std::fs::write(root.join("inbox/duct.csv"), heavy_duct()).unwrap();
     std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
     let out = once_with(&root, &cfg);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -535,6 +539,13 @@ fn config_errors_and_an_unwritable_out_exit_non_zero_clearly() {
         ("[jobs]\nworkerz = 2\n", "workerz"),
         ("[output]\nprofiles = [\"dxf-for-my-cutter\"]\n", "dxf-for-my-cutter"),
         ("[log]\nlevel = \"loud=?=\"\n", "log.level"),
+        // values that would overflow a duration or a byte count later
+        ("[jobs]\ntimeout_s = 1e20\n", "jobs.timeout_s"),
+        ("[jobs]\nmax_memory_mb = 17592186044416\n", "jobs.max_memory_mb"),
+        ("[jobs]\nstop_timeout_s = -1\n", "jobs.stop_timeout_s"),
+        ("[jobs]\nmax_crashes = 0\n", "jobs.max_crashes"),
+        ("[watch]\npoll_ms = 1\n", "watch.poll_ms"),
+        ("[jobs]\nworkers = 100000\n", "jobs.workers"),
     ] {
         std::fs::write(&cfg, text).unwrap();
         for mode in ["--once", "--check"] {

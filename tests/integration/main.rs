@@ -2,12 +2,14 @@
 //! the malformed-input catalogue, the shared real data sets, the bundled examples, the CLI,
 //! and fuzzing of every reader.
 
+mod adversarial;
 mod common;
 mod deploy;
 mod examples;
 mod exports;
 mod flatten;
 mod fuzz;
+mod hardening;
 mod hotfolder;
 mod inspect_cli;
 mod malformed;

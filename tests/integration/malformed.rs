@@ -58,8 +58,8 @@ fn cases() -> Vec<Case> {
         ("airfoil alone", "foil.dat", b"NACA\n1 0\n0 0\n1 0\n".to_vec(), d(), |k| matches!(k, ErrorKind::Unsupported(_)), "wing JSON"),
         ("unknown format", "contours", b"hello world\n".to_vec(), d(), |k| matches!(k, ErrorKind::UnknownFormat { .. }), "--format"),
         ("not UTF-8", "a.csv", b"curve,x,y,z\nA,0,0,0\n\xff\xfe,1,1,1\n".to_vec(), d(), |k| matches!(k, ErrorKind::NotText(_)), "line 3"),
-        ("file too large", "a.json", two_lines_json(""), d().with_limits(Limits { max_file_bytes: 16, max_points: 100 }), |k| matches!(k, ErrorKind::FileTooLarge { .. }), "limits.max_file_bytes"),
-        ("too many points", "a.json", two_lines_json(""), d().with_limits(Limits { max_file_bytes: 1 << 20, max_points: 3 }), |k| matches!(k, ErrorKind::TooManyPoints { count: 4, limit: 3 }), "limits.max_points"),
+        ("file too large", "a.json", two_lines_json(""), d().with_limits(Limits { max_file_bytes: 16, max_points: 100 }), |k| matches!(k, ErrorKind::FileTooLarge { .. }), "--max-file-bytes"),
+        ("too many points", "a.json", two_lines_json(""), d().with_limits(Limits { max_file_bytes: 1 << 20, max_points: 3 }), |k| matches!(k, ErrorKind::TooManyPoints { count: 4, limit: 3 }), "--max-points"),
     ];
     v.push((
         "json trailing garbage",

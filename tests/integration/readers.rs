@@ -262,7 +262,7 @@ fn dxf_spline_with_control_points_is_exact() {
     assert!(close(c.points[0], Point3::new(0.0, 0.0, 0.0)));
     assert!(close(*c.points.last().unwrap(), Point3::new(40.0, 1.0, 0.0)));
     // the samples lie on the spline and their chords are within the curve tolerance
-    let samples = sp.sample(ReadOptions::DEFAULT_CURVE_TOLERANCE, 12);
+    let samples = sp.sample(ReadOptions::DEFAULT_CURVE_TOLERANCE, 12, 1 << 20).unwrap();
     assert_eq!(samples.len(), c.points.len());
     for w in samples.windows(2) {
         let mid = sp.eval(0.5 * (w[0].0 + w[1].0));
