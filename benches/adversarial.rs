@@ -88,11 +88,12 @@ fn main() {
         ("zigzag, 2 x 60k points", "inspect", "zigzag.csv", zigzag()),
         ("noisy, 2 x 30k points", "run", "noisy.csv", noisy(2, 30_000, 0.3)),
         (
-            "noisy, 2 x 500k points (fairing)",
+            "noisy, 2 x 250k points (at the point limit)",
             "run",
-            "noisy1m.csv",
-            noisy(2, 500_000, 0.3),
+            "noisy500k.csv",
+            noisy(2, 250_000, 0.3),
         ),
+        ("noisy, 2 x 500k points", "run", "noisy1m.csv", noisy(2, 500_000, 0.3)),
         ("wavy sections, 2 x 6k points", "run", "wavy.csv", wavy()),
         (
             "cone, z 600 -> 2.0000000001",
@@ -103,7 +104,7 @@ fn main() {
     ];
     println!("binary: {}", bin.display());
     println!(
-        "{:<36} {:>9} {:>10} {:>5}  outcome",
+        "{:<44} {:>8} {:>9} {:>5}  outcome",
         "input", "time s", "peak MiB", "exit"
     );
     let mut worst = (0.0f64, 0u64);
@@ -112,7 +113,7 @@ fn main() {
         let code = code.map(|c| c.to_string()).unwrap_or_else(|| "kill".into());
         let last: String = last.chars().take(110).collect();
         println!(
-            "{name:<36} {secs:>9.2} {:>10.0} {code:>5}  {last}",
+            "{name:<44} {secs:>8.2} {:>9.0} {code:>5}  {last}",
             hwm as f64 / 1048576.0
         );
     };

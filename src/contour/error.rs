@@ -221,6 +221,17 @@ pub enum ErrorKind {
         /// Its end point index.
         b_end: usize,
     },
+    /// A curve whose segments crowd each other so that the self-intersection test would
+    /// take too long.
+    #[error(
+        "a tangled curve: more than {pairs} pairs of its {segments} segments overlap in their bounding boxes (a section curve's segments meet their few neighbours); noise wider than the point spacing, or long segments crossing one region, are not accepted"
+    )]
+    Tangled {
+        /// Pairs looked at before the test stopped.
+        pairs: u64,
+        /// Segments of the curve.
+        segments: usize,
+    },
     /// Something the format allows but flatloft does not read.
     #[error("{0}")]
     Unsupported(String),

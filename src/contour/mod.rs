@@ -93,10 +93,11 @@ pub struct Limits {
 }
 
 impl Limits {
-    /// 64 MiB and 2 million points.
+    /// 64 MiB and 500,000 points: validating a curve costs a few microseconds a point (its
+    /// segments go into an R*-tree), so the largest file accepted is checked in seconds.
     pub const DEFAULT: Limits = Limits {
         max_file_bytes: 64 << 20,
-        max_points: 2_000_000,
+        max_points: 500_000,
     };
 }
 

@@ -6,6 +6,7 @@
 //! count and zero length; self-intersection; consistent direction of neighbouring curves
 //! (reversed with a warning, as VTK does not); the point limit.
 
+use rstar::PointDistance;
 use rstar::primitives::{GeomWithData, Line};
 
 use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
@@ -140,6 +141,7 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
     let closure = decide_closure(&raw.curves, opts, vopts, &mut warnings)?;
 
     let mut curves = Vec::with_capacity(raw.curves.len());
+    let mut trees = Vec::with_capacity(raw.curves.len());
     for (i, rc) in raw.curves.iter().enumerate() {
         let closed = closure[i];
         let name = if rc.name.is_empty() {
@@ -219,22 +221,36 @@ pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(Con
             spline,
             origin: curve_at(i, &rc_named, None),
         };
-        if let Some((a, b)) = self_intersection(&curve, tol) {
-            let n = curve.points.len();
-            return Err(Located::new(
-                curve_at(i, &rc_named, Some(kept_idx[a])),
-                ErrorKind::SelfIntersection {
-                    a,
-                    a_end: (a + 1) % n,
-                    b,
-                    b_end: (b + 1) % n,
-                },
-            ));
+        let tree = segment_tree(&curve);
+        match self_intersection(&curve, &tree, tol) {
+            Crossing::None => {}
+            Crossing::At(a, b) => {
+                let n = curve.points.len();
+                return Err(Located::new(
+                    curve_at(i, &rc_named, Some(kept_idx[a])),
+                    ErrorKind::SelfIntersection {
+                        a,
+                        a_end: (a + 1) % n,
+                        b,
+                        b_end: (b + 1) % n,
+                    },
+                ));
+            }
+            Crossing::Tangled { pairs } => {
+                return Err(Located::new(
+                    curve_at(i, &rc_named, None),
+                    ErrorKind::Tangled {
+                        pairs,
+                        segments: curve.segment_count(),
+                    },
+                ));
+            }
         }
         curves.push(curve);
+        trees.push(tree);
     }
     orient(&mut curves, &mut warnings);
-    coincident(&curves)?;
+    coincident(&curves, &trees)?;
     let name = raw
         .name
         .filter(|n| !n.trim().is_empty())
@@ -404,8 +420,39 @@ pub fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
     (p0 + d1 * s).distance(q0 + d2 * t)
 }
 
-/// A curve's segments in a bulk-loaded R*-tree, each with its index.
-fn segment_tree(c: &Curve) -> rstar::RTree<GeomWithData<Line<[f64; 3]>, usize>> {
+/// What the self-intersection test found.
+enum Crossing {
+    /// The curve is simple.
+    None,
+    /// The first pair of segments that meet.
+    At(usize, usize),
+    /// More pairs of segments overlap in their boxes than the test may look at.
+    Tangled {
+        /// Pairs looked at before it stopped.
+        pairs: u64,
+    },
+}
+
+/// Pairs of segments whose boxes overlap that the self-intersection test looks at, per
+/// segment: a section curve's segment overlaps its few neighbours; thousands of long segments
+/// crossing one region (a scan's noise wider than its spacing, a hyperboloid's rulings) would
+/// make the test quadratic.
+const PAIRS_PER_SEGMENT: u64 = 32;
+
+/// A curve's segments in a bulk-loaded R*-tree, each with its index. It is built once per
+/// curve and outlives `orient` (which may reverse a curve and so renumber its segments: the
+/// coincidence test asks only for distances).
+type SegmentTree = rstar::RTree<GeomWithData<Line<[f64; 3]>, usize>>;
+
+/// The bounding box of segment `i` of `c`, grown by `by` on every side.
+fn segment_box(c: &Curve, i: usize, by: f64) -> rstar::AABB<[f64; 3]> {
+    let (a, b) = c.segment(i);
+    let (lo, hi) = (a.0.min(b.0) - by, a.0.max(b.0) + by);
+    rstar::AABB::from_corners([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])
+}
+
+/// See [`SegmentTree`].
+fn segment_tree(c: &Curve) -> SegmentTree {
     rstar::RTree::bulk_load(
         (0..c.segment_count())
             .map(|i| {
@@ -420,33 +467,35 @@ fn segment_tree(c: &Curve) -> rstar::RTree<GeomWithData<Line<[f64; 3]>, usize>> 
 /// boxes, grown by `tol`, go into a bulk-loaded R*-tree (rstar), and each segment asks it for
 /// the boxes that meet its own: O(n log n) to build, O(log n + k) a query for k boxes met, so
 /// a curve whose segments all overlap along one axis (a zigzag) costs no more than any other.
-fn self_intersection(c: &Curve, tol: f64) -> Option<(usize, usize)> {
+fn self_intersection(c: &Curve, tree: &SegmentTree, tol: f64) -> Crossing {
     let n = c.points.len();
     let m = c.segment_count();
-    let boxed = |i: usize| {
-        let (a, b) = c.segment(i);
-        let lo = a.0.min(b.0) - tol;
-        let hi = a.0.max(b.0) + tol;
-        rstar::AABB::from_corners([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])
-    };
-    let tree = segment_tree(c);
     let adjacent = |i: usize, j: usize| {
         let d = i.abs_diff(j);
         d <= 1 || (c.closed && d == n - 1)
     };
+    let budget = PAIRS_PER_SEGMENT * m as u64 + 1024;
+    let mut pairs = 0u64;
     for i in 0..m {
         let (a0, a1) = c.segment(i);
-        let first = tree
-            .locate_in_envelope_intersecting(&boxed(i))
+        let mut first: Option<usize> = None;
+        for j in tree
+            .locate_in_envelope_intersecting(&segment_box(c, i, tol))
             .map(|g| g.data)
-            .filter(|&j| j > i && !adjacent(i, j))
-            .filter(|&j| {
+        {
+            pairs += 1;
+            if pairs > budget {
+                return Crossing::Tangled { pairs };
+            }
+            if j > i && !adjacent(i, j) && first.is_none_or(|f| j < f) {
                 let (b0, b1) = c.segment(j);
-                segment_distance(a0, a1, b0, b1) <= tol
-            })
-            .min();
+                if segment_distance(a0, a1, b0, b1) <= tol {
+                    first = Some(j);
+                }
+            }
+        }
         if let Some(j) = first {
-            return Some((i, j));
+            return Crossing::At(i, j);
         }
     }
     // Adjacent segments folding back onto each other (a spike) also self-overlap.
@@ -459,10 +508,10 @@ fn self_intersection(c: &Curve, tol: f64) -> Option<(usize, usize)> {
         let (_, b1) = c.segment(j % m);
         let (u, v) = (a0 - a1, b1 - a1);
         if u.cross(v).length() <= tol * (u.length() + v.length()) && u.dot(v) > 0.0 {
-            return Some((i.min(j % m), i.max(j % m)));
+            return Crossing::At(i.min(j % m), i.max(j % m));
         }
     }
-    None
+    Crossing::None
 }
 
 /// Newell's normal of a closed polygon (area-weighted; zero for a degenerate one).
@@ -484,17 +533,15 @@ pub fn newell_normal(points: &[Point3]) -> Vec3 {
 /// `COINCIDENT_FRACTION` of the shorter curve's length from the other curve. (Distinct
 /// contours are much further apart: stations a tenth of the hull's length, plank laps a few
 /// percent of their length.)
-fn coincident(curves: &[Curve]) -> Result<(), Located> {
-    let trees: Vec<_> = curves.iter().map(segment_tree).collect();
+fn coincident(curves: &[Curve], trees: &[SegmentTree]) -> Result<(), Located> {
     for (i, w) in curves.windows(2).enumerate() {
         let tol = COINCIDENT_FRACTION * w[0].length().min(w[1].length());
         // every point of `a` within `tol` of a segment of `b` (R*-tree range query)
         let within = |a: &Curve, b: usize| {
             a.points.iter().all(|p| {
                 trees[b]
-                    .locate_within_distance(p.to_array(), tol * tol)
-                    .next()
-                    .is_some()
+                    .nearest_neighbor(&p.to_array())
+                    .is_some_and(|g| g.geom().distance_2(&p.to_array()) <= tol * tol)
             })
         };
         if within(&w[0], i + 1) && within(&w[1], i) {
@@ -596,6 +643,61 @@ fn orient(curves: &mut [Curve], warnings: &mut Vec<Warning>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn open_curve(points: Vec<Point3>) -> Curve {
+        Curve {
+            name: "c".into(),
+            closed: false,
+            points,
+            spline: None,
+            origin: Location::File,
+        }
+    }
+
+    #[test]
+    fn self_intersection_finds_the_first_crossing_and_stops_on_a_tangle() {
+        let p = |x, y, z| Point3::new(x, y, z);
+        // a simple zigzag whose segments all span x: simple, each box meets its neighbours
+        let zig: Vec<Point3> = (0..20_000)
+            .map(|i| p(f64::from(i % 2) * 1000.0, f64::from(i) * 0.01, 0.0))
+            .collect();
+        assert!(matches!(
+            {
+                let c = open_curve(zig);
+                self_intersection(&c, &segment_tree(&c), 1e-4)
+            },
+            Crossing::None
+        ));
+        // a bow tie crosses between segments 0 and 2
+        let bow = vec![p(0., 0., 0.), p(1., 1., 0.), p(1., 0., 0.), p(0., 1., 0.)];
+        assert!(matches!(
+            {
+                let c = open_curve(bow);
+                self_intersection(&c, &segment_tree(&c), 1e-6)
+            },
+            Crossing::At(0, 2)
+        ));
+        // rulings of one family of a hyperboloid, joined along its rims: pairwise skew (the
+        // curve is simple), but every long segment's box meets every other's
+        let n = 4000;
+        let mut h = Vec::new();
+        for k in 0..n {
+            let a = std::f64::consts::TAU * f64::from(k) / f64::from(n);
+            let (bottom, top) = (p(a.cos(), a.sin(), -1.0), p((a + 1.0).cos(), (a + 1.0).sin(), 1.0));
+            if k % 2 == 0 {
+                h.extend([bottom, top])
+            } else {
+                h.extend([top, bottom])
+            }
+        }
+        assert!(matches!(
+            {
+                let c = open_curve(h);
+                self_intersection(&c, &segment_tree(&c), 1e-9)
+            },
+            Crossing::Tangled { .. }
+        ));
+    }
 
     #[test]
     fn segment_distance_cases() {

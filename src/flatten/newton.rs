@@ -44,6 +44,12 @@ const PINNED: usize = usize::MAX;
 /// rounding).
 const MAX_HALVINGS: usize = 40;
 
+/// Newton steps over which the energy must fall by [`STALL_FRACTION`] to go on.
+const STALL_WINDOW: usize = 10;
+
+/// See [`STALL_WINDOW`].
+const STALL_FRACTION: f64 = 1e-6;
+
 /// Per triangle: `W`, and the gradients `g_v` of the barycentric coordinates in the
 /// triangle's plane (`F = Σ_v u_v g_vᵀ`).
 struct Element {
@@ -309,7 +315,17 @@ pub fn polish(
         .collect();
     let mut grad = vec![0.0; dofs];
     let mut iterations = 0;
+    let mut window = f64::INFINITY;
     while iterations < max_iters && e_now > negligible {
+        // stagnation: steps cut short by the flip-free bound (a sliver about to collapse) that
+        // together gained less than STALL_FRACTION over STALL_WINDOW steps; Newton converging
+        // gains orders of magnitude more per step
+        if iterations % STALL_WINDOW == 0 {
+            if window.is_finite() && window - e_now <= STALL_FRACTION * window {
+                break;
+            }
+            window = e_now;
+        }
         iterations += 1;
         // gradient and projected Hessian, scattered in the pattern's order
         grad.iter_mut().for_each(|g| *g = 0.0);
