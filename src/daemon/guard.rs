@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 /// allocates in this time, so a limit is kept to within that.
 pub const PROBE: Duration = Duration::from_millis(50);
 
-/// Resident memory of a process, bytes (Linux /proc/<pid>/statm, in pages of 4 KiB).
+/// Resident memory of a process, bytes (Linux `/proc/<pid>/statm`, in pages of 4 KiB).
 pub fn resident_bytes(pid: u32) -> Option<u64> {
     let statm = std::fs::read_to_string(format!("/proc/{pid}/statm")).ok()?;
     let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;

@@ -1,5 +1,6 @@
 //! Property tests: every reader, on arbitrary bytes and on mutated valid files, returns a
-//! model or an error and never panics; a returned model satisfies its invariants.
+//! model or an error and never panics; a returned model satisfies its invariants. And the
+//! whole pipeline on bundled examples with numbers changed never panics.
 
 use proptest::prelude::*;
 
@@ -53,5 +54,91 @@ proptest! {
         let (name, base) = SEEDS[seed];
         let r = contour::read(base, &Source::new(name), &ReadOptions::default(), &mut NoIncludes);
         prop_assert!(r.is_ok(), "{name}: {:?}", r.err());
+    }
+}
+
+/// The spans of `text` that are decimal numbers (a digit run with its sign, point and
+/// exponent), as byte ranges.
+fn numbers(text: &str) -> Vec<std::ops::Range<usize>> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i].is_ascii_digit() {
+            let mut s = i;
+            if s > 0 && b[s - 1] == b'-' {
+                s -= 1;
+            }
+            let mut e = i;
+            while e < b.len() && (b[e].is_ascii_digit() || b"._eE+-".contains(&b[e])) {
+                e += 1;
+            }
+            if text[s..e].parse::<f64>().is_ok() {
+                out.push(s..e);
+            }
+            i = e;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Bundled examples small enough to run whole a few dozen times.
+const WHOLE: [&str; 4] = [
+    "cone_ellipses.json",
+    "skiff_offsets.csv",
+    "wigley_stations.csv",
+    "oblique_cylinder.csv",
+];
+
+/// Values a mutated number takes: near-coincident, zero, tiny, huge, negative, off by a hair.
+const VALUES: [&str; 9] = [
+    "2.0000000001",
+    "0",
+    "1e-9",
+    "-600",
+    "1e6",
+    "1e11",
+    "0.5",
+    "600.0000001",
+    "-0.0",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, .. ProptestConfig::default() })]
+
+    /// One or two numbers of a bundled example changed: the whole pipeline (read, skin,
+    /// flatten, check, every cutting file) returns outputs or an error, never a panic, and
+    /// ends.
+    #[test]
+    fn mutated_examples_run_whole_without_panic(
+        file in 0usize..WHOLE.len(),
+        edits in proptest::collection::vec((any::<prop::sample::Index>(), 0usize..VALUES.len(), any::<bool>()), 1..3),
+    ) {
+        use flatloft::pipeline::{self, NoClock, PipelineConfig};
+        let name = WHOLE[file];
+        let mut text = String::from_utf8(crate::hotfolder::example(name)).unwrap();
+        for (at, v, scale) in edits {
+            let spans = numbers(&text);
+            let span = spans[at.index(spans.len())].clone();
+            let value = if scale {
+                // the same number, relatively perturbed
+                let x: f64 = text[span.clone()].parse().unwrap();
+                format!("{}", x * (1.0 + 1e-9) + 1e-12)
+            } else {
+                VALUES[v].to_string()
+            };
+            text.replace_range(span, &value);
+        }
+        let started = std::time::Instant::now();
+        let run = std::panic::catch_unwind(|| {
+            let cfg = PipelineConfig::default();
+            let mut includes = NoIncludes;
+            pipeline::process(text.as_bytes(), &Source::new(name), &mut includes, &cfg, &mut NoClock).map(|_| ())
+        });
+        prop_assert!(run.is_ok(), "{name} panicked, mutated to:\n{text}");
+        // a hang guard, far above any mutant's time (the limits bound each stage's work)
+        prop_assert!(started.elapsed().as_secs() < 120, "{name} took {:?}, mutated to:\n{text}", started.elapsed());
     }
 }

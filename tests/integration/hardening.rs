@@ -96,6 +96,11 @@ fn links_folders_pipes_and_odd_names_go_to_failed_and_nothing_secret_leaks() {
     let odd = std::ffi::OsStr::from_bytes(b"odd\xff.csv");
     std::fs::write(inbox.join(odd), example("skiff_offsets.csv")).unwrap();
     std::fs::write(inbox.join("good.csv"), example("skiff_offsets.csv")).unwrap();
+    // 3 GiB of nothing: refused by its size, told before a byte is read or hashed
+    std::fs::File::create(inbox.join("huge.csv"))
+        .unwrap()
+        .set_len(3 << 30)
+        .unwrap();
     let out = once(&d.path().join("hot"));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(names(&inbox).is_empty(), "nothing is left unseen: {:?}", names(&inbox));
@@ -108,6 +113,7 @@ fn links_folders_pipes_and_odd_names_go_to_failed_and_nothing_secret_leaks() {
         ("folder.csv", "a folder"),
         ("pipe.csv", "a named pipe"),
         ("odd\u{fffd}.csv", "not UTF-8"),
+        ("huge.csv", "3221225472 bytes, over the limit"),
     ] {
         let err = error_report(&failed, name);
         let message = err["message"].as_str().unwrap();
@@ -122,6 +128,48 @@ fn links_folders_pipes_and_odd_names_go_to_failed_and_nothing_secret_leaks() {
         }
     }
     assert_eq!(std::fs::read_to_string(&secret).unwrap(), "x,y,z\nTOPSECRET-42,0,0\n");
+}
+
+#[test]
+fn a_folder_that_cannot_be_written_stops_the_service_naming_it_and_keeps_the_input() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    let mut svc = flatloft()
+        .arg("watch")
+        .arg(root)
+        .env("FLATLOFT_LOG", "error")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(wait_for(Duration::from_secs(20), || root.join("failed").is_dir()));
+    std::thread::sleep(Duration::from_millis(200));
+    // failed/ turns into a file under the running service: the next failing job cannot be
+    // reported, which is the folder's fault, not the job's
+    std::fs::remove_dir(root.join("failed")).unwrap();
+    std::fs::write(root.join("failed"), "not a folder").unwrap();
+    std::fs::write(root.join("inbox/bad.csv"), "curve,x,y\nA,0,0\n").unwrap();
+    assert!(
+        wait_for(Duration::from_secs(30), || svc.try_wait().unwrap().is_some()),
+        "the service stops"
+    );
+    let out = svc.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("failed") && err.contains("bad.csv"), "{err}");
+    assert!(
+        err.lines().all(|l| l.matches("hot folder").count() <= 1),
+        "said twice: {err}"
+    );
+    // the input is kept (in processing/, put back at the next start)
+    let kept = std::fs::read_dir(root.join("processing"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .any(|e| e.path().join("bad.csv").exists());
+    assert!(kept, "{:?}", names(&root.join("processing")));
+    std::fs::remove_file(root.join("failed")).unwrap();
+    let out = once(root);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(names(&root.join("failed")), ["bad.csv", "bad.csv.error.json"]);
 }
 
 #[test]
