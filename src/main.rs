@@ -19,7 +19,13 @@ use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
 
 /// Turns ordered 3D contour curves into flat cutting patterns.
 #[derive(Parser, Debug)]
-#[command(name = "flatloft", version, about, long_about = None)]
+#[command(
+    name = "flatloft",
+    version,
+    about,
+    long_about = None,
+    after_help = "Logging: FLATLOFT_LOG or RUST_LOG sets the filter (error, warn, info, debug, or per module: flatloft=debug); NO_COLOR turns colour off (it is on only on a terminal)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -29,7 +35,8 @@ struct Cli {
 enum Command {
     /// Read contour files and print what was found: format, curves, lengths, box, warnings.
     Inspect(InspectArgs),
-    /// Skin contour files and write DIR/<job>/surface.obj and report.json.
+    /// Skin contour files and write DIR/<job>/: a cutting file per profile, strain.png,
+    /// report.html, report.json and surface.obj.
     Run(RunArgs),
     /// Flatten a disk-topology triangle mesh (OBJ): DIR/<stem>/flat.obj and report.json.
     Flatten(FlattenArgs),
@@ -85,16 +92,18 @@ struct WatchArgs {
 }
 
 /// Copy `from`'s tree into `to` (existing files are kept), each file by a temporary name
-/// renamed into place, so the service never sees a half-copied file.
-fn seed(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<usize> {
+/// renamed into place, so the service never sees a half-copied file. Returns the files copied
+/// at the top (the inputs) and in folders (the files inputs name).
+fn seed(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<(usize, usize)> {
     std::fs::create_dir_all(to)?;
-    let mut n = 0;
+    let (mut n, mut nested) = (0, 0);
     let mut entries: Vec<_> = std::fs::read_dir(from)?.collect::<Result<_, _>>()?;
     entries.sort_by_key(|e| e.file_name());
     for e in entries {
         let target = to.join(e.file_name());
         if e.file_type()?.is_dir() {
-            n += seed(&e.path(), &target)?;
+            let (a, b) = seed(&e.path(), &target)?;
+            nested += a + b;
         } else if !target.exists() {
             let tmp = to.join(format!(".{}.part", e.file_name().to_string_lossy()));
             std::fs::copy(e.path(), &tmp)?;
@@ -102,7 +111,7 @@ fn seed(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<usize> 
             n += 1;
         }
     }
-    Ok(n)
+    Ok((n, nested))
 }
 
 fn parse_mode(s: &str) -> Result<WatchMode, String> {
@@ -167,8 +176,9 @@ fn watch(args: &WatchArgs) -> ExitCode {
     let root = cfg.watch.dir.clone();
     if let Some(from) = &args.seed {
         match seed(from, &root.join("inbox")) {
-            Ok(n) => println!(
-                "seeded {n} file(s) from {} into {}",
+            // the files in folders are not jobs: the inputs name them (a wing's airfoils)
+            Ok((inputs, named)) => println!(
+                "seeded {inputs} input(s), and {named} file(s) in folders that inputs name, from {} into {}",
                 from.display(),
                 root.join("inbox").display()
             ),
@@ -629,11 +639,15 @@ fn inspect(args: &InspectArgs) -> ExitCode {
 }
 
 /// Logging to stderr (text or JSON lines), or to the journal when run by systemd with its
-/// socket present (`JOURNAL_STREAM`). `FLATLOFT_LOG` overrides the level filter.
+/// socket present (`JOURNAL_STREAM`). `FLATLOFT_LOG`, else `RUST_LOG`, overrides the level
+/// filter. Colours only on a terminal, and never under `NO_COLOR` (no-color.org).
 fn init_logging(level: &str, format: LogFormat) {
+    use std::io::IsTerminal;
     use tracing_subscriber::prelude::*;
     let filter = tracing_subscriber::EnvFilter::try_from_env("FLATLOFT_LOG")
+        .or_else(|_| tracing_subscriber::EnvFilter::try_from_default_env())
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    let ansi = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     if std::env::var_os("JOURNAL_STREAM").is_some()
         && let Ok(journald) = tracing_journald::layer()
     {
@@ -648,6 +662,7 @@ fn init_logging(level: &str, format: LogFormat) {
             .try_init(),
         LogFormat::Text => tracing_subscriber::fmt()
             .with_writer(std::io::stderr)
+            .with_ansi(ansi)
             .with_env_filter(filter)
             .try_init(),
     };

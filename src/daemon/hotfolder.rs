@@ -279,9 +279,12 @@ pub fn requeue(l: &Layout, stale: Duration, max_crashes: u32, limit: usize) -> R
 pub struct Inbox {
     /// Regular files with UTF-8 names that are not ignored, sorted by name.
     pub files: Vec<PathBuf>,
-    /// Everything else that is not ignored: links, folders, pipes, devices, names that are not
-    /// UTF-8. Each with what is wrong and its age (by its own time stamp).
+    /// Everything else that is not ignored and is not a folder: links, pipes, devices, names
+    /// that are not UTF-8. Each with what is wrong and its age (by its own time stamp).
     pub strays: Vec<Stray>,
+    /// Folders: never jobs, and never moved, since they hold the files that dropped inputs
+    /// name (a wing JSON's `airfoils/…`).
+    pub folders: Vec<PathBuf>,
 }
 
 /// An inbox entry that can never be a job.
@@ -308,6 +311,10 @@ pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
         let Ok(meta) = fs::symlink_metadata(e.path()) else {
             continue; // gone meanwhile
         };
+        if meta.file_type().is_dir() && os.to_str().is_some() {
+            inbox.folders.push(e.path());
+            continue;
+        }
         let problem = if os.to_str().is_none() {
             Some(format!(
                 "{name}: the file name is not UTF-8 text (shown with \u{fffd}); rename it and drop it again"
@@ -330,6 +337,7 @@ pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
         }
     }
     inbox.files.sort();
+    inbox.folders.sort();
     inbox.strays.sort_by(|a, b| a.path.cmp(&b.path));
     Ok(inbox)
 }

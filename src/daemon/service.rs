@@ -189,7 +189,13 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
             "RAYON_NUM_THREADS",
             std::env::var("RAYON_NUM_THREADS").unwrap_or(threads.to_string()),
         )
-        .env("FLATLOFT_LOG", std::env::var("FLATLOFT_LOG").unwrap_or(log.0))
+        // the filter the service itself runs with: FLATLOFT_LOG, else RUST_LOG, else the config
+        .env(
+            "FLATLOFT_LOG",
+            std::env::var("FLATLOFT_LOG")
+                .or_else(|_| std::env::var("RUST_LOG"))
+                .unwrap_or(log.0),
+        )
         .env(
             "FLATLOFT_LOG_FORMAT",
             match log.1 {
@@ -289,6 +295,8 @@ struct State {
     deferred: Vec<(PathBuf, String)>,
     /// Stray inbox entries that could not be moved to failed/, logged once each.
     stuck: std::collections::BTreeSet<PathBuf>,
+    /// Folders in the inbox, logged once each.
+    folders: std::collections::BTreeSet<PathBuf>,
     summary: Summary,
 }
 
@@ -307,6 +315,13 @@ impl State {
                         tracing::error!(file = %stray.path.display(), problem = stray.problem, error = %e, "cannot move a stray inbox entry to failed/");
                     }
                 }
+            }
+        }
+        // a folder is not a job; it is said once, so that a folder dropped by mistake is seen
+        self.folders.retain(|p| inbox.folders.binary_search(p).is_ok());
+        for f in &inbox.folders {
+            if self.folders.insert(f.clone()) {
+                tracing::info!(folder = %f.display(), "a folder in the inbox is not a job: it is left for the files inputs name in it (a wing's airfoils); drop files, not folders, to run them");
             }
         }
         let files = inbox.files;
@@ -499,6 +514,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         inflight: Default::default(),
         deferred: Vec::new(),
         stuck: Default::default(),
+        folders: Default::default(),
         summary: Summary::default(),
     };
     state.scan()?;

@@ -12,7 +12,13 @@ use crate::adversarial;
 use crate::hotfolder::{Daemon, example, flatloft, heavy_duct, names, wait_for};
 
 fn once(root: &Path) -> std::process::Output {
-    flatloft().arg("watch").arg(root).arg("--once").output().unwrap()
+    flatloft()
+        .arg("watch")
+        .arg(root)
+        .arg("--once")
+        .env("FLATLOFT_LOG", "info")
+        .output()
+        .unwrap()
 }
 
 fn error_report(failed: &Path, name: &str) -> serde_json::Value {
@@ -103,14 +109,18 @@ fn links_folders_pipes_and_odd_names_go_to_failed_and_nothing_secret_leaks() {
         .unwrap();
     let out = once(&d.path().join("hot"));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(names(&inbox).is_empty(), "nothing is left unseen: {:?}", names(&inbox));
+    // a folder stays (it may hold the airfoil files a wing JSON names) and is logged
+    assert_eq!(names(&inbox), ["folder.csv"], "nothing else is left");
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("not a job"),
+        "the folder is logged"
+    );
     assert_eq!(names(&d.path().join("hot/done")), ["good.csv"]);
     let failed = d.path().join("hot/failed");
     for (name, says) in [
         ("link.csv", "symbolic link"),
         ("dangling.csv", "symbolic link"),
         ("hard.csv", "2 hard links"),
-        ("folder.csv", "a folder"),
         ("pipe.csv", "a named pipe"),
         ("odd\u{fffd}.csv", "not UTF-8"),
         ("huge.csv", "3221225472 bytes, over the limit"),
@@ -345,4 +355,29 @@ fn run_keeps_inputs_with_one_job_name_apart_and_has_the_workers_limits() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn logs_have_no_colour_off_a_terminal_and_rust_log_sets_the_level() {
+    let d = tempfile::tempdir().unwrap();
+    let input = d.path().join("cone.json");
+    std::fs::write(&input, example("cone_ellipses.json")).unwrap();
+    let run = |level: &str| {
+        let out = flatloft()
+            .arg("run")
+            .arg(&input)
+            .arg("--out")
+            .arg(d.path().join("out"))
+            .args(["--profile", "laser-svg"])
+            .env_remove("FLATLOFT_LOG")
+            .env("RUST_LOG", level)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    let info = run("info");
+    assert!(info.contains("INFO") && !info.contains('\u{1b}'), "{info}");
+    let warn = run("warn");
+    assert!(!warn.contains("INFO"), "{warn}");
 }
