@@ -342,11 +342,6 @@ pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
     Ok(inbox)
 }
 
-/// The job files waiting in the inbox, sorted by name.
-pub fn waiting(l: &Layout) -> Result<Vec<PathBuf>, Critical> {
-    Ok(scan_inbox(l)?.files)
-}
-
 /// Move a stray entry of the inbox to failed/ with its error report (stage `input`). A stray
 /// that cannot be moved stays where it is and the caller logs it.
 pub fn refuse_stray(l: &Layout, stray: &Stray) -> Result<Outcome, Critical> {
