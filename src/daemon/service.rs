@@ -297,6 +297,8 @@ struct State {
     stuck: std::collections::BTreeSet<PathBuf>,
     /// Folders in the inbox, logged once each.
     folders: std::collections::BTreeSet<PathBuf>,
+    /// Stray entries at the last scan not yet quiet (`--once` waits for them too).
+    young_strays: usize,
     summary: Summary,
 }
 
@@ -307,6 +309,7 @@ impl State {
         let quiet = Duration::from_millis(self.config.watch.quiet_ms);
         // what can never be a job is moved to failed/ once it is quiet, never left unseen
         self.stuck.retain(|p| inbox.strays.iter().any(|s| &s.path == p));
+        self.young_strays = inbox.strays.iter().filter(|s| s.age < quiet).count();
         for stray in inbox.strays.iter().filter(|s| s.age >= quiet) {
             match hotfolder::refuse_stray(&self.layout, stray) {
                 Ok(o) => self.record(&o),
@@ -515,6 +518,7 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         deferred: Vec::new(),
         stuck: Default::default(),
         folders: Default::default(),
+        young_strays: 0,
         summary: Summary::default(),
     };
     state.scan()?;
@@ -642,7 +646,12 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                 if failure.is_some() {
                     break;
                 }
-                if once && running.is_empty() && state.candidates.is_empty() && state.deferred.is_empty() {
+                if once
+                    && running.is_empty()
+                    && state.candidates.is_empty()
+                    && state.deferred.is_empty()
+                    && state.young_strays == 0
+                {
                     break;
                 }
             }

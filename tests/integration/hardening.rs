@@ -138,6 +138,18 @@ fn links_folders_pipes_and_odd_names_go_to_failed_and_nothing_secret_leaks() {
         }
     }
     assert_eq!(std::fs::read_to_string(&secret).unwrap(), "x,y,z\nTOPSECRET-42,0,0\n");
+    // a stray alone, just made, is waited for by --once too
+    let alone = d.path().join("alone");
+    std::fs::create_dir_all(alone.join("inbox")).unwrap();
+    std::os::unix::fs::symlink(&secret, alone.join("inbox/late.csv")).unwrap();
+    let out = once(&alone);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        names(&alone.join("inbox")).is_empty(),
+        "{:?}",
+        names(&alone.join("inbox"))
+    );
+    assert_eq!(error_report(&alone.join("failed"), "late.csv")["stage"], "input");
 }
 
 #[test]
