@@ -16,7 +16,7 @@ use std::time::{Duration, SystemTime};
 use crate::contour::Source;
 use crate::pipeline::{self, Clock, PipelineConfig};
 
-use super::fs::{FsIncludes, InputPolicy, hash_input, kind_of, read_input};
+use super::fs::{FsIncludes, InputError, InputPolicy, hash_input, kind_of, read_input};
 use super::names::{ERROR_SUFFIX, NAME_MAX, cut_bytes, fitted, free_name, job_id};
 
 /// The folders under the hot folder's root.
@@ -319,11 +319,17 @@ pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
             Some(format!(
                 "{name}: the file name is not UTF-8 text (shown with \u{fffd}); rename it and drop it again"
             ))
+        } else if meta.file_type().is_symlink() {
+            Some(InputError::Symlink { file: name.to_string() }.to_string())
         } else if !meta.file_type().is_file() {
-            Some(format!(
-                "{name}: is {}; the hot folder takes regular files only and never follows a link (copy the file itself in)",
-                kind_of(meta.file_type())
-            ))
+            let kind = kind_of(meta.file_type());
+            Some(
+                InputError::NotAFile {
+                    file: name.to_string(),
+                    kind,
+                }
+                .to_string(),
+            )
         } else {
             None
         };

@@ -94,9 +94,9 @@ pub enum SheetError {
         /// Crossings found.
         crossings: usize,
     },
-    /// A mark spacing so small against the seams' length that the marks would outweigh the job.
+    /// A mark spacing so small against the seams' length that the marks would outweigh the file.
     #[error(
-        "{count} match marks at `mark_spacing_mm` = {spacing_mm} mm along seams of {length_mm:.0} mm, over the limit of {limit} a job; raise `mark_spacing_mm`, or 0 for none"
+        "{count} match marks at `mark_spacing_mm` = {spacing_mm} mm along seams of {length_mm:.0} mm, over the limit of {limit} a cutting file; raise `mark_spacing_mm`, or 0 for none"
     )]
     Marks {
         /// Marks the spacing asks for.

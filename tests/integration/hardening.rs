@@ -349,18 +349,8 @@ fn run_keeps_inputs_with_one_job_name_apart_and_has_the_workers_limits() {
         serde_json::from_slice(&std::fs::read(d.path().join("out/cone_ellipses/report.json")).unwrap()).unwrap();
     assert_eq!(report["input"]["file"], "cone.json");
     // the time limit stops the process, naming the input and the flag
-    let heavy = d.path().join("duct.csv");
-    std::fs::write(&heavy, heavy_duct()).unwrap();
-    let out = flatloft()
-        .arg("run")
-        .arg(&heavy)
-        .arg("--out")
-        .arg(d.path().join("out"))
-        .args(["--timeout-s", "0.3"])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    let (code, err) = run(d.path(), "duct.csv", heavy_duct().as_bytes(), &["--timeout-s", "0.3"]);
+    assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("duct.csv") && err.contains("--timeout-s"), "{err}");
     let out = flatloft()
         .args(["run", "x.json", "--timeout-s", "1e20"])
