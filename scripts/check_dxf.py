@@ -4,8 +4,11 @@
     check_dxf.py FILE.dxf...
 
 For each file: the DXF version, the audit's error and fix counts, the layers, blocks and
-inserts used, and every POLYLINE/LWPOLYLINE as {layer, block, closed, area, perimeter}
-(area by the shoelace formula, positive; perimeter including the closing segment).
+inserts used, every POLYLINE/LWPOLYLINE as {layer, block, closed, area, perimeter, xy}
+(area by the shoelace formula, positive; perimeter including the closing segment), every
+TEXT as {layer, block, text, insert, height, rotation} (rotation in degrees), every LINE as
+{layer, block, start, end}, every POINT as {layer, block, at}, and the count of LINEs per
+layer.
 Exit status 1 if a file cannot be read strictly. Used by tests/integration/exports.rs; .ci/run
 installs ezdxf with pip.
 """
@@ -50,6 +53,8 @@ def describe(path):
         "texts": [],
         "polylines": [],
         "lines": {},
+        "segments": [],
+        "points": [],
     }
     spaces = [("", doc.modelspace())] + [(b.name, b) for b in doc.blocks if not b.name.startswith("*")]
     for block, space in spaces:
@@ -59,11 +64,20 @@ def describe(path):
                 pts, closed = polyline_points(e)
                 area, per = measure(pts, closed)
                 out["polylines"].append({"layer": e.dxf.layer, "block": block, "closed": bool(closed),
-                                         "points": len(pts), "area": area, "perimeter": per})
+                                         "points": len(pts), "area": area, "perimeter": per,
+                                         "xy": [list(p) for p in pts]})
             elif t == "TEXT":
-                out["texts"].append({"layer": e.dxf.layer, "block": block, "text": e.dxf.text})
+                out["texts"].append({"layer": e.dxf.layer, "block": block, "text": e.dxf.text,
+                                     "insert": [e.dxf.insert.x, e.dxf.insert.y],
+                                     "height": e.dxf.height, "rotation": e.dxf.rotation})
             elif t == "LINE":
                 out["lines"][e.dxf.layer] = out["lines"].get(e.dxf.layer, 0) + 1
+                out["segments"].append({"layer": e.dxf.layer, "block": block,
+                                        "start": [e.dxf.start.x, e.dxf.start.y],
+                                        "end": [e.dxf.end.x, e.dxf.end.y]})
+            elif t == "POINT":
+                out["points"].append({"layer": e.dxf.layer, "block": block,
+                                      "at": [e.dxf.location.x, e.dxf.location.y]})
     return out
 
 

@@ -285,8 +285,14 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
             let disk = flatten::floor::disk_floor(&mesh, boundary, flatten::floor::CENTRES);
             let mean = flatten::floor::mean_curvature(&mesh, boundary);
             let floor = flatloft::report::flatten::Floor::of(&disk, mean, 1.0 / mm);
-            flatloft::report::flatten::piece("piece-0".into(), None, &flat, mesh.faces.len(), 1.0 / mm)
-                .with_floor(floor)
+            flatloft::report::flatten::piece(
+                flatloft::flatten::PieceId(0).to_string(),
+                None,
+                &flat,
+                mesh.faces.len(),
+                1.0 / mm,
+            )
+            .with_floor(floor)
         }],
     };
     let json = serde_json::to_vec_pretty(&report).expect("report serialises");
@@ -432,6 +438,7 @@ fn write_job(dir: &std::path::Path, job: &str, files: &[(String, Vec<u8>)]) -> s
 fn run(args: &RunArgs) -> ExitCode {
     let mut cfg = PipelineConfig::default();
     cfg.read = args.input.options();
+    cfg.export.created = flatloft::daemon::creation_stamp();
     let mut sampling = SamplingOptions::default();
     sampling.max_turn = args.max_turn_deg.to_radians();
     sampling.chord_tolerance.rel = args.chord_tol;

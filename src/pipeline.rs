@@ -55,12 +55,12 @@ pub enum JobError {
         source: SkinError,
     },
     /// Flattening a strip.
-    #[error("{file}: flattening piece-{strip} failed: {source}")]
+    #[error("{file}: flattening {id} failed: {source}")]
     Flatten {
         /// The input.
         file: String,
-        /// The strip.
-        strip: usize,
+        /// The piece.
+        id: flatten::PieceId,
         /// Why.
         source: FlattenError,
     },
@@ -180,7 +180,7 @@ pub fn process(
     let mut pieces =
         flatten::strip::flatten_strips(&grid.mesh, &cfg.flatten).map_err(|(strip, e)| JobError::Flatten {
             file: source.display.clone(),
-            strip,
+            id: flatten::PieceId(strip),
             source: e,
         })?;
     lap(clock, "flatten", &mut timings);
@@ -208,8 +208,7 @@ pub fn process(
     // the outputs are independent of each other: the surface, each profile's cutting file and
     // the strain map (with, when no SVG profile was chosen, the HTML's pattern drawn by the
     // built-in laser-svg profile) are written in parallel, and listed in this order
-    let plates = part_data(&job, &parsed.set, &pieces, &figures);
-    let anchors = export::sheet::anchors(&pieces);
+    let facts = part_facts(&job, &parsed.set, &pieces, &figures);
     let has_svg = cfg.export.profiles.iter().any(|p| p.format == export::Format::Svg);
     let surface = || {
         let mut obj = Vec::new();
@@ -219,28 +218,32 @@ pub fn process(
     };
     let cutting_file = |profile: &export::Profile| {
         let sheet =
-            export::sheet::build(&pieces, &anchors, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
+            export::sheet::build(&pieces, &facts, profile).map_err(|e| export_err(&profile.file, e.to_string()))?;
         let mut buf = Vec::new();
         let written = match profile.format {
             export::Format::DxfAstm => {
                 let style = export::dxf::Style {
                     name: job.clone(),
-                    quantity: profile.quantity,
                     author: format!("flatloft {}", env!("CARGO_PKG_VERSION")),
+                    created: cfg.export.created.clone(),
                 };
                 export::dxf::write_astm(&mut buf, &sheet, &style)
             }
-            export::Format::DxfPlate => export::dxf::write_plate(&mut buf, &sheet, &plates),
+            export::Format::DxfPlate => export::dxf::write_plate(&mut buf, &sheet),
             export::Format::Svg => export::svg::write(&mut buf, &sheet, &profile.colors, &format!("flatloft {job}")),
             export::Format::Hpgl => export::hpgl::write(&mut buf, &sheet, &profile.pens),
         };
         written.map_err(|e| export_err(&profile.file, e.to_string()))?;
-        Ok::<_, JobError>((buf, too_wide(&sheet, profile)))
+        let warnings: Vec<String> = too_wide(&sheet, profile)
+            .into_iter()
+            .chain(sheet.warnings.iter().map(ToString::to_string))
+            .collect();
+        Ok::<_, JobError>((buf, warnings))
     };
     let strain_map = || {
         let preview = export::Profile::built_in("laser-svg").expect("built in");
-        let sheet = export::sheet::build_picture(&pieces, &anchors, &preview)
-            .map_err(|e| export_err("strain.png", e.to_string()))?;
+        let sheet =
+            export::sheet::build_picture(&pieces, &preview).map_err(|e| export_err("strain.png", e.to_string()))?;
         let pattern = if has_svg {
             None
         } else {
@@ -288,7 +291,9 @@ pub fn process(
     };
     let mut report = skin_report::build(input, &parsed, &skinned, &mesh, &pieces, &figures, timings);
     if !export_warnings.is_empty() {
-        tracing::warn!("some pieces are wider than a profile's sheet every way (see report.json warnings)");
+        for w in &export_warnings {
+            tracing::warn!("{w}");
+        }
         report.warnings.extend(export_warnings);
     }
     report.outputs = files
@@ -329,7 +334,7 @@ fn too_wide(sheet: &export::sheet::Sheet, profile: &export::Profile) -> Option<S
         .filter(|d| !d.placement.fits)
         .map(|d| {
             let b = d.placement.bbox;
-            format!("{} {:.1} mm", d.id, b[1][0] - b[0][0])
+            format!("{} {:.1} mm", d.id(), b[1][0] - b[0][0])
         })
         .collect();
     if wide.is_empty() {
@@ -354,13 +359,13 @@ fn too_wide(sheet: &export::sheet::Sheet, profile: &export::Profile) -> Option<S
     ))
 }
 
-/// PARTDATA of each shipyard plate: `KEY: VALUE` lines for the people at the machine.
-fn part_data(
+/// The measured facts each part's plate data states.
+fn part_facts(
     job: &str,
     set: &contour::ContourSet,
     pieces: &[flatten::strip::StripPiece],
     figures: &[PieceFigures],
-) -> Vec<export::dxf::PartData> {
+) -> Vec<export::PartFacts> {
     pieces
         .iter()
         .zip(figures)
@@ -368,28 +373,21 @@ fn part_data(
             let k = p.strip;
             let d = &p.flat.distortion;
             let name = |i: usize| set.curves.get(i).map(|c| c.name.clone()).unwrap_or_default();
-            // a doubly curved plate is rolled and then formed by line heating: where K > 0 the
-            // flat plate's edges are too long and are shrunk; where K < 0 its middle is
             let forming = if d.max_abs < 1e-3 {
-                "ROLL ONLY (DEVELOPABLE WITHIN 0.1%)".to_string()
+                export::Forming::RollOnly
             } else if f.geometry.mean_curvature > 0.0 {
-                "CONTRACTION: SHRINK EDGES (K > 0)".to_string()
+                export::Forming::ShrinkEdges
             } else {
-                "CONTRACTION: SHRINK MIDDLE (K < 0)".to_string()
+                export::Forming::ShrinkMiddle
             };
-            vec![
-                ("PLATE".into(), format!("{job}-P{k}")),
-                ("JOB".into(), job.to_string()),
-                ("STRAKE".into(), format!("{} ({} / {})", k + 1, name(k), name(k + 1))),
-                ("AREA".into(), format!("{:.4} M2", d.area_2d / 1e6)),
-                ("MAX_STRAIN".into(), format!("{:.4}%", d.max_abs * 100.0)),
-                (
-                    "STRAIN_FLOOR".into(),
-                    format!("{:.4}% (MILNOR)", f.floor.strain * 100.0),
-                ),
-                ("FORMING".into(), forming),
-                ("UNITS".into(), "MM".into()),
-            ]
+            export::PartFacts {
+                job: job.to_string(),
+                between: [name(k), name(k + 1)],
+                area_mm2: d.area_2d,
+                max_strain: d.max_abs,
+                floor_strain: f.floor.strain,
+                forming,
+            }
         })
         .collect()
 }

@@ -427,6 +427,9 @@ pub fn run_claimed(
     // includes (airfoil files of a wing JSON) resolve beside the file as it was dropped
     let mut includes = FsIncludes::new(l.inbox.clone(), policy);
     let mut clock = WallClock(std::time::Instant::now());
+    let mut cfg = cfg.clone();
+    cfg.export.created = super::creation_stamp();
+    let cfg = &cfg;
     let span = tracing::info_span!("job", file = name.as_str(), hash = short.as_str());
     let _g = span.enter();
     let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -606,20 +609,10 @@ pub fn fail(
     Ok(Outcome::Failed(message))
 }
 
-/// UTC date and time of a Unix time, `YYYY-MM-DDTHH:MM:SSZ` (days to civil date after
-/// H. Hinnant, "chrono-Compatible Low-Level Date Algorithms").
+/// UTC date and time of a Unix time, `YYYY-MM-DDTHH:MM:SSZ`.
 pub fn iso8601(secs: u64) -> String {
-    let days = (secs / 86_400) as i64;
     let rem = secs % 86_400;
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
+    let (y, m, d) = super::civil((secs / 86_400) as i64);
     format!(
         "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
         rem / 3600,

@@ -4,8 +4,13 @@
 //! Two layouts:
 //!
 //! - [`write_astm`]: ASTM D6673 / AAMA for apparel CAD, "Gerber-safe": empty HEADER, no
-//!   TABLES, one BLOCK per piece plus an INSERT, 7-bit ASCII, POLYLINE/VERTEX/SEQEND, layers 1
-//!   (cut line and piece text), 4 (notches), 7 (grain line), 8 (internal lines), 14 (sew line).
+//!   TABLES, one BLOCK per piece plus an INSERT, 7-bit ASCII, POLYLINE/VERTEX/SEQEND. Layers:
+//!   1 cut line and piece text, 2 turn points and 3 curve points (a POINT at every point of
+//!   the cut line), 4 notches, 7 grain line, 8 internal lines (rulings when the profile asks,
+//!   leaders), 14 sew line. A notch is a LINE that starts on the cut line and runs into the
+//!   piece as deep as the notch (within the seam allowance), the form Gerber and Lectra
+//!   writers use: it carries position, direction and depth in the geometry itself, where the
+//!   ASTM POINT-with-angle form leaves the depth to each reader's notch table.
 //! - [`write_plate`]: flat entities in millimetres for shipyard plate cutting and marking,
 //!   layers CUT, MARK, BEND, PARTDATA; the marked plate id is stroked geometry (machines mark
 //!   lines, not fonts), PARTDATA holds `KEY: VALUE` text for people.
@@ -14,7 +19,7 @@
 
 use std::io::{self, Write};
 
-use super::sheet::{SectionKind, Sheet};
+use super::sheet::Sheet;
 
 /// Group-code/value pairs.
 struct Groups<W: Write> {
@@ -95,6 +100,11 @@ impl<W: Write> Groups<W> {
         self.pair(0, "SEQEND")?;
         self.pair(8, layer)
     }
+    fn point_entity(&mut self, layer: &str, p: [f64; 2]) -> io::Result<()> {
+        self.pair(0, "POINT")?;
+        self.pair(8, layer)?;
+        self.point(10, p)
+    }
     fn line(&mut self, layer: &str, s: [[f64; 2]; 2]) -> io::Result<()> {
         self.pair(0, "LINE")?;
         self.pair(8, layer)?;
@@ -123,10 +133,30 @@ impl<W: Write> Groups<W> {
 pub struct Style {
     /// `Style Name:` (the job).
     pub name: String,
-    /// `Quantity:` of every piece.
-    pub quantity: u32,
     /// The tool, for `Author:`.
     pub author: String,
+    /// `Creation Date:` and `Creation Time:`, given by the caller (the core reads no clock):
+    /// `dd-mm-yyyy` and `hh:mm:ss`.
+    pub created: Option<(String, String)>,
+}
+
+/// A point of the cut line where it turns by more than this (radians) is a turn point (layer
+/// 2); the others are curve points (layer 3). A cut line is a polygon through points of a
+/// smooth curve except at the corners where seams meet ends, and an offset's mitres and
+/// bevels: at the sampling the flattening uses, the smooth stretches turn by a few degrees
+/// per point, the corners by tens.
+pub const TURN_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// How far the closed polygon turns at each of its points, radians.
+fn turning(p: &[[f64; 2]]) -> Vec<f64> {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b, c) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
+            let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+            (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]).abs()
+        })
+        .collect()
 }
 
 /// Block name of a piece: `[A-Z0-9_]`, at most 20 characters (Gerber's limit).
@@ -152,7 +182,7 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
     g.end_section()?;
     g.section("BLOCKS")?;
     for p in &sheet.pieces {
-        let name = block_name(&p.id);
+        let name = block_name(&p.id().to_string());
         g.pair(0, "BLOCK")?;
         g.pair(8, "1")?;
         g.pair(2, &name)?;
@@ -164,6 +194,9 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
         if sewn {
             g.polyline("14", &p.outline, true)?;
         }
+        for (&q, &turn) in p.cut.iter().zip(&turning(&p.cut)) {
+            g.point_entity(if turn > TURN_ANGLE { "2" } else { "3" }, q)?;
+        }
         for m in &p.marks {
             g.line("4", *m)?;
         }
@@ -174,59 +207,47 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
         for l in &p.sections {
             g.polyline("8", &l.points, false)?;
         }
-        let h = p.label_height;
-        // left-aligned at the text start, on the label's baseline and one line under it
-        let base = p.label_above_text();
-        let a = p.label_angle;
-        g.text("1", p.from_text(base), h, a, &format!("Piece Name: {}", p.id))?;
-        g.text(
-            "1",
-            p.from_text(base - 1.6 * h),
-            h,
-            a,
-            &format!("Quantity: {}", style.quantity),
-        )?;
+        for t in p.entity_texts() {
+            g.text("1", t.at, t.height, t.angle, &t.text)?;
+        }
+        if let Some(l) = p.leader {
+            g.line("8", l)?;
+        }
         g.pair(0, "ENDBLK")?;
         g.pair(8, "1")?;
     }
     g.end_section()?;
     g.section("ENTITIES")?;
     let top = sheet.height + 10.0;
-    let lines = [
-        format!("Style Name: {}", style.name),
+    let mut lines = vec![format!("Style Name: {}", style.name)];
+    if let Some((date, time)) = &style.created {
+        lines.push(format!("Creation Date: {date}"));
+        lines.push(format!("Creation Time: {time}"));
+    }
+    lines.extend([
         format!("Author: {}", style.author),
         "Sample Size: 1".to_string(),
         "Grade Rule Table: ".to_string(),
         "Units: METRIC".to_string(),
         "ASTM/D13 Proposal 1 Version: D6673-10".to_string(),
-    ];
+    ]);
     for (i, t) in lines.iter().enumerate() {
         g.text("1", [10.0, top + 8.0 * (lines.len() - i) as f64], 5.0, 0.0, t)?;
     }
     for p in &sheet.pieces {
         g.pair(0, "INSERT")?;
         g.pair(8, "1")?;
-        g.pair(2, &block_name(&p.id))?;
+        g.pair(2, &block_name(&p.id().to_string()))?;
         g.point(10, [0.0, 0.0])?;
     }
     g.end_section()?;
     g.eof()
 }
 
-/// Plate DXF: one entry of PARTDATA text per piece, `(KEY, VALUE)` in order.
-pub type PartData = Vec<(String, String)>;
-
-/// A level in mm for PARTDATA: up to 3 decimals, trailing zeros dropped (1000, 62.5).
-fn mm(v: f64) -> String {
-    let t = format!("{v:.3}");
-    let t = t.trim_end_matches('0').trim_end_matches('.');
-    if t == "-0" { "0".into() } else { t.into() }
-}
-
 const PLATE_LAYERS: [(&str, i64); 4] = [("CUT", 1), ("MARK", 3), ("BEND", 5), ("PARTDATA", 7)];
 
 /// Shipyard plate DXF (R12, flat entities, mm).
-pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::Result<()> {
+pub fn write_plate(w: impl Write, sheet: &Sheet) -> io::Result<()> {
     let mut g = Groups::new(w);
     let (lo, hi) = ([0.0, 0.0], [sheet.width, sheet.height]);
     g.section("HEADER")?;
@@ -270,44 +291,25 @@ pub fn write_plate(w: impl Write, sheet: &Sheet, part_data: &[PartData]) -> io::
     g.pair(0, "ENDTAB")?;
     g.end_section()?;
     g.section("ENTITIES")?;
-    for (i, p) in sheet.pieces.iter().enumerate() {
+    for p in &sheet.pieces {
         for r in &p.rulings {
             g.line("BEND", *r)?;
         }
         for m in &p.marks {
             g.line("MARK", *m)?;
         }
-        for s in &p.label_strokes() {
+        for s in &p.strokes() {
             g.polyline("MARK", s, false)?;
         }
         g.line("MARK", p.grain)?;
         for l in &p.sections {
             g.polyline("MARK", &l.points, false)?;
         }
-        let h = (p.label_height * 0.4).max(1.0);
-        let line_at = |k: usize| p.from_text(-1.8 * h - 1.6 * h * k as f64);
-        let marked = [
-            (SectionKind::Station, "STATIONS", "x"),
-            (SectionKind::Waterline, "WATERLINES", "z"),
-        ]
-        .into_iter()
-        .filter_map(|(kind, key, axis)| {
-            let mut levels: Vec<f64> = p.sections.iter().filter(|l| l.kind == kind).map(|l| l.level).collect();
-            levels.dedup();
-            (!levels.is_empty()).then(|| {
-                let list: Vec<String> = levels.iter().map(|&v| mm(v)).collect();
-                (key.to_string(), format!("{axis} = {} mm", list.join(", ")))
-            })
-        });
-        for (n, (k, v)) in part_data
-            .get(i)
-            .into_iter()
-            .flatten()
-            .cloned()
-            .chain(marked)
-            .enumerate()
-        {
-            g.text("PARTDATA", line_at(n), h, p.label_angle, &format!("{k}: {v}"))?;
+        for t in p.entity_texts() {
+            g.text("PARTDATA", t.at, t.height, t.angle, &t.text)?;
+        }
+        if let Some(l) = p.leader {
+            g.line("PARTDATA", l)?;
         }
         g.polyline("CUT", &p.cut, true)?;
     }

@@ -157,9 +157,10 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
     for d in &sheet.pieces {
         let pts: Vec<(f32, f32)> = d.outline.iter().map(|&p| px(p)).collect();
         line(&mut pm, &pts, true, 1.5);
-        let (x, y) = px(d.label_at);
-        let h = (d.label_height * k).clamp(8.0, 24.0);
-        text(&mut pm, &d.id, (x as f64, y as f64), h, Anchor::Middle);
+        let b = &d.text_box;
+        let (x, y) = px([(b[0][0] + b[2][0]) / 2.0, (b[0][1] + b[2][1]) / 2.0]);
+        let h = d.texts.first().map_or(0.0, |t| t.height * k).clamp(8.0, 24.0);
+        text(&mut pm, &d.id().to_string(), (x as f64, y as f64), h, Anchor::Middle);
     }
     // legend: a colour bar with five labelled ticks
     let (bar_x, bar_w) = (MARGIN_PX + 30.0, (w_px - 2.0 * MARGIN_PX - 60.0).min(600.0));

@@ -42,8 +42,11 @@ pub fn write(mut w: impl Write, sheet: &Sheet, pens: &Pens) -> io::Result<()> {
             stroke(&mut w, &l.points, false, k)?;
         }
         writeln!(w, "SP{};", pens.text)?;
-        for s in p.label_strokes() {
+        for s in p.strokes() {
             stroke(&mut w, &s, false, k)?;
+        }
+        if let Some(l) = &p.leader {
+            stroke(&mut w, l, false, k)?;
         }
         writeln!(w, "SP{};", pens.cut)?;
         stroke(&mut w, &p.cut, true, k)?;

@@ -139,19 +139,24 @@ pub fn long_extent(pts: &[[f64; 2]]) -> f64 {
     b[1][0] - b[0][0]
 }
 
+/// The order pieces are shelved in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    /// Tallest first (ties by input order): the shelves waste least.
+    Tallest,
+    /// Input order (strip order): a picture reads in the order of the strips.
+    Input,
+}
+
 /// Lay out pieces given by their outlines on a sheet `width` mm wide with `spacing` mm between
-/// pieces and around the sheet's edge. Returns the placements (input order) and the sheet's
-/// height. A piece wider than the sheet gets a shelf of its own.
-pub fn layout(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64) -> (Vec<Placed>, f64) {
-    pack(outlines, width, spacing, true)
+/// pieces and around the sheet's edge, each turned so its long axis runs along the sheet when
+/// `turn` (else their own x axis stays the sheet's). Returns the placements (input order) and
+/// the sheet's height. A piece wider than the sheet gets a shelf of its own.
+pub fn layout(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool, order: Order) -> (Vec<Placed>, f64) {
+    pack(outlines, width, spacing, turn, order)
 }
 
-/// [`layout`] without turning the pieces (their own x axis stays the sheet's).
-pub fn layout_unturned(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64) -> (Vec<Placed>, f64) {
-    pack(outlines, width, spacing, false)
-}
-
-fn pack(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool) -> (Vec<Placed>, f64) {
+fn pack(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool, order: Order) -> (Vec<Placed>, f64) {
     // room across the sheet, with a hair of slack for the rounding of turned coordinates
     let room = width - 2.0 * spacing + 1e-9 * width.abs().max(1.0);
     // turn each piece and measure it
@@ -181,12 +186,14 @@ fn pack(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool) -> (Ve
             (i, a, bbox, wrap(a - long))
         })
         .collect();
-    // tallest first (ties by input order), shelf packing
-    boxes.sort_by(|a, b| {
-        (b.2[1][1] - b.2[0][1])
-            .total_cmp(&(a.2[1][1] - a.2[0][1]))
-            .then(a.0.cmp(&b.0))
-    });
+    // shelf packing, tallest first (ties by input order) unless the input's order is kept
+    if order == Order::Tallest {
+        boxes.sort_by(|a, b| {
+            (b.2[1][1] - b.2[0][1])
+                .total_cmp(&(a.2[1][1] - a.2[0][1]))
+                .then(a.0.cmp(&b.0))
+        });
+    }
     let mut placed = Vec::with_capacity(boxes.len());
     let (mut x, mut y, mut shelf_h) = (spacing, spacing, 0.0f64);
     for (i, a, [lo, hi], grain_angle) in boxes {
@@ -232,7 +239,7 @@ mod tests {
             rect(500.0, 40.0, 1.2),
             rect(100.0, 100.0, 0.0),
         ];
-        let (placed, height) = layout(&outlines, 700.0, 10.0);
+        let (placed, height) = layout(&outlines, 700.0, 10.0, true, Order::Tallest);
         assert!(height > 0.0);
         for (a, p) in placed.iter().enumerate() {
             assert!(p.bbox[0][0] >= 10.0 - 1e-9 && p.bbox[1][0] <= 690.0 + 1e-9, "{p:?}");
@@ -278,7 +285,7 @@ mod tests {
             rect(200.0, 50.0, 0.0),
             rect(1500.0, 1200.0, 0.1),
         ];
-        let (placed, _) = layout(&outlines, 1000.0, 10.0);
+        let (placed, _) = layout(&outlines, 1000.0, 10.0, true, Order::Tallest);
         let long = &placed[0];
         assert!(long.fits, "{long:?}");
         assert!((long.bbox[1][0] - long.bbox[0][0] - 300.0).abs() < 1e-6, "{long:?}");
@@ -292,7 +299,7 @@ mod tests {
         assert!(!wide.fits, "{wide:?}");
         assert!((wide.bbox[1][0] - wide.bbox[0][0] - 1200.0).abs() < 1e-6, "{wide:?}");
         // unturned layouts never turn, and say so when a piece does not fit
-        let (placed, _) = layout_unturned(&outlines, 1000.0, 10.0);
+        let (placed, _) = layout(&outlines, 1000.0, 10.0, false, Order::Tallest);
         assert!(placed.iter().all(|p| p.angle == 0.0));
         assert_eq!(placed.iter().map(|p| p.fits).collect::<Vec<_>>(), [false, true, false]);
     }

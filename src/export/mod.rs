@@ -6,12 +6,15 @@ pub mod dxf;
 pub mod font;
 pub mod heatmap;
 pub mod hpgl;
+mod label;
 pub mod layout;
 pub mod obj;
+pub mod part;
 pub mod profile;
 pub mod sheet;
 pub mod svg;
 
+pub use part::{Forming, Part, PartFacts, Side};
 pub use profile::{Format, Profile, ProfileError};
 
 /// Options of the outputs.
@@ -22,6 +25,10 @@ pub struct ExportOptions {
     pub profiles: Vec<Profile>,
     /// The HTML report template (templates/report.html unless replaced).
     pub report_template: String,
+    /// When the job's files were made, for the files that state it (ASTM `Creation Date:`
+    /// `dd-mm-yyyy` and `Creation Time:` `hh:mm:ss`): the caller's clock, as the core reads
+    /// none; `None` leaves the lines out.
+    pub created: Option<(String, String)>,
 }
 
 /// The report template that ships with flatloft.
@@ -32,6 +39,7 @@ impl Default for ExportOptions {
         ExportOptions {
             profiles: Profile::all_built_in(),
             report_template: REPORT_TEMPLATE.to_string(),
+            created: None,
         }
     }
 }

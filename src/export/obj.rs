@@ -1,4 +1,4 @@
-//! Wavefront OBJ of the skinned surface: one `o piece-K` object per strip K (between curves K
+//! Wavefront OBJ of the skinned surface: one `o P<K>` object per strip K (between curves K
 //! and K + 1), shared `v` and `vn` in the model's unit, faces `f v//vn`.
 
 use std::io::{self, Write};
@@ -66,7 +66,7 @@ pub fn write_surface(
         count += p.flat.uv.len();
     }
     for (k, faces) in mesh.strips.iter().enumerate() {
-        writeln!(w, "o piece-{k}")?;
+        writeln!(w, "o {}", crate::flatten::PieceId(k))?;
         match pieces.get(k) {
             Some(p) => {
                 for f in &p.mesh.faces {

@@ -109,9 +109,19 @@ pub struct Profile {
     /// Length of a match mark, mm.
     #[serde(default = "defaults::mark_length")]
     pub mark_length_mm: f64,
-    /// Label height, mm.
+    /// Largest text height, mm: the marked id's cap height where the part has room for it.
     #[serde(default = "defaults::text_height")]
     pub text_height_mm: f64,
+    /// Smallest text height, mm: the least cap height of any line on a part (a plate's data
+    /// lines, under its larger marked id). A part with no room for its text at this height
+    /// gets it beside it, with a leader and a warning (default: a quarter of
+    /// `text_height_mm`).
+    #[serde(default)]
+    pub min_text_height_mm: Option<f64>,
+    /// The design is one half of a symmetric whole (y = 0 its plane of symmetry): when all
+    /// of it lies on one side of that plane, every piece is cut as a mirrored pair.
+    #[serde(default)]
+    pub pairs: bool,
     /// Seam allowance, mm: the cut line is offset outward by it and the piece's own outline
     /// becomes the sew line (0: cut on the outline).
     #[serde(default)]
@@ -126,6 +136,11 @@ pub struct Profile {
     /// Mark waterlines, where the surface crosses the planes z = k · this, mm (0: none).
     #[serde(default)]
     pub waterline_spacing_mm: f64,
+    /// Marking lines (stations, waterlines) stop this far short of the part's edge, mm
+    /// (AVEVA's MARKGAP), so that each lies inside its part and the marker never crosses the
+    /// cut.
+    #[serde(default = "defaults::mark_gap")]
+    pub mark_gap_mm: f64,
     /// Pieces to cut of each pattern (garment `Quantity:`).
     #[serde(default = "defaults::quantity")]
     pub quantity: u32,
@@ -155,6 +170,9 @@ mod defaults {
     }
     pub fn text_height() -> f64 {
         8.0
+    }
+    pub fn mark_gap() -> f64 {
+        2.0
     }
     pub fn quantity() -> u32 {
         1
@@ -207,6 +225,14 @@ impl Profile {
                 return Err(err(format!("key `{key}` must be a positive number of mm, found {v}")));
             }
         }
+        if let Some(m) = p.min_text_height_mm
+            && !(m.is_finite() && m > 0.0 && m <= p.text_height_mm)
+        {
+            return Err(err(format!(
+                "key `min_text_height_mm` must be a positive number of mm no larger than `text_height_mm` ({}), found {m}",
+                p.text_height_mm
+            )));
+        }
         let non_negative = [
             ("spacing_mm", p.spacing_mm),
             ("mark_spacing_mm", p.mark_spacing_mm),
@@ -214,6 +240,7 @@ impl Profile {
             ("ruling_spacing_mm", p.ruling_spacing_mm),
             ("station_spacing_mm", p.station_spacing_mm),
             ("waterline_spacing_mm", p.waterline_spacing_mm),
+            ("mark_gap_mm", p.mark_gap_mm),
         ];
         for (key, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -249,6 +276,11 @@ impl Profile {
             }
         }
         Ok(p)
+    }
+
+    /// The smallest text height, mm.
+    pub fn min_text_height(&self) -> f64 {
+        self.min_text_height_mm.unwrap_or(self.text_height_mm / 4.0)
     }
 
     /// The built-in profile called `name`.

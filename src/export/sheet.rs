@@ -3,8 +3,11 @@
 //! and label, all in sheet millimetres (x right, y up from the sheet's bottom edge). Writers
 //! only translate this into their format, so every format shows the same geometry.
 
+use super::label;
 use super::layout::{self, Placed};
-use super::profile::Profile;
+use super::part::{Part, PartFacts, Side};
+use super::profile::{Format, Profile};
+use crate::flatten::PieceId;
 use crate::flatten::strip::StripPiece;
 
 /// A polyline in sheet millimetres.
@@ -13,8 +16,8 @@ pub type Polyline = Vec<[f64; 2]>;
 /// One piece on the sheet.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PieceDrawing {
-    /// `piece-K`.
-    pub id: String,
+    /// The part's id, quantity and side.
+    pub part: Part,
     /// Strip K (between curves K and K + 1).
     pub strip: usize,
     /// The piece's 2D mesh boundary, closed implicitly, counter-clockwise: the sew line when
@@ -22,8 +25,9 @@ pub struct PieceDrawing {
     pub outline: Polyline,
     /// The cut line: `outline` offset outward by the seam allowance (equal to it when 0).
     pub cut: Polyline,
-    /// Match marks (notches) along the seams shared with neighbouring pieces, from the
-    /// outline into the piece.
+    /// Match marks (notches) along the seams shared with neighbouring pieces: each starts on
+    /// the cut line and runs into the piece, no deeper than the seam allowance when there is
+    /// one.
     pub marks: Vec<[[f64; 2]; 2]>,
     /// The grain / long-axis direction line, inside the piece.
     pub grain: [[f64; 2]; 2],
@@ -32,20 +36,78 @@ pub struct PieceDrawing {
     /// Station and waterline lines (where the surface crosses the profile's planes), stations
     /// first, each by ascending level.
     pub sections: Vec<SectionLine>,
-    /// Label baseline centre and cap height (the label fits inside the piece).
-    pub label_at: [f64; 2],
-    /// Where left-aligned texts (piece name, plate data) start: the left end of a line under
-    /// the label, inside the piece.
-    pub text_at: [f64; 2],
-    /// The direction the label and texts run, radians from the sheet's x: 0, or along the
-    /// grain (reading left to right or upwards) when the layout turned the piece across.
-    pub label_angle: f64,
-    /// The roomiest interior point the label, texts and grain line are placed around.
-    pub centre: [f64; 2],
-    /// Label cap height, mm.
-    pub label_height: f64,
+    /// The part's text, as its format writes it: the marked id and the data lines, inside
+    /// the outline and clear of the grain line and marks (see [`Sheet::warnings`] for a part
+    /// too small for it).
+    pub texts: Vec<TextLine>,
+    /// The rectangle the texts were fitted in (with its margin), counter-clockwise.
+    pub text_box: [[f64; 2]; 4],
+    /// From the texts to the part, when they stand beside it.
+    pub leader: Option<[[f64; 2]; 2]>,
+    /// The level of each station and waterline, written beside its line (where it fits).
+    pub section_labels: Vec<TextLine>,
     /// How the piece's own plane maps onto the sheet.
     pub placement: Placed,
+}
+
+/// A line of text on the sheet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextLine {
+    /// What it says.
+    pub text: String,
+    /// The left end of its baseline.
+    pub at: [f64; 2],
+    /// Cap height, mm.
+    pub height: f64,
+    /// The direction it runs, radians from the sheet's x (reading left to right or upwards).
+    pub angle: f64,
+    /// Drawn as strokes of the built-in single-stroke font (machines mark and engrave
+    /// geometry), rather than written as a text entity for the reader's own font.
+    pub stroked: bool,
+}
+
+/// The width of a text entity's character in the reader's font, in cap heights: a bound over
+/// the fonts readers substitute for R12's STANDARD style (txt, simplex, Arial), whose widest
+/// capitals advance less than one cap height, so a box sized with it holds the text in any.
+pub const TEXT_ADVANCE: f64 = 1.0;
+
+/// How far below the baseline a line's glyphs may reach, in cap heights: the stroked font's
+/// descenders reach 1/6, a reader's font's about 0.3.
+fn descent(stroked: bool) -> f64 {
+    if stroked { 0.2 } else { 0.3 }
+}
+
+impl TextLine {
+    /// The line's width on the sheet, mm.
+    pub fn width(&self) -> f64 {
+        if self.stroked {
+            super::font::width(&self.text, self.height)
+        } else {
+            TEXT_ADVANCE * self.text.chars().count() as f64 * self.height
+        }
+    }
+
+    /// The rectangle its glyphs lie in, from the descenders to the cap height,
+    /// counter-clockwise.
+    pub fn corners(&self) -> [[f64; 2]; 4] {
+        let (c, s) = (self.angle.cos(), self.angle.sin());
+        let (w, lo, hi) = (self.width(), -descent(self.stroked) * self.height, self.height);
+        [[0.0, lo], [w, lo], [w, hi], [0.0, hi]].map(|[x, y]| [self.at[0] + c * x - s * y, self.at[1] + s * x + c * y])
+    }
+
+    /// The stroked font's polylines of the line (for a stroked line).
+    pub fn strokes(&self) -> Vec<Polyline> {
+        let mut strokes = super::font::strokes(&self.text, self.at, self.height, super::font::Anchor::Start);
+        if self.angle != 0.0 {
+            let (c, s) = (self.angle.cos(), self.angle.sin());
+            let o = self.at;
+            for p in strokes.iter_mut().flatten() {
+                let (x, y) = (p[0] - o[0], p[1] - o[1]);
+                *p = [o[0] + c * x - s * y, o[1] + s * x + c * y];
+            }
+        }
+        strokes
+    }
 }
 
 /// Which planes a section line comes from.
@@ -77,6 +139,27 @@ pub struct Sheet {
     pub height: f64,
     /// In strip order.
     pub pieces: Vec<PieceDrawing>,
+    /// What the drawing could not do as asked.
+    pub warnings: Vec<SheetWarning>,
+}
+
+/// Something a cutting file draws other than the profile asks, said in the report.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SheetWarning {
+    /// The part is too small or too slender for its text at the profile's smallest height.
+    #[error(
+        "{id}: its text does not fit inside the part at `min_text_height_mm` = {min_mm} mm (inside, its smallest line would be {fits_mm:.2} mm high); it stands beside the part, with a leader to it, in {file}"
+    )]
+    TextBeside {
+        /// The part.
+        id: PieceId,
+        /// The profile's smallest text height.
+        min_mm: f64,
+        /// The largest height that fits inside.
+        fits_mm: f64,
+        /// The cutting file.
+        file: String,
+    },
 }
 
 /// Why a sheet cannot be drawn.
@@ -84,11 +167,11 @@ pub struct Sheet {
 pub enum SheetError {
     /// The seam allowance makes the cut line cross itself (a concave part too tight for it).
     #[error(
-        "piece-{strip}: a seam allowance of {allowance_mm} mm makes the cut line cross itself {crossings} time(s); lower `seam_allowance_mm`"
+        "{id}: a seam allowance of {allowance_mm} mm makes the cut line cross itself {crossings} time(s); lower `seam_allowance_mm`"
     )]
     Allowance {
-        /// The strip.
-        strip: usize,
+        /// The part.
+        id: PieceId,
         /// The allowance asked for.
         allowance_mm: f64,
         /// Crossings found.
@@ -109,10 +192,10 @@ pub enum SheetError {
         limit: u64,
     },
     /// A station or waterline spacing so small that it would mark thousands of lines.
-    #[error("piece-{strip}: `{key}`: {source}; raise it, or 0 for none")]
+    #[error("{id}: `{key}`: {source}; raise it, or 0 for none")]
     Sections {
-        /// The strip.
-        strip: usize,
+        /// The part.
+        id: PieceId,
         /// The profile key.
         key: &'static str,
         /// What the tracing found.
@@ -216,28 +299,6 @@ fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The interior point of a piece farthest from its outline (among at most ~400 of its mesh
-/// vertices, evenly chosen), and that distance: where the label and grain line go.
-fn roomiest_point(uv: &[[f64; 2]], outline: &[[f64; 2]]) -> ([f64; 2], f64) {
-    let step = (uv.len() / 400).max(1);
-    let n = outline.len();
-    let mut best = ([0.0, 0.0], -1.0);
-    for &x in uv.iter().step_by(step) {
-        // the distance to the outline, given up as soon as it cannot beat the best so far
-        let mut d = f64::INFINITY;
-        for i in 0..n {
-            d = d.min(distance_to_segment(x, outline[i], outline[(i + 1) % n]));
-            if d <= best.1 {
-                break;
-            }
-        }
-        if d > best.1 {
-            best = (x, d);
-        }
-    }
-    best
-}
-
 /// Keep rulings whose midpoints lie at least `spacing` from the last one kept (in their order
 /// along the strip); 0 keeps none.
 fn thin_rulings(rulings: &[[[f64; 2]; 2]], spacing: f64) -> Vec<[[f64; 2]; 2]> {
@@ -254,16 +315,6 @@ fn thin_rulings(rulings: &[[[f64; 2]; 2]], spacing: f64) -> Vec<[[f64; 2]; 2]> {
     out
 }
 
-/// Where each piece's label and grain line go, in its own plane: its roomiest interior point
-/// and that point's distance from the outline (the same for every profile, so computed once).
-pub fn anchors(pieces: &[StripPiece]) -> Vec<([f64; 2], f64)> {
-    use rayon::prelude::*;
-    pieces
-        .par_iter()
-        .map(|p| roomiest_point(&p.flat.uv, &outline_of(p)))
-        .collect()
-}
-
 /// The piece's 2D boundary, counter-clockwise, in its own plane (mm).
 fn outline_of(p: &StripPiece) -> Polyline {
     let uv = &p.flat.uv;
@@ -277,11 +328,7 @@ fn outline_of(p: &StripPiece) -> Polyline {
 /// [`build`] for a picture rather than a cutting file (the strain map; the report's pattern
 /// when no SVG profile is chosen): the sheet is widened to the longest piece, so that no piece
 /// is turned across it and the picture reads the long way, as a screen does.
-pub fn build_picture(
-    pieces: &[StripPiece],
-    anchors: &[([f64; 2], f64)],
-    profile: &Profile,
-) -> Result<Sheet, SheetError> {
+pub fn build_picture(pieces: &[StripPiece], profile: &Profile) -> Result<Sheet, SheetError> {
     let longest = pieces
         .iter()
         .map(|p| layout::long_extent(&outline_of(p)))
@@ -294,7 +341,7 @@ pub fn build_picture(
     wide.mark_spacing_mm = wide
         .mark_spacing_mm
         .max(shared_seams_length(pieces) / PICTURE_MARKS as f64);
-    build(pieces, anchors, &wide)
+    build_ordered(pieces, &[], &wide, layout::Order::Input)
 }
 
 /// Most match marks in a picture of the pieces.
@@ -319,8 +366,397 @@ fn shared_seams_length(pieces: &[StripPiece]) -> f64 {
 /// Most match marks in one job's cutting file.
 pub const MAX_MARKS: u64 = 100_000;
 
-/// Lay out the pieces for one profile; `anchors` from [`anchors`] of the same pieces.
-pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profile) -> Result<Sheet, SheetError> {
+/// Lay out the pieces for one profile. `facts` holds each piece's measured figures for its
+/// plate data (index-aligned with `pieces`; empty outside a job).
+pub fn build(pieces: &[StripPiece], facts: &[PartFacts], profile: &Profile) -> Result<Sheet, SheetError> {
+    build_ordered(pieces, facts, profile, layout::Order::Tallest)
+}
+
+/// Which side each piece is for: when the whole design lies on one side of y = 0 and the
+/// profile makes pairs, it is half of a symmetric whole and every piece is cut as a pair;
+/// otherwise each piece's own extent in y says. The extents are the contour curves' (the
+/// piece's points on them), where the surface between them may bow across a plane that a
+/// keel only touches; and a curve fitted through offsets that reach the plane overshoots it a
+/// little between them, so a piece reaching less than [`SIDE_TOLERANCE`] of the design's
+/// size across the plane only touches it.
+fn sides(pieces: &[StripPiece], pairs: bool) -> Vec<Side> {
+    let on_curves = |p: &StripPiece| {
+        p.mesh
+            .positions
+            .iter()
+            .zip(&p.on_curve)
+            .filter(|(_, c)| c.is_some())
+            .map(|(q, _)| q.0)
+            .collect::<Vec<_>>()
+    };
+    let points: Vec<Vec<glam::DVec3>> = pieces.iter().map(on_curves).collect();
+    let spans: Vec<(f64, f64)> = points
+        .iter()
+        .map(|ps| {
+            ps.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                (lo.min(q.y), hi.max(q.y))
+            })
+        })
+        .collect();
+    let size = points
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, q| m.max(q.abs().max_element()));
+    let tol = SIDE_TOLERANCE * size;
+    let side = |(lo, hi): (f64, f64)| {
+        if lo >= -tol {
+            Side::Port
+        } else if hi <= tol {
+            Side::Starboard
+        } else {
+            Side::Centre
+        }
+    };
+    let (lo, hi) = spans
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &(a, b)| {
+            (l.min(a), h.max(b))
+        });
+    let half = side((lo, hi)) != Side::Centre;
+    spans
+        .into_iter()
+        .map(|s| if pairs && half { Side::Both } else { side(s) })
+        .collect()
+}
+
+/// How far across y = 0, relative to the design's size, a piece may reach and still be on one
+/// side: a fitted keel's overshoot between offsets, far below a plate's width.
+pub const SIDE_TOLERANCE: f64 = 1e-3;
+
+/// The texts a format writes on each part: a marked title (the id) and data lines, the data
+/// lines `ratio` times the title's height.
+struct Block {
+    title: Option<String>,
+    lines: Vec<String>,
+    ratio: f64,
+}
+
+/// A line of a text block at cap height 1: its text, the left end of its baseline in the
+/// block's frame, its height and whether it is stroked.
+type Row = (String, [f64; 2], f64, bool);
+
+/// A block's lines and its half extents with the margin.
+type Shape = (Vec<Row>, [f64; 2]);
+
+/// How far a text block keeps from the outline, the grain line and the marks, in cap heights.
+const TEXT_PAD: f64 = 0.25;
+
+/// Lines of data text below a title, in cap heights of the title.
+const DATA_RATIO: f64 = 0.4;
+
+/// Share of its chord the grain line spans, centred on the chord.
+const GRAIN_SHARE: f64 = 0.6;
+
+impl Block {
+    fn of(format: Format, part: &Part, sections: &[SectionLine], profile: &Profile) -> Block {
+        match format {
+            Format::DxfAstm => Block {
+                title: None,
+                lines: part.garment_text(),
+                ratio: 1.0,
+            },
+            Format::DxfPlate => {
+                let mut lines = part.plate_data();
+                for (kind, key, axis, spacing) in [
+                    (SectionKind::Station, "STATIONS", "x", profile.station_spacing_mm),
+                    (SectionKind::Waterline, "WATERLINES", "z", profile.waterline_spacing_mm),
+                ] {
+                    let mut levels: Vec<f64> = sections.iter().filter(|l| l.kind == kind).map(|l| l.level).collect();
+                    levels.dedup();
+                    if !levels.is_empty() {
+                        lines.push(format!("{key}: {}", super::part::levels(axis, &levels, spacing)));
+                    }
+                }
+                Block {
+                    title: Some(part.id.to_string()),
+                    lines,
+                    ratio: DATA_RATIO,
+                }
+            }
+            Format::Svg | Format::Hpgl => Block {
+                title: Some(part.id.to_string()),
+                lines: Vec::new(),
+                ratio: 1.0,
+            },
+        }
+    }
+
+    /// The lines at cap height 1 in the block's frame (x along the text, the block centred on
+    /// the origin), as (text, left end of the baseline, height, stroked), with the data lines
+    /// in `columns` columns under the title (filled down, then across); and the block's half
+    /// extents with its margin.
+    fn layout(&self, columns: usize) -> Shape {
+        let mut rows = Vec::new();
+        let r = self.ratio;
+        let (mut top, mut width) = (0.0f64, 0.0f64);
+        if let Some(t) = &self.title {
+            let base = top - 1.0;
+            rows.push((t.clone(), [0.0, base], 1.0, true));
+            width = super::font::width(t, 1.0);
+            top = base - descent(true) - if self.lines.is_empty() { 0.0 } else { 0.4 * r };
+        }
+        let per_column = self.lines.len().div_ceil(columns.max(1)).max(1);
+        let gap = 2.0 * r;
+        let (mut x, mut bottom) = (0.0f64, top);
+        for column in self.lines.chunks(per_column) {
+            let mut cursor = top;
+            let mut w = 0.0f64;
+            for l in column {
+                let base = cursor - r;
+                rows.push((l.clone(), [x, base], r, false));
+                w = w.max(TEXT_ADVANCE * l.chars().count() as f64 * r);
+                cursor = base - 2.0 * descent(false) * r;
+            }
+            bottom = bottom.min(cursor);
+            width = width.max(x + w);
+            x += w + gap;
+        }
+        let height = -bottom;
+        let rows = rows
+            .into_iter()
+            .map(|(t, at, h, stroked)| (t, [at[0] - width / 2.0, at[1] + height / 2.0], h, stroked))
+            .collect();
+        (rows, [width / 2.0 + TEXT_PAD, height / 2.0 + TEXT_PAD])
+    }
+}
+
+/// Most columns a part's data lines are set in: a slender part holds its text better in a
+/// wide, low block.
+const MAX_COLUMNS: usize = 3;
+
+/// An angle folded so that text along it reads left to right or upwards: (−π/2, π/2].
+fn readable(a: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let mut a = a.rem_euclid(pi);
+    if a > pi / 2.0 + 1e-12 {
+        a -= pi;
+    }
+    a
+}
+
+fn rotate(v: [f64; 2], a: f64) -> [f64; 2] {
+    let (c, s) = (a.cos(), a.sin());
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// The grain line: the middle of the chord along the grain through the centre of the largest
+/// square (turned with the grain) inside the outline.
+fn grain_line(outline: &[[f64; 2]], angle: f64, tolerance: f64) -> Option<[[f64; 2]; 2]> {
+    let pole = label::largest_box(outline, &[], [1.0, 1.0], angle, tolerance, &[])?;
+    let [a, b] = label::chord(outline, pole.centre, angle)?;
+    let (m, d) = ([(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0], [b[0] - a[0], b[1] - a[1]]);
+    let k = GRAIN_SHARE / 2.0;
+    Some([[m[0] - k * d[0], m[1] - k * d[1]], [m[0] + k * d[0], m[1] + k * d[1]]])
+}
+
+/// Place a part's text block: as large as fits inside the outline (its title up to the
+/// profile's text height) and clear of `obstacles`, along the sheet's x or along the grain and
+/// in one to [`MAX_COLUMNS`] columns, whichever holds the larger text; beside the part, with a
+/// leader, when its smallest line would be lower than the profile's smallest text height.
+#[allow(clippy::type_complexity)]
+fn place_texts(
+    d: &PieceDrawing,
+    block: &Block,
+    obstacles: &[[[f64; 2]; 2]],
+    grain_angle: f64,
+    profile: &Profile,
+) -> (Vec<TextLine>, [[f64; 2]; 4], Option<[[f64; 2]; 2]>, Option<f64>) {
+    let (max_h, min_h) = (profile.text_height_mm, profile.min_text_height());
+    let tolerance = 0.01 * min_h;
+    let mut angles = vec![0.0];
+    let along = readable(grain_angle);
+    if along != 0.0 {
+        angles.push(along);
+    }
+    let seed = label::largest_box(&d.outline, &[], [1.0, 1.0], 0.0, tolerance, &[]).map(|f| f.centre);
+    // every direction and column count, the one that holds the largest text
+    let columns = if block.lines.len() > 1 {
+        MAX_COLUMNS.min(block.lines.len())
+    } else {
+        1
+    };
+    let shapes: Vec<_> = (1..=columns).map(|c| block.layout(c)).collect();
+    let best = angles
+        .iter()
+        .flat_map(|&a| shapes.iter().map(move |shape| (a, shape)))
+        .filter_map(|(a, shape)| {
+            label::largest_box(&d.outline, obstacles, shape.1, a, tolerance, seed.as_slice()).map(|f| (a, shape, f))
+        })
+        .fold(
+            None::<(f64, &(Vec<_>, [f64; 2]), label::BoxFit)>,
+            |best, (a, shape, f)| match best {
+                // a tie (both at the largest height) keeps the earlier: horizontal, one column
+                Some((_, _, b)) if b.scale.min(max_h) >= f.scale.min(max_h) => best,
+                _ => Some((a, shape, f)),
+            },
+        );
+    // the smallest line's height at scale 1: the data lines' under a title
+    let smallest = if block.lines.is_empty() {
+        1.0
+    } else {
+        block.ratio.min(1.0)
+    };
+    let fits = best.map_or(0.0, |(_, _, f)| f.scale * smallest);
+    let (rows, half) = best.map_or_else(|| block.layout(1), |(_, shape, _)| shape.clone());
+    let (angle, centre, h, leader, beside) = match best {
+        Some((a, _, f)) if f.scale * smallest >= min_h => (a, f.centre, f.scale.min(max_h), None, None),
+        _ => {
+            // beside the part: right of its cut line's box, at the smallest height
+            let (lo, hi) = bbox(&d.cut);
+            let h = min_h / smallest;
+            let centre = [hi[0] + half[0] * h, (lo[1] + hi[1]) / 2.0];
+            let target = seed.unwrap_or(d.outline[0]);
+            (0.0, centre, h, Some([[hi[0], centre[1]], target]), Some(fits))
+        }
+    };
+    let texts = rows
+        .into_iter()
+        .map(|(text, at, k, stroked)| {
+            let v = rotate([at[0] * h, at[1] * h], angle);
+            TextLine {
+                text,
+                at: [centre[0] + v[0], centre[1] + v[1]],
+                height: k * h,
+                angle,
+                stroked,
+            }
+        })
+        .collect();
+    let corners = label::corners(centre, [half[0] * h, half[1] * h], angle);
+    (texts, corners, leader, beside)
+}
+
+fn bbox(p: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    p.iter()
+        .fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), q| {
+            ([lo[0].min(q[0]), lo[1].min(q[1])], [hi[0].max(q[0]), hi[1].max(q[1])])
+        })
+}
+
+/// The level of a station or waterline beside its line, at the line's middle, as large as
+/// fits inside the outline (up to half the profile's text height) and clear of the line; none
+/// where even the smallest height does not fit.
+fn section_label(l: &SectionLine, outline: &[[f64; 2]], profile: &Profile) -> Option<TextLine> {
+    let pts = &l.points;
+    if pts.len() < 2 {
+        return None;
+    }
+    let total: f64 = pts.windows(2).map(|w| dist(w[0], w[1])).sum();
+    let mut left = total / 2.0;
+    let (mut mid, mut dir) = (pts[0], 0.0);
+    for w in pts.windows(2) {
+        let l = dist(w[0], w[1]);
+        if l >= left && l > 0.0 {
+            let t = left / l;
+            mid = [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])];
+            dir = (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]);
+            break;
+        }
+        left -= l;
+    }
+    let text = match l.kind {
+        SectionKind::Station => format!("X={}", super::part::mm(l.level)),
+        SectionKind::Waterline => format!("Z={}", super::part::mm(l.level)),
+    };
+    let angle = readable(dir);
+    let width = super::font::width(&text, 1.0);
+    let half = [width / 2.0 + TEXT_PAD, 0.6 + TEXT_PAD];
+    let h0 = 0.5 * profile.text_height_mm;
+    let line: Vec<[[f64; 2]; 2]> = pts.windows(2).map(|w| [w[0], w[1]]).collect();
+    // above the line in the text's frame, then below
+    [1.0, -1.0].into_iter().find_map(|side| {
+        let off = rotate([0.0, side * (half[1] + 0.05) * h0], angle);
+        let centre = [mid[0] + off[0], mid[1] + off[1]];
+        let h = label::box_scale_at(outline, &line, half, angle, centre).min(h0);
+        (h >= profile.min_text_height()).then(|| {
+            // the glyph box (−0.2 to 1 cap heights) centred on the box's centre
+            let v = rotate([-width / 2.0 * h, -0.4 * h], angle);
+            TextLine {
+                text: text.clone(),
+                at: [centre[0] + v[0], centre[1] + v[1]],
+                height: h,
+                angle,
+                stroked: true,
+            }
+        })
+    })
+}
+
+/// The stretches of `line` at least `gap` from the closed polygon `outline` (at its ends, where
+/// it meets the edge, and wherever it runs along or near it), each with two points or more.
+fn clear_of_edge(line: &[[f64; 2]], outline: &[[f64; 2]], gap: f64) -> Vec<Polyline> {
+    let d = |p: [f64; 2]| {
+        let n = outline.len();
+        (0..n)
+            .map(|i| distance_to_segment(p, outline[i], outline[(i + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    // the point between `a` (clear) and `b` (not) where the distance is `gap`, by bisection
+    let crossing = |a: [f64; 2], b: [f64; 2]| {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..40 {
+            let t = 0.5 * (lo + hi);
+            if d([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]) >= gap {
+                lo = t;
+            } else {
+                hi = t;
+            }
+        }
+        [a[0] + lo * (b[0] - a[0]), a[1] + lo * (b[1] - a[1])]
+    };
+    let mut line = line.to_vec();
+    line.dedup();
+    let clear: Vec<bool> = line.iter().map(|&p| d(p) >= gap && d(p) > 0.0).collect();
+    let mut out = Vec::new();
+    let mut run: Polyline = Vec::new();
+    for i in 0..line.len() {
+        if clear[i] {
+            if run.is_empty() && i > 0 {
+                run.push(crossing(line[i], line[i - 1]));
+            }
+            run.push(line[i]);
+        } else if !run.is_empty() {
+            run.push(crossing(line[i - 1], line[i]));
+            out.push(std::mem::take(&mut run));
+        }
+    }
+    if !run.is_empty() {
+        out.push(run);
+    }
+    out.into_iter()
+        .map(|mut r| {
+            r.dedup();
+            r
+        })
+        .filter(|r| r.len() >= 2)
+        .collect()
+}
+
+/// Where a match mark meets the cut line: the mark's start on the outline moved back along its
+/// direction, outward, to the first crossing of the cut line (the outline itself when there is
+/// no seam allowance).
+fn on_cut(mark: [[f64; 2]; 2], cut: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let [p, q] = mark;
+    let len = dist(p, q).max(f64::MIN_POSITIVE);
+    let inward = [(q[0] - p[0]) / len, (q[1] - p[1]) / len];
+    let back = [-inward[0], -inward[1]];
+    let (t_hit, _) = label::ray_distances(cut, p, back);
+    let t = if t_hit.is_finite() { t_hit } else { 0.0 };
+    ([p[0] + t * back[0], p[1] + t * back[1]], inward)
+}
+
+/// [`build`], with the layout's order of pieces chosen.
+fn build_ordered(
+    pieces: &[StripPiece],
+    facts: &[PartFacts],
+    profile: &Profile,
+    order: layout::Order,
+) -> Result<Sheet, SheetError> {
     let count = pieces.len();
     if profile.mark_spacing_mm > 0.0 {
         // counted before one is made: the marks' cost is known from the seams' length
@@ -335,6 +771,7 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             });
         }
     }
+    let sides = sides(pieces, profile.pairs);
     let mut drawn = Vec::with_capacity(count);
     for (i, p) in pieces.iter().enumerate() {
         let outline = outline_of(p);
@@ -346,18 +783,28 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
         };
         if crossings > 0 {
             return Err(SheetError::Allowance {
-                strip: p.strip,
+                id: p.id(),
                 allowance_mm: profile.seam_allowance_mm,
                 crossings,
             });
         }
         let k = p.strip as u32;
         let shared = [(i > 0).then_some(k), (i + 1 < count).then_some(k + 1)];
+        // a notch starts on the cut line and reaches no deeper than the sew line
+        let depth = if profile.seam_allowance_mm > 0.0 {
+            profile.mark_length_mm.min(profile.seam_allowance_mm)
+        } else {
+            profile.mark_length_mm
+        };
         let marks = if profile.mark_spacing_mm > 0.0 {
             shared
                 .into_iter()
                 .flatten()
                 .flat_map(|c| p.match_marks(c, profile.mark_spacing_mm, profile.mark_length_mm))
+                .map(|m| {
+                    let (at, inward) = on_cut(m, &cut);
+                    [at, [at[0] + depth * inward[0], at[1] + depth * inward[1]]]
+                })
                 .collect()
         } else {
             Vec::new()
@@ -378,18 +825,32 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             ),
         ] {
             let found = p.sections(axis, spacing).map_err(|source| SheetError::Sections {
-                strip: p.strip,
+                id: p.id(),
                 key,
                 source,
             })?;
-            sections.extend(found.into_iter().map(|s| SectionLine {
-                kind,
-                level: s.level,
-                points: s.points,
-            }));
+            // marking lines stop short of the edge (and a plane through a seam marks none),
+            // so that the marker never crosses the cut and each line lies inside its part
+            for s in found {
+                sections.extend(
+                    clear_of_edge(&s.points, &outline, profile.mark_gap_mm)
+                        .into_iter()
+                        .map(|points| SectionLine {
+                            kind,
+                            level: s.level,
+                            points,
+                        }),
+                );
+            }
         }
+        let side = sides[i];
         drawn.push(PieceDrawing {
-            id: format!("piece-{}", p.strip),
+            part: Part {
+                id: p.id(),
+                quantity: profile.quantity.saturating_mul(side.multiplicity()),
+                side,
+                facts: facts.get(i).cloned(),
+            },
             strip: p.strip,
             outline,
             cut,
@@ -397,11 +858,10 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
             grain: [[0.0; 2]; 2],
             rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
             sections,
-            label_at: [0.0; 2],
-            text_at: [0.0; 2],
-            label_angle: 0.0,
-            centre: [0.0; 2],
-            label_height: profile.text_height_mm,
+            texts: Vec::new(),
+            text_box: [[0.0; 2]; 4],
+            leader: None,
+            section_labels: Vec::new(),
             placement: Placed {
                 index: i,
                 angle: 0.0,
@@ -414,86 +874,68 @@ pub fn build(pieces: &[StripPiece], anchors: &[([f64; 2], f64)], profile: &Profi
     }
     // lay out by the cut lines, then move everything onto the sheet
     let cuts: Vec<Polyline> = drawn.iter().map(|d| d.cut.clone()).collect();
-    let (placed, height) = if profile.rotate_to_fit {
-        layout::layout(&cuts, profile.sheet_width_mm, profile.spacing_mm)
-    } else {
-        layout::layout_unturned(&cuts, profile.sheet_width_mm, profile.spacing_mm)
-    };
+    let (placed, height) = layout::layout(
+        &cuts,
+        profile.sheet_width_mm,
+        profile.spacing_mm,
+        profile.rotate_to_fit,
+        order,
+    );
     let width = placed
         .iter()
         .map(|p| p.bbox[1][0] + profile.spacing_mm)
         .fold(profile.sheet_width_mm, f64::max);
-    for ((d, at), &(c, r)) in drawn.iter_mut().zip(&placed).zip(anchors) {
+    let mut warnings = Vec::new();
+    for (d, at) in drawn.iter_mut().zip(&placed) {
         place(d, at);
-        // label and grain line: around the roomiest interior point; the label horizontal on
-        // the sheet, the grain line along the piece's principal (long) axis
-        let c = at.map(c);
-        let r = r.max(0.0);
-        let h = profile
-            .text_height_mm
-            .min(0.4 * r)
-            .min(1.6 * r / (super::font::width(&d.id, 1.0)).max(1e-9));
-        d.label_height = h;
-        // a piece turned across the sheet is labelled along its grain, reading upwards
-        // (the grain folded into [0, π): between 45° and 135° it runs up the sheet)
-        let folded = at.grain_angle.rem_euclid(std::f64::consts::PI);
-        let turn = if (std::f64::consts::FRAC_PI_4..3.0 * std::f64::consts::FRAC_PI_4).contains(&folded) {
-            folded
-        } else {
-            0.0
-        };
-        d.label_angle = turn;
-        d.centre = c;
-        d.label_at = d.at(0.0, 0.25 * h);
-        let half = 0.9 * r;
-        d.text_at = d.at(-half, -0.1 * r);
-        let (dx, dy) = (at.grain_angle.cos(), at.grain_angle.sin());
-        let mid = [c[0] + 0.1 * r * dy, c[1] - 0.1 * r * dx];
-        d.grain = [
-            [mid[0] - half * dx, mid[1] - half * dy],
-            [mid[0] + half * dx, mid[1] + half * dy],
-        ];
+        let tolerance = 0.01 * profile.min_text_height();
+        d.grain = grain_line(&d.outline, at.grain_angle, tolerance).unwrap_or([d.outline[0]; 2]);
+        let block = Block::of(profile.format, &d.part, &d.sections, profile);
+        let obstacles: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
+        let (texts, text_box, leader, beside) = place_texts(d, &block, &obstacles, at.grain_angle, profile);
+        if let Some(fits_mm) = beside {
+            warnings.push(SheetWarning::TextBeside {
+                id: d.part.id,
+                min_mm: profile.min_text_height(),
+                fits_mm,
+                file: profile.file.clone(),
+            });
+        }
+        d.section_labels = d
+            .sections
+            .iter()
+            .filter_map(|l| section_label(l, &d.outline, profile))
+            .collect();
+        (d.texts, d.text_box, d.leader) = (texts, text_box, leader);
     }
     Ok(Sheet {
         width,
         height,
         pieces: drawn,
+        warnings,
     })
 }
 
 impl PieceDrawing {
-    /// The point `(dx, dy)` from the label's centre in the label's own frame (x along the
-    /// text), on the sheet.
-    pub fn at(&self, dx: f64, dy: f64) -> [f64; 2] {
-        let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
-        [self.centre[0] + (c * dx - s * dy), self.centre[1] + (s * dx + c * dy)]
+    /// The part's id.
+    pub fn id(&self) -> PieceId {
+        self.part.id
     }
 
-    /// The point `dy` above `text_at` across the text's direction (negative: below): where
-    /// a line of left-aligned text starts.
-    pub fn from_text(&self, dy: f64) -> [f64; 2] {
-        let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
-        [self.text_at[0] - s * dy, self.text_at[1] + c * dy]
+    /// The strokes of every stroked text on the part: its marked id and the levels of its
+    /// marked lines.
+    pub fn strokes(&self) -> Vec<Polyline> {
+        self.texts
+            .iter()
+            .chain(&self.section_labels)
+            .filter(|t| t.stroked)
+            .flat_map(TextLine::strokes)
+            .collect()
     }
 
-    /// How far the label's baseline lies above `text_at`, across the text's direction.
-    pub fn label_above_text(&self) -> f64 {
-        let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
-        (self.label_at[1] - self.text_at[1]) * c - (self.label_at[0] - self.text_at[0]) * s
-    }
-
-    /// The label's stroked glyphs (the piece id), centred on `label_at`, along `label_angle`.
-    pub fn label_strokes(&self) -> Vec<Polyline> {
-        let mut strokes = super::font::strokes(&self.id, self.label_at, self.label_height, super::font::Anchor::Middle);
-        if self.label_angle != 0.0 {
-            let (c, s) = (self.label_angle.cos(), self.label_angle.sin());
-            let o = self.label_at;
-            for p in strokes.iter_mut().flatten() {
-                let (x, y) = (p[0] - o[0], p[1] - o[1]);
-                *p = [o[0] + c * x - s * y, o[1] + s * x + c * y];
-            }
-        }
-        strokes
+    /// The texts written as text entities (the data lines).
+    pub fn entity_texts(&self) -> impl Iterator<Item = &TextLine> {
+        self.texts.iter().filter(|t| !t.stroked)
     }
 }
 

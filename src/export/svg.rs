@@ -42,7 +42,7 @@ pub fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) ->
     let sw = f3(HAIRLINE_MM);
     let c = colors;
     for p in &sheet.pieces {
-        writeln!(w, r#"<g id="{}">"#, p.id)?;
+        writeln!(w, r#"<g id="{}">"#, p.id())?;
         writeln!(
             w,
             r#"<g class="mark" fill="none" stroke="{}" stroke-width="{sw}">"#,
@@ -60,8 +60,11 @@ pub fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) ->
             r#"<g class="engrave" fill="none" stroke="{}" stroke-width="{sw}">"#,
             c.engrave
         )?;
-        for s in p.label_strokes() {
+        for s in p.strokes() {
             writeln!(w, r#"<polyline points="{}"/>"#, pts(&s))?;
+        }
+        if let Some(l) = &p.leader {
+            writeln!(w, r#"<polyline points="{}"/>"#, pts(l))?;
         }
         writeln!(w, "</g>")?;
         writeln!(

@@ -16,6 +16,7 @@ pub mod unroll;
 
 pub use mesh::{Disk, TriMesh};
 pub use metrics::Distortion;
+pub use strip::PieceId;
 
 /// What to minimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

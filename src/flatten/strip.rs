@@ -12,6 +12,19 @@ use rayon::prelude::*;
 use super::unroll::unrolled_start;
 use super::{CutChoice, Flat, FlattenError, FlattenOptions, TriMesh, flatten_weighted};
 
+/// A piece's identity: the strip it comes from, K (between curves K and K + 1). It is
+/// written `P<K>` in every file a job writes (cutting files, reports, the strain map, the
+/// surface's groups and the warnings), so that one name follows a part from the report to
+/// the cutting table; uppercase letters and digits only, so it is a valid Gerber block name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct PieceId(pub usize);
+
+impl std::fmt::Display for PieceId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "P{}", self.0)
+    }
+}
+
 /// One flattened strip.
 #[derive(Clone, Debug)]
 pub struct StripPiece {
@@ -33,6 +46,11 @@ pub struct StripPiece {
 }
 
 impl StripPiece {
+    /// The piece's id.
+    pub fn id(&self) -> PieceId {
+        PieceId(self.strip)
+    }
+
     /// Outline edges (piece vertex pairs) along contour `c`: the seam with the neighbour.
     fn seam_edges(&self, c: u32) -> impl Iterator<Item = (usize, usize)> + '_ {
         let b = &self.flat.disk.boundary;

@@ -47,7 +47,7 @@ pub struct MeanMax {
 /// One pattern piece.
 #[derive(Debug, Serialize, JsonSchema)]
 pub struct Piece {
-    /// Piece id (`piece-K`).
+    /// Piece id (`P<K>`, the id every file of the job uses).
     pub id: String,
     /// The two curves the piece lies between, when it comes from a strip.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -324,7 +324,8 @@ fn check_warnings<'a>(
         let worst = turned.iter().min_by(|a, b| a.cos.total_cmp(&b.cos));
         let inverted = worst.map(|w| {
             format!(
-                "piece-{k}: {} of the strip's patches turn inside out (the surface doubles back on itself), the most near {} (typically a sliver of a fan, a contour edge far shorter than its bridges with the tangent planes turning along it); the flat piece does not describe the surface there",
+                "{}: {} of the strip's patches turn inside out (the surface doubles back on itself), the most near {} (typically a sliver of a fan, a contour edge far shorter than its bridges with the tangent planes turning along it); the flat piece does not describe the surface there",
+                p.id(),
                 turned.len(),
                 at(w.at)
             )
@@ -351,7 +352,8 @@ fn check_warnings<'a>(
                     why.push("the surface turns inside out there (see above)".into());
                 }
                 format!(
-                    "piece-{k}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near {}, so the solver's figures {} the piece's strain there: {}",
+                    "{}: the independent check measures a max strain of {:.4} on the design surface against the solver's {:.4} (difference {:.4} > {}), worst near {}, so the solver's figures {} the piece's strain there: {}",
+                    p.id(),
                     c.distortion.max_abs,
                     solver,
                     c.difference(solver),
@@ -379,7 +381,7 @@ fn pieces_report(
         .map(|(p, f)| {
             let k = p.strip;
             let mut entry = super::flatten::piece(
-                format!("piece-{k}"),
+                p.id().to_string(),
                 Some([k, k + 1]),
                 &p.flat,
                 p.mesh.faces.len(),

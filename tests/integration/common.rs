@@ -63,3 +63,51 @@ pub fn process_example_with(file: &str, cfg: &flatloft::pipeline::PipelineConfig
     )
     .unwrap()
 }
+
+/// Even-odd containment of `p` in the closed polygon `poly`.
+pub fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
+    let n = poly.len();
+    let mut c = false;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
+            c = !c;
+        }
+    }
+    c
+}
+
+/// Whether segments `a`–`b` and `c`–`d` meet.
+pub fn meet(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+    o(a, b, c) * o(a, b, d) <= 0.0 && o(c, d, a) * o(c, d, b) <= 0.0
+}
+
+/// Exact containment of a polyline in a polygon: every point inside, and no segment meets an
+/// edge.
+pub fn polyline_inside(line: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
+    let n = poly.len();
+    line.iter().all(|&p| inside(p, poly))
+        && line
+            .windows(2)
+            .filter(|w| w[0] != w[1])
+            .all(|w| (0..n).all(|i| !meet(w[0], w[1], poly[i], poly[(i + 1) % n])))
+}
+
+/// Distance from `x` to the closed polygon `poly`.
+pub fn distance_to_polygon(x: [f64; 2], poly: &[[f64; 2]]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let ab = [b[0] - a[0], b[1] - a[1]];
+            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+            let t = if l2 > 0.0 {
+                (((x[0] - a[0]) * ab[0] + (x[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (x[0] - a[0] - t * ab[0]).hypot(x[1] - a[1] - t * ab[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}

@@ -130,7 +130,7 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
         assert_eq!(astm["inserts"], astm["blocks"], "{ex}");
         for l in astm["layers"].as_array().unwrap() {
             assert!(
-                ["1", "4", "7", "8", "14"].contains(&l.as_str().unwrap()),
+                ["1", "2", "3", "4", "7", "8", "14"].contains(&l.as_str().unwrap()),
                 "{ex}: layer {l}"
             );
         }
@@ -200,8 +200,10 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
             .collect();
         for key in [
             "PLATE: ",
+            "QUANTITY: ",
+            "SIDE: ",
             "JOB: ",
-            "STRAKE: ",
+            "BETWEEN: ",
             "AREA: ",
             "MAX_STRAIN: ",
             "STRAIN_FLOOR: ",
@@ -218,7 +220,7 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
             let listed: Vec<&&str> = partdata.iter().filter(|t| t.starts_with(key)).collect();
             assert!(listed.len() <= out.report.pieces.len(), "{ex}: {key}");
             for t in &listed {
-                assert!(t[key.len()..].starts_with(axis) && t.ends_with(" mm"), "{ex}: {t}");
+                assert!(t[key.len()..].starts_with(axis) && t.contains(" MM"), "{ex}: {t}");
             }
             if ex == "skiff_offsets.csv" {
                 // 3.6 m long, 0.8 m high: every plate crosses stations 1000 mm and waterlines
@@ -238,7 +240,156 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
                 .iter()
                 .all(|t| t["layer"] == "PARTDATA")
         );
+        assert!(
+            !out.report.warnings.iter().any(|w| w.contains("stands beside")),
+            "{ex}: {:?}",
+            out.report.warnings
+        );
+        markings_lie_inside_their_parts(ex, astm, plate);
+        one_id_everywhere(ex, &dir, &out, astm, plate);
     }
+}
+
+fn xy(v: &Value) -> [f64; 2] {
+    [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()]
+}
+
+fn points_of(poly: &Value) -> Vec<[f64; 2]> {
+    poly["xy"].as_array().unwrap().iter().map(xy).collect()
+}
+
+/// A TEXT's glyph box as ezdxf reads it: from the insert along the rotation, at most one cap
+/// height per character wide (the bound the writer sizes boxes with), from 0.3 cap heights
+/// below the baseline to the cap height; closed.
+fn text_box(t: &Value) -> Vec<[f64; 2]> {
+    let (at, h) = (xy(&t["insert"]), t["height"].as_f64().unwrap());
+    let a = t["rotation"].as_f64().unwrap().to_radians();
+    let w = flatloft::export::sheet::TEXT_ADVANCE * h * t["text"].as_str().unwrap().chars().count() as f64;
+    let (c, s) = (a.cos(), a.sin());
+    let mut b: Vec<[f64; 2]> = [[0.0, -0.3 * h], [w, -0.3 * h], [w, h], [0.0, h], [0.0, -0.3 * h]]
+        .iter()
+        .map(|[x, y]| [at[0] + c * x - s * y, at[1] + s * x + c * y])
+        .collect();
+    b.dedup();
+    b
+}
+
+/// Read back by ezdxf: in the garment file every notch starts on its block's cut line and
+/// ends inside it, no deeper than the 10 mm seam allowance, and every piece text, grain line
+/// and turn or curve point belongs to its block's piece; in the plate file every text and
+/// every MARK line lies inside exactly one CUT outline, so that nesting software assigns it
+/// to its part by containment.
+fn markings_lie_inside_their_parts(ex: &str, astm: &Value, plate: &Value) {
+    use crate::common::{distance_to_polygon, inside, polyline_inside};
+    let of = |f: &Value, key: &str, layer: &str| -> Vec<Value> {
+        f[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["layer"] == layer)
+            .cloned()
+            .collect()
+    };
+    let cut_of = |block: &str| -> Vec<[f64; 2]> {
+        points_of(
+            of(astm, "polylines", "1")
+                .iter()
+                .find(|p| p["block"] == block)
+                .unwrap_or_else(|| panic!("{ex}: no cut line in {block}")),
+        )
+    };
+    let notches = of(astm, "segments", "4");
+    let blocks = astm["blocks"].as_array().unwrap().len();
+    assert_eq!(notches.is_empty(), blocks < 2, "{ex}: notches where pieces meet");
+    for n in &notches {
+        let cut = cut_of(n["block"].as_str().unwrap());
+        let (a, b) = (xy(&n["start"]), xy(&n["end"]));
+        assert!(
+            distance_to_polygon(a, &cut) <= 0.01,
+            "{ex}: notch {n} starts off the cut line"
+        );
+        assert!(inside(b, &cut), "{ex}: notch {n} points out of the piece");
+        assert!(
+            (b[0] - a[0]).hypot(b[1] - a[1]) <= 10.0 + 1e-6,
+            "{ex}: notch {n} deeper than the allowance"
+        );
+    }
+    for g in of(astm, "segments", "7") {
+        let cut = cut_of(g["block"].as_str().unwrap());
+        assert!(
+            polyline_inside(&[xy(&g["start"]), xy(&g["end"])], &cut),
+            "{ex}: grain {g}"
+        );
+    }
+    for t in of(astm, "texts", "1").iter().filter(|t| t["block"] != "") {
+        let cut = cut_of(t["block"].as_str().unwrap());
+        assert!(t["height"].as_f64().unwrap() > 0.0, "{ex}: {t}");
+        assert!(polyline_inside(&text_box(t), &cut), "{ex}: text {t} outside its piece");
+    }
+    let turns = of(astm, "points", "2").len() + of(astm, "points", "3").len();
+    let cut_points: usize = of(astm, "polylines", "1")
+        .iter()
+        .map(|p| p["points"].as_u64().unwrap() as usize)
+        .sum();
+    assert_eq!(
+        turns, cut_points,
+        "{ex}: a turn or curve point at every point of every cut line"
+    );
+    let cuts: Vec<Vec<[f64; 2]>> = of(plate, "polylines", "CUT").iter().map(points_of).collect();
+    let owner = |pts: &[[f64; 2]]| -> usize {
+        let owners: Vec<usize> = (0..cuts.len()).filter(|&i| polyline_inside(pts, &cuts[i])).collect();
+        assert_eq!(owners.len(), 1, "{ex}: {pts:?} lies inside {} plates", owners.len());
+        owners[0]
+    };
+    for t in plate["texts"].as_array().unwrap() {
+        assert!(t["height"].as_f64().unwrap() > 0.0, "{ex}: {t}");
+        owner(&text_box(t));
+    }
+    for m in of(plate, "polylines", "MARK") {
+        owner(&points_of(&m));
+    }
+    for m in of(plate, "segments", "MARK") {
+        let (a, b) = (xy(&m["start"]), xy(&m["end"]));
+        // a match mark starts on the edge: its inner end and its middle are inside
+        let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+        let i = owner(&[mid, b]);
+        assert!(
+            distance_to_polygon(a, &cuts[i]) <= 0.01 || inside(a, &cuts[i]),
+            "{ex}: {m}"
+        );
+    }
+}
+
+/// One id per part: the report's piece ids are the garment blocks and their piece names, the
+/// plate ids in PARTDATA, the SVG's groups and the surface's objects.
+fn one_id_everywhere(ex: &str, dir: &tempfile::TempDir, out: &JobOutput, astm: &Value, plate: &Value) {
+    let ids: Vec<String> = out.report.pieces.iter().map(|p| p.id.clone()).collect();
+    let mut sorted = ids.clone();
+    sorted.sort();
+    let texts = |f: &Value, prefix: &str| -> Vec<String> {
+        let mut v: Vec<String> = f["texts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|t| t["text"].as_str()?.strip_prefix(prefix).map(str::to_string))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(texts(astm, "Piece Name: "), sorted, "{ex}: garment piece names");
+    assert_eq!(texts(plate, "PLATE: "), sorted, "{ex}: plate ids");
+    let svg = std::fs::read_to_string(dir.path().join("pattern.svg")).unwrap();
+    let groups: Vec<String> = svg
+        .lines()
+        .filter_map(|l| l.strip_prefix("<g id=\"")?.split('"').next().map(str::to_string))
+        .collect();
+    assert_eq!(groups, ids, "{ex}: SVG groups");
+    let obj = std::fs::read_to_string(dir.path().join("surface.obj")).unwrap();
+    let objects: Vec<String> = obj
+        .lines()
+        .filter_map(|l| l.strip_prefix("o ").map(str::to_string))
+        .collect();
+    assert_eq!(objects, ids, "{ex}: surface objects");
 }
 
 /// HP-GL read back: the polylines drawn with each pen, in mm.
@@ -358,8 +509,8 @@ fn user_profile_files_lay_long_pieces_down_the_roll_and_warn_when_none_fits() {
             let w = warned[0];
             assert!(
                 w.starts_with(&format!("{name}: 2 piece(s)"))
-                    && w.contains("piece-0 ")
-                    && w.contains("piece-1 ")
+                    && w.contains("P0 ")
+                    && w.contains("P1 ")
                     && w.contains(&format!("{name}.plt")),
                 "{w}"
             );
@@ -587,4 +738,63 @@ fn report_schema_is_current_and_every_report_validates() {
         String::from_utf8_lossy(&st.stdout),
         String::from_utf8_lossy(&st.stderr)
     );
+}
+
+/// The garment file states when it was made (ASTM's `Creation Date:` and `Creation Time:`),
+/// from `SOURCE_DATE_EPOCH` when it is set: two runs then write the same bytes.
+#[test]
+fn the_garment_file_states_its_creation_date_and_reruns_reproduce_it() {
+    let d = tempfile::tempdir().unwrap();
+    let run = |out: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_flatloft"))
+            .arg("run")
+            .arg(crate::common::root().join("watch/examples/cone_ellipses.json"))
+            .arg("--out")
+            .arg(d.path().join(out))
+            .env("SOURCE_DATE_EPOCH", "951827696")
+            .env("FLATLOFT_LOG", "error")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(d.path().join(out).join("cone_ellipses/pattern-astm.dxf")).unwrap()
+    };
+    let (a, b) = (run("a"), run("b"));
+    assert!(a.contains("\r\nCreation Date: 29-02-2000\r\n"), "{}", &a[..a.len().min(2000)]);
+    assert!(a.contains("\r\nCreation Time: 12:34:56\r\n"));
+    assert_eq!(a, b, "a rerun with the same SOURCE_DATE_EPOCH writes the same file");
+}
+
+/// A part too small for its text at the profile's smallest height gets the text beside it,
+/// with a leader from it to the part, and a warning that names the part and the file.
+#[test]
+fn text_too_large_for_its_part_stands_beside_it_with_a_leader_and_a_warning() {
+    let d = tempfile::tempdir().unwrap();
+    let prof = d.path().join("tiny.toml");
+    std::fs::write(
+        &prof,
+        "name = \"tiny\"\nformat = \"svg\"\nfile = \"tiny.svg\"\nsheet_width_mm = 4000.0\ntext_height_mm = 2000.0\nmin_text_height_mm = 1000.0\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_flatloft"))
+        .arg("run")
+        .arg(crate::common::root().join("watch/examples/cone_ellipses.json"))
+        .arg("--out")
+        .arg(d.path().join("o"))
+        .arg("--profile")
+        .arg(&prof)
+        .env("FLATLOFT_LOG", "error")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: Value =
+        serde_json::from_slice(&std::fs::read(d.path().join("o/cone_ellipses/report.json")).unwrap()).unwrap();
+    let beside: Vec<&str> = report["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(Value::as_str)
+        .filter(|w| w.contains("stands beside the part"))
+        .collect();
+    assert_eq!(beside.len(), 2, "{:?}", report["warnings"]);
+    assert!(beside[0].starts_with("P0: ") && beside[0].contains("tiny.svg"), "{}", beside[0]);
 }

@@ -120,93 +120,126 @@ fn station_and_waterline_lines_lie_on_their_planes() {
             }
         }
         assert!(lines > 10, "{ex}: {lines} lines");
-        // the plate sheet carries them, moved with their piece
+        // the plate sheet carries them, moved with their piece, clear of the edge by the
+        // marking gap: every point drawn lies on its plane's line and the gap inside
         let plate = Profile::built_in("shipyard-plate").unwrap();
-        let sh = sheet::build(&pieces, &sheet::anchors(&pieces), &plate).unwrap();
+        let gap = plate.mark_gap_mm;
+        let sh = sheet::build(&pieces, &[], &plate).unwrap();
+        let mut drawn = 0;
         for (d, p) in sh.pieces.iter().zip(&pieces) {
             let own: Vec<_> = [(0, plate.station_spacing_mm), (2, plate.waterline_spacing_mm)]
                 .into_iter()
                 .flat_map(|(axis, sp)| p.sections(axis, sp).unwrap())
                 .collect();
-            assert_eq!(d.sections.len(), own.len(), "{ex} {}", d.id);
-            for (l, o) in d.sections.iter().zip(&own) {
-                assert_eq!(l.level, o.level);
-                let m = d.placement.map(o.points[0]);
-                assert!((m[0] - l.points[0][0]).hypot(m[1] - l.points[0][1]) < 1e-9);
+            for l in &d.sections {
+                let on: Vec<Vec<[f64; 2]>> = own
+                    .iter()
+                    .filter(|o| o.level == l.level)
+                    .map(|o| o.points.iter().map(|&q| d.placement.map(q)).collect())
+                    .collect();
+                assert!(!on.is_empty(), "{ex} {}: level {}", d.id(), l.level);
+                for &q in &l.points {
+                    assert!(
+                        crate::common::distance_to_polygon(q, &d.outline) >= gap - 1e-6,
+                        "{ex} {}",
+                        d.id()
+                    );
+                    let off = on
+                        .iter()
+                        .flat_map(|line| {
+                            line.windows(2)
+                                .map(|w| crate::common::distance_to_polygon(q, &[w[0], w[1]]))
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(off < 1e-6, "{ex} {}: {q:?} {off} off its line", d.id());
+                }
+                drawn += 1;
             }
         }
+        assert!(drawn > 5, "{ex}: {drawn} lines drawn");
     }
 }
 
-/// The cut outlines of every profile's sheet, for every example with several pieces, do not
-/// overlap: no outline vertex lies inside another piece's outline and the boxes keep the
-/// profile's spacing apart or are disjoint.
+/// On every example and every profile: no two pieces overlap and none leaves the sheet; every
+/// notch starts on the cut line and runs inward, no deeper than the seam allowance; the grain
+/// line, every text's glyph box and every stroke lie inside the part (exact polygon tests),
+/// with non-zero size; and the id is the one every file uses.
 #[test]
-fn pieces_never_overlap_on_any_profile_sheet() {
+fn every_marking_lies_inside_its_part_on_every_profile() {
+    use crate::common::{distance_to_polygon, inside, polyline_inside};
     use flatloft::export::{Profile, sheet};
-    let inside = |p: [f64; 2], poly: &[[f64; 2]]| {
-        let mut c = false;
-        let n = poly.len();
-        for i in 0..n {
-            let (a, b) = (poly[i], poly[(i + 1) % n]);
-            if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
-                c = !c;
-            }
-        }
-        c
-    };
     for ex in [
         "wigley_stations.csv",
         "cone_ellipses.json",
         "skiff_offsets.csv",
         "duct.obj",
+        "oblique_cylinder.csv",
+        "wigley_hull.dxf",
     ] {
         let pieces = pieces_of(ex);
         for profile in Profile::all_built_in() {
-            let s = sheet::build(&pieces, &sheet::anchors(&pieces), &profile).unwrap();
+            let s = sheet::build(&pieces, &[], &profile).unwrap();
+            let what = |a: &sheet::PieceDrawing| format!("{ex} {} {}", profile.name, a.id());
+            assert!(s.warnings.is_empty(), "{ex} {}: {:?}", profile.name, s.warnings);
             for (i, a) in s.pieces.iter().enumerate() {
+                assert_eq!(a.id().to_string(), format!("P{}", a.strip));
                 for p in &a.cut {
                     assert!(
                         p[0] >= 0.0 && p[0] <= s.width && p[1] >= 0.0 && p[1] <= s.height,
-                        "{ex} {}",
-                        profile.name
+                        "{}",
+                        what(a)
                     );
                 }
                 for b in s.pieces.iter().skip(i + 1) {
                     assert!(
                         a.cut.iter().all(|p| !inside(*p, &b.cut)) && b.cut.iter().all(|p| !inside(*p, &a.cut)),
-                        "{ex} {}: {} and {} overlap",
-                        profile.name,
-                        a.id,
-                        b.id
+                        "{}: overlaps {}",
+                        what(a),
+                        b.id()
                     );
                 }
-                // the label and the grain line lie inside the piece
-                assert!(
-                    inside(a.label_at, &a.outline),
-                    "{ex} {}: label of {}",
-                    profile.name,
-                    a.id
-                );
-                assert!(
-                    a.grain.iter().all(|g| inside(*g, &a.outline)),
-                    "{ex} {}: grain of {}",
-                    profile.name,
-                    a.id
-                );
-                // the label's strokes lie inside the piece, and a piece turned across the
-                // sheet is labelled along its grain, reading upwards
-                assert!(
-                    a.label_strokes().iter().flatten().all(|q| inside(*q, &a.outline)),
-                    "{ex} {}: label strokes of {}",
-                    profile.name,
-                    a.id
-                );
-                let folded = a.placement.grain_angle.rem_euclid(std::f64::consts::PI);
-                if (0.8..2.35).contains(&folded) {
-                    assert_eq!(a.label_angle, folded, "{ex} {}: {}", profile.name, a.id);
-                } else if !(0.78..2.36).contains(&folded) {
-                    assert_eq!(a.label_angle, 0.0, "{ex} {}: {}", profile.name, a.id);
+                let allowance = profile.seam_allowance_mm;
+                for m in &a.marks {
+                    assert!(
+                        distance_to_polygon(m[0], &a.cut) <= 0.01,
+                        "{}: notch {m:?} off the cut line",
+                        what(a)
+                    );
+                    assert!(inside(m[1], &a.cut), "{}: notch {m:?} points outward", what(a));
+                    let depth = (m[1][0] - m[0][0]).hypot(m[1][1] - m[0][1]);
+                    assert!(depth > 0.0, "{}", what(a));
+                    if allowance > 0.0 {
+                        assert!(depth <= allowance + 1e-9, "{}: notch {depth} mm deep", what(a));
+                        assert!(!inside(m[1], &a.outline) || distance_to_polygon(m[1], &a.outline) < 1e-6);
+                    }
+                }
+                let g = a.grain;
+                assert!((g[1][0] - g[0][0]).hypot(g[1][1] - g[0][1]) > 0.0, "{}: grain", what(a));
+                assert!(polyline_inside(&g, &a.outline), "{}: grain {g:?}", what(a));
+                assert!(!a.texts.is_empty() && a.leader.is_none(), "{}", what(a));
+                for t in a.texts.iter().chain(&a.section_labels) {
+                    assert!(t.height > 0.0 && t.width() > 0.0, "{}: {t:?}", what(a));
+                    assert!(t.height <= profile.text_height_mm + 1e-9);
+                    let mut c = t.corners().to_vec();
+                    c.push(c[0]);
+                    assert!(
+                        polyline_inside(&c, &a.outline),
+                        "{}: text {:?} at {:?}",
+                        what(a),
+                        t.text,
+                        t.at
+                    );
+                }
+                for st in a.strokes() {
+                    assert!(polyline_inside(&st, &a.outline), "{}: stroke", what(a));
+                }
+                let title = a.texts.iter().find(|t| t.stroked);
+                match profile.format {
+                    flatloft::export::Format::DxfAstm => {
+                        assert_eq!(a.texts[0].text, format!("Piece Name: {}", a.id()));
+                        assert!(title.is_none());
+                    }
+                    _ => assert_eq!(title.map(|t| t.text.clone()), Some(a.id().to_string())),
                 }
             }
         }
