@@ -362,6 +362,10 @@ impl Config {
                 origin: "output.report_template".into(),
                 message: format!("{}: cannot read: {e}", t.display()),
             })?;
+            crate::report::html::check(&cfg.export.report_template).map_err(|e| ConfigError {
+                origin: "output.report_template".into(),
+                message: format!("{}: {e}", t.display()),
+            })?;
         }
         Ok(cfg)
     }

@@ -1,8 +1,11 @@
 //! strain.png: a heat map of each piece's signed strain, drawn with tiny-skia. Each triangle
 //! is filled with the principal strain of larger magnitude (σ − 1 of its flattening's Jacobian,
 //! see `flatten::metrics`), on a diverging ramp: compression blue, none white, stretch red,
-//! symmetric about 0 and scaled to a round number above the largest magnitude. Outlines, ids
-//! and the legend's numbers are stroked with the single-stroke font (tiny-skia draws no text).
+//! symmetric about 0 and scaled to the job: its ends are a round number at or above the
+//! strain that [`SCALE_QUANTILE`] of the pieces' area stays within, so that a few faces at a
+//! fold do not wash the rest out (they are drawn at the ramp's ends, and the legend says so).
+//! The pieces are in strip order, with a length scale bar under the legend. Outlines, ids and
+//! the legend's text are stroked with the single-stroke font (tiny-skia draws no text).
 
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
@@ -16,7 +19,14 @@ const MAX_WIDTH_PX: f64 = 1200.0;
 const MAX_HEIGHT_PX: f64 = 1800.0;
 /// Space around the drawing and height of the legend band, pixels.
 const MARGIN_PX: f64 = 20.0;
-const LEGEND_PX: f64 = 110.0;
+const LEGEND_PX: f64 = 150.0;
+/// Narrowest image, pixels: room for the legend's title, ramp and scale bar.
+const MIN_WIDTH_PX: f64 = 420.0;
+/// Cap height of the legend's text, pixels.
+const LEGEND_TEXT_PX: f64 = 11.0;
+
+/// Share of the pieces' flat area whose strain the ramp spans without saturating.
+pub const SCALE_QUANTILE: f64 = 0.99;
 
 /// ColorBrewer RdBu (5 classes), from −1 (blue) to +1 (red).
 const RAMP: [(f64, [u8; 3]); 5] = [
@@ -57,6 +67,41 @@ pub fn face_strain(p: &StripPiece) -> Vec<f64> {
         .collect()
 }
 
+/// The ramp's end for a job: [`nice_ceiling`] of the magnitude that `SCALE_QUANTILE` of the
+/// faces' area (weights) stays within.
+pub fn scale_end(strains: &[f64], weights: &[f64]) -> f64 {
+    let mut by: Vec<(f64, f64)> = strains.iter().map(|s| s.abs()).zip(weights.iter().copied()).collect();
+    by.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = by.iter().map(|(_, w)| w.max(0.0)).sum();
+    let mut seen = 0.0;
+    let mut at = by.last().map_or(0.0, |b| b.0);
+    for (s, w) in &by {
+        seen += w.max(0.0);
+        if seen >= SCALE_QUANTILE * total {
+            at = *s;
+            break;
+        }
+    }
+    nice_ceiling(at)
+}
+
+/// The round length at or below a quarter of `width_mm` for the scale bar, mm, and its label.
+fn scale_bar(width_mm: f64) -> (f64, String) {
+    let target = (width_mm / 4.0).max(1e-9);
+    let e = 10f64.powf(target.log10().floor());
+    let l = [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * e)
+        .find(|&l| l <= target)
+        .unwrap_or(e);
+    let label = if l >= 1000.0 {
+        format!("{} M", super::part::mm(l / 1000.0))
+    } else {
+        format!("{} MM", super::part::mm(l))
+    };
+    (l, label)
+}
+
 /// Format a strain as a percentage for the legend: 3 significant digits, signed.
 fn percent(v: f64) -> String {
     let p = v * 100.0;
@@ -94,15 +139,26 @@ fn encode_rgb(pm: &Pixmap) -> Result<Vec<u8>, png::EncodingError> {
 /// Returns the PNG bytes and the ramp's end value (the strain drawn full red or blue).
 pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), String> {
     let strains: Vec<Vec<f64>> = pieces.iter().map(face_strain).collect();
-    let max = strains.iter().flatten().fold(0.0f64, |m, s| m.max(s.abs()));
-    let end = nice_ceiling(max);
+    let areas: Vec<f64> = pieces
+        .iter()
+        .flat_map(|p| {
+            p.mesh.faces.iter().map(|t| {
+                let [a, b, c] = t.map(|v| p.flat.uv[v as usize]);
+                ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs() / 2.0
+            })
+        })
+        .collect();
+    let all: Vec<f64> = strains.iter().flatten().copied().collect();
+    let end = scale_end(&all, &areas);
+    let saturated = all.iter().any(|s| s.abs() > end);
     let k = (MAX_WIDTH_PX - 2.0 * MARGIN_PX) / sheet.width;
     let k = k
         .min((MAX_HEIGHT_PX - 2.0 * MARGIN_PX - LEGEND_PX) / sheet.height)
         .min(4.0);
-    let (w_px, map_h) = (sheet.width * k + 2.0 * MARGIN_PX, sheet.height * k);
+    let map_h = sheet.height * k;
+    let w_px = (sheet.width * k + 2.0 * MARGIN_PX).max(MIN_WIDTH_PX).ceil();
     let h_px = map_h + 2.0 * MARGIN_PX + LEGEND_PX;
-    let mut pm = Pixmap::new(w_px.ceil().max(420.0) as u32, h_px.ceil() as u32)
+    let mut pm = Pixmap::new(w_px as u32, h_px.ceil() as u32)
         .ok_or_else(|| format!("cannot make a {w_px:.0} × {h_px:.0} pixel image"))?;
     pm.fill(Color::WHITE);
     let px = |p: [f64; 2]| ((MARGIN_PX + k * p[0]) as f32, (MARGIN_PX + map_h - k * p[1]) as f32);
@@ -162,9 +218,23 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
         let h = d.texts.first().map_or(0.0, |t| t.height * k).clamp(8.0, 24.0);
         text(&mut pm, &d.id().to_string(), (x as f64, y as f64), h, Anchor::Middle);
     }
-    // legend: a colour bar with five labelled ticks
-    let (bar_x, bar_w) = (MARGIN_PX + 30.0, (w_px - 2.0 * MARGIN_PX - 60.0).min(600.0));
-    let bar_y = MARGIN_PX + map_h + 40.0;
+    // legend, each part within the image's width: the title, the colour bar with as many
+    // labelled ticks (5 or 3) as fit apart, and the length scale bar
+    let room = w_px - 2.0 * MARGIN_PX;
+    let mut y = MARGIN_PX + map_h + 20.0;
+    let title = ["SIGNED STRAIN", "BLUE COMPRESSION, RED STRETCH"];
+    let joined = title.join(": ");
+    if font::width(&joined, LEGEND_TEXT_PX) <= room {
+        text(&mut pm, &joined, (MARGIN_PX, y), LEGEND_TEXT_PX, Anchor::Start);
+    } else {
+        for t in title {
+            text(&mut pm, t, (MARGIN_PX, y), LEGEND_TEXT_PX, Anchor::Start);
+            y += 1.8 * LEGEND_TEXT_PX;
+        }
+        y -= 1.8 * LEGEND_TEXT_PX;
+    }
+    let (bar_x, bar_w) = (MARGIN_PX + 30.0, (room - 60.0).min(600.0));
+    let bar_y = y + 12.0;
     let steps = 200;
     for i in 0..steps {
         let t = -1.0 + 2.0 * (i as f64 + 0.5) / steps as f64;
@@ -175,8 +245,21 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
             pm.fill_rect(rect, &fill, Transform::identity(), None);
         }
     }
-    for i in 0..5 {
-        let f = i as f64 / 4.0;
+    let label = |v: f64| {
+        let p = percent(v);
+        if saturated && v.abs() >= end {
+            format!("{}{p}", if v < 0.0 { "<" } else { ">" })
+        } else {
+            p
+        }
+    };
+    let widest = [-end, end]
+        .map(|v| font::width(&label(v), LEGEND_TEXT_PX))
+        .into_iter()
+        .fold(0.0, f64::max);
+    let ticks = if bar_w / 4.0 >= widest + LEGEND_TEXT_PX { 5 } else { 3 };
+    for i in 0..ticks {
+        let f = i as f64 / (ticks - 1) as f64;
         let x = bar_x + bar_w * f;
         line(
             &mut pm,
@@ -184,14 +267,28 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
             false,
             1.0,
         );
-        let v = end * (2.0 * f - 1.0);
-        text(&mut pm, &percent(v), (x, bar_y + 40.0), 11.0, Anchor::Middle);
+        text(
+            &mut pm,
+            &label(end * (2.0 * f - 1.0)),
+            (x, bar_y + 40.0),
+            LEGEND_TEXT_PX,
+            Anchor::Middle,
+        );
+    }
+    let (length, what) = scale_bar(room / k);
+    let (sx, sy, sw) = (bar_x, bar_y + 66.0, length * k);
+    for seg in [
+        [(sx, sy), (sx + sw, sy)],
+        [(sx, sy - 5.0), (sx, sy + 5.0)],
+        [(sx + sw, sy - 5.0), (sx + sw, sy + 5.0)],
+    ] {
+        line(&mut pm, &seg.map(|(x, y)| (x as f32, y as f32)), false, 1.5);
     }
     text(
         &mut pm,
-        "SIGNED STRAIN: COMPRESSION BLUE, STRETCH RED",
-        (MARGIN_PX, bar_y - 12.0),
-        11.0,
+        &what,
+        (sx + sw + 10.0, sy + LEGEND_TEXT_PX / 2.0),
+        LEGEND_TEXT_PX,
         Anchor::Start,
     );
     let png = encode_rgb(&pm).map_err(|e| e.to_string())?;
@@ -222,5 +319,17 @@ mod tests {
         assert_eq!(percent(0.05), "+5%");
         assert_eq!(percent(0.0), "0%");
         assert_eq!(percent(2.5e-7), "+0.000025%");
+    }
+
+    #[test]
+    fn the_scale_follows_the_bulk_of_the_area_not_an_outlier() {
+        // 99.5 % of the area within 1 %, one tiny face at 20 %
+        let s = [0.01, -0.008, 0.005, 0.2];
+        let w = [50.0, 30.0, 19.5, 0.5];
+        assert_eq!(scale_end(&s, &w), 0.01);
+        // the outlier carrying 2 % of the area sets the scale
+        assert_eq!(scale_end(&s, &[50.0, 30.0, 18.0, 2.0]), 0.2);
+        assert_eq!(scale_bar(1300.0), (200.0, "200 MM".into()));
+        assert_eq!(scale_bar(9000.0), (2000.0, "2 M".into()));
     }
 }

@@ -144,7 +144,8 @@ pub fn long_extent(pts: &[[f64; 2]]) -> f64 {
 pub enum Order {
     /// Tallest first (ties by input order): the shelves waste least.
     Tallest,
-    /// Input order (strip order): a picture reads in the order of the strips.
+    /// Input order (strip order), the first shelf at the top: a picture reads in the order of
+    /// the strips.
     Input,
 }
 
@@ -216,7 +217,18 @@ fn pack(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool, order:
         shelf_h = shelf_h.max(h);
     }
     placed.sort_by_key(|p| p.index);
-    (placed, y + shelf_h + spacing)
+    let height = y + shelf_h + spacing;
+    if order == Order::Input {
+        // in reading order the first shelf is the top one: the shelves are mirrored top to
+        // bottom (the pieces themselves are not)
+        for p in &mut placed {
+            let dy = height - p.bbox[1][1] - p.bbox[0][1];
+            p.offset[1] += dy;
+            p.bbox[0][1] += dy;
+            p.bbox[1][1] += dy;
+        }
+    }
+    (placed, height)
 }
 
 #[cfg(test)]

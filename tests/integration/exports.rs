@@ -616,6 +616,19 @@ fn report_html_is_self_contained() {
     assert!(html.contains("joint (all strips together)") && html.contains("arc-length (plain loft)"));
 }
 
+/// Headless Chromium without a sandbox, network or first-run work.
+const CHROMIUM_FLAGS: [&str; 9] = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--hide-scrollbars",
+];
+
 #[test]
 fn report_html_loads_in_headless_chromium() {
     let chromium = ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|c| {
@@ -634,18 +647,8 @@ fn report_html_loads_in_headless_chromium() {
     let shot = dir.path().join("shot.png");
     let profile = tempfile::tempdir().unwrap();
     let st = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--hide-scrollbars",
-            "--window-size=1200,1600",
-        ])
+        .args(CHROMIUM_FLAGS)
+        .arg("--window-size=1200,1600")
         .arg(format!("--user-data-dir={}", profile.path().display()))
         .arg(format!("--screenshot={}", shot.display()))
         .arg(format!("file://{}", dir.path().join("report.html").display()))
@@ -655,6 +658,51 @@ fn report_html_loads_in_headless_chromium() {
     let (n, red, _) = ink(&std::fs::read(&shot).unwrap());
     assert!(n > 20_000, "the page shows content: {n} pixels");
     assert!(red, "the strain map shows on the page");
+    // on a phone (390 px) and a laptop (1280 px) the page is no wider than the window, and
+    // at 1280 px no table is cut off (each fits its box; on a phone a wide one scrolls
+    // within it): measured by a script in a copy of the page, read back from the DOM
+    let page = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    let probe = r#"<script>window.addEventListener('load', () => {
+  const over = [...document.querySelectorAll('.wide')].filter(w => w.scrollWidth > w.clientWidth + 1).length;
+  document.body.setAttribute('data-probe', `page=${document.documentElement.scrollWidth} window=${window.innerWidth} clipped=${over}`);
+});</script></body>"#;
+    let probed = dir.path().join("probed.html");
+    std::fs::write(&probed, page.replace("</body>", probe)).unwrap();
+    for (width, clipped_ok) in [(390, true), (1280, false)] {
+        let out = Command::new(chromium)
+            .args(CHROMIUM_FLAGS)
+            .args(["--virtual-time-budget=2000", "--dump-dom"])
+            .arg(format!("--window-size={width},900"))
+            .arg(format!("--user-data-dir={}", profile.path().display()))
+            .arg(format!("file://{}", probed.display()))
+            .output()
+            .unwrap();
+        let dom = String::from_utf8_lossy(&out.stdout);
+        let probe = dom
+            .split("data-probe=\"")
+            .nth(1)
+            .and_then(|r| r.split('"').next())
+            .unwrap_or_else(|| {
+                panic!(
+                    "{width} px: no probe in the DOM: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                )
+            });
+        let field = |k: &str| -> i64 {
+            probe
+                .split(' ')
+                .find_map(|f| f.strip_prefix(&format!("{k}=")))
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("{probe}"))
+        };
+        assert!(
+            field("page") <= field("window"),
+            "{width} px: the page overflows: {probe}"
+        );
+        if !clipped_ok {
+            assert_eq!(field("clipped"), 0, "{width} px: a table is cut off: {probe}");
+        }
+    }
 }
 
 /// Golden outputs of two examples, byte for byte. `FLATLOFT_UPDATE_GOLDEN=1` rewrites them
@@ -759,7 +807,11 @@ fn the_garment_file_states_its_creation_date_and_reruns_reproduce_it() {
         std::fs::read_to_string(d.path().join(out).join("cone_ellipses/pattern-astm.dxf")).unwrap()
     };
     let (a, b) = (run("a"), run("b"));
-    assert!(a.contains("\r\nCreation Date: 29-02-2000\r\n"), "{}", &a[..a.len().min(2000)]);
+    assert!(
+        a.contains("\r\nCreation Date: 29-02-2000\r\n"),
+        "{}",
+        &a[..a.len().min(2000)]
+    );
     assert!(a.contains("\r\nCreation Time: 12:34:56\r\n"));
     assert_eq!(a, b, "a rerun with the same SOURCE_DATE_EPOCH writes the same file");
 }
@@ -796,5 +848,39 @@ fn text_too_large_for_its_part_stands_beside_it_with_a_leader_and_a_warning() {
         .filter(|w| w.contains("stands beside the part"))
         .collect();
     assert_eq!(beside.len(), 2, "{:?}", report["warnings"]);
-    assert!(beside[0].starts_with("P0: ") && beside[0].contains("tiny.svg"), "{}", beside[0]);
+    assert!(
+        beside[0].starts_with("P0: ") && beside[0].contains("tiny.svg"),
+        "{}",
+        beside[0]
+    );
+}
+
+/// A user's report template lays out the report's own fields (here a list of the pieces by
+/// id and max stretch); a name the context lacks is an error that names it, and the job
+/// fails at report.html rather than writing a page with holes.
+#[test]
+fn a_users_report_template_restyles_the_pieces_and_unknown_names_are_errors() {
+    let mut cfg = flatloft::pipeline::PipelineConfig::default();
+    cfg.export.report_template =
+        "<ol>{% for p in report.pieces %}<li>{{ p.id }}: {{ p.strain.max_stretch | pct }}</li>{% endfor %}</ol>\n"
+            .into();
+    let out = crate::common::process_example_with("cone_ellipses.json", &cfg);
+    let html = String::from_utf8(out.files.iter().find(|(n, _)| n == "report.html").unwrap().1.clone()).unwrap();
+    assert!(
+        html.starts_with("<ol><li>P0: ") && html.contains("</li><li>P1: ") && html.ends_with("</ol>\n"),
+        "{html}"
+    );
+    cfg.export.report_template = "<p>{{ report.nonesuch }}{{ flatloft_secret }}</p>".into();
+    let bytes = std::fs::read(root().join("watch/examples/cone_ellipses.json")).unwrap();
+    let mut includes = flatloft::contour::NoIncludes;
+    let err = flatloft::pipeline::process(
+        &bytes,
+        &flatloft::contour::Source::new("cone_ellipses.json"),
+        &mut includes,
+        &cfg,
+        &mut flatloft::pipeline::NoClock,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("report.html") && err.contains("undefined"), "{err}");
 }
