@@ -24,11 +24,17 @@ use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
     version,
     about,
     long_about = None,
-    after_help = "Logging: FLATLOFT_LOG or RUST_LOG sets the filter (error, warn, info, debug, or per module: flatloft=debug); NO_COLOR turns colour off (it is on only on a terminal)."
+    after_help = "Logging: FLATLOFT_LOG or RUST_LOG sets the filter (error, warn, info, debug, or per module: flatloft=debug); NO_COLOR turns colour off (it is on only on a terminal). On a terminal `run` shows a progress bar; otherwise it logs a line per stage."
 )]
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Log lines as text or as one JSON object per line (`watch` takes it from its config).
+    #[arg(long, global = true, value_enum, default_value = "text")]
+    log_format: LogFormat,
+    /// No progress bar, even on a terminal (a line per stage is logged instead).
+    #[arg(long, global = true)]
+    no_progress: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -159,7 +165,7 @@ fn watch(args: &WatchArgs) -> ExitCode {
     let cfg = match watch_config(args) {
         Ok(c) => c,
         Err(e) => {
-            init_logging("info", LogFormat::Text);
+            init_logging("info", LogFormat::Text, None);
             eprintln!("error: configuration: {e}");
             return ExitCode::from(2);
         }
@@ -172,7 +178,7 @@ fn watch(args: &WatchArgs) -> ExitCode {
         );
         return ExitCode::SUCCESS;
     }
-    init_logging(&cfg.log.level, cfg.log.format);
+    init_logging(&cfg.log.level, cfg.log.format, None);
     let root = cfg.watch.dir.clone();
     if let Some(from) = &args.seed {
         match seed(from, &root.join("inbox")) {
@@ -435,7 +441,12 @@ fn write_job(dir: &std::path::Path, job: &str, files: &[(String, Vec<u8>)]) -> s
     Ok(target)
 }
 
-fn run(args: &RunArgs) -> ExitCode {
+fn run(args: &RunArgs, bar: Option<&indicatif::ProgressBar>) -> ExitCode {
+    // what is printed goes around the progress bar
+    let say = |f: &dyn Fn()| match bar {
+        Some(b) => b.suspend(f),
+        None => f(),
+    };
     let mut cfg = PipelineConfig::default();
     cfg.read = args.input.options();
     cfg.export.created = flatloft::daemon::creation_stamp();
@@ -447,7 +458,7 @@ fn run(args: &RunArgs) -> ExitCode {
     let fair = match FairOptions::with(args.fair, args.fair_tol) {
         Ok(f) => f,
         Err(e) => {
-            eprintln!("error: --fair-tol {e}");
+            say(&|| eprintln!("error: --fair-tol {e}"));
             return ExitCode::from(2);
         }
     };
@@ -462,7 +473,7 @@ fn run(args: &RunArgs) -> ExitCode {
         match resolve_profiles(&args.profiles, None) {
             Ok(p) => cfg.export.profiles = p,
             Err(e) => {
-                eprintln!("error: {e}");
+                say(&|| eprintln!("error: {e}"));
                 return ExitCode::from(2);
             }
         }
@@ -478,13 +489,24 @@ fn run(args: &RunArgs) -> ExitCode {
         let bytes = match read_input(input, InputPolicy::own(cfg.read.limits.max_file_bytes)) {
             Ok(b) => b,
             Err(e) => {
-                eprintln!("error: {e}");
+                say(&|| eprintln!("error: {e}"));
                 failed = true;
                 continue;
             }
         };
         let mut includes = FsIncludes::beside(input, cfg.read.limits.max_file_bytes);
-        let mut clock = WallClock(std::time::Instant::now());
+        let mut clock = Progress {
+            clock: WallClock(std::time::Instant::now()),
+            bar,
+        };
+        if let Some(b) = bar {
+            b.set_prefix(
+                input
+                    .file_name()
+                    .map_or(display.clone(), |n| n.to_string_lossy().to_string()),
+            );
+            b.set_message(pipeline::STAGES[0]);
+        }
         // the report records the file's name, not the path it was given by (reports are mailed)
         let name = input
             .file_name()
@@ -504,24 +526,26 @@ fn run(args: &RunArgs) -> ExitCode {
                         .file_name()
                         .map(|n| n.to_string_lossy().to_string())
                         .unwrap_or(out.job);
-                    println!(
-                        "{display}: {} -> {} (energy {:.6} [{}], arc-length {:.6}, independent {:.6}, G1 {:.1e} rad)",
-                        out.job,
-                        dir.display(),
-                        s.energy,
-                        s.correspondence,
-                        s.baseline_arclength_energy,
-                        s.baseline_independent_energy,
-                        s.g1_max_normal_jump_rad
-                    );
+                    say(&|| {
+                        println!(
+                            "{display}: {} -> {} (energy {:.6} [{}], arc-length {:.6}, independent {:.6}, G1 {:.1e} rad)",
+                            out.job,
+                            dir.display(),
+                            s.energy,
+                            s.correspondence,
+                            s.baseline_arclength_energy,
+                            s.baseline_independent_energy,
+                            s.g1_max_normal_jump_rad
+                        )
+                    });
                 }
                 Err(e) => {
-                    eprintln!("error: {display}: cannot write outputs in {}: {e}", args.out.display());
+                    say(&|| eprintln!("error: {display}: cannot write outputs in {}: {e}", args.out.display()));
                     failed = true;
                 }
             },
             Err(e) => {
-                eprintln!("error: {e}");
+                say(&|| eprintln!("error: {e}"));
                 failed = true;
             }
         }
@@ -647,8 +671,9 @@ fn inspect(args: &InspectArgs) -> ExitCode {
 
 /// Logging to stderr (text or JSON lines), or to the journal when run by systemd with its
 /// socket present (`JOURNAL_STREAM`). `FLATLOFT_LOG`, else `RUST_LOG`, overrides the level
-/// filter. Colours only on a terminal, and never under `NO_COLOR` (no-color.org).
-fn init_logging(level: &str, format: LogFormat) {
+/// filter. Colours only on a terminal, and never under `NO_COLOR` (no-color.org). Lines are
+/// written around `bar` when there is one, so that it is redrawn below them.
+fn init_logging(level: &str, format: LogFormat, bar: Option<indicatif::ProgressBar>) {
     use std::io::IsTerminal;
     use tracing_subscriber::prelude::*;
     let filter = tracing_subscriber::EnvFilter::try_from_env("FLATLOFT_LOG")
@@ -661,18 +686,95 @@ fn init_logging(level: &str, format: LogFormat) {
         let _ = tracing_subscriber::registry().with(filter).with(journald).try_init();
         return;
     }
+    let writer = Stderr(bar);
     let _ = match format {
         LogFormat::Json => tracing_subscriber::fmt()
             .json()
-            .with_writer(std::io::stderr)
+            .with_writer(writer)
             .with_env_filter(filter)
             .try_init(),
         LogFormat::Text => tracing_subscriber::fmt()
-            .with_writer(std::io::stderr)
+            .with_writer(writer)
             .with_ansi(ansi)
             .with_env_filter(filter)
             .try_init(),
     };
+}
+
+/// stderr for log lines: each line is written whole, around the progress bar if there is one.
+#[derive(Clone)]
+struct Stderr(Option<indicatif::ProgressBar>);
+
+/// One log line, written when it is dropped.
+struct StderrLine(Option<indicatif::ProgressBar>, Vec<u8>);
+
+impl<'a> tracing_subscriber::fmt::MakeWriter<'a> for Stderr {
+    type Writer = StderrLine;
+    fn make_writer(&'a self) -> StderrLine {
+        StderrLine(self.0.clone(), Vec::new())
+    }
+}
+
+impl std::io::Write for StderrLine {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.1.extend_from_slice(b);
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Drop for StderrLine {
+    fn drop(&mut self) {
+        use std::io::Write as _;
+        let write = || {
+            let _ = std::io::stderr().lock().write_all(&self.1);
+        };
+        match &self.0 {
+            Some(bar) => bar.suspend(write),
+            None => write(),
+        }
+    }
+}
+
+/// The job's clock, reporting each stage as it ends: to the progress bar on a terminal, as a
+/// log line otherwise.
+struct Progress<'a> {
+    clock: WallClock,
+    bar: Option<&'a indicatif::ProgressBar>,
+}
+
+impl Clock for Progress<'_> {
+    fn now_ms(&mut self) -> f64 {
+        self.clock.now_ms()
+    }
+    fn stage(&mut self, done: &str, ms: f64) {
+        let next = pipeline::STAGES.iter().position(|s| *s == done).map_or(0, |i| i + 1);
+        match self.bar {
+            Some(bar) => {
+                bar.inc(1);
+                bar.set_message(pipeline::STAGES.get(next).copied().unwrap_or("writing").to_string());
+            }
+            None => tracing::info!(stage = done, ms = ms.round(), "stage done"),
+        }
+    }
+}
+
+/// A progress bar over every stage of every input, on stderr, when stderr is a terminal, the
+/// logs are text and it was not turned off.
+fn progress_bar(cli: &Cli, inputs: usize) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if cli.no_progress || cli.log_format != LogFormat::Text || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new((inputs * pipeline::STAGES.len()) as u64);
+    let style = indicatif::ProgressStyle::with_template("{spinner} {prefix} [{bar:24}] {msg} ({elapsed})")
+        .map(|s| s.progress_chars("=> "))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    Some(bar)
 }
 
 fn main() -> ExitCode {
@@ -681,16 +783,24 @@ fn main() -> ExitCode {
         Command::Watch(a) => watch(a),
         Command::Job => {
             let json = std::env::var("FLATLOFT_LOG_FORMAT").is_ok_and(|f| f == "json");
-            init_logging("info", if json { LogFormat::Json } else { LogFormat::Text });
+            init_logging("info", if json { LogFormat::Json } else { LogFormat::Text }, None);
             ExitCode::from(flatloft::daemon::worker::main())
         }
+        Command::Run(a) => {
+            let bar = progress_bar(&cli, a.inputs.len());
+            init_logging("info", cli.log_format, bar.clone());
+            let code = run(a, bar.as_ref());
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+            code
+        }
         other => {
-            init_logging("info", LogFormat::Text);
+            init_logging("info", cli.log_format, None);
             match other {
                 Command::Inspect(a) => inspect(a),
-                Command::Run(a) => run(a),
                 Command::Flatten(a) => flatten_cmd(a),
-                Command::Watch(_) | Command::Job => unreachable!("handled above"),
+                Command::Watch(_) | Command::Job | Command::Run(_) => unreachable!("handled above"),
             }
         }
     }

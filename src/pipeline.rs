@@ -14,7 +14,12 @@ use crate::skin::{self, SkinError, SkinOptions, tessellate};
 pub trait Clock {
     /// Milliseconds since some fixed start.
     fn now_ms(&mut self) -> f64;
+    /// Stage `done` (one of [`STAGES`]) finished after `ms`: where a caller shows progress.
+    fn stage(&mut self, _done: &str, _ms: f64) {}
 }
+
+/// The stages of a job, in the order they run and are timed in the report.
+pub const STAGES: [&str; 7] = ["read", "skin", "tessellate", "flatten", "check", "refine", "outputs"];
 
 /// A clock that always reads 0 (for tests and reproducible reports).
 #[derive(Debug, Default, Clone, Copy)]
@@ -133,6 +138,7 @@ pub fn process(
         move |clock: &mut dyn Clock, name: &str, t: &mut BTreeMap<String, f64>| {
             let now = clock.now_ms();
             t.insert(name.to_string(), now - last);
+            clock.stage(name, now - last);
             last = now;
         }
     };

@@ -140,3 +140,77 @@ fn the_template_unit_for_more_hot_folders_keeps_the_hardening() {
     write_unit(d.path(), "flatloft@.service", &template, "");
     assert_verifies(&d.path().join("flatloft@laser.service"), "flatloft@");
 }
+
+/// deploy/install.sh builds as the user and installs as root: run with stand-ins for sudo,
+/// cargo and the install commands (each logs how it was called and as whom), the build goes
+/// through `sudo -u $SUDO_USER` when the script runs as root, every install step runs as
+/// root, and as root without a sudo user it refuses before doing anything.
+#[test]
+fn install_sh_builds_as_the_user_and_installs_as_root() {
+    let d = tempfile::tempdir().unwrap();
+    let bin = d.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let log = d.path().join("log");
+    for tool in [
+        "sudo",
+        "cargo",
+        "install",
+        "systemd-sysusers",
+        "systemd-tmpfiles",
+        "systemctl",
+    ] {
+        let p = bin.join(tool);
+        std::fs::write(
+            &p,
+            format!("#!/bin/sh\necho \"{tool} uid=$(id -u) $*\" >> {}\n", log.display()),
+        )
+        .unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let root_user = Command::new("id").arg("-u").output().unwrap().stdout == b"0\n";
+    let run = |sudo_user: Option<&str>| {
+        let _ = std::fs::remove_file(&log);
+        let mut c = Command::new("bash");
+        c.arg(root().join("deploy/install.sh"))
+            .env("PATH", &path)
+            .env_remove("SUDO_USER");
+        if let Some(u) = sudo_user {
+            c.env("SUDO_USER", u);
+        }
+        let out = c.output().unwrap();
+        (out.status.code(), std::fs::read_to_string(&log).unwrap_or_default())
+    };
+    if root_user {
+        let (code, calls) = run(Some("builder"));
+        assert_eq!(code, Some(0), "{calls}");
+        let lines: Vec<&str> = calls.lines().collect();
+        assert_eq!(
+            lines[0], "sudo uid=0 -u builder -H bash -lc cargo build --release --locked",
+            "the build first, as the user: {calls}"
+        );
+        assert!(!calls.contains("\ncargo "), "no build as root: {calls}");
+        assert!(lines[1..].iter().all(|l| l.contains("uid=0")), "{calls}");
+        assert!(
+            calls.contains("install uid=0 -Dm755 target/release/flatloft /usr/local/bin/flatloft"),
+            "{calls}"
+        );
+        assert!(calls.contains("systemctl uid=0 enable --now flatloft"), "{calls}");
+        let (code, calls) = run(None);
+        assert_eq!(code, Some(2));
+        assert!(calls.is_empty(), "nothing done: {calls}");
+    } else {
+        let (code, calls) = run(None);
+        assert_eq!(code, Some(0), "{calls}");
+        let lines: Vec<&str> = calls.lines().collect();
+        assert!(
+            lines[0].starts_with("cargo uid=") && lines[0].ends_with("build --release --locked"),
+            "{calls}"
+        );
+        assert!(
+            lines[1..].iter().all(|l| l.starts_with("sudo ")),
+            "every install step through sudo: {calls}"
+        );
+    }
+}

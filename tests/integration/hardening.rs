@@ -383,3 +383,58 @@ fn logs_have_no_colour_off_a_terminal_and_rust_log_sets_the_level() {
     let warn = run("warn");
     assert!(!warn.contains("INFO"), "{warn}");
 }
+
+/// `run --log-format json` writes one JSON object per line, and off a terminal a line per
+/// stage says when each ended; on a terminal (a pseudo-terminal from `script`) a progress bar
+/// names the stage running instead, and `--no-progress` turns it off.
+#[test]
+fn run_logs_json_and_a_line_per_stage_off_a_terminal_and_a_progress_bar_on_one() {
+    let d = tempfile::tempdir().unwrap();
+    let input = d.path().join("cone.json");
+    std::fs::write(&input, example("cone_ellipses.json")).unwrap();
+    let out = flatloft()
+        .arg("run")
+        .arg(&input)
+        .arg("--out")
+        .arg(d.path().join("out"))
+        .args(["--profile", "laser-svg", "--log-format", "json"])
+        .env_remove("FLATLOFT_LOG")
+        .env_remove("RUST_LOG")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<serde_json::Value> = stderr
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}")))
+        .collect();
+    let stages: Vec<&str> = lines
+        .iter()
+        .filter(|l| l["fields"]["message"] == "stage done")
+        .filter_map(|l| l["fields"]["stage"].as_str())
+        .collect();
+    assert_eq!(stages, flatloft::pipeline::STAGES, "{stderr}");
+    if std::process::Command::new("script").arg("--version").output().is_err() {
+        eprintln!("SKIPPED the progress bar half: `script` (util-linux) is not installed");
+        return;
+    }
+    let bin = env!("CARGO_BIN_EXE_flatloft");
+    let on_tty = |extra: &str| {
+        let cmd = format!(
+            "{bin} run {} --out {} --profile laser-svg {extra}",
+            input.display(),
+            d.path().join("tty").display()
+        );
+        let out = std::process::Command::new("script")
+            .args(["-qec", &cmd, "/dev/null"])
+            .env("FLATLOFT_LOG", "warn")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let shown = on_tty("");
+    assert!(shown.contains("cone.json [") && shown.contains("outputs"), "{shown}");
+    let plain = on_tty("--no-progress");
+    assert!(!plain.contains("cone.json ["), "{plain}");
+}
