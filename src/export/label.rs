@@ -161,15 +161,16 @@ impl Ord for Cell {
 
 /// The largest rectangle `centre ± scale · half`, turned by `angle` (radians from x), that
 /// lies inside the closed polygon `poly` and crosses none of `obstacles`, to within
-/// `tolerance` of its scale; `None` when the polygon has no interior. `seeds` are points
-/// tried first (for example where a previous label stood), so that a good answer found
-/// early prunes the search.
+/// `tolerance` of its scale, or the first found of scale `cap` or more (a caller that uses
+/// no larger scale has no use for a larger box); `None` when the polygon has no interior.
+/// `seeds` are points tried first, so that a good answer found early prunes the search.
 pub fn largest_box(
     poly: &[[f64; 2]],
     obstacles: &[[[f64; 2]; 2]],
     half: [f64; 2],
     angle: f64,
     tolerance: f64,
+    cap: f64,
     seeds: &[[f64; 2]],
 ) -> Option<BoxFit> {
     if poly.len() < 3 || !(half[0] > 0.0 && half[1] > 0.0) {
@@ -211,6 +212,9 @@ pub fn largest_box(
     }
     let mut visited = 0;
     while let Some(cell) = heap.pop() {
+        if best.distance >= cap {
+            break;
+        }
         visited += 1;
         if cell.distance > best.distance {
             best = Cell::new(cell.centre, 0.0, &local);
@@ -331,7 +335,7 @@ mod tests {
     #[test]
     fn a_box_of_the_polygons_own_shape_fills_it() {
         let p = rect(200.0, 50.0);
-        let f = largest_box(&p, &[], [100.0, 25.0], 0.0, 1e-6, &[]).unwrap();
+        let f = largest_box(&p, &[], [100.0, 25.0], 0.0, 1e-6, f64::INFINITY, &[]).unwrap();
         assert!((f.scale - 1.0).abs() < 1e-5, "{f:?}");
         assert!((f.centre[0] - 100.0).abs() < 1e-3 && (f.centre[1] - 25.0).abs() < 1e-3);
     }
@@ -339,10 +343,19 @@ mod tests {
     #[test]
     fn a_square_in_a_long_band_is_as_high_as_the_band() {
         let p = rect(1000.0, 40.0);
-        let f = largest_box(&p, &[], [1.0, 1.0], 0.0, 1e-6, &[]).unwrap();
+        let f = largest_box(&p, &[], [1.0, 1.0], 0.0, 1e-6, f64::INFINITY, &[]).unwrap();
         assert!((f.scale - 20.0).abs() < 1e-4, "{f:?}");
         // turned 45°, the square's diagonal spans the band's height
-        let g = largest_box(&p, &[], [1.0, 1.0], std::f64::consts::FRAC_PI_4, 1e-6, &[]).unwrap();
+        let g = largest_box(
+            &p,
+            &[],
+            [1.0, 1.0],
+            std::f64::consts::FRAC_PI_4,
+            1e-6,
+            f64::INFINITY,
+            &[],
+        )
+        .unwrap();
         assert!((g.scale - 20.0 / 2f64.sqrt()).abs() < 1e-4, "{g:?}");
     }
 
@@ -357,7 +370,7 @@ mod tests {
             [20.0, 300.0],
             [0.0, 300.0],
         ];
-        let f = largest_box(&l, &[], [10.0, 1.0], 0.0, 1e-6, &[]).unwrap();
+        let f = largest_box(&l, &[], [10.0, 1.0], 0.0, 1e-6, f64::INFINITY, &[]).unwrap();
         assert!((f.scale - 10.0).abs() < 1e-3, "{f:?}");
         assert!(f.centre[0] > 99.0 && f.centre[1] < 20.0, "{f:?}");
     }
@@ -366,7 +379,7 @@ mod tests {
     fn obstacles_are_kept_clear() {
         let p = rect(100.0, 100.0);
         let wall = [[[50.0, -1.0], [50.0, 101.0]]];
-        let f = largest_box(&p, &wall, [1.0, 1.0], 0.0, 1e-6, &[]).unwrap();
+        let f = largest_box(&p, &wall, [1.0, 1.0], 0.0, 1e-6, f64::INFINITY, &[]).unwrap();
         assert!((f.scale - 25.0).abs() < 1e-3, "{f:?}");
     }
 
@@ -390,11 +403,16 @@ mod tests {
                 .collect();
             let half = [1.0 + 4.0 * rnd(), 1.0];
             let angle = rnd() * 3.0;
-            let f = largest_box(&poly, &[], half, angle, 1e-4, &[]).unwrap();
+            let f = largest_box(&poly, &[], half, angle, 1e-4, f64::INFINITY, &[]).unwrap();
             let c = corners(f.centre, [half[0] * f.scale * 0.999, half[1] * f.scale * 0.999], angle);
             for k in 0..4 {
                 assert!(segment_inside(&poly, c[k], c[(k + 1) % 4]), "{poly:?} {f:?}");
             }
+            let capped = largest_box(&poly, &[], half, angle, 1e-4, 0.5 * f.scale, &[]).unwrap();
+            assert!(
+                capped.scale >= 0.5 * f.scale
+                    && box_scale_at(&poly, &[], half, angle, capped.centre) >= capped.scale - 1e-9
+            );
             for i in -50..=50 {
                 for j in -50..=50 {
                     let q = [i as f64 * 2.0, j as f64 * 2.0];

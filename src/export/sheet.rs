@@ -545,13 +545,17 @@ fn rotate(v: [f64; 2], a: f64) -> [f64; 2] {
 }
 
 /// The grain line: the middle of the chord along the grain through the centre of the largest
-/// square (turned with the grain) inside the outline.
-fn grain_line(outline: &[[f64; 2]], angle: f64, tolerance: f64) -> Option<[[f64; 2]; 2]> {
-    let pole = label::largest_box(outline, &[], [1.0, 1.0], angle, tolerance, &[])?;
+/// square (turned with the grain) inside the outline; and that centre, the part's roomiest
+/// point.
+fn grain_line(outline: &[[f64; 2]], angle: f64, tolerance: f64) -> Option<([[f64; 2]; 2], [f64; 2])> {
+    let pole = label::largest_box(outline, &[], [1.0, 1.0], angle, tolerance, f64::INFINITY, &[])?;
     let [a, b] = label::chord(outline, pole.centre, angle)?;
     let (m, d) = ([(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0], [b[0] - a[0], b[1] - a[1]]);
     let k = GRAIN_SHARE / 2.0;
-    Some([[m[0] - k * d[0], m[1] - k * d[1]], [m[0] + k * d[0], m[1] + k * d[1]]])
+    Some((
+        [[m[0] - k * d[0], m[1] - k * d[1]], [m[0] + k * d[0], m[1] + k * d[1]]],
+        pole.centre,
+    ))
 }
 
 /// Place a part's text block: as large as fits inside the outline (its title up to the
@@ -564,6 +568,7 @@ fn place_texts(
     block: &Block,
     obstacles: &[[[f64; 2]; 2]],
     grain_angle: f64,
+    pole: [f64; 2],
     profile: &Profile,
 ) -> (Vec<TextLine>, [[f64; 2]; 4], Option<[[f64; 2]; 2]>, Option<f64>) {
     let (max_h, min_h) = (profile.text_height_mm, profile.min_text_height());
@@ -573,28 +578,28 @@ fn place_texts(
     if along != 0.0 {
         angles.push(along);
     }
-    let seed = label::largest_box(&d.outline, &[], [1.0, 1.0], 0.0, tolerance, &[]).map(|f| f.centre);
-    // every direction and column count, the one that holds the largest text
+    // every direction and column count, the one that holds the largest text; the first to
+    // reach the largest height (horizontal, one column, before the others) ends the search
     let columns = if block.lines.len() > 1 {
         MAX_COLUMNS.min(block.lines.len())
     } else {
         1
     };
-    let shapes: Vec<_> = (1..=columns).map(|c| block.layout(c)).collect();
-    let best = angles
-        .iter()
-        .flat_map(|&a| shapes.iter().map(move |shape| (a, shape)))
-        .filter_map(|(a, shape)| {
-            label::largest_box(&d.outline, obstacles, shape.1, a, tolerance, seed.as_slice()).map(|f| (a, shape, f))
-        })
-        .fold(
-            None::<(f64, &(Vec<_>, [f64; 2]), label::BoxFit)>,
-            |best, (a, shape, f)| match best {
-                // a tie (both at the largest height) keeps the earlier: horizontal, one column
-                Some((_, _, b)) if b.scale.min(max_h) >= f.scale.min(max_h) => best,
-                _ => Some((a, shape, f)),
-            },
-        );
+    let shapes: Vec<Shape> = (1..=columns).map(|c| block.layout(c)).collect();
+    let mut best: Option<(f64, &Shape, label::BoxFit)> = None;
+    'search: for &a in &angles {
+        for shape in &shapes {
+            let Some(f) = label::largest_box(&d.outline, obstacles, shape.1, a, tolerance, max_h, &[pole]) else {
+                continue;
+            };
+            if best.is_none_or(|(_, _, b)| f.scale.min(max_h) > b.scale.min(max_h)) {
+                best = Some((a, shape, f));
+            }
+            if f.scale >= max_h {
+                break 'search;
+            }
+        }
+    }
     // the smallest line's height at scale 1: the data lines' under a title
     let smallest = if block.lines.is_empty() {
         1.0
@@ -610,7 +615,7 @@ fn place_texts(
             let (lo, hi) = bbox(&d.cut);
             let h = min_h / smallest;
             let centre = [hi[0] + half[0] * h, (lo[1] + hi[1]) / 2.0];
-            let target = seed.unwrap_or(d.outline[0]);
+            let target = pole;
             (0.0, centre, h, Some([[hi[0], centre[1]], target]), Some(fits))
         }
     };
@@ -639,9 +644,14 @@ fn bbox(p: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
 }
 
 /// The level of a station or waterline beside its line, at the line's middle, as large as
-/// fits inside the outline (up to half the profile's text height) and clear of the line; none
-/// where even the smallest height does not fit.
-fn section_label(l: &SectionLine, outline: &[[f64; 2]], profile: &Profile) -> Option<TextLine> {
+/// fits inside the outline (up to half the profile's text height) and clear of the line and
+/// of `avoid` (the text block's edges); none where even the smallest height does not fit.
+fn section_label(
+    l: &SectionLine,
+    outline: &[[f64; 2]],
+    avoid: &[[[f64; 2]; 2]],
+    profile: &Profile,
+) -> Option<TextLine> {
     let pts = &l.points;
     if pts.len() < 2 {
         return None;
@@ -667,7 +677,11 @@ fn section_label(l: &SectionLine, outline: &[[f64; 2]], profile: &Profile) -> Op
     let width = super::font::width(&text, 1.0);
     let half = [width / 2.0 + TEXT_PAD, 0.6 + TEXT_PAD];
     let h0 = 0.5 * profile.text_height_mm;
-    let line: Vec<[[f64; 2]; 2]> = pts.windows(2).map(|w| [w[0], w[1]]).collect();
+    let line: Vec<[[f64; 2]; 2]> = pts
+        .windows(2)
+        .map(|w| [w[0], w[1]])
+        .chain(avoid.iter().copied())
+        .collect();
     // above the line in the text's frame, then below
     [1.0, -1.0].into_iter().find_map(|side| {
         let off = rotate([0.0, side * (half[1] + 0.05) * h0], angle);
@@ -888,11 +902,32 @@ fn build_ordered(
     let mut warnings = Vec::new();
     for (d, at) in drawn.iter_mut().zip(&placed) {
         place(d, at);
-        let tolerance = 0.01 * profile.min_text_height();
-        d.grain = grain_line(&d.outline, at.grain_angle, tolerance).unwrap_or([d.outline[0]; 2]);
+        // the roomiest point to a hundredth of the part's size (it only centres the grain line
+        // and seeds the text's search)
+        let (lo, hi) = bbox(&d.outline);
+        let size = (hi[0] - lo[0]).min(hi[1] - lo[1]);
+        let (grain, pole) =
+            grain_line(&d.outline, at.grain_angle, 0.01 * size).unwrap_or(([d.outline[0]; 2], d.outline[0]));
+        d.grain = grain;
         let block = Block::of(profile.format, &d.part, &d.sections, profile);
-        let obstacles: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
-        let (texts, text_box, leader, beside) = place_texts(d, &block, &obstacles, at.grain_angle, profile);
+        // clear of every line drawn on the part where that leaves room enough, else clear of
+        // the grain line and notches only (text over a marked line stays legible, if less so)
+        let required: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
+        let lines: Vec<[[f64; 2]; 2]> = required
+            .iter()
+            .copied()
+            .chain(d.rulings.iter().copied())
+            .chain(
+                d.sections
+                    .iter()
+                    .flat_map(|l| l.points.windows(2).map(|w| [w[0], w[1]])),
+            )
+            .collect();
+        let mut placed = place_texts(d, &block, &lines, at.grain_angle, pole, profile);
+        if placed.3.is_some() && lines.len() > required.len() {
+            placed = place_texts(d, &block, &required, at.grain_angle, pole, profile);
+        }
+        let (texts, text_box, leader, beside) = placed;
         if let Some(fits_mm) = beside {
             warnings.push(SheetWarning::TextBeside {
                 id: d.part.id,
@@ -901,10 +936,11 @@ fn build_ordered(
                 file: profile.file.clone(),
             });
         }
+        let around: Vec<[[f64; 2]; 2]> = (0..4).map(|k| [text_box[k], text_box[(k + 1) % 4]]).collect();
         d.section_labels = d
             .sections
             .iter()
-            .filter_map(|l| section_label(l, &d.outline, profile))
+            .filter_map(|l| section_label(l, &d.outline, &around, profile))
             .collect();
         (d.texts, d.text_box, d.leader) = (texts, text_box, leader);
     }

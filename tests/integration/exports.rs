@@ -884,3 +884,37 @@ fn a_users_report_template_restyles_the_pieces_and_unknown_names_are_errors() {
     .to_string();
     assert!(err.contains("report.html") && err.contains("undefined"), "{err}");
 }
+
+/// Each DXF profile's file is drawn by ezdxf's drawing add-on, and the HP-GL by its pen
+/// moves (scripts/render.py, the renderer of the pictures in docs/img/): every drawing has
+/// ink, and the cut lines' red.
+#[test]
+fn cutting_files_render_with_ezdxf_drawing_and_the_hpgl_pens() {
+    let Some(_) = python_with(
+        "matplotlib",
+        "cutting_files_render_with_ezdxf_drawing_and_the_hpgl_pens",
+    ) else {
+        return;
+    };
+    for ex in ["skiff_offsets.csv", "wigley_hull.dxf"] {
+        let (dir, _) = written(ex);
+        let mut args = Vec::new();
+        for f in ["pattern-astm.dxf", "plates.dxf", "pattern.plt"] {
+            args.push(dir.path().join(f));
+            args.push(dir.path().join(format!("{f}.png")));
+        }
+        let out = Command::new("python3")
+            .arg(root().join("scripts/render.py"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{ex}: {}", String::from_utf8_lossy(&out.stderr));
+        for f in ["pattern-astm.dxf", "plates.dxf", "pattern.plt"] {
+            let (n, red, _) = ink(&std::fs::read(dir.path().join(format!("{f}.png"))).unwrap());
+            assert!(n > 2000, "{ex} {f}: {n} inked pixels");
+            if f != "pattern-astm.dxf" {
+                assert!(red, "{ex} {f}: the cut line in red");
+            }
+        }
+    }
+}
