@@ -58,12 +58,13 @@ impl Side {
         }
     }
 
-    /// The cutting room's word (a garment piece's annotation).
+    /// The cutting room's word (a garment piece's annotation; `PAIR L+R`: cut once as drawn
+    /// and once mirrored).
     pub fn garment(self) -> &'static str {
         match self {
             Side::Port => "LEFT",
             Side::Starboard => "RIGHT",
-            Side::Both => "LEFT AND RIGHT (MIRRORED PAIR)",
+            Side::Both => "PAIR L+R",
             Side::Centre => "CENTRE",
         }
     }

@@ -911,7 +911,8 @@ fn build_ordered(
         d.grain = grain;
         let block = Block::of(profile.format, &d.part, &d.sections, profile);
         // clear of every line drawn on the part where that leaves room enough, else clear of
-        // the grain line and notches only (text over a marked line stays legible, if less so)
+        // the grain line and notches only (text over a marked line stays legible, if less so),
+        // else of the notches alone
         let required: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
         let lines: Vec<[[f64; 2]; 2]> = required
             .iter()
@@ -926,6 +927,10 @@ fn build_ordered(
         let mut placed = place_texts(d, &block, &lines, at.grain_angle, pole, profile);
         if placed.3.is_some() && lines.len() > required.len() {
             placed = place_texts(d, &block, &required, at.grain_angle, pole, profile);
+        }
+        if placed.3.is_some() {
+            // a slender part: the text may run over its grain line, as pattern makers write it
+            placed = place_texts(d, &block, &d.marks, at.grain_angle, pole, profile);
         }
         let (texts, text_box, leader, beside) = placed;
         if let Some(fits_mm) = beside {

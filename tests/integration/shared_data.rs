@@ -118,6 +118,18 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         )
         .unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(out.files.iter().any(|(n, _)| n == "pattern-astm.dxf"), "{file}");
+        // real hulls and the torso's 2 cm girth bands hold their garment text inside, and the
+        // hulls' plates hold their plate data inside too (a file that gives no unit, read as
+        // mm, makes parts a few mm long, where text rightly stands beside them)
+        let sized = !out.report.warnings.iter().any(|w| w.contains("gives no unit"));
+        let beside: Vec<&String> = out
+            .report
+            .warnings
+            .iter()
+            .filter(|w| sized && w.contains("stands beside"))
+            .filter(|w| w.contains("pattern-astm.dxf") || !file.starts_with("makehuman"))
+            .collect();
+        assert!(beside.is_empty(), "{file}: {beside:?}");
         // the Series 60's first assembly has patches that turn inside out at its stern and stem
         // fans (7, measured); pruning one end of each such patch's contour edge leaves fewer
         // (2 after the first round, 0 after the second)

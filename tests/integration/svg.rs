@@ -245,3 +245,26 @@ fn every_marking_lies_inside_its_part_on_every_profile() {
         }
     }
 }
+
+/// The strain map's picture reads in strip order: each piece's box starts no higher on the
+/// sheet than the one before it, and on one row (the same top) it stands to its right.
+#[test]
+fn the_picture_lays_the_pieces_out_in_strip_order_from_the_top() {
+    use flatloft::export::{Profile, sheet};
+    let preview = Profile::built_in("laser-svg").unwrap();
+    for ex in ["wigley_stations.csv", "duct.obj", "skiff_offsets.csv"] {
+        let pieces = pieces_of(ex);
+        let s = sheet::build_picture(&pieces, &preview).unwrap();
+        for w in s.pieces.windows(2) {
+            let (a, b) = (w[0].placement.bbox, w[1].placement.bbox);
+            assert!(w[0].strip < w[1].strip, "{ex}");
+            let same_row = (a[1][1] - b[1][1]).abs() < 1e-9 || (a[0][1] - b[0][1]).abs() < 1e-9;
+            assert!(
+                b[1][1] <= a[0][1] + 1e-9 || (same_row && b[0][0] >= a[1][0]),
+                "{ex}: {} at {b:?} is not after {} at {a:?}",
+                w[1].id(),
+                w[0].id()
+            );
+        }
+    }
+}
