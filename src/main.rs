@@ -484,7 +484,7 @@ fn run(args: &RunArgs, bar: Option<&indicatif::ProgressBar>) -> ExitCode {
         std::time::Duration::from_secs_f64(args.timeout_s),
     );
     let mut written: Vec<(String, String)> = Vec::new();
-    for input in &args.inputs {
+    for (index, input) in args.inputs.iter().enumerate() {
         let display = input.display().to_string();
         let bytes = match read_input(input, InputPolicy::own(cfg.read.limits.max_file_bytes)) {
             Ok(b) => b,
@@ -498,6 +498,7 @@ fn run(args: &RunArgs, bar: Option<&indicatif::ProgressBar>) -> ExitCode {
         let mut clock = Progress {
             clock: WallClock(std::time::Instant::now()),
             bar,
+            base: (index * pipeline::STAGES.len()) as u64,
         };
         if let Some(b) = bar {
             b.set_prefix(
@@ -743,6 +744,8 @@ impl Drop for StderrLine {
 struct Progress<'a> {
     clock: WallClock,
     bar: Option<&'a indicatif::ProgressBar>,
+    /// The bar's position when this input started (the stages of the inputs before it).
+    base: u64,
 }
 
 impl Clock for Progress<'_> {
@@ -753,7 +756,8 @@ impl Clock for Progress<'_> {
         let next = pipeline::STAGES.iter().position(|s| *s == done).map_or(0, |i| i + 1);
         match self.bar {
             Some(bar) => {
-                bar.inc(1);
+                // set, not counted: an input that failed part-way leaves no gap for the next
+                bar.set_position(self.base + next as u64);
                 bar.set_message(pipeline::STAGES.get(next).copied().unwrap_or("writing").to_string());
             }
             None => tracing::info!(stage = done, ms = ms.round(), "stage done"),

@@ -386,9 +386,17 @@ fn part_facts(
             } else {
                 export::Forming::ShrinkMiddle
             };
+            let y = |i: usize| set.curves.get(i).map(|c| c.bbox()).map(|b| [b.min.0.y, b.max.0.y]);
+            let y_range = [y(k), y(k + 1)]
+                .into_iter()
+                .flatten()
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, b| {
+                    [r[0].min(b[0]), r[1].max(b[1])]
+                });
             export::PartFacts {
                 job: job.to_string(),
                 between: [name(k), name(k + 1)],
+                y_range,
                 area_mm2: d.area_2d,
                 max_strain: d.max_abs,
                 floor_strain: f.floor.strain,

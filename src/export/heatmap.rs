@@ -142,10 +142,10 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
     let areas: Vec<f64> = pieces
         .iter()
         .flat_map(|p| {
-            p.mesh.faces.iter().map(|t| {
-                let [a, b, c] = t.map(|v| p.flat.uv[v as usize]);
-                ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs() / 2.0
-            })
+            p.mesh
+                .faces
+                .iter()
+                .map(|t| crate::flatten::mesh::signed_area_2d(&p.flat.uv, t).abs())
         })
         .collect();
     let all: Vec<f64> = strains.iter().flatten().copied().collect();

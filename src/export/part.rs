@@ -30,6 +30,9 @@ pub struct PartFacts {
     pub floor_strain: f64,
     /// How the plate is formed.
     pub forming: Forming,
+    /// The least and greatest y of the input points of the two curves: which side of the
+    /// plane of symmetry the piece is designed on.
+    pub y_range: [f64; 2],
 }
 
 /// Which side of the design's plane of symmetry (y = 0, with x forward, y to port or to the

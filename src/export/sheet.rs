@@ -90,20 +90,21 @@ impl TextLine {
     /// The rectangle its glyphs lie in, from the descenders to the cap height,
     /// counter-clockwise.
     pub fn corners(&self) -> [[f64; 2]; 4] {
-        let (c, s) = (self.angle.cos(), self.angle.sin());
         let (w, lo, hi) = (self.width(), -descent(self.stroked) * self.height, self.height);
-        [[0.0, lo], [w, lo], [w, hi], [0.0, hi]].map(|[x, y]| [self.at[0] + c * x - s * y, self.at[1] + s * x + c * y])
+        [[0.0, lo], [w, lo], [w, hi], [0.0, hi]].map(|v| {
+            let r = rotate(v, self.angle);
+            [self.at[0] + r[0], self.at[1] + r[1]]
+        })
     }
 
     /// The stroked font's polylines of the line (for a stroked line).
     pub fn strokes(&self) -> Vec<Polyline> {
         let mut strokes = super::font::strokes(&self.text, self.at, self.height, super::font::Anchor::Start);
         if self.angle != 0.0 {
-            let (c, s) = (self.angle.cos(), self.angle.sin());
             let o = self.at;
             for p in strokes.iter_mut().flatten() {
-                let (x, y) = (p[0] - o[0], p[1] - o[1]);
-                *p = [o[0] + c * x - s * y, o[1] + s * x + c * y];
+                let r = rotate([p[0] - o[0], p[1] - o[1]], self.angle);
+                *p = [o[0] + r[0], o[1] + r[1]];
             }
         }
         strokes
@@ -291,7 +292,6 @@ pub fn self_crossings(p: &[[f64; 2]]) -> usize {
 }
 
 /// Distance from `x` to the closed polygon `p`.
-#[cfg(test)]
 fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
     let n = p.len();
     (0..n)
@@ -374,36 +374,33 @@ pub fn build(pieces: &[StripPiece], facts: &[PartFacts], profile: &Profile) -> R
 
 /// Which side each piece is for: when the whole design lies on one side of y = 0 and the
 /// profile makes pairs, it is half of a symmetric whole and every piece is cut as a pair;
-/// otherwise each piece's own extent in y says. The extents are the contour curves' (the
-/// piece's points on them), where the surface between them may bow across a plane that a
-/// keel only touches; and a curve fitted through offsets that reach the plane overshoots it a
-/// little between them, so a piece reaching less than [`SIDE_TOLERANCE`] of the design's
-/// size across the plane only touches it.
-fn sides(pieces: &[StripPiece], pairs: bool) -> Vec<Side> {
-    let on_curves = |p: &StripPiece| {
-        p.mesh
-            .positions
-            .iter()
-            .zip(&p.on_curve)
-            .filter(|(_, c)| c.is_some())
-            .map(|(q, _)| q.0)
-            .collect::<Vec<_>>()
-    };
-    let points: Vec<Vec<glam::DVec3>> = pieces.iter().map(on_curves).collect();
-    let spans: Vec<(f64, f64)> = points
+/// otherwise each piece's own extent in y says. The extents are those of the input points of
+/// the piece's two curves (`facts`): the design, where the fitted curves and the surface
+/// between them may overshoot a plane that a keel's offsets only reach. Outside a job, with
+/// no facts, they are the piece's points on its curves.
+fn sides(pieces: &[StripPiece], facts: &[PartFacts], pairs: bool) -> Vec<Side> {
+    let spans: Vec<[f64; 2]> = pieces
         .iter()
-        .map(|ps| {
-            ps.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
-                (lo.min(q.y), hi.max(q.y))
-            })
+        .enumerate()
+        .map(|(i, p)| match facts.get(i) {
+            Some(f) => f.y_range,
+            None => p
+                .mesh
+                .positions
+                .iter()
+                .zip(&p.on_curve)
+                .filter(|(_, c)| c.is_some())
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, (q, _)| {
+                    [r[0].min(q.0.y), r[1].max(q.0.y)]
+                }),
         })
         .collect();
-    let size = points
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, q| m.max(q.abs().max_element()));
-    let tol = SIDE_TOLERANCE * size;
-    let side = |(lo, hi): (f64, f64)| {
+    let whole = spans.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, s| {
+        [r[0].min(s[0]), r[1].max(s[1])]
+    });
+    // on the plane to the precision of the numbers
+    let tol = 1e-9 * whole[0].abs().max(whole[1].abs()).max(1.0);
+    let side = |[lo, hi]: [f64; 2]| {
         if lo >= -tol {
             Side::Port
         } else if hi <= tol {
@@ -412,21 +409,12 @@ fn sides(pieces: &[StripPiece], pairs: bool) -> Vec<Side> {
             Side::Centre
         }
     };
-    let (lo, hi) = spans
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &(a, b)| {
-            (l.min(a), h.max(b))
-        });
-    let half = side((lo, hi)) != Side::Centre;
+    let half = side(whole) != Side::Centre;
     spans
         .into_iter()
         .map(|s| if pairs && half { Side::Both } else { side(s) })
         .collect()
 }
-
-/// How far across y = 0, relative to the design's size, a piece may reach and still be on one
-/// side: a fitted keel's overshoot between offsets, far below a plate's width.
-pub const SIDE_TOLERANCE: f64 = 1e-3;
 
 /// The texts a format writes on each part: a marked title (the id) and data lines, the data
 /// lines `ratio` times the title's height.
@@ -615,8 +603,7 @@ fn place_texts(
             let (lo, hi) = bbox(&d.cut);
             let h = min_h / smallest;
             let centre = [hi[0] + half[0] * h, (lo[1] + hi[1]) / 2.0];
-            let target = pole;
-            (0.0, centre, h, Some([[hi[0], centre[1]], target]), Some(fits))
+            (0.0, centre, h, Some([[hi[0], centre[1]], pole]), Some(fits))
         }
     };
     let texts = rows
@@ -704,12 +691,7 @@ fn section_label(
 /// The stretches of `line` at least `gap` from the closed polygon `outline` (at its ends, where
 /// it meets the edge, and wherever it runs along or near it), each with two points or more.
 fn clear_of_edge(line: &[[f64; 2]], outline: &[[f64; 2]], gap: f64) -> Vec<Polyline> {
-    let d = |p: [f64; 2]| {
-        let n = outline.len();
-        (0..n)
-            .map(|i| distance_to_segment(p, outline[i], outline[(i + 1) % n]))
-            .fold(f64::INFINITY, f64::min)
-    };
+    let d = |p: [f64; 2]| distance_to_polygon(p, outline);
     // the point between `a` (clear) and `b` (not) where the distance is `gap`, by bisection
     let crossing = |a: [f64; 2], b: [f64; 2]| {
         let (mut lo, mut hi) = (0.0, 1.0);
@@ -725,7 +707,13 @@ fn clear_of_edge(line: &[[f64; 2]], outline: &[[f64; 2]], gap: f64) -> Vec<Polyl
     };
     let mut line = line.to_vec();
     line.dedup();
-    let clear: Vec<bool> = line.iter().map(|&p| d(p) >= gap && d(p) > 0.0).collect();
+    let clear: Vec<bool> = line
+        .iter()
+        .map(|&p| {
+            let at = d(p);
+            at >= gap && at > 0.0
+        })
+        .collect();
     let mut out = Vec::new();
     let mut run: Polyline = Vec::new();
     for i in 0..line.len() {
@@ -785,7 +773,7 @@ fn build_ordered(
             });
         }
     }
-    let sides = sides(pieces, profile.pairs);
+    let sides = sides(pieces, facts, profile.pairs);
     let mut drawn = Vec::with_capacity(count);
     for (i, p) in pieces.iter().enumerate() {
         let outline = outline_of(p);

@@ -10,22 +10,6 @@ use minijinja::value::Value;
 
 use super::skin::Report;
 
-/// Escape text for HTML.
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
 fn pct(v: f64) -> String {
     format!("{:.4}%", v * 100.0)
 }
@@ -65,8 +49,7 @@ impl From<minijinja::Error> for TemplateError {
 }
 
 /// The most a template may nest loops, includes and calls, and the most instructions it may
-/// run (the default template runs about 40 per piece): a user's template is data, and its
-/// cost is bounded like any input's.
+/// run: a user's template is data, and its cost is bounded like any input's.
 const MAX_DEPTH: usize = 64;
 const MAX_FUEL: u64 = 50_000_000;
 
@@ -137,10 +120,5 @@ mod tests {
         check(crate::export::REPORT_TEMPLATE).unwrap();
         let e = check("<p>{% for p in report.pieces %}</p>").unwrap_err();
         assert!(e.to_string().contains("report.html:1"), "{e}");
-    }
-
-    #[test]
-    fn escapes_markup() {
-        assert_eq!(escape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
     }
 }
