@@ -24,3 +24,4 @@ pub mod geom;
 pub mod pipeline;
 pub mod report;
 pub mod skin;
+pub mod verify;

@@ -6,6 +6,7 @@ pub mod dxf;
 pub mod font;
 pub mod heatmap;
 pub mod hpgl;
+mod job;
 mod label;
 pub mod layout;
 pub mod obj;
@@ -14,6 +15,7 @@ pub mod profile;
 pub mod sheet;
 pub mod svg;
 
+pub use job::{ExportError, JobParts, OutputFile, Outputs, write_outputs};
 pub use part::{Forming, Part, PartFacts, Side};
 pub use profile::{Format, Profile, ProfileError};
 

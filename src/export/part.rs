@@ -1,8 +1,11 @@
 //! What a part says about itself in the cutting files: its id, how many to cut and of which
-//! side, and the plate data a shipyard marks beside it. The pipeline supplies the measured
-//! figures; the wording is the writers' concern and lives here, once for every format.
+//! side, and the plate data a shipyard marks beside it. The figures come from the flattening
+//! and its check ([`crate::verify`]); the wording is the writers' concern and lives here, once
+//! for every format.
 
-use crate::flatten::PieceId;
+use crate::contour::ContourSet;
+use crate::flatten::{PieceId, strip::StripPiece};
+use crate::verify::PieceFigures;
 
 /// How a plate is formed after cutting, from the sign of its Gaussian curvature.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -161,6 +164,42 @@ impl Part {
             format!("Annotation: {}", self.side.garment()),
         ]
     }
+}
+
+/// The measured facts each part's plate data states, one per piece.
+pub fn facts(job: &str, set: &ContourSet, pieces: &[StripPiece], figures: &[PieceFigures]) -> Vec<PartFacts> {
+    pieces
+        .iter()
+        .zip(figures)
+        .map(|(p, f)| {
+            let k = p.strip;
+            let d = &p.flat.distortion;
+            let name = |i: usize| set.curves.get(i).map(|c| c.name.clone()).unwrap_or_default();
+            let forming = if d.max_abs < 1e-3 {
+                Forming::RollOnly
+            } else if f.geometry.mean_curvature > 0.0 {
+                Forming::ShrinkEdges
+            } else {
+                Forming::ShrinkMiddle
+            };
+            let y = |i: usize| set.curves.get(i).map(|c| c.bbox()).map(|b| [b.min.0.y, b.max.0.y]);
+            let y_range = [y(k), y(k + 1)]
+                .into_iter()
+                .flatten()
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, b| {
+                    [r[0].min(b[0]), r[1].max(b[1])]
+                });
+            PartFacts {
+                job: job.to_string(),
+                between: [name(k), name(k + 1)],
+                y_range,
+                area_mm2: d.area_2d,
+                max_strain: d.max_abs,
+                floor_strain: f.floor.strain,
+                forming,
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -8,9 +8,9 @@ use serde::Serialize;
 use super::inspect::round;
 use crate::contour::Parsed;
 use crate::flatten::strip::StripPiece;
-use crate::pipeline::PieceFigures;
 use crate::skin::tessellate::Mesh;
 use crate::skin::{Skin, fair};
+use crate::verify::PieceFigures;
 
 /// The whole report.
 #[derive(Debug, Serialize, JsonSchema)]
@@ -72,6 +72,18 @@ pub struct OutputFile {
     pub format: String,
     /// Size.
     pub bytes: usize,
+}
+
+impl OutputFile {
+    /// The report's entry of a file written.
+    pub fn of(f: &crate::export::OutputFile) -> OutputFile {
+        OutputFile {
+            file: f.name.clone(),
+            profile: f.profile.clone(),
+            format: f.format.to_string(),
+            bytes: f.bytes.len(),
+        }
+    }
 }
 
 /// Tool identity.

@@ -656,8 +656,9 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
 #[test]
 fn creased_cones_keep_their_crease_and_unroll_without_strain() {
     use flatloft::contour::synth;
-    use flatloft::pipeline::{PipelineConfig, piece_figures};
+    use flatloft::pipeline::PipelineConfig;
     use flatloft::skin::{self, tessellate};
+    use flatloft::verify;
     for closed in [false, true] {
         let set = synth::creased_cone(closed, 4, 150.0, 500.0, 49);
         let cfg = PipelineConfig::default();
@@ -690,7 +691,7 @@ fn creased_cones_keep_their_crease_and_unroll_without_strain() {
         let grid = tessellate::grid(&s.lattice, &s.chosen, steps);
         let pieces = flatten::strip::flatten_strips(&grid.mesh, &cfg.flatten).unwrap();
         let all: Vec<usize> = (0..pieces.len()).collect();
-        let figures = piece_figures(&pieces, &s, &grid.mesh, &all);
+        let figures = verify::measure(&pieces, &s, &grid.mesh, &all);
         for (p, f) in pieces.iter().zip(&figures) {
             let d = &p.flat.distortion;
             let c = f.check.as_ref().expect("a check");
