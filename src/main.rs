@@ -279,10 +279,7 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     let report = flatloft::report::flatten::FlattenReport {
-        tool: flatloft::report::skin::Tool {
-            name: "flatloft",
-            version: env!("CARGO_PKG_VERSION"),
-        },
+        tool: flatloft::report::Tool::THIS,
         input: display.clone(),
         units: args.units.name().into(),
         objective: args.objective.name().into(),

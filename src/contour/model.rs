@@ -1,6 +1,6 @@
 //! The validated contour model: what every later stage reads.
 
-use crate::geom::{Aabb3, CurveId, LengthUnit, Point3};
+use crate::geom::{Aabb3, LengthUnit, Point3};
 
 use super::Location;
 use crate::geom::SplineCurve;
@@ -70,16 +70,6 @@ pub struct ContourSet {
 }
 
 impl ContourSet {
-    /// The curve with id `id`.
-    pub fn curve(&self, id: CurveId) -> &Curve {
-        &self.curves[id.index()]
-    }
-
-    /// Ids of all curves in skinning order.
-    pub fn ids(&self) -> impl Iterator<Item = CurveId> + '_ {
-        (0..self.curves.len()).map(|i| CurveId(i as u32))
-    }
-
     /// Bounding box of all curves.
     pub fn bbox(&self) -> Aabb3 {
         let mut b = Aabb3::EMPTY;

@@ -5,7 +5,7 @@
 use super::{ExportOptions, Format, Profile, dxf, heatmap, hpgl, obj, part, sheet, svg};
 use crate::contour::ContourSet;
 use crate::flatten::strip::StripPiece;
-use crate::skin::tessellate::Mesh;
+use crate::skin::Mesh;
 use crate::verify::PieceFigures;
 
 /// What a job's files are drawn from.

@@ -5,7 +5,7 @@ use std::io::{self, Write};
 
 use crate::flatten::strip::StripPiece;
 use crate::geom::LengthUnit;
-use crate::skin::tessellate::Mesh;
+use crate::skin::Mesh;
 
 /// Decimals of coordinates in the model's unit.
 const DECIMALS: usize = 9;

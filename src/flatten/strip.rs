@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use crate::geom::Point3;
-use crate::skin::tessellate::Mesh;
+use crate::skin::Mesh;
 
 use rayon::prelude::*;
 

@@ -4,7 +4,7 @@
 //! Reference: L. Piegl, W. Tiller, *The NURBS Book*, 2nd ed., Springer 1997 — A2.1 (FindSpan)
 //! and the de Boor recurrence of §3.2 / A4.1 applied in homogeneous coordinates for weights.
 
-use super::{Point3, Vec3};
+use super::{Point3, Vec3, distance_to_segment};
 
 /// A B-spline curve of degree `degree` with `knots.len() == control.len() + degree + 1`.
 /// `weights` is empty for a non-rational curve, else one positive weight per control point.
@@ -314,17 +314,6 @@ pub(crate) fn basis_functions(p: usize, knots: &[f64], span: usize, u: f64) -> V
         n[j] = saved;
     }
     n
-}
-
-/// Distance from `p` to the segment `a`–`b`.
-pub fn distance_to_segment(p: Point3, a: Point3, b: Point3) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    if len2 == 0.0 {
-        return p.distance(a);
-    }
-    let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
-    p.distance(a + ab * t)
 }
 
 #[cfg(test)]

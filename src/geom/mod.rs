@@ -1,4 +1,4 @@
-//! Shared geometric vocabulary: points and vectors, units, tolerances, ids and boxes.
+//! Shared geometric vocabulary: points and vectors, units, tolerances, boxes and nearest points.
 //!
 //! Points and vectors are distinct types (after kurbo's `Point`/`Vec2`): a [`Point3`] is a
 //! position, a [`Vec3`] (glam's `DVec3`) is a displacement. `Point3 - Point3 = Vec3`,
@@ -7,34 +7,19 @@
 mod aabb;
 mod bspline;
 mod jet;
+mod nearest;
 mod point;
 mod tolerance;
 mod units;
 
 pub use aabb::Aabb3;
-pub use bspline::{BSpline, BSplineError, SplineCurve, distance_to_segment};
+pub use bspline::{BSpline, BSplineError, SplineCurve};
 pub(crate) use bspline::{basis_functions, find_span};
 pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite, cubic_hermite_derivative};
+pub use nearest::{closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment};
 pub use point::{Point3, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;
-
-/// Index of a curve in a [`crate::contour::ContourSet`] (its skinning order).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct CurveId(pub u32);
-
-impl CurveId {
-    /// The index as a `usize`, for slicing.
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
-
-impl std::fmt::Display for CurveId {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "#{}", self.0)
-    }
-}
 
 /// The angle between two vectors in [0, π], accurate near 0 and π (atan2 of |a×b| and a·b,
 /// unlike acos of the normalised dot product, which loses half the digits near 0).

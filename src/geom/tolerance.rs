@@ -28,18 +28,3 @@ impl Default for Tolerance {
         Self::DEFAULT
     }
 }
-
-/// Assert that two `f64` are within `tol` (absolute), with a readable message.
-#[macro_export]
-macro_rules! assert_near {
-    ($a:expr, $b:expr, $tol:expr) => {{
-        let (a, b, tol): (f64, f64, f64) = ($a, $b, $tol);
-        assert!(
-            (a - b).abs() <= tol,
-            "assert_near failed: {} = {a}, {} = {b}, |diff| = {} > tol {tol}",
-            stringify!($a),
-            stringify!($b),
-            (a - b).abs()
-        );
-    }};
-}

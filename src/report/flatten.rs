@@ -3,7 +3,7 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 
-use super::inspect::round;
+use super::common::{Tool, round};
 use crate::flatten::Flat;
 use crate::flatten::floor::DiskFloor;
 
@@ -271,7 +271,7 @@ pub fn piece(id: String, strip: Option<[usize; 2]>, flat: &Flat, faces: usize, t
 #[derive(Debug, Serialize, JsonSchema)]
 pub struct FlattenReport {
     /// flatloft and its version.
-    pub tool: super::skin::Tool,
+    pub tool: Tool,
     /// The input mesh.
     pub input: String,
     /// Unit of the mesh's coordinates.

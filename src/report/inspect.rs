@@ -2,14 +2,8 @@
 
 use serde::Serialize;
 
+use super::common::round;
 use crate::contour::Parsed;
-
-/// Round to a fixed number of decimals so that output is stable across platforms.
-pub fn round(v: f64, decimals: i32) -> f64 {
-    let f = 10f64.powi(decimals);
-    let r = (v * f).round() / f;
-    if r == 0.0 { 0.0 } else { r }
-}
 
 /// One curve's summary.
 #[derive(Debug, Serialize)]

@@ -2,10 +2,13 @@
 //! this module converts into these types, so the report format can change without touching
 //! the algorithms.
 
+mod common;
 pub mod flatten;
 pub mod html;
 pub mod inspect;
 pub mod skin;
+
+pub use common::{Tool, round};
 
 use crate::export::{ExportError, Outputs};
 

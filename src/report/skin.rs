@@ -5,10 +5,10 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::Serialize;
 
-use super::inspect::round;
+use super::common::{Tool, round};
 use crate::contour::Parsed;
 use crate::flatten::strip::StripPiece;
-use crate::skin::tessellate::Mesh;
+use crate::skin::Mesh;
 use crate::skin::{Skin, fair};
 use crate::verify::PieceFigures;
 
@@ -84,15 +84,6 @@ impl OutputFile {
             bytes: f.bytes.len(),
         }
     }
-}
-
-/// Tool identity.
-#[derive(Debug, Serialize, JsonSchema)]
-pub struct Tool {
-    /// "flatloft".
-    pub name: &'static str,
-    /// Crate version.
-    pub version: &'static str,
 }
 
 /// The input.
@@ -229,10 +220,7 @@ pub fn build(
     let (bad, boundary) = mesh.edge_report();
     let r9 = |v: f64| round(v, 9);
     Report {
-        tool: Tool {
-            name: "flatloft",
-            version: env!("CARGO_PKG_VERSION"),
-        },
+        tool: Tool::THIS,
         job: parsed.set.name.clone(),
         input: Input {
             file: input.file.to_string(),

@@ -479,7 +479,7 @@ impl Lattice {
                 .and_then(|b| self.crossings[b].upper[i])
                 .map(|j| self.samples[c - 1][j].p),
         );
-        let both = super::frames::cross_direction(up, down);
+        let both = crate::geom::cross_direction(up, down);
         // the cross direction (pointing up) seen from above and from below
         let (da, db) = if self.creases[c] {
             (up.or(both), down.map(|w| -w).or(both))

@@ -9,41 +9,9 @@
 //!   discrete ruling through the sample — using the fans of **both** neighbouring strips on an
 //!   interior curve.
 
-use crate::geom::{Point3, Vec3};
+use crate::geom::{Point3, Vec3, closest_on_polyline, cross_direction};
 
-use super::assembly::{Lattice, StripPath};
-
-/// Closest point of `dense` (a polyline with parameters) to `p`.
-pub(crate) fn closest(dense: &[(f64, Point3)], p: Point3) -> Point3 {
-    let mut best = (f64::INFINITY, dense[0].1);
-    for w in dense.windows(2) {
-        let (a, b) = (w[0].1, w[1].1);
-        let ab = b - a;
-        let l2 = ab.length_squared();
-        let t = if l2 > 0.0 {
-            ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let q = a + ab * t;
-        let d = q.distance(p);
-        if d < best.0 {
-            best = (d, q);
-        }
-    }
-    best.1
-}
-
-/// The cross direction (pointing up) from the unit directions `up` and `down` towards the
-/// neighbouring curves: their difference, or the one that exists.
-pub fn cross_direction(up: Option<Vec3>, down: Option<Vec3>) -> Option<Vec3> {
-    match (up, down) {
-        (Some(u), Some(w)) => Some(u - w),
-        (Some(u), None) => Some(u),
-        (None, Some(w)) => Some(-w),
-        (None, None) => None,
-    }
-}
+use super::assembly::{Lattice, Step, StripPath};
 
 /// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
 pub fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
@@ -151,7 +119,7 @@ pub fn closest_dirs_reusing(lat: &Lattice, earlier: Option<(&Lattice, &Fans)>) -
     let dirs = |k: usize, other: Option<usize>| -> Vec<Option<Vec3>> {
         lat.samples[k]
             .iter()
-            .map(|s| other.and_then(|o| (closest(&dense[o], s.p) - s.p).try_normalize()))
+            .map(|s| other.and_then(|o| (closest_on_polyline(&dense[o], s.p) - s.p).try_normalize()))
             .collect()
     };
     let same = |k: usize| {
@@ -264,8 +232,8 @@ fn fan_targets(lat: &Lattice, k: usize, path: &StripPath, lower: bool) -> Vec<Op
         .into_iter()
         .map(|t| {
             let (up, uq) = match t.step {
-                super::Step::A => (0.5 * (lat.u(k, t.i) + lat.u(k, t.i + 1)), lat.u(k + 1, t.j)),
-                super::Step::B => (lat.u(k, t.i), 0.5 * (lat.u(k + 1, t.j) + lat.u(k + 1, t.j + 1))),
+                Step::A => (0.5 * (lat.u(k, t.i) + lat.u(k, t.i + 1)), lat.u(k + 1, t.j)),
+                Step::B => (lat.u(k, t.i), 0.5 * (lat.u(k + 1, t.j) + lat.u(k + 1, t.j + 1))),
             };
             if lower { (up, uq) } else { (uq, up) }
         })

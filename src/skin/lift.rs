@@ -5,7 +5,7 @@
 
 use crate::geom::{Dual, Point3, Vec3};
 
-use super::{Skin, Step, Tri, patch, tessellate};
+use super::{Skin, Step, Tri, patch};
 
 /// The lift's Gauss–Newton stops once a step moves the patch parameters by less than this
 /// (the parameters run over [0, 1]: a thousand-millimetre patch moves by 1e-4 mm, and the
@@ -150,14 +150,7 @@ impl Skin {
     /// patch parameters, `project_on_patch` on the face's patch and on across bridges into its
     /// neighbours, the closest point found kept), with the unit surface normal there. `triangles` are strip `k`'s (`chosen.paths[k].triangles()`, computed once by the
     /// caller).
-    pub fn lift(
-        &self,
-        mesh: &tessellate::Mesh,
-        k: usize,
-        triangles: &[Tri],
-        face: usize,
-        bary: [f64; 3],
-    ) -> (Point3, Vec3) {
+    pub fn lift(&self, mesh: &super::Mesh, k: usize, triangles: &[Tri], face: usize, bary: [f64; 3]) -> (Point3, Vec3) {
         let (ti, uv) = mesh.face_params[k][face];
         let corners = mesh.strips[k][face].map(|i| mesh.positions[i as usize]);
         let target = Point3::affine(&corners, &bary);

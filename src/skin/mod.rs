@@ -12,6 +12,7 @@ pub mod curve;
 pub mod fair;
 pub mod frames;
 mod lift;
+mod mesh;
 pub mod optimize;
 pub mod patch;
 pub mod refine;
@@ -26,7 +27,9 @@ use crate::contour::ContourSet;
 use crate::geom::{Vec3, angle};
 
 pub use assembly::{Lattice, Step, StripPath, Tri};
+pub use mesh::Mesh;
 pub use optimize::Correspondence;
+use patch::edge_uv;
 pub use sampling::SamplingOptions;
 
 /// Options of the skinning stage.
@@ -587,16 +590,6 @@ fn warm_start(a: &Assembled, dropped: &Dropped) -> Option<(Vec<StripPath>, Vec<b
     Some((paths, dirty))
 }
 
-/// Barycentric (u, v) of parameter `t` along edge `e` of a patch (E0 = V1→V2, E1 = V2→V0,
-/// E2 = V0→V1), with b = (1 − u − v, u, v).
-pub fn edge_uv(e: usize, t: f64) -> (f64, f64) {
-    match e {
-        0 => (1.0 - t, t),
-        1 => (0.0, 1.0 - t),
-        _ => (t, 0.0),
-    }
-}
-
 /// Interior quadrature points along an edge for G1 measurement.
 const G1_POINTS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
 
@@ -712,7 +705,7 @@ pub struct StripGeometry {
 
 impl Skin {
     /// Curvature, width and tessellation deviation of strip `k` of `mesh`.
-    pub fn strip_geometry(&self, mesh: &tessellate::Mesh, k: usize) -> StripGeometry {
+    pub fn strip_geometry(&self, mesh: &Mesh, k: usize) -> StripGeometry {
         let faces = &mesh.strips[k];
         let params = &mesh.face_params[k];
         let tris = self.chosen.paths[k].triangles();

@@ -310,14 +310,14 @@ impl<'a> Patch<'a> {
     }
 }
 
-/// Gaussian curvature K = (LN − M²) / (EG − F²), where E, F, G come from the first
-/// fundamental form (S_u, S_v) and L, M, N from the second (S_uu·n, S_uv·n, S_vv·n).
-pub fn gaussian_curvature(d: &[Vec3; 5]) -> f64 {
-    let [su, sv, suu, suv, svv] = *d;
-    let n = su.cross(sv).normalize_or_zero();
-    let (e, f, g) = (su.dot(su), su.dot(sv), sv.dot(sv));
-    let (l, m, nn) = (suu.dot(n), suv.dot(n), svv.dot(n));
-    (l * nn - m * m) / (e * g - f * f)
+/// Barycentric (u, v) of parameter `t` along edge `e` of a patch (E0 = V1→V2, E1 = V2→V0,
+/// E2 = V0→V1), with b = (1 − u − v, u, v).
+pub fn edge_uv(e: usize, t: f64) -> (f64, f64) {
+    match e {
+        0 => (1.0 - t, t),
+        1 => (0.0, 1.0 - t),
+        _ => (t, 0.0),
+    }
 }
 
 #[cfg(test)]
@@ -355,20 +355,5 @@ mod tests {
         // the generic evaluation agrees
         let (_, d) = arriving.eval(1.0_f64);
         assert!((d.val() - end).length() < 1e-9 * end.length());
-    }
-
-    #[test]
-    fn gaussian_curvature_of_a_sphere_is_one_over_r_squared() {
-        // S(u, v) = r (cos u cos v, sin u cos v, sin v), derivatives written out
-        let (r, u, v) = (3.0f64, 0.4f64, 0.3f64);
-        let (cu, su, cv, sv) = (u.cos(), u.sin(), v.cos(), v.sin());
-        let d = [
-            Vec3::new(-su * cv, cu * cv, 0.0) * r,
-            Vec3::new(-cu * sv, -su * sv, cv) * r,
-            Vec3::new(-cu * cv, -su * cv, 0.0) * r,
-            Vec3::new(su * sv, -cu * sv, 0.0) * r,
-            Vec3::new(-cu * cv, -su * cv, -sv) * r,
-        ];
-        assert!((gaussian_curvature(&d) - 1.0 / (r * r)).abs() < 1e-12);
     }
 }

@@ -39,8 +39,8 @@ use std::collections::HashMap;
 
 use crate::geom::{Point3, Vec3, distance_to_segment};
 
+use super::mesh::Mesh;
 use super::patch::Patch;
-use super::tessellate::Mesh;
 
 /// Limits of the adaptive refinement.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -318,7 +318,7 @@ fn strip_widths(curves: &[SmoothCurve]) -> Vec<f64> {
                     let mut d: Vec<f64> = pts
                         .iter()
                         .step_by(stride)
-                        .map(|&p| super::frames::closest(&polylines[o], p).distance(p))
+                        .map(|&p| crate::geom::closest_on_polyline(&polylines[o], p).distance(p))
                         .collect();
                     d.sort_by(f64::total_cmp);
                     d[d.len() / 2]

@@ -12,37 +12,10 @@ use std::collections::HashMap;
 use crate::geom::{Point3, Vec3, distance_to_segment};
 
 use super::assembly::{Lattice, Step, Tri};
+use super::mesh::Mesh;
 use super::optimize::Scored;
 use super::patch::Patch;
 use super::refine::{Face, Frozen, Refinement, refine};
-
-/// A triangle mesh of the skinned surface.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Mesh {
-    /// Vertex positions, millimetres.
-    pub positions: Vec<Point3>,
-    /// Unit surface normal per vertex (the patch normal; the fence on edges; the sample
-    /// normal at corners).
-    pub normals: Vec<Vec3>,
-    /// Faces per strip (counter-clockwise about the normals).
-    pub strips: Vec<Vec<[u32; 3]>>,
-    /// For each face of each strip: (triangle index in the strip's path, barycentric (u, v) of
-    /// its three corners), so that any face point maps back onto its patch.
-    pub face_params: Vec<Vec<(u32, [[f64; 2]; 3])>>,
-    /// Grid subdivisions per patch edge of the uniform grid.
-    pub steps: usize,
-    /// Vertices added by the adaptive refinement ([`Grid::refined`]) to the grid's.
-    pub refined_vertices: usize,
-    /// The contour curve each vertex lies on (corners and contour-edge points), if any.
-    pub on_curve: Vec<Option<u32>>,
-    /// The mesh vertex of each sample: (curve, sample index) → vertex.
-    pub corners: std::collections::BTreeMap<(u32, u32), u32>,
-    /// The bridges (rulings) of each strip as (lower sample, upper sample), in path order.
-    pub bridges: Vec<Vec<(u32, u32)>>,
-    /// Each bridge's mesh vertices from its lower corner to its upper corner (parallel to
-    /// `bridges`): the edge chain an annular strip can be cut open along.
-    pub bridge_chains: Vec<Vec<Vec<u32>>>,
-}
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 enum Key {
@@ -60,7 +33,7 @@ pub fn choose_steps(lat: &Lattice, s: &Scored, tol: f64, max_steps: usize) -> us
             let p = s.patch(lat, k, t);
             let c = p.corners;
             for (e, (a, b)) in [(2usize, (0usize, 1usize)), (0, (1, 2)), (1, (2, 0))] {
-                let (u, v) = super::edge_uv(e, 0.5);
+                let (u, v) = super::patch::edge_uv(e, 0.5);
                 worst = worst.max(distance_to_segment(p.point(u, v), c[a].p, c[b].p));
             }
             let centre = p.point(1.0 / 3.0, 1.0 / 3.0);
@@ -260,27 +233,5 @@ fn grid_key(k: usize, ti: usize, t: Tri, a: usize, b: usize, r: usize, m: usize,
             _ if a + b == r => Key::Contour(up, (j % n) as u32, (r - b) as u32), // E0: q_{j+1} → q_j
             _ => Key::Interior(k as u32, ti as u32, a as u32, b as u32),
         },
-    }
-}
-
-impl Mesh {
-    /// Number of faces over all strips.
-    pub fn face_count(&self) -> usize {
-        self.strips.iter().map(Vec::len).sum()
-    }
-
-    /// Edges used by other than one or two faces (0 for a watertight, manifold mesh), and
-    /// the number of boundary edges.
-    pub fn edge_report(&self) -> (usize, usize) {
-        let mut count: HashMap<(u32, u32), usize> = HashMap::new();
-        for f in self.strips.iter().flatten() {
-            for e in 0..3 {
-                let (a, b) = (f[e], f[(e + 1) % 3]);
-                *count.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
-        }
-        let bad = count.values().filter(|&&c| c > 2).count();
-        let boundary = count.values().filter(|&&c| c == 1).count();
-        (bad, boundary)
     }
 }

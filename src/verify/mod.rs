@@ -68,7 +68,7 @@ pub fn refine(
     opts: &Options<'_>,
     pieces: &mut [StripPiece],
     figures: &mut [PieceFigures],
-) -> tessellate::Mesh {
+) -> skin::Mesh {
     // a strip with patches that turn inside out disagrees through its fold (reported as such),
     // which no finer mesh of the same surface removes
     let folded: BTreeSet<usize> = skinned.inversions.iter().map(|i| i.strip).collect();
@@ -143,7 +143,7 @@ impl Round<'_> {
         mut keep: BTreeSet<usize>,
         fallback: &BTreeSet<usize>,
         by_strain: bool,
-    ) -> Option<(tessellate::Mesh, BTreeSet<usize>)> {
+    ) -> Option<(skin::Mesh, BTreeSet<usize>)> {
         use rayon::prelude::*;
         let skinned = self.skinned;
         let opts = skin::refine::Refinement {
@@ -279,12 +279,7 @@ fn difference(p: &StripPiece, f: &PieceFigures) -> f64 {
 
 /// Measure pieces `which` (indices into `pieces`): seams, floors, and the independent CDT
 /// check (in parallel).
-pub fn measure(
-    pieces: &[StripPiece],
-    skinned: &skin::Skin,
-    mesh: &tessellate::Mesh,
-    which: &[usize],
-) -> Vec<PieceFigures> {
+pub fn measure(pieces: &[StripPiece], skinned: &skin::Skin, mesh: &skin::Mesh, which: &[usize]) -> Vec<PieceFigures> {
     use rayon::prelude::*;
     which
         .par_iter()

@@ -449,7 +449,7 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
     let g = tessellate::grid(&s.lattice, &s.chosen, 1);
     let mesh = g.refined(&s.lattice, &s.chosen, &Frozen::new(), &Default::default(), &opts);
     let grid = &g.mesh;
-    let euler = |m: &tessellate::Mesh| {
+    let euler = |m: &skin::Mesh| {
         let mut edges = std::collections::BTreeSet::new();
         for f in m.strips.iter().flatten() {
             for e in 0..3 {
@@ -569,7 +569,7 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
     // every face: its largest bow times the fastest turn of its normals per length, or the
     // strain its tilt hides
     let tris = s.chosen.paths[0].triangles();
-    let measure = |m: &tessellate::Mesh| {
+    let measure = |m: &skin::Mesh| {
         let mut worst: f64 = 0.0;
         for (f, (ti, uv)) in m.strips[0].iter().zip(&m.face_params[0]) {
             let patch = s.chosen.patch(&s.lattice, 0, tris[*ti as usize]);
@@ -597,7 +597,7 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
     // the smallest face angle: longest-edge bisection keeps it above half the grid's (Rivara's
     // bound); measured 0.62 -> 0.61 degrees. Halving a face's short edge from the other side
     // cuts slivers (0.62 -> 0.39)
-    let smallest = |m: &tessellate::Mesh| {
+    let smallest = |m: &skin::Mesh| {
         m.strips[0]
             .iter()
             .flat_map(|f| {
