@@ -14,8 +14,8 @@ use flatloft::flatten::{self, CutChoice, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
 use flatloft::pipeline::{self, Clock, PipelineConfig};
 use flatloft::report::inspect::FileSummary;
-use flatloft::skin::fair::{FairMode, FairOptions};
 use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
+use flatloft::skin::{FairMode, FairOptions};
 
 /// Turns ordered 3D contour curves into flat cutting patterns.
 #[derive(Parser, Debug)]
@@ -252,7 +252,7 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let mut mesh = match flatten::obj::read(&bytes, &display) {
+    let mut mesh = match flatten::read_obj(&bytes, &display) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("error: {e}");
@@ -285,8 +285,8 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
         objective: args.objective.name().into(),
         pieces: vec![{
             let boundary = &flat.disk.boundary;
-            let disk = flatten::floor::disk_floor(&mesh, boundary, flatten::floor::CENTRES);
-            let mean = flatten::floor::mean_curvature(&mesh, boundary);
+            let disk = flatten::disk_floor(&mesh, boundary, flatten::CENTRES);
+            let mean = flatten::mean_curvature(&mesh, boundary);
             let floor = flatloft::report::flatten::Floor::of(&disk, mean, 1.0 / mm);
             flatloft::report::flatten::piece(
                 flatloft::flatten::PieceId(0).to_string(),

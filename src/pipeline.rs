@@ -8,7 +8,7 @@ use crate::contour::{self, ContourError, Includes, ReadOptions, Source};
 use crate::export;
 use crate::flatten::{self, FlattenError, FlattenOptions};
 use crate::report::skin::{self as skin_report, Report};
-use crate::skin::{self, SkinError, SkinOptions, tessellate};
+use crate::skin::{self, SkinError, SkinOptions};
 use crate::verify;
 
 /// A monotonic clock in milliseconds, supplied by the shell (the core reads no clock).
@@ -140,11 +140,11 @@ pub fn process(
     log_skin(&skinned);
     laps.lap(clock, "skin");
     let tolerance = cfg.skin.mesh_tolerance.at_size(skinned.size);
-    let steps = tessellate::choose_steps(&skinned.lattice, &skinned.chosen, tolerance, cfg.skin.max_mesh_steps);
-    let grid = tessellate::grid(&skinned.lattice, &skinned.chosen, steps);
+    let steps = skin::choose_steps(&skinned.lattice, &skinned.chosen, tolerance, cfg.skin.max_mesh_steps);
+    let grid = skin::grid(&skinned.lattice, &skinned.chosen, steps);
     laps.lap(clock, "tessellate");
     let mut pieces =
-        flatten::strip::flatten_strips(&grid.mesh, &cfg.flatten).map_err(|(strip, source)| JobError::Flatten {
+        flatten::flatten_strips(&grid.mesh, &cfg.flatten).map_err(|(strip, source)| JobError::Flatten {
             file: file(),
             id: flatten::PieceId(strip),
             source,
@@ -223,7 +223,7 @@ impl Laps {
 fn log_skin(skinned: &skin::Skin) {
     tracing::info!(energy = skinned.chosen.energy, "skinned");
     for (i, o) in skinned.fairing.iter().enumerate() {
-        let skin::fair::Outcome::Unfitted(u) = o else { continue };
+        let skin::FairOutcome::Unfitted(u) = o else { continue };
         tracing::warn!(
             curve = i,
             roughness = u.roughness,
@@ -231,7 +231,7 @@ fn log_skin(skinned: &skin::Skin) {
             "a noisy contour could not be faired within the fairing tolerance; it runs through every point (see report.json warnings)"
         );
     }
-    let faired: Vec<&skin::fair::Fairing> = skinned.fairing.iter().filter_map(skin::fair::Outcome::faired).collect();
+    let faired: Vec<&skin::Fairing> = skinned.fairing.iter().filter_map(skin::FairOutcome::faired).collect();
     if !faired.is_empty() {
         tracing::info!(
             curves = faired.len(),

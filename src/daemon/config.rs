@@ -10,8 +10,8 @@ use crate::contour::{Limits, ReadOptions};
 use crate::export::{self, Profile};
 use crate::flatten::{CutChoice, Objective};
 use crate::pipeline::PipelineConfig;
-use crate::skin::fair::{FairMode, FairOptions};
 use crate::skin::{Correspondence, SkinOptions};
+use crate::skin::{FairMode, FairOptions};
 
 /// How the inbox is watched.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -11,7 +11,7 @@ use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Trans
 
 use super::font::{self, Anchor};
 use super::sheet::Sheet;
-use crate::flatten::strip::StripPiece;
+use crate::flatten::StripPiece;
 
 /// Largest image sides, pixels (a 1200-pixel-wide map shows every triangle of a piece on a
 /// screen or an A4 print; each doubling of the side costs 4× the drawing and PNG time).
@@ -145,7 +145,7 @@ pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), St
             p.mesh
                 .faces
                 .iter()
-                .map(|t| crate::flatten::mesh::signed_area_2d(&p.flat.uv, t).abs())
+                .map(|t| crate::flatten::signed_area_2d(&p.flat.uv, t).abs())
         })
         .collect();
     let all: Vec<f64> = strains.iter().flatten().copied().collect();

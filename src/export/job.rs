@@ -4,7 +4,7 @@
 
 use super::{ExportOptions, Format, Profile, dxf, heatmap, hpgl, obj, part, sheet, svg};
 use crate::contour::ContourSet;
-use crate::flatten::strip::StripPiece;
+use crate::flatten::StripPiece;
 use crate::skin::Mesh;
 use crate::verify::PieceFigures;
 

@@ -3,7 +3,7 @@
 
 use std::io::{self, Write};
 
-use crate::flatten::strip::StripPiece;
+use crate::flatten::StripPiece;
 use crate::geom::LengthUnit;
 use crate::skin::Mesh;
 

@@ -4,7 +4,7 @@
 //! for every format.
 
 use crate::contour::ContourSet;
-use crate::flatten::{PieceId, strip::StripPiece};
+use crate::flatten::{PieceId, StripPiece};
 use crate::verify::PieceFigures;
 
 /// How a plate is formed after cutting, from the sign of its Gaussian curvature.

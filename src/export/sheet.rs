@@ -8,7 +8,7 @@ use super::layout::{self, Placed};
 use super::part::{Part, PartFacts, Side};
 use super::profile::{Format, Profile};
 use crate::flatten::PieceId;
-use crate::flatten::strip::StripPiece;
+use crate::flatten::StripPiece;
 
 /// A polyline in sheet millimetres.
 pub type Polyline = Vec<[f64; 2]>;
@@ -200,7 +200,7 @@ pub enum SheetError {
         /// The profile key.
         key: &'static str,
         /// What the tracing found.
-        source: crate::flatten::levels::LevelsError,
+        source: crate::flatten::LevelsError,
     },
 }
 
@@ -288,7 +288,7 @@ fn distance_to_segment(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 /// Count properly crossing pairs of edges of a closed polygon.
 pub fn self_crossings(p: &[[f64; 2]]) -> usize {
     let idx: Vec<u32> = (0..p.len() as u32).collect();
-    crate::flatten::metrics::crossings(&idx, p)
+    crate::flatten::crossings(&idx, p)
 }
 
 /// Distance from `x` to the closed polygon `p`.

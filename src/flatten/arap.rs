@@ -70,6 +70,10 @@ pub struct Solved {
     /// Local/global iterations made.
     pub iterations: usize,
     /// Final ARAP energy (weighted).
+    #[cfg_attr(
+        not(test),
+        expect(dead_code, reason = "the solvers' tests compare the energies they reach")
+    )]
     pub energy: f64,
 }
 

@@ -26,7 +26,7 @@ pub struct Section {
 /// Why sections are not traced.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LevelsError {
-    /// The spacing would give more planes across the piece than [`MAX_LEVELS`].
+    /// The spacing would give more planes across the piece than `MAX_LEVELS`.
     #[error("a spacing of {spacing} mm gives {count:.0} planes across the piece (at most {MAX_LEVELS})")]
     TooMany {
         /// The spacing asked for.

@@ -44,7 +44,7 @@ pub struct Distortion {
     pub principal_max: f64,
     /// Triangles flipped in 2D.
     pub flipped_triangles: usize,
-    /// Triangles not flipped but squeezed to less than [`COLLAPSED_AREA_RATIO`] of their 3D
+    /// Triangles not flipped but squeezed to less than `COLLAPSED_AREA_RATIO` of their 3D
     /// area: a near-flip that no sheet material can follow.
     pub collapsed_triangles: usize,
     /// Pairs of boundary segments that cross.

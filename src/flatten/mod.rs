@@ -3,16 +3,24 @@
 //! flip-free start, finished by projected Newton on the same energy; the L2 fit or a minimax
 //! reweighting of it.
 
-pub mod arap;
-pub mod cdt;
-pub mod floor;
-pub mod levels;
-pub mod mesh;
-pub mod metrics;
-pub mod newton;
-pub mod obj;
-pub mod strip;
-pub mod unroll;
+mod arap;
+mod cdt;
+mod floor;
+mod levels;
+mod mesh;
+mod metrics;
+mod newton;
+mod obj;
+mod strip;
+mod unroll;
+
+pub use cdt::{AGREEMENT, CdtCheck, CdtOptions, check};
+pub use floor::{CENTRES, DiskFloor, disk_bound, disk_floor, mean_curvature, milnor, strip_estimate};
+pub use levels::LevelsError;
+pub use mesh::signed_area_2d;
+pub use metrics::crossings;
+pub use obj::read as read_obj;
+pub use strip::{CutMade, StripPiece, flatten_strip, flatten_strips, seam_mismatch};
 
 pub use mesh::{Disk, TriMesh};
 pub use metrics::Distortion;

@@ -83,7 +83,7 @@ impl StripPiece {
     }
 
     /// Where the piece crosses the planes `axis = k · spacing` (model axes, mm): its station
-    /// (axis 0, x) or waterline (axis 2, z) lines, on the flat piece ([`super::levels`]).
+    /// (axis 0, x) or waterline (axis 2, z) lines, on the flat piece (`super::levels`).
     pub fn sections(
         &self,
         axis: usize,

@@ -4,8 +4,8 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::common::{Tool, round};
+use crate::flatten::DiskFloor;
 use crate::flatten::Flat;
-use crate::flatten::floor::DiskFloor;
 
 /// Strain figures (edge strain l2d/l3d − 1).
 #[derive(Debug, Serialize, JsonSchema)]
@@ -130,7 +130,7 @@ pub struct Check {
     /// |check max − solver max|.
     pub max_abs_difference: f64,
     /// The largest `max_abs_difference` at which the check confirms the solver's figures
-    /// (`flatten::cdt::AGREEMENT`).
+    /// (`flatten::AGREEMENT`).
     pub tolerance: f64,
     /// `max_abs_difference <= tolerance`: the solver's strain figures hold on the design
     /// surface, not only on the piece's mesh.

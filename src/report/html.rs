@@ -98,7 +98,7 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
         strain_png => Value::from_safe_string(png),
         strain_end => fig.strain_end,
         scale_quantile => crate::export::heatmap::SCALE_QUANTILE,
-        check_tolerance => crate::flatten::cdt::AGREEMENT,
+        check_tolerance => crate::flatten::AGREEMENT,
         time_ms => report.timings_ms.values().sum::<f64>(),
     };
     Ok(tmpl.render(ctx)?)

@@ -7,9 +7,9 @@ use serde::Serialize;
 
 use super::common::{Tool, round};
 use crate::contour::Parsed;
-use crate::flatten::strip::StripPiece;
+use crate::flatten::StripPiece;
 use crate::skin::Mesh;
-use crate::skin::{Skin, fair};
+use crate::skin::{FairOutcome, Skin};
 use crate::verify::PieceFigures;
 
 /// The whole report.
@@ -267,7 +267,7 @@ pub fn build(
                 input_points: c.points.len(),
                 samples: skin.lattice.count(i),
                 length: round(c.length() * to_unit, 6),
-                faired: skin.fairing.get(i).and_then(fair::Outcome::faired).map(|f| FairReport {
+                faired: skin.fairing.get(i).and_then(FairOutcome::faired).map(|f| FairReport {
                     control_points: f.control_points,
                     max_deviation: round(f.max_deviation * to_unit, 9),
                     roughness: round(f.roughness, 6),
@@ -283,7 +283,7 @@ pub fn build(
             .iter()
             .map(ToString::to_string)
             .chain(skin.fairing.iter().enumerate().filter_map(|(i, o)| {
-                let fair::Outcome::Unfitted(u) = o else { return None };
+                let FairOutcome::Unfitted(u) = o else { return None };
                 let name = parsed.set.curves.get(i).map_or("", |c| c.name.as_str());
                 Some(format!(
                     "curve {i} '{name}': its points are noisy (roughness {:.2}) but no B-spline keeps them within the fairing tolerance ({:.4} {}); the contour runs through every point (raise --fair-tol, or [skin] fair_tolerance)",
@@ -334,7 +334,7 @@ fn check_warnings<'a>(
             let solver = p.flat.distortion.max_abs;
             (!c.agrees(solver)).then(|| {
                 // the same check mesh on the piece's own mesh says which of the two it is
-                let agree = crate::flatten::cdt::AGREEMENT;
+                let agree = crate::flatten::AGREEMENT;
                 let mut why = Vec::new();
                 if (c.on_mesh_max_abs - solver).abs() > agree {
                     why.push(format!(
@@ -413,7 +413,7 @@ fn pieces_report(
                 rms: round(c.distortion.rms, 9),
                 on_mesh_max_abs: round(c.on_mesh_max_abs, 9),
                 max_abs_difference: round(c.difference(p.flat.distortion.max_abs), 9),
-                tolerance: crate::flatten::cdt::AGREEMENT,
+                tolerance: crate::flatten::AGREEMENT,
                 agrees: c.agrees(p.flat.distortion.max_abs),
                 worst_at: c.worst_at.to_array().map(|x| round(x * to_unit, 6)),
             });

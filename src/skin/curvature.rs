@@ -163,6 +163,7 @@ pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
     out.cross(back).dot(n).atan2(out.dot(back))
 }
 
+#[cfg(test)]
 /// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
 pub fn gauss_bonnet(p: &Patch) -> f64 {
     gauss_bonnet_with(&p.corners, &p.edges, None)

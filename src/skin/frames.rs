@@ -94,6 +94,7 @@ impl Normals {
     }
 }
 
+#[cfg(test)]
 /// Unit directions from each sample to the closest points of the neighbouring curves.
 pub fn closest_dirs(lat: &Lattice) -> Fans {
     closest_dirs_reusing(lat, None)
@@ -142,6 +143,7 @@ pub fn closest_dirs_reusing(lat: &Lattice, earlier: Option<(&Lattice, &Fans)>) -
     Fans { up, down }
 }
 
+#[cfg(test)]
 /// N1: normals from closest points on the neighbouring curves.
 pub fn geometric(lat: &Lattice) -> Normals {
     geometric_from(lat, &closest_dirs(lat))

@@ -1,23 +1,31 @@
 //! Stage 2: skinning — adaptive sampling, G1 curved triangular patches and their jointly
 //! optimal assembly (../shared/paper/method.md).
 //!
-//! [`skin`] runs the whole stage: smooth curves through the contours ([`curve`]), adaptive
-//! samples ([`sampling`]), tangent planes ([`frames`]), Nielson patches ([`patch`]), their
-//! curvature ([`curvature`]), the assembly ([`optimize`]) and the measured quality of the
+//! [`skin`] runs the whole stage: smooth curves through the contours (`curve`), adaptive
+//! samples (`sampling`), tangent planes (`frames`), Nielson patches (`patch`), their
+//! curvature (`curvature`), the assembly (`optimize`) and the measured quality of the
 //! result (G1 jump, interpolation error, ∫∫|K|).
 
-pub mod assembly;
-pub mod curvature;
-pub mod curve;
-pub mod fair;
-pub mod frames;
+mod assembly;
+mod curvature;
+mod curve;
+mod fair;
+mod frames;
 mod lift;
 mod mesh;
-pub mod optimize;
-pub mod patch;
-pub mod refine;
-pub mod sampling;
-pub mod tessellate;
+mod optimize;
+mod patch;
+mod refine;
+mod sampling;
+mod tessellate;
+#[cfg(test)]
+mod tests;
+
+pub use assembly::Crossings;
+pub use curve::SmoothCurve;
+pub use fair::{FairMode, FairOptions, Fairing, Outcome as FairOutcome, Unfitted};
+pub use refine::{Frozen, Refinement};
+pub use tessellate::{Grid, choose_steps, grid, tessellate};
 
 use std::collections::BTreeSet;
 
@@ -36,7 +44,7 @@ pub use sampling::SamplingOptions;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct SkinOptions {
-    /// Fairing of noisy raw contours ([`fair`]).
+    /// Fairing of noisy raw contours (`fair`).
     pub fair: fair::FairOptions,
     /// Adaptive sampling limits.
     pub sampling: SamplingOptions,
@@ -53,7 +61,7 @@ pub struct SkinOptions {
     /// Most subdivisions of a patch edge in the output mesh.
     pub max_mesh_steps: usize,
     /// Most vertices the refinement adds where the surface bends faster than the uniform
-    /// grid follows ([`refine`]: faces halved until their edges' sagitta is within the mesh
+    /// grid follows (`refine`: faces halved until their edges' sagitta is within the mesh
     /// tolerance), as a multiple of each strip's vertices in the grid.
     pub mesh_max_growth: f64,
     /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
@@ -61,7 +69,7 @@ pub struct SkinOptions {
     pub max_fold_angle: f64,
     /// Longest bridge, as a multiple of the distance from its nearer end to the other curve,
     /// before it counts as a shear of the correspondence and is refused like a fold
-    /// ([`optimize::Admissible`]).
+    /// (`optimize::Admissible`).
     pub max_skew: f64,
     /// Half-width (in samples) of the banded DP used by the joint descent's local moves on
     /// open strips with more than `band_min_nodes` lattice nodes; `None` always runs the full DP.
@@ -169,7 +177,7 @@ pub struct Skin {
     pub size: f64,
 }
 
-/// A patch of the chosen assembly that turns inside out ([`curvature::GaussImage::inversion`]):
+/// A patch of the chosen assembly that turns inside out (`curvature::GaussImage::inversion`):
 /// the surface doubles back on itself there, so a flattening of the strip's mesh does not
 /// describe the surface near it.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -27,6 +27,13 @@ use super::patch::{Corner, Edge};
 
 /// Signed `∫∫K dA` of every candidate triangle of one strip.
 #[derive(Clone, Debug)]
+#[cfg_attr(
+    not(test),
+    expect(
+        dead_code,
+        reason = "the signed integrals and the admissibility are kept for the tests that compare them with each patch's"
+    )
+)]
 pub struct StripCosts {
     m: usize,
     n: usize,
@@ -88,6 +95,7 @@ pub struct Admissible {
 }
 
 impl Admissible {
+    #[cfg(test)]
     /// The admissibility of strip `k`'s candidates against the normals `n1`, folds only (no
     /// limit on shear).
     pub fn new(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64) -> Self {
@@ -414,6 +422,7 @@ impl StripCosts {
         StripCosts::assemble(m, n, closed, a, b, ok)
     }
 
+    #[cfg(test)]
     /// Signed ∫∫K of triangle `t` (unwrapped indices).
     pub fn signed(&self, t: Tri) -> f64 {
         match t.step {
@@ -425,11 +434,13 @@ impl StripCosts {
         }
     }
 
+    #[cfg(test)]
     /// The DP edge weight of triangle `t`: |∫∫K|, plus [`FOLD_PENALTY`] if inadmissible.
     pub fn cost(&self, t: Tri) -> f64 {
         self.signed(t).abs() + if self.ok.get(t) { 0.0 } else { FOLD_PENALTY }
     }
 
+    #[cfg(test)]
     /// Total cost of a path.
     pub fn path_cost(&self, p: &StripPath) -> f64 {
         p.triangles().into_iter().map(|t| self.cost(t)).sum()
@@ -630,6 +641,7 @@ pub fn dp(costs: &StripCosts) -> (f64, StripPath) {
     (best.0, best.1.canonical_closed(m))
 }
 
+#[cfg(test)]
 /// The closed-strip optimum by trying every start row in full (O(m² n)), for testing [`dp`].
 pub fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
     let m = costs.m;
@@ -644,6 +656,7 @@ pub fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
     (c, p.canonical_closed(m))
 }
 
+#[cfg(test)]
 /// Every monotone path of an open strip (for testing the DP): C(m+n−2, m−1) of them.
 pub fn brute_force(costs: &StripCosts) -> f64 {
     fn go(c: &StripCosts, i: usize, j: usize, m: usize, n: usize) -> f64 {
@@ -907,11 +920,6 @@ impl Scored {
             folds,
         }
     }
-}
-
-/// Independent per-strip optima with N1 normals.
-pub fn independent(lat: &Lattice, n1: &frames::Normals, ok: &[Admissible]) -> Vec<StripPath> {
-    independent_reusing(lat, n1, ok, &[])
 }
 
 /// [`independent`], taking strip `k`'s optimum from `known[k]` where it is given (a strip

@@ -159,6 +159,7 @@ fn dense(c: &SmoothCurve, steps: usize) -> Vec<Dense> {
     out
 }
 
+#[cfg(test)]
 /// Sample one curve. `size` is the model size for the relative tolerances.
 pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<Sample> {
     sample_walk(c, opts, size, 0.0).0

@@ -60,7 +60,7 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// The grid refined where the surface bows from its faces ([`super::refine`]); patches in
+    /// The grid refined where the surface bows from its faces (`super::refine`); patches in
     /// `frozen` keep the grid, strips in `plain` are refined by the bow tolerance alone.
     pub fn refined(
         &self,

@@ -1,13 +1,13 @@
 //! The independent check of every piece, and the refinement where it disagrees: each
 //! flattened piece is measured (seams, curvature, strain floors) and remeshed by a
 //! constrained Delaunay triangulation of its own outline whose strain is compared with the
-//! solver's ([`flatten::cdt`]); where the two part, the strip's mesh is refined where the
-//! surface bends faster than the grid follows ([`skin::refine`]) and flattened again.
+//! solver's (`flatten::cdt`); where the two part, the strip's mesh is refined where the
+//! surface bends faster than the grid follows (`skin::refine`) and flattened again.
 
 use std::collections::BTreeSet;
 
-use crate::flatten::{self, FlattenOptions, strip::StripPiece};
-use crate::skin::{self, tessellate};
+use crate::flatten::{self, FlattenOptions, StripPiece};
+use crate::skin;
 
 /// What [`refine`] needs beyond the surface and the pieces.
 #[derive(Clone, Copy, Debug)]
@@ -16,7 +16,7 @@ pub struct Options<'a> {
     /// surface's size.
     pub mesh_tolerance: f64,
     /// How many times its grid's vertex count a refined mesh may grow by
-    /// ([`skin::refine::Refinement::max_growth`]).
+    /// ([`skin::Refinement::max_growth`]).
     pub max_growth: f64,
     /// How the refined strips are flattened again.
     pub flatten: &'a FlattenOptions,
@@ -39,32 +39,32 @@ pub fn warn_disagreements(pieces: &[StripPiece], figures: &[PieceFigures]) {
 /// What is measured on each piece beyond its own flattening (millimetres).
 #[derive(Debug)]
 pub struct PieceFigures {
-    /// See [`flatten::strip::seam_mismatch`].
+    /// See [`flatten::seam_mismatch`].
     pub seam_mismatch: f64,
     /// Curvature, width and tessellation deviation of the strip.
     pub geometry: skin::StripGeometry,
-    /// The best geodesic-disk bound found inside the piece ([`flatten::floor::disk_floor`]).
-    pub floor: flatten::floor::DiskFloor,
+    /// The best geodesic-disk bound found inside the piece ([`flatten::disk_floor`]).
+    pub floor: flatten::DiskFloor,
     /// The K w²/16 estimate with the mean curvature.
     pub strip_estimate: f64,
     /// The independent CDT check (None when the remesh failed; logged).
-    pub check: Option<flatten::cdt::CdtCheck>,
+    pub check: Option<flatten::CdtCheck>,
 }
 
 /// The strain a face's bow may hide before the pipeline refines it in a strip whose check
-/// disagrees ([`skin::refine::Refinement::strain`]): half the agreement tolerance, so that
+/// disagrees ([`skin::Refinement::strain`]): half the agreement tolerance, so that
 /// what is left cannot by itself part the check from the solver.
-const REFINE_STRAIN: f64 = 0.5 * flatten::cdt::AGREEMENT;
+const REFINE_STRAIN: f64 = 0.5 * flatten::AGREEMENT;
 
 /// Refine the mesh of the strips whose independent check does not confirm the solver
-/// (`flatten::cdt::AGREEMENT`) and whose patches do not turn inside out, where the surface
+/// (`flatten::AGREEMENT`) and whose patches do not turn inside out, where the surface
 /// bends faster than the grid follows (`skin::refine`; other strips keep the grid), and flatten
-/// and measure those strips again ([`Round::run`]). First by the bow tolerance alone; then the
+/// and measure those strips again (`Round::run`). First by the bow tolerance alone; then the
 /// strips that still disagree (and do not neighbour one refined first) by the strain their
-/// faces' bow hides, too ([`REFINE_STRAIN`]). Returns the mesh the pieces now come from.
+/// faces' bow hides, too (`REFINE_STRAIN`). Returns the mesh the pieces now come from.
 pub fn refine(
     skinned: &skin::Skin,
-    grid: tessellate::Grid,
+    grid: skin::Grid,
     opts: &Options<'_>,
     pieces: &mut [StripPiece],
     figures: &mut [PieceFigures],
@@ -86,7 +86,7 @@ pub fn refine(
         skinned,
         grid: &grid,
         flatten: opts.flatten,
-        opts: skin::refine::Refinement {
+        opts: skin::Refinement {
             tolerance: tol,
             strain: REFINE_STRAIN,
             min_edge: 0.1 * tol,
@@ -120,9 +120,9 @@ pub fn refine(
 /// One refinement of the grid ([`refine`]).
 struct Round<'a> {
     skinned: &'a skin::Skin,
-    grid: &'a tessellate::Grid,
+    grid: &'a skin::Grid,
     flatten: &'a FlattenOptions,
-    opts: skin::refine::Refinement,
+    opts: skin::Refinement,
 }
 
 impl Round<'_> {
@@ -146,7 +146,7 @@ impl Round<'_> {
     ) -> Option<(skin::Mesh, BTreeSet<usize>)> {
         use rayon::prelude::*;
         let skinned = self.skinned;
-        let opts = skin::refine::Refinement {
+        let opts = skin::Refinement {
             strain: if by_strain { self.opts.strain } else { 0.0 },
             ..self.opts
         };
@@ -160,7 +160,7 @@ impl Round<'_> {
             }
         };
         while strips.iter().any(|k| !keep.contains(k)) {
-            let mut frozen = skin::refine::Frozen::new();
+            let mut frozen = skin::Frozen::new();
             for (k, path) in skinned.chosen.paths.iter().enumerate() {
                 if !strips.contains(&k) {
                     frozen.extend((0..path.steps.len() as u32).map(|t| (k as u32, t)));
@@ -173,7 +173,7 @@ impl Round<'_> {
             let list: Vec<usize> = strips.iter().copied().collect();
             let flat: Vec<_> = list
                 .par_iter()
-                .map(|&k| flatten::strip::flatten_strip(&mesh, k, self.flatten))
+                .map(|&k| flatten::flatten_strip(&mesh, k, self.flatten))
                 .collect();
             let failed: Vec<usize> = list
                 .iter()
@@ -220,7 +220,7 @@ impl Round<'_> {
                 .flat_map(|&k| [k.wrapping_sub(1), k + 1])
                 .filter(|k| *k < pieces.len())
             {
-                figures[k].seam_mismatch = flatten::strip::seam_mismatch(pieces, k);
+                figures[k].seam_mismatch = flatten::seam_mismatch(pieces, k);
             }
             tracing::info!(
                 strips = list.len(),
@@ -251,7 +251,7 @@ fn rejected(
         let over = f
             .check
             .as_ref()
-            .is_none_or(|c| trial[k].flat.distortion.max_abs > c.distortion.max_abs + flatten::cdt::AGREEMENT);
+            .is_none_or(|c| trial[k].flat.distortion.max_abs > c.distortion.max_abs + flatten::AGREEMENT);
         !keep.contains(&k) && (over || difference(&trial[k], f) >= difference(&pieces[k], &figures[k]))
     });
     let agrees =
@@ -289,7 +289,7 @@ pub fn measure(pieces: &[StripPiece], skinned: &skin::Skin, mesh: &skin::Mesh, w
             let geometry = skinned.strip_geometry(mesh, k);
             let triangles = skinned.chosen.paths[k].triangles();
             let lift = |f: usize, b: [f64; 3]| skinned.lift(mesh, k, &triangles, f, b);
-            let check = flatten::cdt::check(
+            let check = flatten::check(
                 &p.mesh.positions,
                 &p.flat.uv,
                 &p.mesh.faces,
@@ -300,9 +300,9 @@ pub fn measure(pieces: &[StripPiece], skinned: &skin::Skin, mesh: &skin::Mesh, w
             .map_err(|e| tracing::warn!(piece = k, error = %e, "the CDT check could not remesh the piece"))
             .ok();
             PieceFigures {
-                seam_mismatch: flatten::strip::seam_mismatch(pieces, i),
-                floor: flatten::floor::disk_floor(&p.mesh, &p.flat.disk.boundary, flatten::floor::CENTRES),
-                strip_estimate: flatten::floor::strip_estimate(geometry.mean_curvature, geometry.width),
+                seam_mismatch: flatten::seam_mismatch(pieces, i),
+                floor: flatten::disk_floor(&p.mesh, &p.flat.disk.boundary, flatten::CENTRES),
+                strip_estimate: flatten::strip_estimate(geometry.mean_curvature, geometry.width),
                 geometry,
                 check,
             }

@@ -108,12 +108,12 @@ fn minimax_on_the_cap_comes_near_milnors_floor() {
     let mut o = FlattenOptions::default();
     o.objective = Objective::Minimax;
     let f = flatten::flatten(&cap, None, &o).unwrap();
-    let milnor = flatten::floor::milnor(1.0, 30f64.to_radians());
+    let milnor = flatten::milnor(1.0, 30f64.to_radians());
     assert!((milnor - 0.02305).abs() < 1e-5);
     let d = &f.distortion;
     assert!(d.max_abs <= 1.25 * milnor, "minimax {} vs floor {milnor}", d.max_abs);
     assert_eq!((d.flipped_triangles, d.boundary_self_intersections), (0, 0));
-    let found = flatten::floor::disk_floor(&cap, &f.disk.boundary, flatten::floor::CENTRES);
+    let found = flatten::disk_floor(&cap, &f.disk.boundary, flatten::CENTRES);
     assert!(found.strain <= milnor && found.strain >= 0.95 * milnor, "{found:?}");
     assert!(
         d.principal_max >= found.strain,
@@ -186,18 +186,18 @@ fn developable_open_strips_flatten_without_strain() {
         assert!(p.seam_mismatch.expect("a strip piece") <= 1e-5, "wing {}", p.id);
         assert_eq!((p.flipped_triangles, p.boundary_self_intersections), (0, 0));
     }
-    use flatloft::skin::{self, SkinOptions, tessellate};
+    use flatloft::skin::{self, SkinOptions};
     // three curves, so that the middle one is a seam between two pieces
     let set = flatloft::contour::synth::helix_tangent_developable(100.0, 30.0, &[20.0, 50.0, 80.0], 0.75, 40);
     let s = skin::skin(&set, &SkinOptions::default()).unwrap();
-    let mesh = tessellate::tessellate(&s.lattice, &s.chosen, 3);
-    let pieces = flatten::strip::flatten_strips(&mesh, &FlattenOptions::default()).unwrap();
+    let mesh = skin::tessellate(&s.lattice, &s.chosen, 3);
+    let pieces = flatten::flatten_strips(&mesh, &FlattenOptions::default()).unwrap();
     assert_eq!(pieces.len(), 2);
     for (i, p) in pieces.iter().enumerate() {
         let d = &p.flat.distortion;
         assert!(d.max_abs <= 1e-4, "helix piece {i}: {}", d.max_abs);
         assert_eq!((d.flipped_triangles, d.boundary_self_intersections), (0, 0));
-        let seam = flatten::strip::seam_mismatch(&pieces, i);
+        let seam = flatten::seam_mismatch(&pieces, i);
         eprintln!(
             "helix tangent developable piece {i}: max strain {:.3e}, seam {seam:.3e}",
             d.max_abs
@@ -355,7 +355,7 @@ fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
             let c = m.faces[face].map(|i| m.positions[i as usize]);
             (Point3::affine(&c, &b), (c[1] - c[0]).cross(c[2] - c[0]).normalize())
         };
-        let c = flatten::cdt::check(
+        let c = flatten::check(
             &m.positions,
             &f.uv,
             &m.faces,
@@ -380,11 +380,11 @@ fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
 
 #[test]
 fn rulings_of_a_developable_piece_keep_their_length() {
-    use flatloft::skin::{self, SkinOptions, tessellate};
+    use flatloft::skin::{self, SkinOptions};
     let set = flatloft::contour::synth::oblique_cylinder(150.0, 200.0, 0.25, 2, 40);
     let s = skin::skin(&set, &SkinOptions::default()).unwrap();
-    let mesh = tessellate::tessellate(&s.lattice, &s.chosen, 3);
-    let pieces = flatten::strip::flatten_strips(&mesh, &FlattenOptions::default()).unwrap();
+    let mesh = skin::tessellate(&s.lattice, &s.chosen, 3);
+    let pieces = flatten::flatten_strips(&mesh, &FlattenOptions::default()).unwrap();
     let p = &pieces[0];
     assert_eq!(p.rulings.len(), mesh.bridges[0].len(), "every bridge is a ruling");
     // a ruling is a straight line of the surface: flat, it is as long as in 3D, up to the
@@ -489,11 +489,11 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
 /// point than the surface point at the interpolated patch parameters.
 #[test]
 fn the_lift_agrees_across_patch_edges_and_is_no_worse_than_the_parameters() {
-    use flatloft::skin::{self, SkinOptions, tessellate};
+    use flatloft::skin::{self, SkinOptions};
     use std::collections::HashMap;
     let set = flatloft::contour::synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 3, &[48, 36, 30], 0.35);
     let s = skin::skin(&set, &SkinOptions::default()).unwrap();
-    let mesh = tessellate::tessellate(&s.lattice, &s.chosen, 3);
+    let mesh = skin::tessellate(&s.lattice, &s.chosen, 3);
     let (mut pairs, mut worst_pair, mut worse_than_start) = (0, 0.0f64, 0usize);
     for k in 0..mesh.strips.len() {
         let tris = s.chosen.paths[k].triangles();
@@ -591,7 +591,7 @@ fn faceted_cylinder_cuts(levels: usize) -> String {
 fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
     use flatloft::contour::{NoIncludes, Source};
     use flatloft::pipeline::{self, NoClock, PipelineConfig};
-    use flatloft::skin::fair::{FairMode, FairOptions};
+    use flatloft::skin::{FairMode, FairOptions};
     let json = faceted_cylinder_cuts(5);
     let run_with = |mode: FairMode, rel: f64| {
         let mut cfg = PipelineConfig::default();
@@ -646,7 +646,7 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
     assert_eq!(said, 5, "{:?}", tight.report.warnings);
 }
 
-/// A contour's corner continues across the strips as a crease (`skin::assembly::Crossings`):
+/// A contour's corner continues across the strips as a crease (`skin::Crossings`):
 /// on a cone over a section with a corner (developable, its crease a straight line through the
 /// apex), every corner is joined to the next section's corner by a bridge of the chosen
 /// assembly, the surface is G1 everywhere else, and every piece unrolls without strain, as
@@ -657,7 +657,7 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
 fn creased_cones_keep_their_crease_and_unroll_without_strain() {
     use flatloft::contour::synth;
     use flatloft::pipeline::PipelineConfig;
-    use flatloft::skin::{self, tessellate};
+    use flatloft::skin;
     use flatloft::verify;
     for closed in [false, true] {
         let set = synth::creased_cone(closed, 4, 150.0, 500.0, 49);
@@ -687,9 +687,9 @@ fn creased_cones_keep_their_crease_and_unroll_without_strain() {
         );
         assert!(s.inversions.is_empty(), "closed {closed}");
         let tol = cfg.skin.mesh_tolerance.at_size(s.size);
-        let steps = tessellate::choose_steps(&s.lattice, &s.chosen, tol, cfg.skin.max_mesh_steps);
-        let grid = tessellate::grid(&s.lattice, &s.chosen, steps);
-        let pieces = flatten::strip::flatten_strips(&grid.mesh, &cfg.flatten).unwrap();
+        let steps = skin::choose_steps(&s.lattice, &s.chosen, tol, cfg.skin.max_mesh_steps);
+        let grid = skin::grid(&s.lattice, &s.chosen, steps);
+        let pieces = flatten::flatten_strips(&grid.mesh, &cfg.flatten).unwrap();
         let all: Vec<usize> = (0..pieces.len()).collect();
         let figures = verify::measure(&pieces, &s, &grid.mesh, &all);
         for (p, f) in pieces.iter().zip(&figures) {

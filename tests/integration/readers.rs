@@ -239,7 +239,7 @@ fn dxf_spline_with_control_points_is_exact() {
     }
     // the smooth contour is the spline itself, between the points too; Catmull–Rom through
     // the same points is not
-    use flatloft::skin::curve::SmoothCurve;
+    use flatloft::skin::SmoothCurve;
     let exact = SmoothCurve::new(c, 0.5);
     let fallback = SmoothCurve::new(
         &flatloft::contour::Curve {

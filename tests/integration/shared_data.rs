@@ -163,7 +163,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             // (the CSV says cm; an OBJ says none, so it is read as mm)
             let set = read_path(&path, &ReadOptions::default()).unwrap().set;
             let size_mm = set.bbox().diagonal();
-            let tol = flatloft::skin::fair::FairOptions::DEFAULT.tolerance.rel * size_mm / set.unit.mm_per_unit();
+            let tol = flatloft::skin::FairOptions::DEFAULT.tolerance.rel * size_mm / set.unit.mm_per_unit();
             for f in &faired {
                 assert!(f.max_deviation <= tol && f.roughness >= 0.8, "{file}: {f:?}");
             }

@@ -45,19 +45,19 @@ fn svg_is_sized_in_mm_and_draws_each_piece() {
 }
 
 /// The pieces of an example: skinned, tessellated at the default tolerance and flattened.
-fn pieces_of(ex: &str) -> Vec<flatloft::flatten::strip::StripPiece> {
+fn pieces_of(ex: &str) -> Vec<flatloft::flatten::StripPiece> {
     let bytes = std::fs::read(crate::common::root().join("watch/examples").join(ex)).unwrap();
     let parsed = crate::common::read_bytes(ex, &bytes, &Default::default()).unwrap();
     let skinned = flatloft::skin::skin(&parsed.set, &Default::default()).unwrap();
     let opts = flatloft::skin::SkinOptions::default();
-    let steps = flatloft::skin::tessellate::choose_steps(
+    let steps = flatloft::skin::choose_steps(
         &skinned.lattice,
         &skinned.chosen,
         opts.mesh_tolerance.at_size(skinned.size),
         opts.max_mesh_steps,
     );
-    let mesh = flatloft::skin::tessellate::tessellate(&skinned.lattice, &skinned.chosen, steps);
-    flatloft::flatten::strip::flatten_strips(&mesh, &Default::default()).unwrap()
+    let mesh = flatloft::skin::tessellate(&skinned.lattice, &skinned.chosen, steps);
+    flatloft::flatten::flatten_strips(&mesh, &Default::default()).unwrap()
 }
 
 /// The station and waterline lines a plate is marked with lie on their planes: every point,
