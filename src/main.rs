@@ -7,13 +7,13 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use flatloft::contour::{self, Format, Limits, ReadOptions, Source};
-use flatloft::daemon::config::{Config, ConfigError, LogFormat, WatchMode, resolve_profiles};
-use flatloft::daemon::fs::{FsIncludes, InputPolicy, read_input};
-use flatloft::daemon::guard::Guard;
+use flatloft::daemon::Guard;
+use flatloft::daemon::{Config, ConfigError, LogFormat, WatchMode, resolve_profiles};
+use flatloft::daemon::{FsIncludes, InputPolicy, read_input};
 use flatloft::flatten::{self, CutChoice, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
 use flatloft::pipeline::{self, Clock, PipelineConfig};
-use flatloft::report::inspect::FileSummary;
+use flatloft::report::FileSummary;
 use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
 use flatloft::skin::{FairMode, FairOptions};
 
@@ -198,7 +198,7 @@ fn watch(args: &WatchArgs) -> ExitCode {
             }
         }
     }
-    match flatloft::daemon::service::run(cfg, args.config.clone(), args.once) {
+    match flatloft::daemon::serve_folder(cfg, args.config.clone(), args.once) {
         Ok(s) => {
             if args.once {
                 println!(
@@ -274,11 +274,11 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
     };
     let stem = pipeline::safe_name(Source::new(display.clone()).stem());
     let mut obj = Vec::new();
-    if let Err(e) = flatloft::export::obj::write_flat(&mut obj, &mesh.positions, &mesh.faces, &flat.uv, args.units) {
+    if let Err(e) = flatloft::export::write_flat(&mut obj, &mesh.positions, &mesh.faces, &flat.uv, args.units) {
         eprintln!("error: {e}");
         return ExitCode::from(1);
     }
-    let report = flatloft::report::flatten::FlattenReport {
+    let report = flatloft::report::FlattenReport {
         tool: flatloft::report::Tool::THIS,
         input: display.clone(),
         units: args.units.name().into(),
@@ -287,8 +287,8 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
             let boundary = &flat.disk.boundary;
             let disk = flatten::disk_floor(&mesh, boundary, flatten::CENTRES);
             let mean = flatten::mean_curvature(&mesh, boundary);
-            let floor = flatloft::report::flatten::Floor::of(&disk, mean, 1.0 / mm);
-            flatloft::report::flatten::piece(
+            let floor = flatloft::report::Floor::of(&disk, mean, 1.0 / mm);
+            flatloft::report::piece_report(
                 flatloft::flatten::PieceId(0).to_string(),
                 None,
                 &flat,
@@ -785,7 +785,7 @@ fn main() -> ExitCode {
         Command::Job => {
             let json = std::env::var("FLATLOFT_LOG_FORMAT").is_ok_and(|f| f == "json");
             init_logging("info", if json { LogFormat::Json } else { LogFormat::Text }, None);
-            ExitCode::from(flatloft::daemon::worker::main())
+            ExitCode::from(flatloft::daemon::worker_main())
         }
         Command::Run(a) => {
             let bar = progress_bar(&cli, a.inputs.len());

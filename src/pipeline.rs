@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use crate::contour::{self, ContourError, Includes, ReadOptions, Source};
 use crate::export;
 use crate::flatten::{self, FlattenError, FlattenOptions};
-use crate::report::skin::{self as skin_report, Report};
+use crate::report::{self, Report};
 use crate::skin::{self, SkinError, SkinOptions};
 use crate::verify;
 
@@ -174,19 +174,19 @@ pub fn process(
         source: e,
     })?;
     laps.lap(clock, "outputs");
-    let input = skin_report::JobInput {
+    let input = report::JobInput {
         file: &source.display,
         bytes,
         flatten: &cfg.flatten,
     };
-    let mut report = skin_report::build(input, &parsed, &skinned, &mesh, &pieces, &figures, laps.timings);
+    let mut report = report::build_report(input, &parsed, &skinned, &mesh, &pieces, &figures, laps.timings);
     for w in &outputs.warnings {
         tracing::warn!("{w}");
     }
     report.warnings.extend(outputs.warnings.iter().cloned());
-    report.outputs = outputs.files.iter().map(skin_report::OutputFile::of).collect();
+    report.outputs = outputs.files.iter().map(report::OutputFile::of).collect();
     let [html, json] =
-        crate::report::render(&report, &outputs, &cfg.export.report_template).map_err(|e| JobError::Export {
+        report::render(&report, &outputs, &cfg.export.report_template).map_err(|e| JobError::Export {
             file: file(),
             source: e,
         })?;

@@ -37,7 +37,7 @@ pub struct Airfoil {
 }
 
 /// Parse a Selig or Lednicer `.dat` file.
-pub fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
+pub(super) fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
     let src = text::utf8(bytes)?;
     let mut name = String::new();
     let mut rows: Vec<(usize, [f64; 2])> = Vec::new();
@@ -181,7 +181,7 @@ struct SectionDoc {
 }
 
 /// Read a wing JSON and the airfoil files it names.
-pub fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) -> ReadResult<RawSet> {
+pub(super) fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Includes) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let doc: WingDoc = serde_json::from_str(src).map_err(|e| {
         Located::new(

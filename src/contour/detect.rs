@@ -70,7 +70,7 @@ impl FromStr for Format {
 }
 
 /// Choose the format from the extension, confirmed or refined by the content.
-pub fn detect(bytes: &[u8], source: &Source) -> ReadResult<(Format, String)> {
+pub(super) fn detect(bytes: &[u8], source: &Source) -> ReadResult<(Format, String)> {
     let head = &bytes[..bytes.len().min(64 * 1024)];
     // Decode the head leniently: detection only looks at ASCII keywords.
     let text = String::from_utf8_lossy(head);

@@ -103,7 +103,7 @@ struct Found {
 }
 
 /// Read a DXF drawing.
-pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let mut cursor = std::io::Cursor::new(bytes);
     let drawing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dxf::Drawing::load(&mut cursor)))
         .map_err(|_| {

@@ -71,12 +71,12 @@ impl fmt::Display for Location {
 }
 
 /// The longest piece of an input an error message quotes, in characters.
-pub const EXCERPT_CHARS: usize = 40;
+pub(super) const EXCERPT_CHARS: usize = 40;
 
 /// At most [`EXCERPT_CHARS`] characters of `s`, control characters shown as `?`, with `…`
 /// when cut: an error message quotes enough of the input to find the place, never a whole
 /// line of it (error reports are read by more people than the input was).
-pub fn excerpt(s: &str) -> String {
+pub(super) fn excerpt(s: &str) -> String {
     let mut out: String = s
         .chars()
         .take(EXCERPT_CHARS)

@@ -48,7 +48,7 @@ fn check_keys(extra: &BTreeMap<String, serde_json::Value>, allowed: &'static str
 }
 
 /// Read canonical JSON.
-pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     if src.trim().is_empty() {
         return Err(Located::new(Location::File, ErrorKind::Empty));

@@ -2,7 +2,7 @@
 //!
 //! Readers work on bytes (`&[u8]`) and never touch the file system: a wing JSON that names
 //! airfoil files gets them through an [`Includes`] supplied by the caller. Each reader
-//! produces a [`RawSet`] in the file's unit; [`validate::validate`] then converts to
+//! produces a [`RawSet`] in the file's unit; `validate::validate` then converts to
 //! millimetres, repairs what can be repaired (with a [`Warning`]) and rejects the rest with a
 //! [`ContourError`] that names the place.
 //!
@@ -16,7 +16,7 @@
 //! assert_eq!(parsed.set.curves[0].points[1].coord(0), 100.0); // millimetres
 //! ```
 
-pub mod airfoil;
+mod airfoil;
 mod detect;
 mod dxf;
 mod error;
@@ -27,7 +27,7 @@ mod offsets;
 pub mod synth;
 mod table;
 mod text;
-pub mod validate;
+mod validate;
 
 pub use detect::Format;
 pub use error::{ContourError, ErrorKind, Located, Location, ReadResult, Warning};

@@ -8,7 +8,7 @@ use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadRes
 use crate::geom::Point3;
 
 /// Read OBJ `l` polylines.
-pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let mut verts: Vec<Point3> = Vec::new();
     let mut curves: Vec<RawCurve> = Vec::new();

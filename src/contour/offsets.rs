@@ -116,7 +116,7 @@ fn cells(line: &str, n: usize) -> ReadResult<Vec<String>> {
 }
 
 /// Read an offsets table.
-pub fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let mut warnings = Vec::new();
     let mut unit: Option<LengthUnit> = None;

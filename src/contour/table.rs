@@ -17,7 +17,7 @@ use crate::geom::{LengthUnit, Point3};
 
 /// Which flavour of point table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
+pub(super) enum Kind {
     /// `curve,x,y,z`.
     Points,
     /// `station,x,y,z` and named columns.
@@ -128,7 +128,7 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
 }
 
 /// Read a point table.
-pub fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let mut warnings = Vec::new();
     let mut directive_unit = None;

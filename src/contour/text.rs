@@ -5,7 +5,7 @@ use super::{ErrorKind, Located, Location, ReadResult};
 
 /// The bytes as text, or a [`ErrorKind::NotText`] error naming the line of the first bad byte.
 /// A UTF-8 byte-order mark is skipped.
-pub fn utf8(bytes: &[u8]) -> ReadResult<&str> {
+pub(super) fn utf8(bytes: &[u8]) -> ReadResult<&str> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     std::str::from_utf8(bytes).map_err(|e| {
         let good = &bytes[..e.valid_up_to()];
@@ -21,12 +21,12 @@ pub fn utf8(bytes: &[u8]) -> ReadResult<&str> {
 }
 
 /// Lines with their 1-based numbers, without the line ending.
-pub fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+pub(super) fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
     text.lines().enumerate().map(|(i, l)| (i + 1, l))
 }
 
 /// A finite decimal number (`1.5`, `-2e-3`), with a located error otherwise.
-pub fn number(s: &str, at: Location) -> ReadResult<f64> {
+pub(super) fn number(s: &str, at: Location) -> ReadResult<f64> {
     let t = s.trim();
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
@@ -49,7 +49,7 @@ pub fn number(s: &str, at: Location) -> ReadResult<f64> {
 }
 
 /// Shorten `s` for an error message.
-pub fn truncate(s: &str, max: usize) -> String {
+pub(super) fn truncate(s: &str, max: usize) -> String {
     if s.chars().count() <= max {
         s.to_string()
     } else {
@@ -61,24 +61,24 @@ pub fn truncate(s: &str, max: usize) -> String {
 
 /// Counts points against the limit as a reader adds them.
 #[derive(Clone, Debug)]
-pub struct PointBudget {
+pub(super) struct PointBudget {
     count: usize,
     limit: usize,
 }
 
 impl PointBudget {
     /// A budget of `limit` points.
-    pub fn new(limit: usize) -> Self {
+    pub(super) fn new(limit: usize) -> Self {
         PointBudget { count: 0, limit }
     }
 
     /// Points that may still be taken.
-    pub fn remaining(&self) -> usize {
+    pub(super) fn remaining(&self) -> usize {
         self.limit.saturating_sub(self.count)
     }
 
     /// The error for taking `n` more points than [`PointBudget::remaining`] allows.
-    pub fn overdrawn(&self, n: usize, at: Location) -> Located {
+    pub(super) fn overdrawn(&self, n: usize, at: Location) -> Located {
         Located::new(
             at,
             ErrorKind::TooManyPoints {
@@ -89,7 +89,7 @@ impl PointBudget {
     }
 
     /// Take `n` points, or fail at `at`.
-    pub fn take(&mut self, n: usize, at: impl FnOnce() -> Location) -> ReadResult<()> {
+    pub(super) fn take(&mut self, n: usize, at: impl FnOnce() -> Location) -> ReadResult<()> {
         self.count = self.count.saturating_add(n);
         if self.count > self.limit {
             Err(Located::new(
@@ -108,7 +108,7 @@ impl PointBudget {
 /// `key=value` pairs of `# flatloft: key=value key=value` header comments, with their lines.
 /// Keys are lower-cased. Used by the table readers for what a CSV cannot carry (units, scale,
 /// the direction of heights).
-pub fn directives(text: &str) -> Vec<(usize, String, String)> {
+pub(super) fn directives(text: &str) -> Vec<(usize, String, String)> {
     let mut out = Vec::new();
     for (n, line) in numbered_lines(text) {
         let l = line.trim().trim_matches('"');
@@ -127,7 +127,7 @@ pub fn directives(text: &str) -> Vec<(usize, String, String)> {
 }
 
 /// Parse a boolean cell (`true/false`, `yes/no`, `1/0`, `closed/open`).
-pub fn boolean(s: &str) -> Option<bool> {
+pub(super) fn boolean(s: &str) -> Option<bool> {
     match s.trim().to_ascii_lowercase().as_str() {
         "true" | "yes" | "1" | "closed" | "y" | "t" => Some(true),
         "false" | "no" | "0" | "open" | "n" | "f" => Some(false),

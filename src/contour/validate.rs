@@ -65,7 +65,11 @@ fn curve_at(i: usize, c: &RawCurve, point: Option<usize>) -> Location {
 }
 
 /// Validate and convert to millimetres.
-pub fn validate(raw: RawSet, source: &Source, opts: &ReadOptions) -> Result<(ContourSet, Vec<Warning>), Located> {
+pub(super) fn validate(
+    raw: RawSet,
+    source: &Source,
+    opts: &ReadOptions,
+) -> Result<(ContourSet, Vec<Warning>), Located> {
     let vopts = &opts.validate;
     let mut warnings = raw.warnings;
     if raw.curves.len() < 2 {
@@ -378,7 +382,7 @@ fn decide_closure(
 }
 
 /// Distance between segments `p0p1` and `q0q1` (Ericson, *Real-Time Collision Detection*, §5.1.9).
-pub fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
+pub(super) fn segment_distance(p0: Point3, p1: Point3, q0: Point3, q1: Point3) -> f64 {
     let d1 = p1 - p0;
     let d2 = q1 - q0;
     let r = p0 - q0;
@@ -515,7 +519,7 @@ fn self_intersection(c: &Curve, tree: &SegmentTree, tol: f64) -> Crossing {
 }
 
 /// Newell's normal of a closed polygon (area-weighted; zero for a degenerate one).
-pub fn newell_normal(points: &[Point3]) -> Vec3 {
+pub(super) fn newell_normal(points: &[Point3]) -> Vec3 {
     let n = points.len();
     let mut v = Vec3::ZERO;
     for i in 0..n {
@@ -562,7 +566,7 @@ fn coincident(curves: &[Curve], trees: &[SegmentTree]) -> Result<(), Located> {
 
 /// The largest coordinate accepted, mm (1000 km): far beyond any hull, wing or garment, and
 /// far below where squared lengths overflow or the validation's tolerances underflow.
-pub const MAX_COORDINATE_MM: f64 = 1e12;
+pub(super) const MAX_COORDINATE_MM: f64 = 1e12;
 
 /// See [`coincident`].
 const COINCIDENT_FRACTION: f64 = 0.005;

@@ -115,7 +115,7 @@ pub struct Output {
 impl Default for Output {
     fn default() -> Self {
         Output {
-            profiles: export::profile::BUILT_IN.iter().map(|(n, _)| n.to_string()).collect(),
+            profiles: export::BUILT_IN.iter().map(|(n, _)| n.to_string()).collect(),
             profiles_dir: None,
             report_template: None,
         }
@@ -362,7 +362,7 @@ impl Config {
                 origin: "output.report_template".into(),
                 message: format!("{}: cannot read: {e}", t.display()),
             })?;
-            crate::report::html::check(&cfg.export.report_template).map_err(|e| ConfigError {
+            crate::report::check_template(&cfg.export.report_template).map_err(|e| ConfigError {
                 origin: "output.report_template".into(),
                 message: format!("{}: {e}", t.display()),
             })?;
@@ -397,7 +397,7 @@ pub fn resolve_profiles(specs: &[String], dir: Option<&Path>) -> Result<Vec<Prof
                 origin: "output.profiles".into(),
                 message: format!(
                     "no profile `{spec}`; built in: {}{}",
-                    export::profile::BUILT_IN.map(|(n, _)| n).join(", "),
+                    export::BUILT_IN.map(|(n, _)| n).join(", "),
                     dir.map(|d| format!(", or a NAME.toml in {}", d.display()))
                         .unwrap_or_default()
                 ),
@@ -405,7 +405,7 @@ pub fn resolve_profiles(specs: &[String], dir: Option<&Path>) -> Result<Vec<Prof
         };
         out.push(p);
     }
-    export::profile::check_distinct(&out).map_err(|e| ConfigError {
+    export::check_distinct(&out).map_err(|e| ConfigError {
         origin: e.origin,
         message: e.message,
     })?;

@@ -105,7 +105,7 @@ impl InputError {
 }
 
 /// What kind of thing a file type is, in words.
-pub fn kind_of(t: std::fs::FileType) -> &'static str {
+pub(super) fn kind_of(t: std::fs::FileType) -> &'static str {
     use std::os::unix::fs::FileTypeExt;
     if t.is_dir() {
         "a folder"
@@ -123,7 +123,7 @@ pub fn kind_of(t: std::fs::FileType) -> &'static str {
 }
 
 /// Open `path` as `policy` allows and check what it is on the open descriptor.
-pub fn open_input(path: &Path, policy: InputPolicy) -> Result<File, InputError> {
+pub(super) fn open_input(path: &Path, policy: InputPolicy) -> Result<File, InputError> {
     let file = || path.display().to_string();
     let io = |source| InputError::Io { file: file(), source };
     let mut o = OpenOptions::new();
@@ -196,7 +196,7 @@ fn read_opened(f: File, policy: InputPolicy, path: &Path) -> Result<Vec<u8>, Inp
 
 /// The BLAKE3 hash of the file at `path`, streamed (memory stays constant whatever its size),
 /// opened as `policy` allows.
-pub fn hash_input(path: &Path, policy: InputPolicy) -> Result<blake3::Hash, InputError> {
+pub(super) fn hash_input(path: &Path, policy: InputPolicy) -> Result<blake3::Hash, InputError> {
     let f = open_input(path, policy)?;
     let mut h = blake3::Hasher::new();
     h.update_reader(f.take(policy.limit as u64 + 1))

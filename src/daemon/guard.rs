@@ -8,28 +8,28 @@ use std::time::{Duration, Instant};
 
 /// How often resident memory is sampled. Between two samples a job can grow by what it
 /// allocates in this time, so a limit is kept to within that.
-pub const PROBE: Duration = Duration::from_millis(50);
+pub(super) const PROBE: Duration = Duration::from_millis(50);
 
 /// Resident memory of a process, bytes (Linux `/proc/<pid>/statm`, in pages of 4 KiB).
-pub fn resident_bytes(pid: u32) -> Option<u64> {
+pub(super) fn resident_bytes(pid: u32) -> Option<u64> {
     let statm = std::fs::read_to_string(format!("/proc/{pid}/statm")).ok()?;
     let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
     Some(pages * 4096)
 }
 
 /// The message of a job stopped for its memory.
-pub fn over_memory(rss: u64, limit: u64) -> String {
+pub(super) fn over_memory(rss: u64, limit: u64) -> String {
     format!("stopped at {} MiB, over the limit of {} MiB", rss >> 20, limit >> 20)
 }
 
 /// The message of a job stopped for its time.
-pub fn over_time(limit: Duration) -> String {
+pub(super) fn over_time(limit: Duration) -> String {
     format!("stopped after the job timeout of {} s", limit.as_secs_f64())
 }
 
 /// The memory limit of the cgroup this process runs in (cgroup v2 `memory.max`; systemd's
 /// `MemoryMax=`), bytes; `None` when there is none or it cannot be read.
-pub fn cgroup_memory_max() -> Option<u64> {
+pub(super) fn cgroup_memory_max() -> Option<u64> {
     let cg = std::fs::read_to_string("/proc/self/cgroup").ok()?;
     let rel = cg.lines().find_map(|l| l.strip_prefix("0::"))?.trim();
     let v = std::fs::read_to_string(format!("/sys/fs/cgroup{rel}/memory.max")).ok()?;
@@ -39,7 +39,7 @@ pub fn cgroup_memory_max() -> Option<u64> {
 /// Each worker's memory limit, bytes: `per_worker_mb`, but no more than an equal share of the
 /// service's own limit `total` (less `reserve` for the service itself), so that the workers
 /// together stay under it and the kernel's OOM killer never has to choose.
-pub fn worker_limit(per_worker_mb: u64, workers: usize, total: Option<u64>, reserve: u64) -> u64 {
+pub(super) fn worker_limit(per_worker_mb: u64, workers: usize, total: Option<u64>, reserve: u64) -> u64 {
     let own = per_worker_mb.saturating_mul(1 << 20);
     match total {
         Some(t) => own.min(t.saturating_sub(reserve) / workers.max(1) as u64),
@@ -56,7 +56,7 @@ pub struct Guard {
 }
 
 impl Guard {
-    /// Start watching (a thread that samples every [`PROBE`]).
+    /// Start watching (a thread that samples every `PROBE`).
     pub fn start(max_memory: u64, timeout: Duration) -> Guard {
         let current: Arc<Mutex<Option<(String, Instant)>>> = Arc::default();
         let watched = Arc::clone(&current);

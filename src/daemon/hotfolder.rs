@@ -21,7 +21,7 @@ use super::names::{ERROR_SUFFIX, NAME_MAX, cut_bytes, fitted, free_name, job_id}
 
 /// The folders under the hot folder's root.
 #[derive(Clone, Debug)]
-pub struct Layout {
+pub(super) struct Layout {
     /// Users drop files here.
     pub inbox: PathBuf,
     /// Claimed files being processed.
@@ -36,7 +36,7 @@ pub struct Layout {
 
 impl Layout {
     /// The layout under `root` (nothing is created).
-    pub fn open(root: &Path) -> Layout {
+    pub(super) fn open(root: &Path) -> Layout {
         Layout {
             inbox: root.join("inbox"),
             processing: root.join("processing"),
@@ -47,7 +47,7 @@ impl Layout {
     }
 
     /// The layout under `root`, created if missing.
-    pub fn create(root: &Path) -> Result<Layout, Critical> {
+    pub(super) fn create(root: &Path) -> Result<Layout, Critical> {
         let l = Layout::open(root);
         for d in [&l.inbox, &l.processing, &l.out, &l.done, &l.failed] {
             let made = fs::create_dir_all(d).and_then(|_| {
@@ -71,7 +71,7 @@ impl Layout {
 }
 
 /// Names that are not (yet) jobs: hidden files, partial uploads, editor files.
-pub fn ignored(name: &str) -> bool {
+pub(super) fn ignored(name: &str) -> bool {
     name.starts_with('.')
         || name.starts_with('~')
         || [".part", ".tmp", ".swp", ERROR_SUFFIX]
@@ -81,7 +81,7 @@ pub fn ignored(name: &str) -> bool {
 
 /// What happened to one input.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Outcome {
+pub(super) enum Outcome {
     /// Processed; outputs committed in this folder.
     Done(PathBuf),
     /// Its content was processed before; outputs already in this folder.
@@ -117,7 +117,7 @@ fn critical(path: &Path, e: impl std::fmt::Display) -> Critical {
 /// job's (the job fails, the service goes on). Only errors that a job's own name or content
 /// can cause are the job's; an unknown error is taken as the folder's, since stopping keeps
 /// every input, and an input that keeps stopping the service is failed by the crash ledger.
-pub fn is_folder_error(e: &std::io::Error) -> bool {
+pub(super) fn is_folder_error(e: &std::io::Error) -> bool {
     use std::io::ErrorKind as K;
     !matches!(
         e.kind(),
@@ -135,7 +135,7 @@ impl Clock for WallClock {
 
 /// This daemon's claim folder under `processing/`: `<host>-<pid>`, so that daemons sharing a
 /// folder never take back each other's work.
-pub fn claim_dir(l: &Layout) -> PathBuf {
+pub(super) fn claim_dir(l: &Layout) -> PathBuf {
     l.processing.join(format!("{}-{}", host(), std::process::id()))
 }
 
@@ -203,7 +203,7 @@ fn forget_crashes(l: &Layout, id: &str) {
 
 /// What [`requeue`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Requeued {
+pub(super) struct Requeued {
     /// Put back into the inbox.
     pub back: usize,
     /// Moved to failed/: they were being processed each of the last `max_crashes` times the
@@ -217,7 +217,7 @@ pub struct Requeued {
 /// for the `max_crashes`-th time goes to failed/ instead (stage `crash`): it was being
 /// processed every time the service died, so it is taken to be what kills it (a poison pill),
 /// and it is never retried in a loop. `limit` bounds the bytes hashed to know the content.
-pub fn requeue(l: &Layout, stale: Duration, max_crashes: u32, limit: usize) -> Result<Requeued, Critical> {
+pub(super) fn requeue(l: &Layout, stale: Duration, max_crashes: u32, limit: usize) -> Result<Requeued, Critical> {
     let mut r = Requeued::default();
     let me = host();
     let mut orphans = Vec::new();
@@ -276,7 +276,7 @@ pub fn requeue(l: &Layout, stale: Duration, max_crashes: u32, limit: usize) -> R
 
 /// What the inbox holds: the files that may become jobs, and the entries that never can.
 #[derive(Debug, Default)]
-pub struct Inbox {
+pub(super) struct Inbox {
     /// Regular files with UTF-8 names that are not ignored, sorted by name.
     pub files: Vec<PathBuf>,
     /// Everything else that is not ignored and is not a folder: links, pipes, devices, names
@@ -289,7 +289,7 @@ pub struct Inbox {
 
 /// An inbox entry that can never be a job.
 #[derive(Debug, Clone)]
-pub struct Stray {
+pub(super) struct Stray {
     /// Where it is.
     pub path: PathBuf,
     /// What is wrong, in words.
@@ -299,7 +299,7 @@ pub struct Stray {
 }
 
 /// Look at the inbox without following any link.
-pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
+pub(super) fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
     let mut inbox = Inbox::default();
     for e in fs::read_dir(&l.inbox).map_err(|e| critical(&l.inbox, e))? {
         let Ok(e) = e else { continue };
@@ -350,7 +350,7 @@ pub fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
 
 /// Move a stray entry of the inbox to failed/ with its error report (stage `input`). A stray
 /// that cannot be moved stays where it is and the caller logs it.
-pub fn refuse_stray(l: &Layout, stray: &Stray) -> Result<Outcome, Critical> {
+pub(super) fn refuse_stray(l: &Layout, stray: &Stray) -> Result<Outcome, Critical> {
     let name = name_of(&stray.path);
     fail(l, &stray.path, &name, "", "input", &stray.problem)
 }
@@ -386,7 +386,7 @@ fn commit(target: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
 
 /// Claim an inbox file by renaming it into this daemon's claim folder. `None` when it is gone
 /// (another daemon took it, or its writer removed it).
-pub fn claim(l: &Layout, input: &Path) -> Result<Option<PathBuf>, Critical> {
+pub(super) fn claim(l: &Layout, input: &Path) -> Result<Option<PathBuf>, Critical> {
     let mine = claim_dir(l);
     fs::create_dir_all(&mine).map_err(|e| critical(&mine, e))?;
     let claimed = free_name(&mine, &name_of(input), 0);
@@ -404,7 +404,7 @@ pub fn claim(l: &Layout, input: &Path) -> Result<Option<PathBuf>, Critical> {
 /// Process a claimed input: read it, skip it when its content was done before (unless
 /// `skip_duplicates` is off), run the pipeline, commit the outputs, move the input on. A panic
 /// in the pipeline fails the job (stage `internal`), never the caller.
-pub fn run_claimed(
+pub(super) fn run_claimed(
     l: &Layout,
     claimed: &Path,
     cfg: &PipelineConfig,
@@ -475,7 +475,7 @@ pub fn run_claimed(
 /// committed it goes to done/; if the daemon is stopping it goes back to the inbox; otherwise
 /// to failed/ with `stage` (`timeout`, `memory`, `crash`) and `message`. `limit` bounds the
 /// bytes hashed.
-pub fn settle_stopped(
+pub(super) fn settle_stopped(
     l: &Layout,
     claimed: &Path,
     stopping: bool,
@@ -510,7 +510,7 @@ pub fn settle_stopped(
 /// visible as jobs, since a job folder appears only by the final rename): those of this
 /// host whose process is gone, and other hosts' untouched for `stale` (a daemon sharing the
 /// folder may be writing its own right now).
-pub fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
+pub(super) fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
     let Ok(rd) = fs::read_dir(&l.out) else {
         return 0;
     };
@@ -533,7 +533,7 @@ pub fn clean_temporaries(l: &Layout, stale: Duration) -> usize {
 }
 
 /// Check that out/ and failed/ can be written (a probe file is created and removed in each).
-pub fn check_writable(l: &Layout) -> Result<(), Critical> {
+pub(super) fn check_writable(l: &Layout) -> Result<(), Critical> {
     for dir in [&l.out, &l.failed] {
         let probe = dir.join(format!(".probe-{}", std::process::id()));
         fs::write(&probe, b"").map_err(|e| critical(dir, format!("cannot write: {e}")))?;
@@ -544,7 +544,7 @@ pub fn check_writable(l: &Layout) -> Result<(), Critical> {
 
 /// A committed job folder of `out/` for content id `short` (its name ends in `-<short>`),
 /// whatever the input file was called.
-pub fn committed_with_hash(out: &Path, short: &str) -> Option<PathBuf> {
+pub(super) fn committed_with_hash(out: &Path, short: &str) -> Option<PathBuf> {
     let suffix = format!("-{short}");
     fs::read_dir(out)
         .ok()?
@@ -562,12 +562,12 @@ fn move_to(from: &Path, dir: &Path, name: &str) -> Result<(), Critical> {
 
 /// The longest message an error report carries, in bytes: a message may quote the input,
 /// and the report is readable by more people than the input was.
-pub const MESSAGE_MAX: usize = 2000;
+pub(super) const MESSAGE_MAX: usize = 2000;
 
 /// Move a claimed (or stray) input to failed/ and write its error report beside it: `file`,
 /// `hash` (BLAKE3, when its content was read), `stage`, `message` (at most [`MESSAGE_MAX`]
 /// bytes), `time`. The names are fitted so that `<input>.error.json` fits too.
-pub fn fail(
+pub(super) fn fail(
     l: &Layout,
     claimed: &Path,
     name: &str,
@@ -610,7 +610,7 @@ pub fn fail(
 }
 
 /// UTC date and time of a Unix time, `YYYY-MM-DDTHH:MM:SSZ`.
-pub fn iso8601(secs: u64) -> String {
+pub(super) fn iso8601(secs: u64) -> String {
     let rem = secs % 86_400;
     let (y, m, d) = super::civil((secs / 86_400) as i64);
     format!(

@@ -2,13 +2,19 @@
 //! The one-shot commands in `main.rs` and the hot-folder service use it; the core
 //! modules never do.
 
-pub mod config;
-pub mod fs;
-pub mod guard;
-pub mod hotfolder;
-pub mod names;
-pub mod service;
-pub mod worker;
+mod config;
+mod fs;
+mod guard;
+mod hotfolder;
+mod names;
+mod service;
+mod worker;
+
+pub use config::{Config, ConfigError, LogFormat, WatchMode, resolve_profiles};
+pub use fs::{FsIncludes, InputPolicy, read_input};
+pub use guard::Guard;
+pub use service::run as serve_folder;
+pub use worker::main as worker_main;
 
 /// When a job's files are made, as `(dd-mm-yyyy, hh:mm:ss)` UTC for the cutting files that
 /// state it: `SOURCE_DATE_EPOCH` (seconds since 1970, the reproducible-builds convention) when

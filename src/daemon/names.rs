@@ -7,17 +7,17 @@
 use std::path::{Path, PathBuf};
 
 /// The longest file name, in bytes, that Linux file systems take (ext4, xfs, btrfs, tmpfs).
-pub const NAME_MAX: usize = 255;
+pub(super) const NAME_MAX: usize = 255;
 
 /// The longest job name, in bytes: room for `-<id>`, a `.N` suffix and the temporary folder's
 /// `.tmp-<host>-<pid>-` prefix within [`NAME_MAX`].
-pub const JOB_NAME_MAX: usize = 120;
+pub(super) const JOB_NAME_MAX: usize = 120;
 
 /// The suffix of a failed input's error report.
-pub const ERROR_SUFFIX: &str = ".error.json";
+pub(super) const ERROR_SUFFIX: &str = ".error.json";
 
 /// The longest prefix of `s` with at most `max` bytes that ends on a character boundary.
-pub fn cut_bytes(s: &str, max: usize) -> &str {
+pub(super) fn cut_bytes(s: &str, max: usize) -> &str {
     if s.len() <= max {
         return s;
     }
@@ -30,14 +30,14 @@ pub fn cut_bytes(s: &str, max: usize) -> &str {
 
 /// `base` followed by `suffix`, `base` cut so that the whole fits in `NAME_MAX - reserve`
 /// bytes (`reserve`: what the caller will append later, such as [`ERROR_SUFFIX`]).
-pub fn fitted(base: &str, suffix: &str, reserve: usize) -> String {
+pub(super) fn fitted(base: &str, suffix: &str, reserve: usize) -> String {
     let room = NAME_MAX.saturating_sub(reserve + suffix.len());
     format!("{}{suffix}", cut_bytes(base, room))
 }
 
 /// A name for `name` that is free in `dir`: `name`, then `name.1`, `name.2`, …, each cut to
 /// leave `reserve` bytes of [`NAME_MAX`] unused.
-pub fn free_name(dir: &Path, name: &str, reserve: usize) -> PathBuf {
+pub(super) fn free_name(dir: &Path, name: &str, reserve: usize) -> PathBuf {
     let mut p = dir.join(fitted(name, "", reserve));
     let mut k = 1;
     while p.symlink_metadata().is_ok() {
@@ -49,7 +49,7 @@ pub fn free_name(dir: &Path, name: &str, reserve: usize) -> PathBuf {
 
 /// The content id of a job: the first 12 hex digits of the BLAKE3 hash of its input's bytes.
 /// It names the job's output folder (`<job>-<id>`) and finds a repeated input.
-pub fn job_id(hash: &blake3::Hash) -> String {
+pub(super) fn job_id(hash: &blake3::Hash) -> String {
     hash.to_hex()[..12].to_string()
 }
 

@@ -33,7 +33,7 @@ use super::worker::{Reply, Request};
 
 /// How long a closed or renamed-in file must stay unchanged before it is taken (at most
 /// `quiet_ms`): a writer that closes and reopens the file within this time is not read early.
-pub const SETTLE: Duration = Duration::from_millis(250);
+pub(super) const SETTLE: Duration = Duration::from_millis(250);
 
 /// What the service keeps of its own memory limit for itself, bytes.
 const SERVICE_RESERVE: u64 = 256 << 20;
@@ -89,7 +89,7 @@ const NETWORK_FS: [&str; 12] = [
 ];
 
 /// The file system type of the mount holding `dir` (from /proc/mounts).
-pub fn fs_type(dir: &Path) -> Option<String> {
+pub(super) fn fs_type(dir: &Path) -> Option<String> {
     let dir = std::fs::canonicalize(dir).ok()?;
     let mounts = std::fs::read_to_string("/proc/mounts").ok()?;
     mounts
@@ -105,7 +105,7 @@ pub fn fs_type(dir: &Path) -> Option<String> {
 }
 
 /// The mode to use for `dir`: auto becomes poll on a network file system.
-pub fn effective_mode(mode: WatchMode, dir: &Path) -> WatchMode {
+pub(super) fn effective_mode(mode: WatchMode, dir: &Path) -> WatchMode {
     match mode {
         WatchMode::Auto if fs_type(dir).is_some_and(|t| NETWORK_FS.contains(&t.as_str())) => WatchMode::Poll,
         m => m,

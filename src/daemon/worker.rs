@@ -19,7 +19,7 @@ use super::hotfolder::{self, Critical, Layout, Outcome};
 
 /// What the service asks a worker to do.
 #[derive(Debug, Serialize, Deserialize)]
-pub struct Request {
+pub(super) struct Request {
     /// The hot folder's root.
     pub root: PathBuf,
     /// The claimed input (inside `processing/<host>-<pid>/` of the service).
@@ -31,7 +31,7 @@ pub struct Request {
 /// What the worker did.
 #[derive(Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase", tag = "outcome", content = "detail")]
-pub enum Reply {
+pub(super) enum Reply {
     /// Outputs committed in this folder.
     Done(String),
     /// Content seen before; outputs in this folder.
@@ -56,10 +56,10 @@ impl From<Outcome> for Reply {
 }
 
 /// Exit status of a worker whose service went away.
-pub const ORPHANED: u8 = 75;
+pub(super) const ORPHANED: u8 = 75;
 
 /// The environment variable that carries the service's process id to its workers.
-pub const SERVICE_PID: &str = "FLATLOFT_SERVICE_PID";
+pub(super) const SERVICE_PID: &str = "FLATLOFT_SERVICE_PID";
 
 /// Ask the kernel to kill this worker the moment its service dies (prctl(2),
 /// `PR_SET_PDEATHSIG`), so that an orphan never goes on writing beside the service's

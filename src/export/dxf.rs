@@ -130,7 +130,7 @@ impl<W: Write> Groups<W> {
 
 /// What the garment file says about the job.
 #[derive(Clone, Debug)]
-pub struct Style {
+pub(super) struct Style {
     /// `Style Name:` (the job).
     pub name: String,
     /// The tool, for `Author:`.
@@ -145,7 +145,7 @@ pub struct Style {
 /// smooth curve except at the corners where seams meet ends, and an offset's mitres and
 /// bevels: at the sampling the flattening uses, the smooth stretches turn by a few degrees
 /// per point, the corners by tens.
-pub const TURN_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
+pub(super) const TURN_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
 /// How far the closed polygon turns at each of its points, radians.
 fn turning(p: &[[f64; 2]]) -> Vec<f64> {
@@ -176,7 +176,7 @@ fn block_name(id: &str) -> String {
 }
 
 /// Garment DXF (ASTM D6673 / AAMA, Gerber-safe R12).
-pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()> {
+pub(super) fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()> {
     let mut g = Groups::new(w);
     g.section("HEADER")?;
     g.end_section()?;
@@ -247,7 +247,7 @@ pub fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Result<()>
 const PLATE_LAYERS: [(&str, i64); 4] = [("CUT", 1), ("MARK", 3), ("BEND", 5), ("PARTDATA", 7)];
 
 /// Shipyard plate DXF (R12, flat entities, mm).
-pub fn write_plate(w: impl Write, sheet: &Sheet) -> io::Result<()> {
+pub(super) fn write_plate(w: impl Write, sheet: &Sheet) -> io::Result<()> {
     let mut g = Groups::new(w);
     let (lo, hi) = ([0.0, 0.0], [sheet.width, sheet.height]);
     g.section("HEADER")?;

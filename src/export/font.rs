@@ -247,7 +247,7 @@ const ADVANCE: f64 = 5.5 / 6.0;
 
 /// Where the text's reference point lies along its baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Anchor {
+pub(super) enum Anchor {
     /// The text starts at the point.
     Start,
     /// The text is centred on the point.
@@ -255,7 +255,7 @@ pub enum Anchor {
 }
 
 /// Width of `text` at cap height `height`.
-pub fn width(text: &str, height: f64) -> f64 {
+pub(super) fn width(text: &str, height: f64) -> f64 {
     let n = text.chars().count();
     if n == 0 {
         0.0
@@ -265,7 +265,7 @@ pub fn width(text: &str, height: f64) -> f64 {
 }
 
 /// The strokes of `text` with its baseline through `at` (y up), cap height `height`.
-pub fn strokes(text: &str, at: [f64; 2], height: f64, anchor: Anchor) -> Vec<Vec<[f64; 2]>> {
+pub(super) fn strokes(text: &str, at: [f64; 2], height: f64, anchor: Anchor) -> Vec<Vec<[f64; 2]>> {
     let k = height / 6.0;
     let x0 = match anchor {
         Anchor::Start => at[0],

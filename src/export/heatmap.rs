@@ -38,7 +38,7 @@ const RAMP: [(f64, [u8; 3]); 5] = [
 ];
 
 /// The ramp's colour at `t` ∈ [−1, 1] (clamped).
-pub fn ramp(t: f64) -> [u8; 3] {
+pub(super) fn ramp(t: f64) -> [u8; 3] {
     let t = if t.is_finite() { t.clamp(-1.0, 1.0) } else { 0.0 };
     let i = RAMP.iter().rposition(|(x, _)| *x <= t).unwrap_or(0).min(RAMP.len() - 2);
     let ((x0, c0), (x1, c1)) = (RAMP[i], RAMP[i + 1]);
@@ -47,7 +47,7 @@ pub fn ramp(t: f64) -> [u8; 3] {
 }
 
 /// The smallest of 1, 2, 2.5, 5 × 10ⁿ at or above `v` (the legend's end value).
-pub fn nice_ceiling(v: f64) -> f64 {
+pub(super) fn nice_ceiling(v: f64) -> f64 {
     let v = v.max(1e-9);
     let e = 10f64.powf(v.log10().floor());
     [1.0, 2.0, 2.5, 5.0, 10.0]
@@ -58,7 +58,7 @@ pub fn nice_ceiling(v: f64) -> f64 {
 }
 
 /// Signed strain of each face: the principal strain of larger magnitude.
-pub fn face_strain(p: &StripPiece) -> Vec<f64> {
+pub(super) fn face_strain(p: &StripPiece) -> Vec<f64> {
     p.flat
         .distortion
         .principal
@@ -69,7 +69,7 @@ pub fn face_strain(p: &StripPiece) -> Vec<f64> {
 
 /// The ramp's end for a job: [`nice_ceiling`] of the magnitude that `SCALE_QUANTILE` of the
 /// faces' area (weights) stays within.
-pub fn scale_end(strains: &[f64], weights: &[f64]) -> f64 {
+pub(super) fn scale_end(strains: &[f64], weights: &[f64]) -> f64 {
     let mut by: Vec<(f64, f64)> = strains.iter().map(|s| s.abs()).zip(weights.iter().copied()).collect();
     by.sort_by(|a, b| a.0.total_cmp(&b.0));
     let total: f64 = by.iter().map(|(_, w)| w.max(0.0)).sum();
@@ -137,7 +137,7 @@ fn encode_rgb(pm: &Pixmap) -> Result<Vec<u8>, png::EncodingError> {
 
 /// Render the heat map of `pieces` laid out as `sheet` (which must come from the same pieces).
 /// Returns the PNG bytes and the ramp's end value (the strain drawn full red or blue).
-pub fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), String> {
+pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), String> {
     let strains: Vec<Vec<f64>> = pieces.iter().map(face_strain).collect();
     let areas: Vec<f64> = pieces
         .iter()

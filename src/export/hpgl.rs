@@ -30,7 +30,7 @@ fn stroke(w: &mut impl Write, pts: &[[f64; 2]], closed: bool, per_mm: f64) -> io
 }
 
 /// Write the sheet.
-pub fn write(mut w: impl Write, sheet: &Sheet, pens: &Pens) -> io::Result<()> {
+pub(super) fn write(mut w: impl Write, sheet: &Sheet, pens: &Pens) -> io::Result<()> {
     let k = pens.units_per_mm;
     writeln!(w, "IN;PA;")?;
     for p in &sheet.pieces {

@@ -16,7 +16,7 @@ use std::collections::BinaryHeap;
 
 /// A rectangle found inside a polygon.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BoxFit {
+pub(super) struct BoxFit {
     /// The rectangle's centre.
     pub centre: [f64; 2],
     /// The scale: the rectangle `centre ± scale · half` (in its turned frame) fits.
@@ -24,7 +24,7 @@ pub struct BoxFit {
 }
 
 /// Most quadtree cells one search visits: its cost is known before it starts.
-pub const MAX_CELLS: usize = 20_000;
+pub(super) const MAX_CELLS: usize = 20_000;
 
 /// The frame in which the rectangle `± half` turned by `angle` is the unit square.
 #[derive(Clone, Copy)]
@@ -76,7 +76,7 @@ fn chebyshev_to_segment(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Even-odd containment of `p` in the closed polygon `poly`.
-pub fn contains(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+pub(super) fn contains(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
     let n = poly.len();
     let mut inside = false;
     for i in 0..n {
@@ -164,7 +164,7 @@ impl Ord for Cell {
 /// `tolerance` of its scale, or the first found of scale `cap` or more (a caller that uses
 /// no larger scale has no use for a larger box); `None` when the polygon has no interior.
 /// `seeds` are points tried first, so that a good answer found early prunes the search.
-pub fn largest_box(
+pub(super) fn largest_box(
     poly: &[[f64; 2]],
     obstacles: &[[[f64; 2]; 2]],
     half: [f64; 2],
@@ -237,7 +237,7 @@ pub fn largest_box(
 
 /// The largest scale of the rectangle `centre ± scale · half` turned by `angle` about a
 /// fixed centre that stays inside `poly` and off `obstacles` (0 when the centre is outside).
-pub fn box_scale_at(
+pub(super) fn box_scale_at(
     poly: &[[f64; 2]],
     obstacles: &[[[f64; 2]; 2]],
     half: [f64; 2],
@@ -256,7 +256,7 @@ pub fn box_scale_at(
 }
 
 /// The corners of the rectangle `centre ± half` turned by `angle`, counter-clockwise.
-pub fn corners(centre: [f64; 2], half: [f64; 2], angle: f64) -> [[f64; 2]; 4] {
+pub(super) fn corners(centre: [f64; 2], half: [f64; 2], angle: f64) -> [[f64; 2]; 4] {
     let (c, s) = (angle.cos(), angle.sin());
     [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]].map(|[u, v]| {
         let (x, y) = (u * half[0], v * half[1]);
@@ -266,7 +266,7 @@ pub fn corners(centre: [f64; 2], half: [f64; 2], angle: f64) -> [[f64; 2]; 4] {
 
 /// How far the line through `p` along the unit direction `d` runs before it meets the closed
 /// polygon `poly`, ahead of `p` and behind it (infinite where it meets none).
-pub fn ray_distances(poly: &[[f64; 2]], p: [f64; 2], d: [f64; 2]) -> (f64, f64) {
+pub(super) fn ray_distances(poly: &[[f64; 2]], p: [f64; 2], d: [f64; 2]) -> (f64, f64) {
     let n = poly.len();
     let (mut ahead, mut back) = (f64::INFINITY, f64::INFINITY);
     for i in 0..n {
@@ -292,7 +292,7 @@ pub fn ray_distances(poly: &[[f64; 2]], p: [f64; 2], d: [f64; 2]) -> (f64, f64) 
 
 /// The chord of `poly` through `p` along the direction `angle`: the stretch of the line that
 /// contains `p` and lies inside the polygon (`None` when `p` is outside).
-pub fn chord(poly: &[[f64; 2]], p: [f64; 2], angle: f64) -> Option<[[f64; 2]; 2]> {
+pub(super) fn chord(poly: &[[f64; 2]], p: [f64; 2], angle: f64) -> Option<[[f64; 2]; 2]> {
     if !contains(poly, p) {
         return None;
     }
@@ -308,7 +308,7 @@ pub fn chord(poly: &[[f64; 2]], p: [f64; 2], angle: f64) -> Option<[[f64; 2]; 2]
 
 #[cfg(test)]
 /// Whether the segment `a`–`b` stays inside `poly`, crossing and touching none of its edges.
-pub fn segment_inside(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2]) -> bool {
+pub(super) fn segment_inside(poly: &[[f64; 2]], a: [f64; 2], b: [f64; 2]) -> bool {
     contains(poly, a) && contains(poly, b) && !crosses_boundary(poly, a, b)
 }
 

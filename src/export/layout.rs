@@ -134,14 +134,14 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// The longest extent of `pts`: its length along its principal axis.
-pub fn long_extent(pts: &[[f64; 2]]) -> f64 {
+pub(super) fn long_extent(pts: &[[f64; 2]]) -> f64 {
     let b = turned_box(pts, principal_angle(pts));
     b[1][0] - b[0][0]
 }
 
 /// The order pieces are shelved in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Order {
+pub(super) enum Order {
     /// Tallest first (ties by input order): the shelves waste least.
     Tallest,
     /// Input order (strip order), the first shelf at the top: a picture reads in the order of
@@ -153,7 +153,13 @@ pub enum Order {
 /// pieces and around the sheet's edge, each turned so its long axis runs along the sheet when
 /// `turn` (else their own x axis stays the sheet's). Returns the placements (input order) and
 /// the sheet's height. A piece wider than the sheet gets a shelf of its own.
-pub fn layout(outlines: &[Vec<[f64; 2]>], width: f64, spacing: f64, turn: bool, order: Order) -> (Vec<Placed>, f64) {
+pub(super) fn layout(
+    outlines: &[Vec<[f64; 2]>],
+    width: f64,
+    spacing: f64,
+    turn: bool,
+    order: Order,
+) -> (Vec<Placed>, f64) {
     pack(outlines, width, spacing, turn, order)
 }
 

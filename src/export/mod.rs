@@ -2,18 +2,23 @@
 //! fixed decimals so that outputs are byte-stable. Cutting files are drawn from one
 //! [`sheet::Sheet`] per [`profile::Profile`], so every format carries the same geometry.
 
-pub mod dxf;
-pub mod font;
-pub mod heatmap;
-pub mod hpgl;
+mod dxf;
+mod font;
+mod heatmap;
+mod hpgl;
 mod job;
 mod label;
-pub mod layout;
-pub mod obj;
-pub mod part;
-pub mod profile;
-pub mod sheet;
-pub mod svg;
+mod layout;
+mod obj;
+mod part;
+mod profile;
+mod sheet;
+mod svg;
+
+pub use heatmap::SCALE_QUANTILE;
+pub use obj::write_flat;
+pub use profile::{BUILT_IN, check_distinct};
+pub use sheet::{PieceDrawing, Sheet, TEXT_ADVANCE, build as build_sheet, build_picture, perimeter, signed_area};
 
 pub use job::{ExportError, JobParts, OutputFile, Outputs, write_outputs};
 pub use part::{Forming, Part, PartFacts, Side};

@@ -36,7 +36,7 @@ fn write_vertices(w: &mut impl Write, positions: &[crate::geom::Point3], s: f64)
 /// Write the mesh; coordinates converted from millimetres to `unit`. With `pieces` (one per
 /// strip, from the flattening), every face is written `f v/vt/vn` with `vt` the piece's flat
 /// coordinates.
-pub fn write_surface(
+pub(super) fn write_surface(
     w: &mut impl Write,
     mesh: &Mesh,
     unit: LengthUnit,

@@ -96,7 +96,7 @@ pub struct Part {
 
 /// Longest PARTDATA value, characters: a longer one (a long job or curve name) is cut, so that
 /// the data block stays small enough to sit inside its plate.
-pub const VALUE_MAX: usize = 40;
+pub(super) const VALUE_MAX: usize = 40;
 
 fn value(s: &str) -> String {
     if s.chars().count() <= VALUE_MAX {
@@ -108,7 +108,7 @@ fn value(s: &str) -> String {
 }
 
 /// A level in mm: up to 3 decimals, trailing zeros dropped (1000, 62.5).
-pub fn mm(v: f64) -> String {
+pub(super) fn mm(v: f64) -> String {
     let t = format!("{v:.3}");
     let t = t.trim_end_matches('0').trim_end_matches('.');
     if t == "-0" { "0".into() } else { t.into() }
@@ -118,7 +118,7 @@ pub fn mm(v: f64) -> String {
 const LEVELS_LISTED: usize = 6;
 
 /// `x = 1000, 2000 mm`, or `x = 1000 TO 9000 MM EVERY 1000` when there are many.
-pub fn levels(axis: &str, levels: &[f64], spacing: f64) -> String {
+pub(super) fn levels(axis: &str, levels: &[f64], spacing: f64) -> String {
     if levels.len() > LEVELS_LISTED {
         let (first, last) = (levels[0], levels[levels.len() - 1]);
         format!("{axis} = {} TO {} MM EVERY {}", mm(first), mm(last), mm(spacing))
@@ -167,7 +167,7 @@ impl Part {
 }
 
 /// The measured facts each part's plate data states, one per piece.
-pub fn facts(job: &str, set: &ContourSet, pieces: &[StripPiece], figures: &[PieceFigures]) -> Vec<PartFacts> {
+pub(super) fn facts(job: &str, set: &ContourSet, pieces: &[StripPiece], figures: &[PieceFigures]) -> Vec<PartFacts> {
     pieces
         .iter()
         .zip(figures)

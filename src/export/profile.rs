@@ -9,13 +9,13 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Format {
-    /// DXF R12 in the ASTM D6673 / AAMA layout, Gerber-safe (see [`super::dxf::write_astm`]).
+    /// DXF R12 in the ASTM D6673 / AAMA layout, Gerber-safe (see `super::dxf::write_astm`).
     DxfAstm,
-    /// DXF R12 with flat entities on CUT/MARK/BEND/PARTDATA layers (see [`super::dxf::write_plate`]).
+    /// DXF R12 with flat entities on CUT/MARK/BEND/PARTDATA layers (see `super::dxf::write_plate`).
     DxfPlate,
-    /// SVG in mm for laser cutters (see [`super::svg::write`]).
+    /// SVG in mm for laser cutters (see `super::svg::write`).
     Svg,
-    /// HP-GL for pen plotters and cutters (see [`super::hpgl::write`]).
+    /// HP-GL for pen plotters and cutters (see `super::hpgl::write`).
     Hpgl,
 }
 
@@ -153,28 +153,28 @@ pub struct Profile {
 }
 
 mod defaults {
-    pub fn sheet_width() -> f64 {
+    pub(super) fn sheet_width() -> f64 {
         1200.0
     }
-    pub fn spacing() -> f64 {
+    pub(super) fn spacing() -> f64 {
         10.0
     }
-    pub fn yes() -> bool {
+    pub(super) fn yes() -> bool {
         true
     }
-    pub fn mark_spacing() -> f64 {
+    pub(super) fn mark_spacing() -> f64 {
         100.0
     }
-    pub fn mark_length() -> f64 {
+    pub(super) fn mark_length() -> f64 {
         5.0
     }
-    pub fn text_height() -> f64 {
+    pub(super) fn text_height() -> f64 {
         8.0
     }
-    pub fn mark_gap() -> f64 {
+    pub(super) fn mark_gap() -> f64 {
         2.0
     }
-    pub fn quantity() -> u32 {
+    pub(super) fn quantity() -> u32 {
         1
     }
 }

@@ -11,7 +11,7 @@ use crate::flatten::PieceId;
 use crate::flatten::StripPiece;
 
 /// A polyline in sheet millimetres.
-pub type Polyline = Vec<[f64; 2]>;
+pub(super) type Polyline = Vec<[f64; 2]>;
 
 /// One piece on the sheet.
 #[derive(Clone, Debug, PartialEq)]
@@ -231,7 +231,7 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// mitre would reach farther than 2d). i_overlay's outline (exact on its i64 grid) resolves
 /// the overlaps that concave stretches of short edges produce, so the result is simple; a
 /// notch narrower than 2d closes over. The outer contour is returned, counter-clockwise.
-pub fn offset_outward(p: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
+pub(super) fn offset_outward(p: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
     use i_overlay::mesh::float::outline::offset::OutlineOffset;
     use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
     if d <= 0.0 || p.len() < 3 {
@@ -254,7 +254,7 @@ pub fn offset_outward(p: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
 
 /// Largest distance a point of an offset cut line may be dropped from (mm): well below a
 /// cutting table's resolution.
-pub const OFFSET_TOLERANCE_MM: f64 = 0.005;
+pub(super) const OFFSET_TOLERANCE_MM: f64 = 0.005;
 
 /// Drop, in one pass, each vertex of a closed polygon that lies within `tol` of the chord
 /// from the last kept vertex to the next one; corners and curvature stay.
@@ -286,7 +286,7 @@ fn distance_to_segment(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Count properly crossing pairs of edges of a closed polygon.
-pub fn self_crossings(p: &[[f64; 2]]) -> usize {
+pub(super) fn self_crossings(p: &[[f64; 2]]) -> usize {
     let idx: Vec<u32> = (0..p.len() as u32).collect();
     crate::flatten::crossings(&idx, p)
 }
@@ -364,7 +364,7 @@ fn shared_seams_length(pieces: &[StripPiece]) -> f64 {
 }
 
 /// Most match marks in one job's cutting file.
-pub const MAX_MARKS: u64 = 100_000;
+pub(super) const MAX_MARKS: u64 = 100_000;
 
 /// Lay out the pieces for one profile. `facts` holds each piece's measured figures for its
 /// plate data (index-aligned with `pieces`; empty outside a job).

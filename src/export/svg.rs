@@ -16,10 +16,10 @@ fn f3(v: f64) -> String {
 }
 
 /// Stroke width of every line, mm: a hairline, which laser drivers read as "vector cut".
-pub const HAIRLINE_MM: f64 = 0.01;
+pub(super) const HAIRLINE_MM: f64 = 0.01;
 
 /// Write the sheet. `title` goes into the `<title>` element.
-pub fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) -> io::Result<()> {
+pub(super) fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) -> io::Result<()> {
     let height = sheet.height;
     let pts = |line: &[[f64; 2]]| -> String {
         line.iter()

@@ -13,7 +13,7 @@ use faer::sparse::{SparseColMat, Triplet};
 use super::{FlattenError, TriMesh};
 
 /// Each triangle in its own plane: x0 = (0,0), x1 = (|e1|, 0), x2 = (e2·x̂, e2·ŷ).
-pub fn local_frames(m: &TriMesh) -> Vec<[[f64; 2]; 3]> {
+pub(super) fn local_frames(m: &TriMesh) -> Vec<[[f64; 2]; 3]> {
     m.faces
         .iter()
         .map(|f| {
@@ -46,7 +46,7 @@ fn cot_weights(x: &[[f64; 2]; 3]) -> [f64; 3] {
 /// The closest rotation to a 2×2 matrix `[[a, b], [c, d]]` (its polar factor), as (cos, sin):
 /// the angle θ maximising tr(Rᵀ M) satisfies (cos θ, sin θ) ∥ (a + d, c − b), so the pair is
 /// that vector normalised (no trigonometry; the identity when M has no rotational part).
-pub fn closest_rotation(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
+pub(super) fn closest_rotation(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
     let (x, y) = (a + d, c - b);
     // sqrt rather than hypot: the entries are bounded lengths², far from overflow
     let r = (x * x + y * y).sqrt();
@@ -54,7 +54,7 @@ pub fn closest_rotation(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
 }
 
 /// Index of vertex `v` among the unknowns when vertex `pin` is held fixed (`None` for `pin`).
-pub fn reduced(pin: usize, v: usize) -> Option<usize> {
+pub(super) fn reduced(pin: usize, v: usize) -> Option<usize> {
     match v.cmp(&pin) {
         std::cmp::Ordering::Less => Some(v),
         std::cmp::Ordering::Equal => None,
@@ -64,7 +64,7 @@ pub fn reduced(pin: usize, v: usize) -> Option<usize> {
 
 /// Result of a solve.
 #[derive(Clone, Debug)]
-pub struct Solved {
+pub(crate) struct Solved {
     /// 2D positions per vertex.
     pub uv: Vec<[f64; 2]>,
     /// Local/global iterations made.
@@ -81,7 +81,7 @@ pub struct Solved {
 /// below `tol` or `max_iters` iterations. Vertex `pin` keeps its initial position.
 // corner k's loops index several per-triangle arrays with cyclic offsets (k + 1, k + 2)
 #[allow(clippy::needless_range_loop)]
-pub fn solve(
+pub(super) fn solve(
     m: &TriMesh,
     init: &[[f64; 2]],
     weights: &[f64],
@@ -361,7 +361,7 @@ impl History {
 
 /// Tutte's embedding (uniform weights, boundary on a circle by arc length), a flip-free start
 /// for meshes that come without one.
-pub fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, FlattenError> {
+pub(super) fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, FlattenError> {
     let n = m.positions.len();
     let mut on_b = vec![usize::MAX; n];
     let mut cum = vec![0.0];

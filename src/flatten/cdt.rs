@@ -335,7 +335,7 @@ fn along_surface(
 
 /// Length along the surface between `a` and `b` (unit normals `na`, `nb`), as the circular
 /// arc through them whose tangents turn with the normals (see [`check`]).
-pub fn arc_length(a: Point3, na: Vec3, b: Point3, nb: Vec3) -> f64 {
+pub(super) fn arc_length(a: Point3, na: Vec3, b: Point3, nb: Vec3) -> f64 {
     let chord = b - a;
     let c = chord.length();
     if c <= 0.0 {

@@ -436,7 +436,7 @@ impl Graph {
 /// The angle defect 2π − Σ(corner angles) of every interior vertex (0 on `boundary`, and for
 /// a flat vertex up to rounding): the discrete Gaussian curvature, ∫∫K dA over the vertex's
 /// share of the surface (Descartes; Gauss–Bonnet on a polyhedral surface).
-pub fn angle_defects(mesh: &TriMesh, boundary: &[u32]) -> Vec<f64> {
+pub(super) fn angle_defects(mesh: &TriMesh, boundary: &[u32]) -> Vec<f64> {
     let p = &mesh.positions;
     let mut defect = vec![std::f64::consts::TAU; p.len()];
     for f in &mesh.faces {

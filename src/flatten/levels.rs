@@ -38,13 +38,13 @@ pub enum LevelsError {
 
 /// Most planes traced across one piece: beyond this the spacing is a mistake (a spacing given
 /// in metres for a model in millimetres), not a marking plan.
-pub const MAX_LEVELS: usize = 2000;
+pub(super) const MAX_LEVELS: usize = 2000;
 
 /// The sections of the mesh (`positions`, `faces`, with flat coordinates `uv`) by the planes
 /// `axis = k · spacing` (axis 0, 1, 2 for x, y, z; every integer k whose plane crosses the
 /// mesh). A plane through a vertex counts the vertex as above it, so each crossed triangle
 /// gives exactly one segment. `spacing` ≤ 0 gives none.
-pub fn sections(
+pub(super) fn sections(
     positions: &[Point3],
     faces: &[[u32; 3]],
     uv: &[[f64; 2]],

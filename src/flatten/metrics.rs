@@ -10,7 +10,7 @@ use super::mesh::Disk;
 /// Below this ratio of 2D to 3D area a triangle counts as collapsed: a millionth of its area
 /// is far beyond any sheet's compression, and it is where a solver that keeps orientations
 /// stalls against a flip.
-pub const COLLAPSED_AREA_RATIO: f64 = 1e-6;
+pub(super) const COLLAPSED_AREA_RATIO: f64 = 1e-6;
 
 /// The figures of one flattening.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -62,20 +62,20 @@ fn angle2(u: [f64; 2], v: [f64; 2]) -> f64 {
 }
 
 /// Singular values of the 2×2 matrix [[a, b], [c, d]] (σ1 ≥ σ2 ≥ 0).
-pub fn singular_values(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
+pub(super) fn singular_values(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
     let (e, f, g, h) = ((a + d) / 2.0, (a - d) / 2.0, (c + b) / 2.0, (c - b) / 2.0);
     let (q, r) = ((e * e + h * h).sqrt(), (f * f + g * g).sqrt());
     (q + r, (q - r).abs())
 }
 
 /// Distortion of `uv` as a flattening of `m`.
-pub fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
+pub(super) fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
     distortion_with(m, disk, uv, None)
 }
 
 /// The largest |l2d/l3d − 1| over the edges of `disk`, 3D lengths from `length3`: the
 /// `max_abs` of [`distortion_with`] without the rest of its figures.
-pub fn max_abs_strain_with(disk: &Disk, uv: &[[f64; 2]], length3: &dyn Fn(usize, usize) -> f64) -> f64 {
+pub(super) fn max_abs_strain_with(disk: &Disk, uv: &[[f64; 2]], length3: &dyn Fn(usize, usize) -> f64) -> f64 {
     let (mut stretch, mut compression) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for (e, _) in &disk.edges {
         let (i, j) = (e[0] as usize, e[1] as usize);
@@ -89,7 +89,7 @@ pub fn max_abs_strain_with(disk: &Disk, uv: &[[f64; 2]], length3: &dyn Fn(usize,
 
 /// [`distortion`] with the 3D length of each edge given by `length3(i, j)` instead of the
 /// chord between its end vertices (the CDT check measures its edges along the surface).
-pub fn distortion_with(
+pub(super) fn distortion_with(
     m: &TriMesh,
     disk: &Disk,
     uv: &[[f64; 2]],

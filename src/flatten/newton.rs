@@ -266,7 +266,7 @@ impl System {
 }
 
 /// Every triangle has the same, nonzero orientation in the sheet.
-pub fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
+pub(super) fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
     let area = |f: &[u32; 3]| super::mesh::signed_area_2d(uv, f);
     let Some(first) = m.faces.first().map(|f| area(f).signum()) else {
         return true;
@@ -282,7 +282,7 @@ pub fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
 /// until the predicted decrease (the Newton decrement) is below `tol` of the energy, or a full
 /// step gained less than `√tol` of it (the next would gain about `tol`). Vertex `faces[0][0]` stays where
 /// it is. Each iteration is counted in `iterations`.
-pub fn polish(
+pub(super) fn polish(
     m: &TriMesh,
     uv: &[[f64; 2]],
     weights: &[f64],

@@ -19,7 +19,7 @@ use super::TriMesh;
 /// share two corner vertices of the piece, so a strip cut open along a bridge unrolls as a
 /// chain from one side of the cut to the other. `None` when a patch's corners cannot be found
 /// or laid out (a degenerate triangle), or some vertex is left unplaced.
-pub fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Option<Vec<[f64; 2]>> {
+pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Option<Vec<[f64; 2]>> {
     if params.len() != m.faces.len() || m.faces.is_empty() {
         return None;
     }

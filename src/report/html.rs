@@ -25,7 +25,7 @@ fn sig(v: f64, digits: i32) -> String {
 
 /// What the page shows besides the report.
 #[derive(Debug)]
-pub struct Figures<'a> {
+pub(super) struct Figures<'a> {
     /// The pattern SVG document (its XML declaration is dropped when inlined).
     pub pattern_svg: &'a str,
     /// The profile that drew it.
@@ -79,7 +79,7 @@ pub fn check(template: &str) -> Result<(), TemplateError> {
 }
 
 /// Fill `template`.
-pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, TemplateError> {
+pub(super) fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, TemplateError> {
     let env = environment();
     let tmpl = env.template_from_named_str("report.html", template)?;
     let svg = fig
@@ -97,7 +97,7 @@ pub fn render(template: &str, report: &Report, fig: &Figures) -> Result<String, 
         pattern_profile => fig.pattern_profile,
         strain_png => Value::from_safe_string(png),
         strain_end => fig.strain_end,
-        scale_quantile => crate::export::heatmap::SCALE_QUANTILE,
+        scale_quantile => crate::export::SCALE_QUANTILE,
         check_tolerance => crate::flatten::AGREEMENT,
         time_ms => report.timings_ms.values().sum::<f64>(),
     };

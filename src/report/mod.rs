@@ -3,10 +3,15 @@
 //! the algorithms.
 
 mod common;
-pub mod flatten;
-pub mod html;
-pub mod inspect;
-pub mod skin;
+mod flatten;
+mod html;
+mod inspect;
+mod skin;
+
+pub use flatten::{FlattenReport, Floor, piece as piece_report};
+pub use html::check as check_template;
+pub use inspect::FileSummary;
+pub use skin::{JobInput, OutputFile, Report, build as build_report};
 
 pub use common::{Tool, round};
 

@@ -140,7 +140,7 @@ const GL8_HERMITE: [[f64; 6]; 8] = {
 /// A bridge's `∫ κ_g ds` against its own fence and its end derivatives C'(0), C'(1): the
 /// same quadrature as [`EdgeQuad::of`] then [`EdgeQuad::geodesic_curvature`] (a bridge is one
 /// polynomial piece), without storing the nodes — the hot loop of the DP's patch costs.
-pub fn bridge_terms(e: &Edge) -> (f64, Vec3, Vec3) {
+pub(super) fn bridge_terms(e: &Edge) -> (f64, Vec3, Vec3) {
     let Edge::Bridge { a, b, m0, m1 } = *e else {
         let q = EdgeQuad::of(e);
         let (a, b) = e.ends();
@@ -159,20 +159,20 @@ pub fn bridge_terms(e: &Edge) -> (f64, Vec3, Vec3) {
 
 /// Interior angle at a corner between the outgoing edge direction `out` and the direction of
 /// the other edge leaving the corner `back`, measured counter-clockwise about `n`.
-pub fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
+pub(super) fn corner_angle(out: Vec3, back: Vec3, n: Vec3) -> f64 {
     out.cross(back).dot(n).atan2(out.dot(back))
 }
 
 #[cfg(test)]
 /// `∫∫ K dA` of a patch by Gauss–Bonnet on its boundary.
-pub fn gauss_bonnet(p: &Patch) -> f64 {
+pub(super) fn gauss_bonnet(p: &Patch) -> f64 {
     gauss_bonnet_with(&p.corners, &p.edges, None)
 }
 
 /// [`gauss_bonnet`] of the patch with these corners and edges, with the quadrature of edge
 /// slot `known.0` given (`known.1`, in that
 /// edge's direction) instead of computed.
-pub fn gauss_bonnet_with(corners: &[Corner; 3], edges: &[Edge; 3], known: Option<(usize, &EdgeQuad)>) -> f64 {
+pub(super) fn gauss_bonnet_with(corners: &[Corner; 3], edges: &[Edge; 3], known: Option<(usize, &EdgeQuad)>) -> f64 {
     // boundary V0 → V1 (E2), V1 → V2 (E0), V2 → V0 (E1)
     let order = [2usize, 0, 1];
     let mut kg = 0.0;
@@ -208,14 +208,14 @@ pub fn gauss_bonnet_with(corners: &[Corner; 3], edges: &[Edge; 3], known: Option
 }
 
 /// Solid angle of the spherical triangle of unit vectors a, b, c (signed).
-pub fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> f64 {
+pub(super) fn solid_angle(a: Vec3, b: Vec3, c: Vec3) -> f64 {
     2.0 * a.dot(b.cross(c)).atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
 }
 
 /// What the Gauss image of one patch shows: its curvature integrals, and whether the patch
 /// turns inside out.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GaussImage {
+pub(super) struct GaussImage {
     /// ∫∫K dA.
     pub signed: f64,
     /// ∫∫|K| dA.
@@ -237,7 +237,7 @@ pub struct GaussImage {
 /// shorter than the two bridges, with the tangent planes turning along them (measured on the
 /// torso: 0.2–1.3 mm against 33–99 mm, 13–48° from the apex to the short edge) — the
 /// side-vertex blend between two bridges a hair apart then turns inside out.
-pub fn gauss_image(p: &Patch, r: usize) -> GaussImage {
+pub(super) fn gauss_image(p: &Patch, r: usize) -> GaussImage {
     let r = r.max(1);
     let idx = |i: usize, j: usize| -> usize { i * (r + 1) + j };
     let mut normals = vec![Vec3::ZERO; (r + 1) * (r + 1)];

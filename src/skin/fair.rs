@@ -165,7 +165,12 @@ impl Outcome {
 /// when `c` was to be faired but no fit met the tolerance. `size` is the model size for the
 /// relative tolerance; `corner_angle` (radians) is the contour corner limit: corners stay
 /// corners (the spans between them are fitted apart and joined C0 there).
-pub fn fair(c: &Curve, opts: &FairOptions, size: f64, corner_angle: f64) -> Result<Option<(Curve, Fairing)>, Unfitted> {
+pub(super) fn fair(
+    c: &Curve,
+    opts: &FairOptions,
+    size: f64,
+    corner_angle: f64,
+) -> Result<Option<(Curve, Fairing)>, Unfitted> {
     let n = c.points.len();
     if opts.mode == FairMode::Off || c.spline.is_some() || n < 4 {
         return Ok(None);

@@ -14,7 +14,7 @@ use crate::geom::{Point3, Vec3, closest_on_polyline, cross_direction};
 use super::assembly::{Lattice, Step, StripPath};
 
 /// Normal from tangent and the up/down directions; `fallback` when they are degenerate.
-pub fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
+pub(super) fn normal(t: Vec3, up: Option<Vec3>, down: Option<Vec3>, fallback: Vec3) -> Vec3 {
     let Some(d) = cross_direction(up.and_then(Vec3::try_normalize), down.and_then(Vec3::try_normalize)) else {
         return fallback;
     };
@@ -96,14 +96,14 @@ impl Normals {
 
 #[cfg(test)]
 /// Unit directions from each sample to the closest points of the neighbouring curves.
-pub fn closest_dirs(lat: &Lattice) -> Fans {
+pub(super) fn closest_dirs(lat: &Lattice) -> Fans {
     closest_dirs_reusing(lat, None)
 }
 
 /// [`closest_dirs`], taking a curve's directions from `earlier` (the directions of an earlier
 /// lattice of the same curves) where its samples are the same there: they depend only on the
 /// curve's samples and on its neighbouring curves.
-pub fn closest_dirs_reusing(lat: &Lattice, earlier: Option<(&Lattice, &Fans)>) -> Fans {
+pub(super) fn closest_dirs_reusing(lat: &Lattice, earlier: Option<(&Lattice, &Fans)>) -> Fans {
     // closed curves: repeat the first point so the closing segment is searched too
     let dense: Vec<Vec<(f64, Point3)>> = lat
         .curves
@@ -145,19 +145,19 @@ pub fn closest_dirs_reusing(lat: &Lattice, earlier: Option<(&Lattice, &Fans)>) -
 
 #[cfg(test)]
 /// N1: normals from closest points on the neighbouring curves.
-pub fn geometric(lat: &Lattice) -> Normals {
+pub(super) fn geometric(lat: &Lattice) -> Normals {
     geometric_from(lat, &closest_dirs(lat))
 }
 
 /// N1 from the directions [`closest_dirs`] gives.
-pub fn geometric_from(lat: &Lattice, closest: &Fans) -> Normals {
+pub(super) fn geometric_from(lat: &Lattice, closest: &Fans) -> Normals {
     Normals::from_dirs(lat, &closest.up, &closest.down, None)
 }
 
 /// Interior curves where the surface has a crease: the median angle, across the curve,
 /// between the directions to the two neighbouring curves (`closest`, from [`closest_dirs`];
 /// each projected normal to the tangent) exceeds `min_angle`. A straight continuation gives 0.
-pub fn detect_creases(lat: &Lattice, closest: &Fans, min_angle: f64) -> Vec<bool> {
+pub(super) fn detect_creases(lat: &Lattice, closest: &Fans, min_angle: f64) -> Vec<bool> {
     let Fans { up, down } = closest;
     (0..lat.len())
         .map(|k| {
@@ -311,7 +311,7 @@ pub struct Fans {
 }
 
 /// The fan directions of an assembly.
-pub fn fans(lat: &Lattice, paths: &[StripPath]) -> Fans {
+pub(super) fn fans(lat: &Lattice, paths: &[StripPath]) -> Fans {
     let mut f = Fans {
         up: (0..lat.len()).map(|k| vec![None; lat.count(k)]).collect(),
         down: (0..lat.len()).map(|k| vec![None; lat.count(k)]).collect(),
@@ -338,7 +338,7 @@ impl Fans {
 /// N2: normals from the assembly (the fans of both neighbouring strips on interior curves,
 /// one-sided on creases). `fallback` supplies the normal where a sample's directions are
 /// degenerate.
-pub fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &Normals) -> (Fans, Normals) {
+pub(super) fn from_assembly(lat: &Lattice, paths: &[StripPath], fallback: &Normals) -> (Fans, Normals) {
     let f = fans(lat, paths);
     let n = Normals::from_dirs(lat, &f.up, &f.down, Some(fallback));
     (f, n)

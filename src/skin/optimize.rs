@@ -34,7 +34,7 @@ use super::patch::{Corner, Edge};
         reason = "the signed integrals and the admissibility are kept for the tests that compare them with each patch's"
     )
 )]
-pub struct StripCosts {
+pub(super) struct StripCosts {
     m: usize,
     n: usize,
     closed: bool,
@@ -53,7 +53,7 @@ pub struct StripCosts {
 /// The costs of one strip's last [`StripCosts::local`] call and the neighbouring fans they
 /// were computed with (∞ marks a triangle that was outside the band, not computed).
 #[derive(Clone, Debug, Default)]
-pub struct LocalCache {
+pub(super) struct LocalCache {
     down: Vec<Option<Vec3>>,
     up: Vec<Option<Vec3>>,
     a: Vec<f64>,
@@ -62,12 +62,12 @@ pub struct LocalCache {
 
 /// Added to the DP weight of an inadmissible triangle: more than any patch's |∫∫K| can be
 /// (4π, the whole Gauss sphere), so a path uses one only where no admissible path exists.
-pub const FOLD_PENALTY: f64 = 4.0 * PI;
+pub(super) const FOLD_PENALTY: f64 = 4.0 * PI;
 
 /// Largest angle (radians) between a sheared candidate's plane and the tangent planes at its
 /// corners ([`Admissible`]): 15°, where a developable's ruling triangles lie within a few
 /// degrees of them and the torso's sheared slivers tilt by 35–50°.
-pub const SHEAR_TILT: f64 = 15.0 * PI / 180.0;
+pub(super) const SHEAR_TILT: f64 = 15.0 * PI / 180.0;
 
 /// Which candidate triangles of a strip are admissible: the flat triangle's normal is within
 /// `max_fold` of the geometric (triangulation-independent) tangent plane at each corner, and
@@ -86,7 +86,7 @@ pub const SHEAR_TILT: f64 = 15.0 * PI / 180.0;
 /// 35–50° from the tangent planes, whose side-vertex patches crease (the MakeHuman torso's
 /// hips, 80 mm bridges across a 25 mm strip).
 #[derive(Clone, Debug)]
-pub struct Admissible {
+pub(super) struct Admissible {
     a: Vec<bool>,
     b: Vec<bool>,
     n: usize,
@@ -98,13 +98,13 @@ impl Admissible {
     #[cfg(test)]
     /// The admissibility of strip `k`'s candidates against the normals `n1`, folds only (no
     /// limit on shear).
-    pub fn new(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64) -> Self {
+    pub(super) fn new(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64) -> Self {
         Self::limited(lat, k, n1, max_fold, f64::INFINITY)
     }
 
     /// The admissibility of strip `k`'s candidates against the normals `n1`: folds beyond
     /// `max_fold` (radians) and shears beyond `max_skew`.
-    pub fn limited(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64, max_skew: f64) -> Self {
+    pub(super) fn limited(lat: &Lattice, k: usize, n1: &frames::Normals, max_fold: f64, max_skew: f64) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let rows_a = if closed { m } else { m - 1 };
         let cols_b = if closed { n } else { n - 1 };
@@ -173,7 +173,7 @@ impl Admissible {
     }
 
     /// Is triangle `t` admissible?
-    pub fn get(&self, t: Tri) -> bool {
+    pub(super) fn get(&self, t: Tri) -> bool {
         match t.step {
             Step::A => self.a[(t.i % self.m) * self.n + t.j % self.n],
             Step::B => self.b[(t.i % self.m) * self.cols_b + t.j % self.n],
@@ -227,7 +227,7 @@ impl StripCosts {
     }
 
     /// Costs of strip `k` with normals `nl` (lower curve) and `nu` (upper curve).
-    pub fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3], ok: &Admissible) -> Self {
+    pub(super) fn new(lat: &Lattice, k: usize, nl: &[Vec3], nu: &[Vec3], ok: &Admissible) -> Self {
         let (m, n, closed) = (lat.count(k), lat.count(k + 1), lat.closed());
         let cl = |i: usize| Corner {
             p: lat.p(k, i),
@@ -321,7 +321,7 @@ impl StripCosts {
     /// strips at its corners (`f.down[k]` at its lower samples, `f.up[k + 1]` at its upper
     /// ones); `cache` keeps an earlier call's costs with those fans, and each triangle whose
     /// fans are unchanged takes its cost from there (exactly the value it would compute).
-    pub fn local(
+    pub(super) fn local(
         lat: &Lattice,
         k: usize,
         f: &frames::Fans,
@@ -424,7 +424,7 @@ impl StripCosts {
 
     #[cfg(test)]
     /// Signed ∫∫K of triangle `t` (unwrapped indices).
-    pub fn signed(&self, t: Tri) -> f64 {
+    pub(super) fn signed(&self, t: Tri) -> f64 {
         match t.step {
             Step::A => self.a[(t.i % self.m) * self.n + t.j % self.n],
             Step::B => {
@@ -436,13 +436,13 @@ impl StripCosts {
 
     #[cfg(test)]
     /// The DP edge weight of triangle `t`: |∫∫K|, plus [`FOLD_PENALTY`] if inadmissible.
-    pub fn cost(&self, t: Tri) -> f64 {
+    pub(super) fn cost(&self, t: Tri) -> f64 {
         self.signed(t).abs() + if self.ok.get(t) { 0.0 } else { FOLD_PENALTY }
     }
 
     #[cfg(test)]
     /// Total cost of a path.
-    pub fn path_cost(&self, p: &StripPath) -> f64 {
+    pub(super) fn path_cost(&self, p: &StripPath) -> f64 {
         p.triangles().into_iter().map(|t| self.cost(t)).sum()
     }
 }
@@ -450,7 +450,7 @@ impl StripCosts {
 /// The lattice nodes a banded DP may use: per row i of an open strip, the columns
 /// `lo[i] ..= hi[i]` (a band of half-width `w` around a reference path).
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Band {
+pub(super) struct Band {
     lo: Vec<usize>,
     hi: Vec<usize>,
     n: usize,
@@ -458,7 +458,7 @@ pub struct Band {
 
 impl Band {
     /// The band of half-width `w` columns around `path` (an open strip of `m` × `n` samples).
-    pub fn around(path: &StripPath, m: usize, n: usize, w: usize) -> Band {
+    pub(super) fn around(path: &StripPath, m: usize, n: usize, w: usize) -> Band {
         let mut lo = vec![usize::MAX; m];
         let mut hi = vec![0; m];
         for (i, j) in path.bridges() {
@@ -469,13 +469,13 @@ impl Band {
     }
 
     /// Is node (i, j) inside?
-    pub fn contains(&self, i: usize, j: usize) -> bool {
+    pub(super) fn contains(&self, i: usize, j: usize) -> bool {
         i < self.lo.len() && j >= self.lo[i] && j <= self.hi[i]
     }
 
     /// Does `path` run along the band's edge anywhere the lattice goes on (so a wider band
     /// might hold a better path)?
-    pub fn touched_by(&self, path: &StripPath) -> bool {
+    pub(super) fn touched_by(&self, path: &StripPath) -> bool {
         path.bridges()
             .into_iter()
             .any(|(i, j)| (j == self.lo[i] && j > 0) || (j == self.hi[i] && j + 1 < self.n))
@@ -587,7 +587,7 @@ type Bound = (usize, Vec<(usize, usize)>);
 /// the optimal paths from a and b; solving the middle row first and recursing on both halves
 /// costs O(m n log m) instead of O(m² n) (Maes, "On a cyclic string-to-string correction
 /// problem", IPL 35, 1990).
-pub fn dp(costs: &StripCosts) -> (f64, StripPath) {
+pub(super) fn dp(costs: &StripCosts) -> (f64, StripPath) {
     let (m, n) = (costs.m, costs.n);
     if !costs.closed {
         return shortest(costs, (0, 0), m - 1, n - 1);
@@ -643,7 +643,7 @@ pub fn dp(costs: &StripCosts) -> (f64, StripPath) {
 
 #[cfg(test)]
 /// The closed-strip optimum by trying every start row in full (O(m² n)), for testing [`dp`].
-pub fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
+pub(super) fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
     let m = costs.m;
     let mut best: Option<(f64, StripPath)> = None;
     for r in 0..m {
@@ -658,7 +658,7 @@ pub fn dp_every_start(costs: &StripCosts) -> (f64, StripPath) {
 
 #[cfg(test)]
 /// Every monotone path of an open strip (for testing the DP): C(m+n−2, m−1) of them.
-pub fn brute_force(costs: &StripCosts) -> f64 {
+pub(super) fn brute_force(costs: &StripCosts) -> f64 {
     fn go(c: &StripCosts, i: usize, j: usize, m: usize, n: usize) -> f64 {
         if i == m - 1 && j == n - 1 {
             return 0.0;
@@ -704,7 +704,7 @@ fn arc_fractions(lat: &Lattice, k: usize) -> (Vec<f64>, usize) {
 
 /// The arc-length pairing of a plain loft: both curves walked from their input start point,
 /// always advancing on the curve whose next sample is nearer in arc-length fraction.
-pub fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
+pub(super) fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
     let (m, n) = (lat.count(k), lat.count(k + 1));
     let (fp, sp) = arc_fractions(lat, k);
     let (fq, sq) = arc_fractions(lat, k + 1);
@@ -809,7 +809,7 @@ impl Scored {
 }
 
 /// Score an assembly with the normals derived from it (the "true" energy).
-pub fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &frames::Normals, ok: &[Admissible]) -> Scored {
+pub(super) fn score(lat: &Lattice, paths: Vec<StripPath>, fallback: &frames::Normals, ok: &[Admissible]) -> Scored {
     // one representation per closed tiling, whatever produced it
     let paths: Vec<StripPath> = paths
         .into_iter()
@@ -925,7 +925,7 @@ impl Scored {
 /// [`independent`], taking strip `k`'s optimum from `known[k]` where it is given (a strip
 /// whose samples, planes and admissibility are those of an earlier lattice's, whose optimum
 /// it is).
-pub fn independent_reusing(
+pub(super) fn independent_reusing(
     lat: &Lattice,
     n1: &frames::Normals,
     ok: &[Admissible],
@@ -970,7 +970,7 @@ fn local_move(
 
 /// Result of the joint descent.
 #[derive(Clone, Debug)]
-pub struct JointResult {
+pub(super) struct JointResult {
     /// The final assembly.
     pub best: Scored,
     /// Sweeps made.
@@ -981,7 +981,7 @@ pub struct JointResult {
 
 /// Block-coordinate descent from `start` (method.md §6 option 2). Sweeps forward then
 /// backward until no strip improves or `max_sweeps` is reached.
-pub fn joint(
+pub(super) fn joint(
     lat: &Lattice,
     start: Scored,
     fallback: &frames::Normals,

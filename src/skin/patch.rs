@@ -176,7 +176,7 @@ impl<'a> Edge<'a> {
 }
 
 /// The fence `normalize(C'(t) × [c0 (1 − t) + c1 t])` from precomputed end vectors.
-pub fn fence_with<S: Scalar>(c0: Vec3, c1: Vec3, t: S, d: V3<S>) -> V3<S> {
+pub(super) fn fence_with<S: Scalar>(c0: Vec3, c1: Vec3, t: S, d: V3<S>) -> V3<S> {
     let blend = V3::cst(c0).scale(S::cst(1.0) - t) + V3::cst(c1).scale(t);
     d.cross(blend).normalize()
 }
@@ -186,7 +186,7 @@ pub fn fence_with<S: Scalar>(c0: Vec3, c1: Vec3, t: S, d: V3<S>) -> V3<S> {
 /// so that at a sample on an input node the end derivative is one-sided into the edge: at a
 /// corner each side keeps its own tangent (the next segment's, which `floor(u)` picks at the
 /// far end, belongs to the neighbouring edge).
-pub fn contour_param<S: Scalar>(curve: &SmoothCurve, u0: f64, u1: f64, t: S) -> (usize, S, f64) {
+pub(super) fn contour_param<S: Scalar>(curve: &SmoothCurve, u0: f64, u1: f64, t: S) -> (usize, S, f64) {
     let u = t * (u1 - u0) + u0;
     let (lo, hi) = (u0.min(u1), u0.max(u1));
     let first = lo.floor();
@@ -312,7 +312,7 @@ impl<'a> Patch<'a> {
 
 /// Barycentric (u, v) of parameter `t` along edge `e` of a patch (E0 = V1→V2, E1 = V2→V0,
 /// E2 = V0→V1), with b = (1 − u − v, u, v).
-pub fn edge_uv(e: usize, t: f64) -> (f64, f64) {
+pub(super) fn edge_uv(e: usize, t: f64) -> (f64, f64) {
     match e {
         0 => (1.0 - t, t),
         1 => (0.0, 1.0 - t),

@@ -161,7 +161,7 @@ fn dense(c: &SmoothCurve, steps: usize) -> Vec<Dense> {
 
 #[cfg(test)]
 /// Sample one curve. `size` is the model size for the relative tolerances.
-pub fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<Sample> {
+pub(super) fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -> Vec<Sample> {
     sample_walk(c, opts, size, 0.0).0
 }
 
@@ -331,7 +331,7 @@ fn strip_widths(curves: &[SmoothCurve]) -> Vec<f64> {
 }
 
 /// Insert samples in the longest intervals of `s` (by chord) until it has `target` samples.
-pub fn refine_to(c: &SmoothCurve, s: &mut Vec<Sample>, target: usize) {
+pub(super) fn refine_to(c: &SmoothCurve, s: &mut Vec<Sample>, target: usize) {
     while s.len() < target {
         let n = s.len();
         let intervals = if c.is_closed() { n } else { n - 1 };
@@ -529,7 +529,7 @@ const SHARE_GROWTH: f64 = 2.0;
 
 /// Sample every curve, share the samples of neighbours that turn alike, and balance
 /// neighbouring counts to within `max_ratio`.
-pub fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> Vec<Vec<Sample>> {
+pub(super) fn sample_all(curves: &[SmoothCurve], opts: &SamplingOptions, size: f64) -> Vec<Vec<Sample>> {
     use rayon::prelude::*;
     let (mut all, profiles): (Vec<Vec<Sample>>, Vec<Profile>) =
         curves.par_iter().map(|c| sample_walk(c, opts, size, 0.0)).unzip();

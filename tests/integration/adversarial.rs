@@ -4,7 +4,7 @@
 
 /// The cone example `cone` (its JSON) scaled by `k`: its seams grow with it, and so would the
 /// match marks along them.
-pub fn scaled_cone(cone: &[u8], k: f64) -> Vec<u8> {
+pub(crate) fn scaled_cone(cone: &[u8], k: f64) -> Vec<u8> {
     let mut j: serde_json::Value = serde_json::from_slice(cone).unwrap();
     for c in j["curves"].as_array_mut().unwrap() {
         for p in c["points"].as_array_mut().unwrap() {
@@ -17,14 +17,14 @@ pub fn scaled_cone(cone: &[u8], k: f64) -> Vec<u8> {
 }
 
 /// Two triangles with coordinates `v`, whose squares overflow from about 1e154.
-pub fn big_coordinates(v: &str) -> Vec<u8> {
+pub(crate) fn big_coordinates(v: &str) -> Vec<u8> {
     format!(r#"{{"curves":[{{"points":[[0,0,0],[{v},0,0],[0,{v},0]]}},{{"points":[[0,0,1],[{v},0,1],[0,{v},1]]}}]}}"#)
         .into_bytes()
 }
 
 /// Two LWPOLYLINEs of 20,000 vertices whose every segment is a near half circle of a metre:
 /// sampled within the curve tolerance, over 15 million points from 1 MB.
-pub fn bulge_bomb() -> Vec<u8> {
+pub(crate) fn bulge_bomb() -> Vec<u8> {
     let mut dxf = String::from("0\nSECTION\n2\nENTITIES\n");
     for k in 0..2 {
         dxf.push_str(&format!(
@@ -41,7 +41,7 @@ pub fn bulge_bomb() -> Vec<u8> {
 }
 
 /// Two open curves of 60,000 points each whose every segment spans the whole x range.
-pub fn zigzag() -> Vec<u8> {
+pub(crate) fn zigzag() -> Vec<u8> {
     let mut s = String::from("curve,x,y,z,closed\n");
     for c in 0..2 {
         for i in 0..60_000 {
@@ -58,7 +58,7 @@ pub fn zigzag() -> Vec<u8> {
 
 /// Closed curves of `n` points each with noise of ±`noise` mm (a deterministic hash, no
 /// random generator).
-pub fn noisy(curves: usize, n: usize, noise: f64) -> Vec<u8> {
+pub(crate) fn noisy(curves: usize, n: usize, noise: f64) -> Vec<u8> {
     let mut s = String::from("curve,x,y,z\n");
     let jitter = |k: usize| {
         let h = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(17);
@@ -80,7 +80,7 @@ pub fn noisy(curves: usize, n: usize, noise: f64) -> Vec<u8> {
 }
 
 /// Two closed sections of 6,000 points with 150 waves each: over 10,000 samples a curve.
-pub fn wavy() -> Vec<u8> {
+pub(crate) fn wavy() -> Vec<u8> {
     let mut s = String::from("curve,x,y,z\n");
     for c in 0..2 {
         for i in 0..6000 {
@@ -94,6 +94,6 @@ pub fn wavy() -> Vec<u8> {
 
 /// The cone example (its JSON text) with one height moved next to another section's: a
 /// one-value change that makes a strip degenerate.
-pub fn mutant(cone: &str) -> Vec<u8> {
+pub(crate) fn mutant(cone: &str) -> Vec<u8> {
     cone.replacen("600.000000]", "2.0000000001]", 1).into_bytes()
 }

@@ -3,15 +3,15 @@
 use std::path::PathBuf;
 
 use flatloft::contour::{self, ContourError, Format, Parsed, ReadOptions, Source};
-use flatloft::daemon::fs::FsIncludes;
+use flatloft::daemon::FsIncludes;
 
 /// The repository root.
-pub fn root() -> PathBuf {
+pub(crate) fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// ../shared/data beside the repository, when it exists; prints a notice when it does not.
-pub fn shared_data(test: &str) -> Option<PathBuf> {
+pub(crate) fn shared_data(test: &str) -> Option<PathBuf> {
     let d = root().join("../shared/data");
     if d.is_dir() {
         Some(d)
@@ -22,35 +22,38 @@ pub fn shared_data(test: &str) -> Option<PathBuf> {
 }
 
 /// Read bytes as a file called `name`.
-pub fn read_str(name: &str, body: &str) -> Result<Parsed, ContourError> {
+pub(crate) fn read_str(name: &str, body: &str) -> Result<Parsed, ContourError> {
     read_bytes(name, body.as_bytes(), &ReadOptions::default())
 }
 
 /// Read bytes as a file called `name` with options.
-pub fn read_bytes(name: &str, body: &[u8], opts: &ReadOptions) -> Result<Parsed, ContourError> {
+pub(crate) fn read_bytes(name: &str, body: &[u8], opts: &ReadOptions) -> Result<Parsed, ContourError> {
     contour::read(body, &Source::new(name), opts, &mut contour::NoIncludes)
 }
 
 /// Read a file from disk the way the CLI does.
-pub fn read_path(path: &std::path::Path, opts: &ReadOptions) -> Result<Parsed, ContourError> {
+pub(crate) fn read_path(path: &std::path::Path, opts: &ReadOptions) -> Result<Parsed, ContourError> {
     let bytes = std::fs::read(path).expect("test file readable");
     let mut inc = FsIncludes::beside(path, 1 << 26);
     contour::read(&bytes, &Source::new(path.display().to_string()), opts, &mut inc)
 }
 
 /// Options forcing a format.
-pub fn fmt(f: Format) -> ReadOptions {
+pub(crate) fn fmt(f: Format) -> ReadOptions {
     ReadOptions::default().with_format(f)
 }
 
 /// Run the whole pipeline on a bundled example (the files it names, such as a wing's airfoils,
 /// resolve beside it).
-pub fn process_example(file: &str) -> flatloft::pipeline::JobOutput {
+pub(crate) fn process_example(file: &str) -> flatloft::pipeline::JobOutput {
     process_example_with(file, &flatloft::pipeline::PipelineConfig::default())
 }
 
 /// [`process_example`] with other options.
-pub fn process_example_with(file: &str, cfg: &flatloft::pipeline::PipelineConfig) -> flatloft::pipeline::JobOutput {
+pub(crate) fn process_example_with(
+    file: &str,
+    cfg: &flatloft::pipeline::PipelineConfig,
+) -> flatloft::pipeline::JobOutput {
     use flatloft::pipeline::{self, NoClock};
     let path = root().join("watch/examples").join(file);
     let bytes = std::fs::read(&path).unwrap();
@@ -65,7 +68,7 @@ pub fn process_example_with(file: &str, cfg: &flatloft::pipeline::PipelineConfig
 }
 
 /// Even-odd containment of `p` in the closed polygon `poly`.
-pub fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
+pub(crate) fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
     let n = poly.len();
     let mut c = false;
     for i in 0..n {
@@ -78,14 +81,14 @@ pub fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
 }
 
 /// Whether segments `a`–`b` and `c`–`d` meet.
-pub fn meet(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+pub(crate) fn meet(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
     o(a, b, c) * o(a, b, d) <= 0.0 && o(c, d, a) * o(c, d, b) <= 0.0
 }
 
 /// Exact containment of a polyline in a polygon: every point inside, and no segment meets an
 /// edge.
-pub fn polyline_inside(line: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
+pub(crate) fn polyline_inside(line: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
     let n = poly.len();
     line.iter().all(|&p| inside(p, poly))
         && line
@@ -95,7 +98,7 @@ pub fn polyline_inside(line: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
 }
 
 /// Distance from `x` to the closed polygon `poly`.
-pub fn distance_to_polygon(x: [f64; 2], poly: &[[f64; 2]]) -> f64 {
+pub(crate) fn distance_to_polygon(x: [f64; 2], poly: &[[f64; 2]]) -> f64 {
     let n = poly.len();
     (0..n)
         .map(|i| {

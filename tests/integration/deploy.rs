@@ -89,7 +89,7 @@ fn a_misspelt_key_is_caught() {
 
 #[test]
 fn the_sample_config_and_snippets_are_consistent() {
-    let cfg = flatloft::daemon::config::Config::load(&root().join("deploy/flatloft.toml")).unwrap();
+    let cfg = flatloft::daemon::Config::load(&root().join("deploy/flatloft.toml")).unwrap();
     let unit = std::fs::read_to_string(root().join("deploy/flatloft.service")).unwrap();
     let dir = cfg.watch.dir.display().to_string();
     assert!(

@@ -264,7 +264,7 @@ fn points_of(poly: &Value) -> Vec<[f64; 2]> {
 fn text_box(t: &Value) -> Vec<[f64; 2]> {
     let (at, h) = (xy(&t["insert"]), t["height"].as_f64().unwrap());
     let a = t["rotation"].as_f64().unwrap().to_radians();
-    let w = flatloft::export::sheet::TEXT_ADVANCE * h * t["text"].as_str().unwrap().chars().count() as f64;
+    let w = flatloft::export::TEXT_ADVANCE * h * t["text"].as_str().unwrap().chars().count() as f64;
     let (c, s) = (a.cos(), a.sin());
     let mut b: Vec<[f64; 2]> = [[0.0, -0.3 * h], [w, -0.3 * h], [w, h], [0.0, h], [0.0, -0.3 * h]]
         .iter()
@@ -443,8 +443,8 @@ fn hpgl_reads_back_to_the_same_outlines() {
         for (c, p) in cuts.iter().zip(&out.report.pieces) {
             assert_eq!(c.first(), c.last(), "{ex}: closed");
             let ring = &c[..c.len() - 1];
-            let area = flatloft::export::sheet::signed_area(ring).abs();
-            let per = flatloft::export::sheet::perimeter(ring);
+            let area = flatloft::export::signed_area(ring).abs();
+            let per = flatloft::export::perimeter(ring);
             // 0.025 mm plotter steps
             let (a, l) = (p.area_2d * to_mm * to_mm, p.perimeter_2d * to_mm);
             assert!((area - a).abs() < 0.0125 * l * 2.0, "{ex} {}: area {area} vs {a}", p.id);
@@ -742,11 +742,11 @@ fn report_schema_is_current_and_every_report_validates() {
     for (file, schema) in [
         (
             "schema/report.schema.json",
-            schemars::schema_for!(flatloft::report::skin::Report),
+            schemars::schema_for!(flatloft::report::Report),
         ),
         (
             "schema/flatten-report.schema.json",
-            schemars::schema_for!(flatloft::report::flatten::FlattenReport),
+            schemars::schema_for!(flatloft::report::FlattenReport),
         ),
     ] {
         let text = serde_json::to_string_pretty(&schema).unwrap() + "\n";

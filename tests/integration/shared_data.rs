@@ -98,7 +98,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         return;
     };
     use flatloft::contour::Source;
-    use flatloft::daemon::fs::FsIncludes;
+    use flatloft::daemon::FsIncludes;
     use flatloft::pipeline::{self, NoClock, PipelineConfig};
     for file in [
         "series60_cb060_stations.csv",

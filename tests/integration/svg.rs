@@ -66,7 +66,7 @@ fn pieces_of(ex: &str) -> Vec<flatloft::flatten::StripPiece> {
 /// The shipyard profile draws them inside the piece, and lists them in PARTDATA (exports.rs).
 #[test]
 fn station_and_waterline_lines_lie_on_their_planes() {
-    use flatloft::export::{Profile, sheet};
+    use flatloft::export::{self, Profile};
     for ex in ["skiff_offsets.csv", "wigley_stations.csv"] {
         let pieces = pieces_of(ex);
         let mut lines = 0;
@@ -124,7 +124,7 @@ fn station_and_waterline_lines_lie_on_their_planes() {
         // marking gap: every point drawn lies on its plane's line and the gap inside
         let plate = Profile::built_in("shipyard-plate").unwrap();
         let gap = plate.mark_gap_mm;
-        let sh = sheet::build(&pieces, &[], &plate).unwrap();
+        let sh = export::build_sheet(&pieces, &[], &plate).unwrap();
         let mut drawn = 0;
         for (d, p) in sh.pieces.iter().zip(&pieces) {
             let own: Vec<_> = [(0, plate.station_spacing_mm), (2, plate.waterline_spacing_mm)]
@@ -167,7 +167,7 @@ fn station_and_waterline_lines_lie_on_their_planes() {
 #[test]
 fn every_marking_lies_inside_its_part_on_every_profile() {
     use crate::common::{distance_to_polygon, inside, polyline_inside};
-    use flatloft::export::{Profile, sheet};
+    use flatloft::export::{self, Profile};
     for ex in [
         "wigley_stations.csv",
         "cone_ellipses.json",
@@ -178,8 +178,8 @@ fn every_marking_lies_inside_its_part_on_every_profile() {
     ] {
         let pieces = pieces_of(ex);
         for profile in Profile::all_built_in() {
-            let s = sheet::build(&pieces, &[], &profile).unwrap();
-            let what = |a: &sheet::PieceDrawing| format!("{ex} {} {}", profile.name, a.id());
+            let s = export::build_sheet(&pieces, &[], &profile).unwrap();
+            let what = |a: &export::PieceDrawing| format!("{ex} {} {}", profile.name, a.id());
             assert!(s.warnings.is_empty(), "{ex} {}: {:?}", profile.name, s.warnings);
             for (i, a) in s.pieces.iter().enumerate() {
                 assert_eq!(a.id().to_string(), format!("P{}", a.strip));
@@ -250,11 +250,11 @@ fn every_marking_lies_inside_its_part_on_every_profile() {
 /// sheet than the one before it, and on one row (the same top) it stands to its right.
 #[test]
 fn the_picture_lays_the_pieces_out_in_strip_order_from_the_top() {
-    use flatloft::export::{Profile, sheet};
+    use flatloft::export::{self, Profile};
     let preview = Profile::built_in("laser-svg").unwrap();
     for ex in ["wigley_stations.csv", "duct.obj", "skiff_offsets.csv"] {
         let pieces = pieces_of(ex);
-        let s = sheet::build_picture(&pieces, &preview).unwrap();
+        let s = export::build_picture(&pieces, &preview).unwrap();
         for w in s.pieces.windows(2) {
             let (a, b) = (w[0].placement.bbox, w[1].placement.bbox);
             assert!(w[0].strip < w[1].strip, "{ex}");
