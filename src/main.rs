@@ -70,7 +70,7 @@ struct WatchArgs {
     #[arg(long, conflicts_with_all = ["once", "seed"])]
     check: bool,
     /// auto (native events, polling on network file systems), native or poll.
-    #[arg(long, value_parser = parse_mode)]
+    #[arg(long, value_enum)]
     mode: Option<WatchMode>,
     /// Rescan interval, milliseconds.
     #[arg(long)]
@@ -118,15 +118,6 @@ fn seed(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<(usize,
         }
     }
     Ok((n, nested))
-}
-
-fn parse_mode(s: &str) -> Result<WatchMode, String> {
-    match s {
-        "auto" => Ok(WatchMode::Auto),
-        "native" => Ok(WatchMode::Native),
-        "poll" => Ok(WatchMode::Poll),
-        o => Err(format!("unknown mode '{o}'; accepted: auto, native, poll")),
-    }
 }
 
 /// The config file (if any) with the command line's overrides, checked.
@@ -228,19 +219,11 @@ struct FlattenArgs {
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// l2 (the ARAP fit) or minimax (lower the largest strain).
-    #[arg(long, default_value = "l2", value_parser = parse_objective)]
+    #[arg(long, value_enum, default_value_t = Objective::L2)]
     objective: Objective,
     /// Unit of the mesh's coordinates (mm, cm, m, in, ft).
-    #[arg(long, default_value = "mm", value_parser = parse_unit)]
+    #[arg(long, value_enum, ignore_case = true, default_value_t = LengthUnit::Mm)]
     units: LengthUnit,
-}
-
-fn parse_objective(s: &str) -> Result<Objective, String> {
-    s.parse()
-}
-
-fn parse_cut(s: &str) -> Result<CutChoice, String> {
-    s.parse()
 }
 
 fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
@@ -281,8 +264,8 @@ fn flatten_cmd(args: &FlattenArgs) -> ExitCode {
     let report = flatloft::report::FlattenReport {
         tool: flatloft::report::Tool::THIS,
         input: display.clone(),
-        units: args.units.name().into(),
-        objective: args.objective.name().into(),
+        units: args.units.to_string(),
+        objective: args.objective.to_string(),
         pieces: vec![{
             let boundary = &flat.disk.boundary;
             let disk = flatten::disk_floor(&mesh, boundary, flatten::CENTRES);
@@ -331,7 +314,7 @@ struct RunArgs {
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Assembly of the patches: joint (default), independent, arclength.
-    #[arg(long, default_value = "joint", value_parser = parse_correspondence)]
+    #[arg(long, value_enum, default_value_t = Correspondence::Joint)]
     correspondence: Correspondence,
     /// Sampling: largest turning angle between samples, degrees.
     #[arg(long, default_value_t = 10.0)]
@@ -352,19 +335,19 @@ struct RunArgs {
     /// Fairing of noisy raw contours (mesh cuts): auto (the curves whose curvature jumps
     /// from point to point), always (every curve without a corner) or off (every curve runs
     /// through all its points).
-    #[arg(long, default_value = "auto", value_parser = parse_fair)]
+    #[arg(long, value_enum, default_value_t = FairMode::Auto)]
     fair: FairMode,
     /// Fairing tolerance: largest distance of an input point from its faired curve, as a
     /// fraction of the model size.
     #[arg(long, default_value_t = 2e-3)]
     fair_tol: f64,
     /// Flattening: l2 (the ARAP fit) or minimax (lower the largest strain).
-    #[arg(long, default_value = "l2", value_parser = parse_objective)]
+    #[arg(long, value_enum, default_value_t = Objective::L2)]
     objective: Objective,
     /// Where strips between closed contours are cut open, along a bridge: auto (the least
     /// distorted of a few), or a fraction 0 <= f < 1 of the lower contour's length from its
     /// first point.
-    #[arg(long, default_value = "auto", value_parser = parse_cut)]
+    #[arg(long, default_value_t = CutChoice::Auto)]
     cut: CutChoice,
     /// Cutting-file profile (built-in name or a .toml file); repeat for several. Default:
     /// every built-in profile (garment-astm, shipyard-plate, laser-svg, plotter-hpgl).
@@ -389,14 +372,6 @@ fn parse_seconds(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("must be more than 0 and at most 604800 seconds, found {s}"))
     }
-}
-
-fn parse_correspondence(s: &str) -> Result<Correspondence, String> {
-    s.parse()
-}
-
-fn parse_fair(s: &str) -> Result<FairMode, String> {
-    s.parse()
 }
 
 /// The shell's monotonic clock.
@@ -555,10 +530,10 @@ fn run(args: &RunArgs, bar: Option<&indicatif::ProgressBar>) -> ExitCode {
 #[derive(Args, Debug, Clone)]
 struct InputArgs {
     /// Input format instead of detecting it: json, csv, stations, offsets, dxf, wing, obj.
-    #[arg(long, value_parser = parse_format)]
+    #[arg(long, value_enum, ignore_case = true)]
     format: Option<Format>,
     /// Unit of the coordinates when the file does not say (mm, cm, m, in, ft).
-    #[arg(long, value_parser = parse_unit)]
+    #[arg(long, value_enum, ignore_case = true)]
     units: Option<LengthUnit>,
     /// DXF: read only this layer (repeat for several).
     #[arg(long = "layer", value_name = "LAYER")]
@@ -614,14 +589,6 @@ struct InspectArgs {
     json: bool,
     #[command(flatten)]
     input: InputArgs,
-}
-
-fn parse_format(s: &str) -> Result<Format, String> {
-    s.parse()
-}
-
-fn parse_unit(s: &str) -> Result<LengthUnit, String> {
-    s.parse()
 }
 
 /// Read and validate one file from disk.

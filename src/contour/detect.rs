@@ -1,16 +1,17 @@
 //! Format detection from the file name and the content.
 
-use std::fmt;
 use std::str::FromStr;
 
 use super::{ErrorKind, Located, Location, ReadResult, Source};
+use crate::geom::{UnknownName, parse_choice};
 
 /// An input format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Format {
     /// Canonical JSON (`schema/contours.schema.json`).
     Json,
     /// CSV point list `curve,x,y,z[,closed]`.
+    #[value(name = "csv")]
     PointsCsv,
     /// Station table `station,x,y,z` or named columns (`level,y_cm,point,x_cm,z_cm`).
     Stations,
@@ -24,48 +25,12 @@ pub enum Format {
     Obj,
 }
 
-impl Format {
-    /// Every format.
-    pub const ALL: [Format; 7] = [
-        Format::Json,
-        Format::PointsCsv,
-        Format::Stations,
-        Format::Offsets,
-        Format::Dxf,
-        Format::Wing,
-        Format::Obj,
-    ];
-
-    /// The name used on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Json => "json",
-            Format::PointsCsv => "csv",
-            Format::Stations => "stations",
-            Format::Offsets => "offsets",
-            Format::Dxf => "dxf",
-            Format::Wing => "wing",
-            Format::Obj => "obj",
-        }
-    }
-
-    /// The accepted names, for messages.
-    pub const ACCEPTED: &'static str = "json, csv, stations, offsets, dxf, wing, obj";
-}
-
-impl fmt::Display for Format {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+crate::display_as_choice!(Format);
 
 impl FromStr for Format {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Format::ALL
-            .into_iter()
-            .find(|f| f.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| format!("unknown format '{s}'; accepted: {}", Format::ACCEPTED))
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        parse_choice("format", s)
     }
 }
 
@@ -105,7 +70,7 @@ pub(super) fn detect(bytes: &[u8], source: &Source) -> ReadResult<(Format, Strin
         (None, None) => Err(Located::new(
             Location::File,
             ErrorKind::UnknownFormat {
-                accepted: Format::ACCEPTED,
+                accepted: crate::geom::accepted::<Format>(),
             },
         )),
     }

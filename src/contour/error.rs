@@ -120,7 +120,7 @@ pub enum ErrorKind {
     #[error("cannot tell the format from the name or the content; accepted: {accepted} (or pass --format)")]
     UnknownFormat {
         /// The list of formats.
-        accepted: &'static str,
+        accepted: String,
     },
     /// A syntax error of the format; the text says what was expected.
     #[error("{0}")]

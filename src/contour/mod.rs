@@ -278,10 +278,7 @@ pub fn read(
         None => detect::detect(bytes, source).map_err(fail)?,
     };
     let raw = read_raw(format, bytes, opts, includes).map_err(fail)?;
-    let order = raw
-        .order
-        .clone()
-        .unwrap_or_else(|| format!("file order ({})", format.name()));
+    let order = raw.order.clone().unwrap_or_else(|| format!("file order ({})", format));
     let (set, warnings) = validate::validate(raw, source, opts).map_err(fail)?;
     Ok(Parsed {
         set,

@@ -14,7 +14,7 @@ use crate::skin::{Correspondence, SkinOptions};
 use crate::skin::{FairMode, FairOptions};
 
 /// How the inbox is watched.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum WatchMode {
     /// Native events, unless the folder is on a network file system (then polling); a rescan
@@ -127,9 +127,9 @@ impl Default for Output {
 #[serde(deny_unknown_fields, default)]
 pub struct Skin {
     /// joint, independent or arclength.
-    pub correspondence: String,
+    pub correspondence: Correspondence,
     /// Fairing of noisy raw contours: auto, always or off.
-    pub fair: String,
+    pub fair: FairMode,
     /// Fairing tolerance, as a fraction of the model size.
     pub fair_tolerance: f64,
 }
@@ -137,8 +137,8 @@ pub struct Skin {
 impl Default for Skin {
     fn default() -> Self {
         Skin {
-            correspondence: "joint".into(),
-            fair: "auto".into(),
+            correspondence: Correspondence::Joint,
+            fair: FairMode::Auto,
             fair_tolerance: FairOptions::DEFAULT.tolerance.rel,
         }
     }
@@ -149,17 +149,17 @@ impl Default for Skin {
 #[serde(deny_unknown_fields, default)]
 pub struct Flatten {
     /// l2 (the ARAP fit) or minimax (lower the largest strain).
-    pub objective: String,
+    pub objective: Objective,
     /// Where annular strips are cut open: auto, or a fraction of the lower contour's length
     /// from its first point (0 ≤ f < 1).
-    pub cut: String,
+    pub cut: CutChoice,
 }
 
 impl Default for Flatten {
     fn default() -> Self {
         Flatten {
-            objective: "l2".into(),
-            cut: "auto".into(),
+            objective: Objective::L2,
+            cut: CutChoice::Auto,
         }
     }
 }
@@ -224,9 +224,15 @@ pub struct ConfigError {
 impl Config {
     /// Parse and check TOML text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Config, ConfigError> {
-        let c: Config = toml::from_str(text).map_err(|e| ConfigError {
-            origin: origin.into(),
-            message: e.to_string().trim_end().to_string(),
+        let c: Config = toml::from_str(text).map_err(|e| {
+            let key = e.span().and_then(|s| key_at(text, s.start));
+            ConfigError {
+                origin: origin.into(),
+                message: match key {
+                    Some(k) => format!("key `{k}`: {}", e.to_string().trim_end()),
+                    None => e.to_string().trim_end().to_string(),
+                },
+            }
         })?;
         c.check(origin)?;
         Ok(c)
@@ -286,24 +292,8 @@ impl Config {
         if self.watch.dir.as_os_str().is_empty() {
             return Err(err("watch.dir", "must name a folder".into()));
         }
-        self.skin
-            .correspondence
-            .parse::<Correspondence>()
-            .map_err(|e| err("skin.correspondence", format!("is wrong: {e}")))?;
-        let mode = self
-            .skin
-            .fair
-            .parse::<FairMode>()
-            .map_err(|e| err("skin.fair", format!("is wrong: {e}")))?;
-        FairOptions::with(mode, self.skin.fair_tolerance).map_err(|e| err("skin.fair_tolerance", e))?;
-        self.flatten
-            .objective
-            .parse::<Objective>()
-            .map_err(|e| err("flatten.objective", format!("is wrong: {e}")))?;
-        self.flatten
-            .cut
-            .parse::<CutChoice>()
-            .map_err(|e| err("flatten.cut", format!("is wrong: {e}")))?;
+        FairOptions::with(self.skin.fair, self.skin.fair_tolerance)
+            .map_err(|e| err("skin.fair_tolerance", e.to_string()))?;
         tracing_subscriber::EnvFilter::try_new(&self.log.level).map_err(|e| {
             err(
                 "log.level",
@@ -334,28 +324,16 @@ impl Config {
             }),
             ..Default::default()
         };
-        let corr: Correspondence = self.skin.correspondence.parse().map_err(|e: String| ConfigError {
-            origin: "skin.correspondence".into(),
-            message: e,
-        })?;
-        let mode = self.skin.fair.parse().map_err(|e: String| ConfigError {
-            origin: "skin.fair".into(),
-            message: e,
-        })?;
-        let fair = FairOptions::with(mode, self.skin.fair_tolerance).map_err(|e| ConfigError {
+        let fair = FairOptions::with(self.skin.fair, self.skin.fair_tolerance).map_err(|e| ConfigError {
             origin: "skin.fair_tolerance".into(),
-            message: e,
+            message: e.to_string(),
         })?;
-        cfg.skin = SkinOptions::default().with_correspondence(corr).with_fair(fair);
+        cfg.skin = SkinOptions::default()
+            .with_correspondence(self.skin.correspondence)
+            .with_fair(fair);
         cfg.skin.max_strip_nodes = self.jobs.max_strip_nodes;
-        fn wrong(key: &'static str) -> impl Fn(String) -> ConfigError {
-            move |message| ConfigError {
-                origin: key.into(),
-                message,
-            }
-        }
-        cfg.flatten.objective = self.flatten.objective.parse().map_err(wrong("flatten.objective"))?;
-        cfg.flatten.cut = self.flatten.cut.parse().map_err(wrong("flatten.cut"))?;
+        cfg.flatten.objective = self.flatten.objective;
+        cfg.flatten.cut = self.flatten.cut;
         cfg.export.profiles = resolve_profiles(&self.output.profiles, self.output.profiles_dir.as_deref())?;
         if let Some(t) = &self.output.report_template {
             cfg.export.report_template = std::fs::read_to_string(t).map_err(|e| ConfigError {
@@ -369,6 +347,28 @@ impl Config {
         }
         Ok(cfg)
     }
+}
+
+/// The dotted key (`table.key`) whose line holds byte `offset` of the TOML `text`, when
+/// that line is a `key = value` line.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let head = text.get(..offset)?;
+    let start = head.rfind('\n').map_or(0, |i| i + 1);
+    let (key, _) = text[start..].split_once('=')?;
+    let key = key.trim().trim_matches('"');
+    if key.is_empty() || key.starts_with('[') || key.contains('\n') {
+        return None;
+    }
+    let table = head[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && l.ends_with(']'))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim());
+    Some(match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.to_string(),
+    })
 }
 
 /// Profiles by name or path: a path (contains `/` or ends in `.toml`) is read; a name is looked
@@ -440,7 +440,7 @@ mod tests {
         assert_eq!(p.skin.fair.tolerance.rel, 0.001);
         let e = Config::parse("[skin]\nfair = \"smooth\"\n", "f.toml").unwrap_err();
         assert!(
-            e.to_string().contains("skin.fair") && e.to_string().contains("auto, always, off"),
+            e.to_string().contains("`skin.fair`") && e.to_string().contains("`auto`, `always`, `off`"),
             "{e}"
         );
         let e = Config::parse("[skin]\nfair_tolerance = 0.5\n", "f.toml").unwrap_err();

@@ -33,7 +33,7 @@ pub struct OutputFile {
     /// The profile it was written for (cutting files only).
     pub profile: Option<String>,
     /// Its format's name.
-    pub format: &'static str,
+    pub format: String,
 }
 
 /// The files, and what the HTML report shows of them.
@@ -120,7 +120,7 @@ pub fn write_outputs(parts: JobParts<'_>, opts: &ExportOptions) -> Result<Output
         name: "surface.obj".into(),
         bytes: surface?,
         profile: None,
-        format: "obj",
+        format: "obj".into(),
     }];
     let mut pattern = preview_pattern;
     let mut warnings = Vec::new();
@@ -133,14 +133,14 @@ pub fn write_outputs(parts: JobParts<'_>, opts: &ExportOptions) -> Result<Output
             name: profile.file.clone(),
             bytes,
             profile: Some(profile.name.clone()),
-            format: profile.format.name(),
+            format: profile.format.to_string(),
         });
     }
     files.push(OutputFile {
         name: "strain.png".into(),
         bytes: strain_png,
         profile: None,
-        format: "png",
+        format: "png".into(),
     });
     Ok(Outputs {
         files,

@@ -6,7 +6,7 @@
 use serde::Deserialize;
 
 /// The file format a profile writes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Format {
     /// DXF R12 in the ASTM D6673 / AAMA layout, Gerber-safe (see `super::dxf::write_astm`).
@@ -19,17 +19,7 @@ pub enum Format {
     Hpgl,
 }
 
-impl Format {
-    /// The name used in TOML and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::DxfAstm => "dxf-astm",
-            Format::DxfPlate => "dxf-plate",
-            Format::Svg => "svg",
-            Format::Hpgl => "hpgl",
-        }
-    }
-}
+crate::display_as_choice!(Format);
 
 /// Colours of the SVG operations (shop-specific: red cut / blue mark is common, some shops cut blue).
 #[derive(Clone, Debug, PartialEq, Deserialize)]

@@ -27,7 +27,10 @@ pub use metrics::Distortion;
 pub use strip::PieceId;
 
 /// What to minimise.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Objective {
     /// The ARAP (L2) fit.
     L2,
@@ -35,30 +38,13 @@ pub enum Objective {
     Minimax,
 }
 
-impl Objective {
-    /// Its name on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::L2 => "l2",
-            Objective::Minimax => "minimax",
-        }
-    }
-}
-
-impl std::str::FromStr for Objective {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "l2" => Ok(Objective::L2),
-            "minimax" => Ok(Objective::Minimax),
-            o => Err(format!("unknown objective '{o}'; accepted: l2, minimax")),
-        }
-    }
-}
+crate::display_as_choice!(Objective);
 
 /// Where an annular strip (between closed contours) is cut open: always along one of its
-/// bridges, so the seam is a ruling — a straight line on a developable piece.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// bridges, so the seam is a ruling — a straight line on a developable piece. Written
+/// `auto` or as the fraction.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "String")]
 pub enum CutChoice {
     /// Compare `cut_candidates` bridges evenly spaced around the strip, and the bridges
     /// through the most strained places of the best two (a cut there relieves the strain),
@@ -69,18 +55,43 @@ pub enum CutChoice {
     At(f64),
 }
 
+/// A cut that is neither `auto` nor a fraction in [0, 1).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown cut '{0}'; accepted: auto, or a fraction of the contour's length from its start, 0 <= f < 1")]
+pub struct BadCut(pub String);
+
 impl std::str::FromStr for CutChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = BadCut;
+    fn from_str(s: &str) -> Result<Self, BadCut> {
         if s == "auto" {
             return Ok(CutChoice::Auto);
         }
         match s.parse::<f64>() {
             Ok(f) if (0.0..1.0).contains(&f) => Ok(CutChoice::At(f)),
-            _ => Err(format!(
-                "unknown cut '{s}'; accepted: auto, or a fraction of the contour's length from its start, 0 <= f < 1"
-            )),
+            _ => Err(BadCut(s.to_string())),
         }
+    }
+}
+
+impl TryFrom<String> for CutChoice {
+    type Error = BadCut;
+    fn try_from(s: String) -> Result<Self, BadCut> {
+        s.parse()
+    }
+}
+
+impl std::fmt::Display for CutChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CutChoice::Auto => f.write_str("auto"),
+            CutChoice::At(x) => write!(f, "{x}"),
+        }
+    }
+}
+
+impl From<CutChoice> for String {
+    fn from(c: CutChoice) -> String {
+        c.to_string()
     }
 }
 

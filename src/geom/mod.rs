@@ -6,6 +6,7 @@
 
 mod aabb;
 mod bspline;
+mod choice;
 mod jet;
 mod nearest;
 mod point;
@@ -15,6 +16,7 @@ mod units;
 pub use aabb::Aabb3;
 pub use bspline::{BSpline, BSplineError, SplineCurve};
 pub(crate) use bspline::{basis_functions, find_span};
+pub use choice::{UnknownName, accepted, choice_name, parse_choice};
 pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite, cubic_hermite_derivative};
 pub use nearest::{closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment};
 pub use point::{Point3, Vec3};

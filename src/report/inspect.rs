@@ -65,10 +65,10 @@ impl FileSummary {
         FileSummary {
             file: file.to_string(),
             status: "ok",
-            format: Some(p.format.name().to_string()),
+            format: Some(p.format.to_string()),
             format_reason: Some(p.format_reason.clone()),
             name: Some(p.set.name.clone()),
-            units: Some(p.set.unit.name().to_string()),
+            units: Some(p.set.unit.to_string()),
             order: Some(p.order.clone()),
             curves: p
                 .set

@@ -49,13 +49,9 @@ pub struct FlattenSettings {
 impl FlattenSettings {
     /// The report's view of `o`.
     pub fn of(o: &crate::flatten::FlattenOptions) -> FlattenSettings {
-        use crate::flatten::CutChoice;
         FlattenSettings {
-            objective: o.objective.name().into(),
-            cut: match o.cut {
-                CutChoice::Auto => "auto".into(),
-                CutChoice::At(f) => format!("{f}"),
-            },
+            objective: o.objective.to_string(),
+            cut: o.cut.to_string(),
         }
     }
 }
@@ -80,7 +76,7 @@ impl OutputFile {
         OutputFile {
             file: f.name.clone(),
             profile: f.profile.clone(),
-            format: f.format.to_string(),
+            format: f.format.clone(),
             bytes: f.bytes.len(),
         }
     }
@@ -226,12 +222,12 @@ pub fn build(
             file: input.file.to_string(),
             hash: blake3::hash(input.bytes).to_hex().to_string(),
             bytes: input.bytes.len(),
-            format: parsed.format.name().into(),
-            units: parsed.set.unit.name().into(),
+            format: parsed.format.to_string(),
+            units: parsed.set.unit.to_string(),
             order: parsed.order.clone(),
         },
         skin: SkinReport {
-            correspondence: skin.correspondence.name().into(),
+            correspondence: skin.correspondence.to_string(),
             energy: r9(skin.chosen.energy),
             total_abs_curvature: r9(skin.total_abs_curvature),
             total_signed_curvature: r9(skin.total_signed_curvature),
@@ -289,7 +285,7 @@ pub fn build(
                     "curve {i} '{name}': its points are noisy (roughness {:.2}) but no B-spline keeps them within the fairing tolerance ({:.4} {}); the contour runs through every point (raise --fair-tol, or [skin] fair_tolerance)",
                     u.roughness,
                     u.tolerance * to_unit,
-                    parsed.set.unit.name()
+                    parsed.set.unit
                 ))
             }))
             .chain(check_warnings(
@@ -297,7 +293,7 @@ pub fn build(
                 figures,
                 &skin.inversions,
                 to_unit,
-                parsed.set.unit.name(),
+                parsed.set.unit,
             ))
             .collect(),
     }
@@ -310,7 +306,7 @@ fn check_warnings<'a>(
     figures: &'a [PieceFigures],
     inversions: &'a [crate::skin::Inversion],
     to_unit: f64,
-    unit: &'a str,
+    unit: crate::geom::LengthUnit,
 ) -> impl Iterator<Item = String> + 'a {
     // a tenth of a millimetre in the model's unit
     let d = (1.0 - to_unit.log10()).ceil().max(1.0) as usize;

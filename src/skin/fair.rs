@@ -35,7 +35,8 @@ use crate::contour::Curve;
 use crate::geom::{BSpline, Point3, SplineCurve, Tolerance, Vec3, basis_functions, find_span};
 
 /// When contours are faired.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FairMode {
     /// Fair the curves whose points are noisy (see the module documentation).
     Auto,
@@ -43,18 +44,6 @@ pub enum FairMode {
     Always,
     /// Keep every curve through all its points.
     Off,
-}
-
-impl std::str::FromStr for FairMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(FairMode::Auto),
-            "always" => Ok(FairMode::Always),
-            "off" => Ok(FairMode::Off),
-            _ => Err(format!("`{s}` is not a fairing mode; accepted: auto, always, off")),
-        }
-    }
 }
 
 /// Fairing limits.
@@ -84,18 +73,20 @@ impl FairOptions {
     };
 }
 
+/// A fairing tolerance outside (0, [`FairOptions::MAX_TOLERANCE`]).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("must be a fraction of the model size above 0 and below {max}, found {0}", max = FairOptions::MAX_TOLERANCE)]
+pub struct BadTolerance(pub f64);
+
 impl FairOptions {
     /// Largest fairing tolerance accepted, as a fraction of the model size.
     pub const MAX_TOLERANCE: f64 = 0.1;
 
     /// The default options with `mode` and a tolerance of `rel` times the model size, which
     /// must be above 0 and below [`FairOptions::MAX_TOLERANCE`].
-    pub fn with(mode: FairMode, rel: f64) -> Result<FairOptions, String> {
+    pub fn with(mode: FairMode, rel: f64) -> Result<FairOptions, BadTolerance> {
         if !(rel.is_finite() && rel > 0.0 && rel < Self::MAX_TOLERANCE) {
-            return Err(format!(
-                "must be a fraction of the model size above 0 and below {}, found {rel}",
-                Self::MAX_TOLERANCE
-            ));
+            return Err(BadTolerance(rel));
         }
         let mut o = FairOptions::DEFAULT;
         o.mode = mode;

@@ -742,7 +742,10 @@ pub(super) fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
 }
 
 /// Which correspondence to build.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Correspondence {
     /// Joint optimisation over all strips (the paper's method; default).
     Joint,
@@ -752,30 +755,7 @@ pub enum Correspondence {
     Arclength,
 }
 
-impl Correspondence {
-    /// The name used on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Correspondence::Joint => "joint",
-            Correspondence::Independent => "independent",
-            Correspondence::Arclength => "arclength",
-        }
-    }
-}
-
-impl std::str::FromStr for Correspondence {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "joint" => Ok(Self::Joint),
-            "independent" => Ok(Self::Independent),
-            "arclength" => Ok(Self::Arclength),
-            o => Err(format!(
-                "unknown correspondence '{o}'; accepted: joint, independent, arclength"
-            )),
-        }
-    }
-}
+crate::display_as_choice!(Correspondence);
 
 /// An assembly scored with its own tangent planes.
 #[derive(Clone, Debug)]

@@ -39,8 +39,12 @@ fn every_bundled_example_reads_with_its_format() {
         seen += 1;
     }
     assert_eq!(seen, expect.len(), "one example per format");
-    let formats: std::collections::BTreeSet<&str> = expect.values().map(|v| v.0.name()).collect();
-    assert_eq!(formats.len(), Format::ALL.len(), "every format has an example");
+    let formats: std::collections::BTreeSet<String> = expect.values().map(|v| v.0.to_string()).collect();
+    assert_eq!(
+        formats.len(),
+        <Format as clap::ValueEnum>::value_variants().len(),
+        "every format has an example"
+    );
 }
 
 #[test]

@@ -29,7 +29,7 @@ proptest! {
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..600), f in 0usize..8) {
-        let format = Format::ALL.get(f).copied();
+        let format = <Format as clap::ValueEnum>::value_variants().get(f).copied();
         check(&bytes, format, "fuzz.bin");
     }
 

@@ -27,7 +27,10 @@ fn schema_matches_the_reader() {
         .iter()
         .map(|u| u.as_str().unwrap())
         .collect();
-    let ours: Vec<&str> = LengthUnit::ALL.iter().map(|u| u.name()).collect();
+    let ours: Vec<String> = <LengthUnit as clap::ValueEnum>::value_variants()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
     assert_eq!(units, ours);
     // every key the schema lists is accepted by the reader
     let doc = r#"{"name": "n", "units": "cm", "_c": 1, "curves": [
