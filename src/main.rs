@@ -365,12 +365,12 @@ struct RunArgs {
 }
 
 /// A job time limit: more than 0 and at most a week of seconds.
-fn parse_seconds(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+fn parse_seconds(s: &str) -> anyhow::Result<f64> {
+    let v: f64 = s.parse()?;
     if v.is_finite() && v > 0.0 && v <= 7.0 * 86_400.0 {
         Ok(v)
     } else {
-        Err(format!("must be more than 0 and at most 604800 seconds, found {s}"))
+        anyhow::bail!("must be more than 0 and at most 604800 seconds, found {s}")
     }
 }
 
@@ -592,11 +592,11 @@ struct InspectArgs {
 }
 
 /// Read and validate one file from disk.
-fn read_file(path: &std::path::Path, opts: &ReadOptions) -> Result<contour::Parsed, String> {
+fn read_file(path: &std::path::Path, opts: &ReadOptions) -> anyhow::Result<contour::Parsed> {
     let display = path.display().to_string();
-    let bytes = read_input(path, InputPolicy::own(opts.limits.max_file_bytes)).map_err(|e| e.to_string())?;
+    let bytes = read_input(path, InputPolicy::own(opts.limits.max_file_bytes))?;
     let mut includes = FsIncludes::beside(path, opts.limits.max_file_bytes);
-    contour::read(&bytes, &Source::new(display), opts, &mut includes).map_err(|e| e.to_string())
+    Ok(contour::read(&bytes, &Source::new(display), opts, &mut includes)?)
 }
 
 fn inspect(args: &InspectArgs) -> ExitCode {
@@ -609,7 +609,7 @@ fn inspect(args: &InspectArgs) -> ExitCode {
             Ok(p) => FileSummary::from_parsed(&display, &p),
             Err(e) => {
                 failed = true;
-                FileSummary::from_error(&display, e)
+                FileSummary::from_error(&display, e.to_string())
             }
         };
         summaries.push(s);

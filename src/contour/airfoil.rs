@@ -101,24 +101,44 @@ pub(super) fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
     Ok(Airfoil { name, points })
 }
 
+/// A NACA 4-digit designation that names no airfoil.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum NacaError {
+    /// Not all digits.
+    #[error("digits only")]
+    NotDigits,
+    /// Not four digits, or points outside 3..=2000.
+    #[error("'{digits}' with {points} points: need 4 digits and 3..2000 points")]
+    Size {
+        /// The designation.
+        digits: String,
+        /// The points asked for.
+        points: usize,
+    },
+    /// No thickness, or camber without its position.
+    #[error("'{0}': thickness must be positive, and camber needs a camber position")]
+    Shape(String),
+}
+
 /// A NACA 4-digit airfoil (`digits` like "2412") with `n` points per surface (cosine spacing),
 /// in Selig order. The closed trailing edge uses −0.1036x⁴.
-pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, String> {
+pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, NacaError> {
     let d: Vec<u32> = digits
         .chars()
         .map(|c| c.to_digit(10))
         .collect::<Option<_>>()
-        .ok_or("digits only")?;
+        .ok_or(NacaError::NotDigits)?;
     if d.len() != 4 || !(3..=2000).contains(&n) {
-        return Err(format!("'{digits}' with {n} points: need 4 digits and 3..2000 points"));
+        return Err(NacaError::Size {
+            digits: digits.into(),
+            points: n,
+        });
     }
     let m = d[0] as f64 / 100.0;
     let p = d[1] as f64 / 10.0;
     let t = (d[2] * 10 + d[3]) as f64 / 100.0;
     if t <= 0.0 || (m > 0.0 && p == 0.0) {
-        return Err(format!(
-            "'{digits}': thickness must be positive, and camber needs a camber position"
-        ));
+        return Err(NacaError::Shape(digits.into()));
     }
     let a4 = if closed_te { -0.1036 } else { -0.1015 };
     let surf = |x: f64| -> ([f64; 2], [f64; 2]) {
@@ -239,7 +259,7 @@ pub(super) fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Inc
                         at.clone(),
                         ErrorKind::Include {
                             name: file.clone(),
-                            message: m,
+                            message: m.to_string(),
                         },
                     )
                 })?;
@@ -253,7 +273,9 @@ pub(super) fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Inc
                     )
                 })?
             }
-            (None, Some(d)) => naca4(d, s.points.unwrap_or(61), s.closed_te.unwrap_or(false)).map_err(bad)?,
+            (None, Some(d)) => {
+                naca4(d, s.points.unwrap_or(61), s.closed_te.unwrap_or(false)).map_err(|e| bad(e.to_string()))?
+            }
             _ => {
                 return Err(bad(
                     "give exactly one of \"airfoil\" (a .dat file) or \"naca\" (4 digits)".into(),

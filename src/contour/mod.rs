@@ -31,7 +31,7 @@ mod validate;
 
 pub use detect::Format;
 pub use error::{ContourError, ErrorKind, Located, Location, ReadResult, Warning};
-pub use model::{ContourSet, Curve};
+pub use model::{ContourSet, Curve, CurveViolation, Violation};
 pub use validate::ValidateOptions;
 
 use crate::geom::{LengthUnit, Point3, SplineCurve};
@@ -224,7 +224,21 @@ impl Source {
 /// what may be read; the core never opens files.
 pub trait Includes {
     /// The bytes of the file `name`, as written in the input.
-    fn load(&mut self, name: &str) -> Result<Vec<u8>, String>;
+    fn load(&mut self, name: &str) -> Result<Vec<u8>, IncludeError>;
+}
+
+/// A file an input names that could not be had.
+#[derive(Debug, thiserror::Error)]
+pub enum IncludeError {
+    /// This input may name no other file.
+    #[error("this input may not name other files (asked for '{0}')")]
+    NotAllowed(String),
+    /// The name leaves the input's folder (`..`, an absolute path).
+    #[error("only relative paths below the wing file's folder are accepted (no '..', no absolute path)")]
+    OutsideFolder,
+    /// The shell could not read it.
+    #[error(transparent)]
+    Unreadable(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// An [`Includes`] that refuses everything.
@@ -232,8 +246,8 @@ pub trait Includes {
 pub struct NoIncludes;
 
 impl Includes for NoIncludes {
-    fn load(&mut self, name: &str) -> Result<Vec<u8>, String> {
-        Err(format!("this input may not name other files (asked for '{name}')"))
+    fn load(&mut self, name: &str) -> Result<Vec<u8>, IncludeError> {
+        Err(IncludeError::NotAllowed(name.into()))
     }
 }
 

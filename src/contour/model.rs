@@ -89,30 +89,70 @@ impl ContourSet {
         self.curves.first().is_some_and(|c| c.closed)
     }
 
-    /// Check the model's invariants; returns a description of the first violation.
-    pub fn check_invariants(&self) -> Result<(), String> {
+    /// Check the model's invariants; returns the first violation.
+    pub fn check_invariants(&self) -> Result<(), Violation> {
         if self.curves.len() < 2 {
-            return Err(format!("{} curves, need at least 2", self.curves.len()));
+            return Err(Violation::TooFewCurves(self.curves.len()));
         }
         let closed = self.curves[0].closed;
         for (i, c) in self.curves.iter().enumerate() {
+            let at = |what| Violation::Curve {
+                index: i,
+                name: c.name.clone(),
+                what,
+            };
             if c.closed != closed {
-                return Err(format!("curve {i} '{}' mixes open and closed", c.name));
+                return Err(at(CurveViolation::MixesOpenAndClosed));
             }
             let need = if c.closed { 3 } else { 2 };
             if c.points.len() < need {
-                return Err(format!("curve {i} '{}' has {} points", c.name, c.points.len()));
+                return Err(at(CurveViolation::TooFewPoints(c.points.len())));
             }
             if let Some(p) = c.points.iter().position(|p| !p.is_finite()) {
-                return Err(format!("curve {i} '{}' point {p} is not finite", c.name));
+                return Err(at(CurveViolation::NotFinite(p)));
             }
             for s in 0..c.segment_count() {
                 let (a, b) = c.segment(s);
                 if a == b {
-                    return Err(format!("curve {i} '{}' segment {s} has zero length", c.name));
+                    return Err(at(CurveViolation::ZeroSegment(s)));
                 }
             }
         }
         Ok(())
     }
+}
+
+/// A contour set that breaks the model's invariant ([`ContourSet::check_invariants`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Violation {
+    /// Fewer than two curves.
+    #[error("{0} curves, need at least 2")]
+    TooFewCurves(usize),
+    /// One curve breaks it.
+    #[error("curve {index} '{name}' {what}")]
+    Curve {
+        /// The curve's index.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// How.
+        what: CurveViolation,
+    },
+}
+
+/// How one curve breaks the model's invariant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CurveViolation {
+    /// Open while others are closed, or the other way round.
+    #[error("mixes open and closed")]
+    MixesOpenAndClosed,
+    /// Fewer points than an open (2) or closed (3) curve needs.
+    #[error("has {0} points")]
+    TooFewPoints(usize),
+    /// The point with this index is not finite.
+    #[error("point {0} is not finite")]
+    NotFinite(usize),
+    /// The segment with this index has zero length.
+    #[error("segment {0} has zero length")]
+    ZeroSegment(usize),
 }

@@ -13,7 +13,7 @@
 use std::collections::{BTreeMap, HashMap};
 
 use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
-use crate::geom::{LengthUnit, Point3};
+use crate::geom::{LengthUnit, Point3, UnknownName};
 
 /// Which flavour of point table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,7 +29,7 @@ const STATIONS_EXPECTED: &str =
     "station (or level, section, frame),x,y,z (optional: contour, point, closed; units as x_mm)";
 
 /// Split a coordinate column name into axis and unit: `x`, `x_mm`, `x (mm)`, `x[mm]`.
-fn coord_column(name: &str) -> Option<(usize, Option<Result<LengthUnit, String>>)> {
+fn coord_column(name: &str) -> Option<(usize, Option<Result<LengthUnit, UnknownName>>)> {
     let n = name.trim().to_ascii_lowercase();
     let mut chars = n.chars();
     let axis = match chars.next()? {
@@ -46,7 +46,7 @@ fn coord_column(name: &str) -> Option<(usize, Option<Result<LengthUnit, String>>
         .strip_prefix('_')
         .or_else(|| rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')))
         .or_else(|| rest.strip_prefix('[').and_then(|r| r.strip_suffix(']')))?;
-    Some((axis, Some(unit.parse::<LengthUnit>().map_err(|_| unit.to_string()))))
+    Some((axis, Some(unit.parse::<LengthUnit>())))
 }
 
 struct Columns {
@@ -88,7 +88,7 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
         match u {
             None => {}
             Some(Err(bad)) => {
-                return Err(Located::new(Location::Line(line), ErrorKind::UnknownUnit(bad)));
+                return Err(Located::new(Location::Line(line), ErrorKind::UnknownUnit(bad.given)));
             }
             Some(Ok(u)) => match unit {
                 Some(first) if first != u => {

@@ -14,7 +14,7 @@ use std::path::{Component, Path, PathBuf};
 use rustix::fs::{Mode, OFlags, ResolveFlags};
 use rustix::io::Errno;
 
-use crate::contour::Includes;
+use crate::contour::{IncludeError, Includes};
 
 /// How an input may be opened.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -280,18 +280,17 @@ impl FsIncludes {
 }
 
 impl Includes for FsIncludes {
-    fn load(&mut self, name: &str) -> Result<Vec<u8>, String> {
+    fn load(&mut self, name: &str) -> Result<Vec<u8>, IncludeError> {
         let rel = Path::new(name);
         if rel
             .components()
             .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
         {
-            return Err(
-                "only relative paths below the wing file's folder are accepted (no '..', no absolute path)".into(),
-            );
+            return Err(IncludeError::OutsideFolder);
         }
-        let f = self.open_beneath(rel).map_err(|e| e.to_string())?;
-        read_opened(f, self.policy, &self.base.join(rel)).map_err(|e| e.to_string())
+        let unreadable = |e: InputError| IncludeError::Unreadable(Box::new(e));
+        let f = self.open_beneath(rel).map_err(unreadable)?;
+        read_opened(f, self.policy, &self.base.join(rel)).map_err(unreadable)
     }
 }
 
@@ -302,8 +301,8 @@ mod tests {
     #[test]
     fn refuses_escapes() {
         let mut inc = FsIncludes::new("/tmp", InputPolicy::dropped(1000));
-        assert!(inc.load("../etc/passwd").unwrap_err().contains("relative"));
-        assert!(inc.load("/etc/passwd").unwrap_err().contains("relative"));
+        assert!(matches!(inc.load("../etc/passwd"), Err(IncludeError::OutsideFolder)));
+        assert!(matches!(inc.load("/etc/passwd"), Err(IncludeError::OutsideFolder)));
     }
 
     #[test]
@@ -327,10 +326,10 @@ mod tests {
         // an include through a link is refused the same way
         std::os::unix::fs::symlink(&secret, d.path().join("inbox/foil.dat")).unwrap();
         let mut inc = FsIncludes::new(d.path().join("inbox"), InputPolicy::dropped(100));
-        let e = inc.load("foil.dat").unwrap_err();
+        let e = inc.load("foil.dat").unwrap_err().to_string();
         assert!(e.contains("symbolic link") && !e.contains("TOPSECRET"), "{e}");
         std::os::unix::fs::symlink(d.path(), d.path().join("inbox/up")).unwrap();
-        let e = inc.load("up/secret.csv").unwrap_err();
+        let e = inc.load("up/secret.csv").unwrap_err().to_string();
         assert!(e.contains("symbolic link"), "{e}");
     }
 

@@ -135,9 +135,25 @@ fn encode_rgb(pm: &Pixmap) -> Result<Vec<u8>, png::EncodingError> {
     Ok(out)
 }
 
+/// The heat map could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub(super) enum HeatmapError {
+    /// The picture's size is not one tiny-skia can allocate.
+    #[error("cannot make a {width:.0} × {height:.0} pixel image")]
+    Size {
+        /// Pixels across.
+        width: f64,
+        /// Pixels down.
+        height: f64,
+    },
+    /// Encoding the PNG failed.
+    #[error(transparent)]
+    Png(#[from] png::EncodingError),
+}
+
 /// Render the heat map of `pieces` laid out as `sheet` (which must come from the same pieces).
 /// Returns the PNG bytes and the ramp's end value (the strain drawn full red or blue).
-pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), String> {
+pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), HeatmapError> {
     let strains: Vec<Vec<f64>> = pieces.iter().map(face_strain).collect();
     let areas: Vec<f64> = pieces
         .iter()
@@ -158,8 +174,10 @@ pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f
     let map_h = sheet.height * k;
     let w_px = (sheet.width * k + 2.0 * MARGIN_PX).max(MIN_WIDTH_PX).ceil();
     let h_px = map_h + 2.0 * MARGIN_PX + LEGEND_PX;
-    let mut pm = Pixmap::new(w_px as u32, h_px.ceil() as u32)
-        .ok_or_else(|| format!("cannot make a {w_px:.0} × {h_px:.0} pixel image"))?;
+    let mut pm = Pixmap::new(w_px as u32, h_px.ceil() as u32).ok_or(HeatmapError::Size {
+        width: w_px,
+        height: h_px,
+    })?;
     pm.fill(Color::WHITE);
     let px = |p: [f64; 2]| ((MARGIN_PX + k * p[0]) as f32, (MARGIN_PX + map_h - k * p[1]) as f32);
     let mut fill = Paint {
@@ -291,7 +309,7 @@ pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f
         LEGEND_TEXT_PX,
         Anchor::Start,
     );
-    let png = encode_rgb(&pm).map_err(|e| e.to_string())?;
+    let png = encode_rgb(&pm)?;
     Ok((png, end))
 }
 

@@ -19,7 +19,7 @@ pub use floor::{CENTRES, DiskFloor, disk_bound, disk_floor, mean_curvature, miln
 pub use levels::LevelsError;
 pub use mesh::signed_area_2d;
 pub use metrics::crossings;
-pub use obj::read as read_obj;
+pub use obj::{ObjError, ObjProblem, read as read_obj};
 pub use strip::{CutMade, StripPiece, flatten_strip, flatten_strips, seam_mismatch};
 
 pub use mesh::{Disk, TriMesh};

@@ -198,7 +198,7 @@ pub struct Inversion {
 pub enum SkinError {
     /// The contour set does not satisfy the model's invariants.
     #[error("invalid contour set: {0}")]
-    Invalid(String),
+    Invalid(crate::contour::Violation),
     /// Curves sampled so densely that assembling a strip would outgrow its limit.
     #[error(
         "strip {strip}: its curves take {lower} and {upper} samples ({nodes} lattice nodes), over the limit of {limit} a strip (--max-strip-nodes, jobs.max_strip_nodes); noisy points (a scan, a mesh cut) want fairing (--fair always, skin.fair = \"always\"), and a coarser sampling (--chord-tol, --max-turn-deg) takes fewer"

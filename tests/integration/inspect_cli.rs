@@ -71,5 +71,9 @@ fn inspect_overrides_and_help() {
     assert!(t.contains("given with --format") && t.contains("units ft"), "{t}");
     let out = flatloft().args(["inspect", "--format", "step", "x"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8(out.stderr).unwrap().contains("possible values: json, csv"));
+    assert!(
+        String::from_utf8(out.stderr)
+            .unwrap()
+            .contains("possible values: json, csv")
+    );
 }

@@ -287,7 +287,7 @@ fn raw_readers_keep_file_units() {
 fn lednicer_dat_through_wing_includes() {
     struct Mem;
     impl flatloft::contour::Includes for Mem {
-        fn load(&mut self, name: &str) -> Result<Vec<u8>, String> {
+        fn load(&mut self, name: &str) -> Result<Vec<u8>, flatloft::contour::IncludeError> {
             assert_eq!(name, "foil.dat");
             Ok(b"LEDNICER TEST\n3. 3.\n\n0 0\n0.5 0.06\n1.0 0.0\n\n0 0\n0.5 -0.06\n1.0 0.0\n".to_vec())
         }
