@@ -183,6 +183,29 @@ impl Default for ReadOptions {
     }
 }
 
+/// The BLAKE3 hash of an input's bytes: the job's identity. Two inputs with the same bytes
+/// are the same job, whatever their names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ContentHash(pub blake3::Hash);
+
+impl ContentHash {
+    /// The hash of `bytes`.
+    pub fn of(bytes: &[u8]) -> ContentHash {
+        ContentHash(blake3::hash(bytes))
+    }
+
+    /// All 64 hex digits.
+    pub fn hex(&self) -> String {
+        self.0.to_hex().to_string()
+    }
+
+    /// The job's id: the first 12 hex digits. It names the job's output folder
+    /// (`<job>-<id>`), by which a repeated input finds its outputs.
+    pub fn job_id(&self) -> String {
+        self.0.to_hex()[..12].to_string()
+    }
+}
+
 /// The name of an input: shown in errors and used for the job's default name.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Source {

@@ -14,7 +14,7 @@ use std::path::{Component, Path, PathBuf};
 use rustix::fs::{Mode, OFlags, ResolveFlags};
 use rustix::io::Errno;
 
-use crate::contour::{IncludeError, Includes};
+use crate::contour::{ContentHash, IncludeError, Includes};
 
 /// How an input may be opened.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -196,7 +196,7 @@ fn read_opened(f: File, policy: InputPolicy, path: &Path) -> Result<Vec<u8>, Inp
 
 /// The BLAKE3 hash of the file at `path`, streamed (memory stays constant whatever its size),
 /// opened as `policy` allows.
-pub(super) fn hash_input(path: &Path, policy: InputPolicy) -> Result<blake3::Hash, InputError> {
+pub(super) fn hash_input(path: &Path, policy: InputPolicy) -> Result<ContentHash, InputError> {
     let f = open_input(path, policy)?;
     let mut h = blake3::Hasher::new();
     h.update_reader(f.take(policy.limit as u64 + 1))
@@ -204,7 +204,7 @@ pub(super) fn hash_input(path: &Path, policy: InputPolicy) -> Result<blake3::Has
             file: path.display().to_string(),
             source,
         })?;
-    Ok(h.finalize())
+    Ok(ContentHash(h.finalize()))
 }
 
 /// Resolves names in a wing JSON relative to the JSON's folder. Absolute paths and `..` are

@@ -13,11 +13,12 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
-use crate::contour::Source;
+use crate::contour::{ContentHash, Source};
 use crate::pipeline::{self, Clock, PipelineConfig};
+use crate::report::ErrorReport;
 
 use super::fs::{FsIncludes, InputError, InputPolicy, hash_input, kind_of, read_input};
-use super::names::{ERROR_SUFFIX, NAME_MAX, cut_bytes, fitted, free_name, job_id};
+use super::names::{ERROR_SUFFIX, NAME_MAX, cut_bytes, fitted, free_name};
 
 /// The folders under the hot folder's root.
 #[derive(Clone, Debug)]
@@ -256,14 +257,14 @@ pub(super) fn requeue(l: &Layout, stale: Duration, max_crashes: u32, limit: usiz
         }
         let name = name_of(&path);
         let id = hash_input(&path, InputPolicy::dropped(limit))
-            .map(|h| job_id(&h))
+            .map(|h| h.job_id())
             .unwrap_or_default();
         let crashes = if id.is_empty() { 0 } else { bump_crashes(l, &id) };
         if crashes >= max_crashes {
             let message = format!(
                 "{name}: crashed the service {crashes} times (it was being processed each time the service died); not retried. Please report it with this file"
             );
-            fail(l, &path, &name, "", "crash", &message)?;
+            fail(l, &path, &name, None, "crash", &message)?;
             forget_crashes(l, &id);
             r.poisoned += 1;
         } else {
@@ -352,7 +353,7 @@ pub(super) fn scan_inbox(l: &Layout) -> Result<Inbox, Critical> {
 /// that cannot be moved stays where it is and the caller logs it.
 pub(super) fn refuse_stray(l: &Layout, stray: &Stray) -> Result<Outcome, Critical> {
     let name = name_of(&stray.path);
-    fail(l, &stray.path, &name, "", "input", &stray.problem)
+    fail(l, &stray.path, &name, None, "input", &stray.problem)
 }
 
 /// Write `files` into a temporary folder beside `target`, fsync them, then rename the folder
@@ -414,10 +415,10 @@ pub(super) fn run_claimed(
     let policy = InputPolicy::dropped(cfg.read.limits.max_file_bytes);
     let bytes = match read_input(claimed, policy) {
         Ok(b) => b,
-        Err(e) => return fail(l, claimed, &name, "", "read", &e.named(&name).to_string()),
+        Err(e) => return fail(l, claimed, &name, None, "read", &e.named(&name).to_string()),
     };
-    let hash = blake3::hash(&bytes);
-    let (hex, short) = (hash.to_hex().to_string(), job_id(&hash));
+    let hash = ContentHash::of(&bytes);
+    let short = hash.job_id();
     // the same content was done before: not processed twice
     if skip_duplicates && let Some(existing) = committed_with_hash(&l.out, &short) {
         move_to(claimed, &l.done, &name)?;
@@ -449,7 +450,7 @@ pub(super) fn run_claimed(
                 }
                 Err(e) => {
                     let message = format!("{name}: the outputs cannot be written: {e}");
-                    return fail(l, claimed, &name, &hex, "write", &message);
+                    return fail(l, claimed, &name, Some(hash), "write", &message);
                 }
             }
             move_to(claimed, &l.done, &name)?;
@@ -458,7 +459,7 @@ pub(super) fn run_claimed(
             tracing::info!(out = %target.display(), timings_ms = ?t, total_ms = t.values().sum::<f64>(), "done");
             Ok(Outcome::Done(target))
         }
-        Ok(Err(e)) => fail(l, claimed, &name, &hex, e.stage(), &e.to_string()),
+        Ok(Err(e)) => fail(l, claimed, &name, Some(hash), e.stage(), &e.to_string()),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<String>()
@@ -466,7 +467,7 @@ pub(super) fn run_claimed(
                 .or_else(|| panic.downcast_ref::<&str>().copied())
                 .unwrap_or("a panic");
             let message = format!("{name}: internal error: {what} (please report it with the input file)");
-            fail(l, claimed, &name, &hex, "internal", &message)
+            fail(l, claimed, &name, Some(hash), "internal", &message)
         }
     }
 }
@@ -487,23 +488,19 @@ pub(super) fn settle_stopped(
         return Ok(Outcome::Taken); // the worker moved it on before it was stopped
     }
     let name = name_of(claimed);
-    let hash = hash_input(claimed, InputPolicy::dropped(limit))
-        .map(|h| h.to_hex().to_string())
-        .unwrap_or_default();
-    let short = hash.get(..12).unwrap_or("");
-    if let Some(existing) = (!short.is_empty())
-        .then(|| committed_with_hash(&l.out, short))
-        .flatten()
+    let hash = hash_input(claimed, InputPolicy::dropped(limit)).ok();
+    if let Some(h) = hash
+        && let Some(existing) = committed_with_hash(&l.out, &h.job_id())
     {
         move_to(claimed, &l.done, &name)?;
-        forget_crashes(l, short);
+        forget_crashes(l, &h.job_id());
         return Ok(Outcome::Done(existing));
     }
     if stopping {
         move_to(claimed, &l.inbox, &name)?;
         return Ok(Outcome::Requeued);
     }
-    fail(l, claimed, &name, &hash, stage, message)
+    fail(l, claimed, &name, hash, stage, message)
 }
 
 /// Remove temporary output folders killed workers left in out/ (`.tmp-<host>-<pid>-…`; never
@@ -571,7 +568,7 @@ pub(super) fn fail(
     l: &Layout,
     claimed: &Path,
     name: &str,
-    hash: &str,
+    hash: Option<ContentHash>,
     stage: &str,
     message: &str,
 ) -> Result<Outcome, Critical> {
@@ -585,15 +582,15 @@ pub(super) fn fail(
     } else {
         message.to_string()
     };
-    let report = serde_json::json!({
-        "file": name,
-        "failed_as": dest.file_name().map(|n| n.to_string_lossy().to_string()),
-        "hash": if hash.is_empty() { serde_json::Value::Null } else { format!("blake3:{hash}").into() },
-        "stage": stage,
-        "message": message,
-        "time": iso8601(secs),
-        "time_unix": secs,
-    });
+    let report = ErrorReport {
+        file: name.into(),
+        failed_as: dest.file_name().map(|n| n.to_string_lossy().to_string()),
+        hash: hash.map(|h| format!("blake3:{}", h.hex())),
+        stage: stage.into(),
+        message,
+        time: iso8601(secs),
+        time_unix: secs,
+    };
     // the error report first, then the input: a failed input always has its report
     let mut err_name = dest.file_name().unwrap_or(OsStr::new("input")).to_os_string();
     err_name.push(ERROR_SUFFIX);
@@ -602,11 +599,11 @@ pub(super) fn fail(
     fs::write(&err_path, serde_json::to_vec_pretty(&report).unwrap_or_default())
         .map_err(|e| critical(&l.failed, format!("cannot write the error report of {name}: {e}")))?;
     fs::rename(claimed, &dest).map_err(|e| critical(&l.failed, format!("cannot move {name} here: {e}")))?;
-    if let Some(short) = hash.get(..12) {
-        forget_crashes(l, short);
+    if let Some(h) = hash {
+        forget_crashes(l, &h.job_id());
     }
-    tracing::warn!(file = name, stage, message, "failed");
-    Ok(Outcome::Failed(message))
+    tracing::warn!(file = name, stage, message = report.message, "failed");
+    Ok(Outcome::Failed(report.message))
 }
 
 /// UTC date and time of a Unix time, `YYYY-MM-DDTHH:MM:SSZ`.

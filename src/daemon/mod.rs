@@ -3,6 +3,7 @@
 //! modules never do.
 
 mod config;
+mod debounce;
 mod fs;
 mod guard;
 mod hotfolder;

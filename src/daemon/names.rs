@@ -47,12 +47,6 @@ pub(super) fn free_name(dir: &Path, name: &str, reserve: usize) -> PathBuf {
     p
 }
 
-/// The content id of a job: the first 12 hex digits of the BLAKE3 hash of its input's bytes.
-/// It names the job's output folder (`<job>-<id>`) and finds a repeated input.
-pub(super) fn job_id(hash: &blake3::Hash) -> String {
-    hash.to_hex()[..12].to_string()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

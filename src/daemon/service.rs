@@ -14,7 +14,6 @@
 //! - systemd: READY=1 after the first scan, STATUS= with the counts, WATCHDOG=1 at half the
 //!   watchdog interval, RELOADING=1 and STOPPING=1.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant, SystemTime};
@@ -25,15 +24,59 @@ use tokio::sync::watch;
 use tokio::task::JoinSet;
 
 use super::config::{Config, WatchMode};
+use super::debounce::{Candidates, Rules, Signature};
 use super::fs::{InputPolicy, hash_input};
 use super::guard::{self, resident_bytes};
 use super::hotfolder::{self, Critical, Layout, Outcome};
-use super::names::job_id;
 use super::worker::{Reply, Request};
+use crate::contour::ContentHash;
 
 /// How long a closed or renamed-in file must stay unchanged before it is taken (at most
 /// `quiet_ms`): a writer that closes and reopens the file within this time is not read early.
 pub(super) const SETTLE: Duration = Duration::from_millis(250);
+
+/// The service's clocks: monotonic for waiting, and the wall clock for the age of a file's
+/// time stamp. Injected, so that the readiness rules can be driven by a test.
+pub(super) trait Clock: Send + Sync {
+    /// Now, monotonic.
+    fn now(&self) -> Instant;
+    /// Now, by the wall clock.
+    fn wall(&self) -> SystemTime;
+}
+
+/// The system's clocks.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct SystemClock;
+
+impl Clock for SystemClock {
+    fn now(&self) -> Instant {
+        Instant::now()
+    }
+    fn wall(&self) -> SystemTime {
+        SystemTime::now()
+    }
+}
+
+/// What tells the service to stop or to re-read its configuration (the signals, in
+/// production).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Control {
+    /// Stop (SIGTERM, SIGINT): no new jobs; running ones get `stop_timeout_s`.
+    Stop(&'static str),
+    /// Re-read the configuration file (SIGHUP).
+    Reload,
+}
+
+/// What the service is told from outside: file events and controls.
+#[derive(Debug)]
+pub(super) struct Inputs {
+    /// File events on the inbox (none when it is polled).
+    pub events: tokio::sync::mpsc::UnboundedReceiver<notify::Result<notify::Event>>,
+    /// Whether the events come from a native watcher (then rescans are ten times rarer).
+    pub native: bool,
+    /// Stop and reload.
+    pub control: tokio::sync::mpsc::UnboundedReceiver<Control>,
+}
 
 /// What the service keeps of its own memory limit for itself, bytes.
 const SERVICE_RESERVE: u64 = 256 << 20;
@@ -51,14 +94,6 @@ pub struct Summary {
     pub requeued: usize,
 }
 
-/// An inbox file being watched until it is complete.
-#[derive(Clone, Debug)]
-struct Candidate {
-    sig: (u64, Option<SystemTime>),
-    since: Instant,
-    closed: bool,
-}
-
 fn critical(path: &Path, e: impl std::fmt::Display) -> Critical {
     Critical {
         path: path.display().to_string(),
@@ -67,7 +102,7 @@ fn critical(path: &Path, e: impl std::fmt::Display) -> Critical {
 }
 
 /// Size and time of a regular file (a link is not followed: it is no candidate).
-fn signature(p: &Path) -> Option<(u64, Option<SystemTime>)> {
+fn signature(p: &Path) -> Option<Signature> {
     let m = std::fs::symlink_metadata(p).ok()?;
     m.is_file().then(|| (m.len(), m.modified().ok()))
 }
@@ -121,7 +156,7 @@ fn notify_systemd(states: &[sd_notify::NotifyState]) {
 /// What a worker task returns.
 struct Finished {
     claimed: PathBuf,
-    hash: String,
+    hash: Option<ContentHash>,
     result: Result<Outcome, Critical>,
 }
 
@@ -144,7 +179,7 @@ impl Launch {
     fn job(
         &self,
         claimed: PathBuf,
-        hash: String,
+        hash: Option<ContentHash>,
         config: Config,
         running: usize,
     ) -> impl Future<Output = Finished> + use<> {
@@ -155,7 +190,7 @@ impl Launch {
 
 /// Run one claimed job in a worker process (with `threads` threads), stopping it on timeout,
 /// memory or a hard stop.
-async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, threads: usize) -> Finished {
+async fn work(launch: Launch, claimed: PathBuf, hash: Option<ContentHash>, config: Config, threads: usize) -> Finished {
     let Launch {
         exe,
         layout,
@@ -175,7 +210,7 @@ async fn work(launch: Launch, claimed: PathBuf, hash: String, config: Config, th
     };
     let done = |result| Finished {
         claimed: claimed.clone(),
-        hash: hash.clone(),
+        hash,
         result,
     };
     let mut line = serde_json::to_vec(&request).unwrap_or_default();
@@ -287,12 +322,13 @@ struct State {
     config: Config,
     config_path: Option<PathBuf>,
     workers: usize,
-    candidates: BTreeMap<PathBuf, Candidate>,
+    clock: std::sync::Arc<dyn Clock>,
+    candidates: Candidates,
     /// Content hashes of the jobs running now.
-    inflight: std::collections::BTreeSet<String>,
+    inflight: std::collections::HashSet<ContentHash>,
     /// Claimed inputs whose content is being processed by another job: they wait for it, and
     /// then find its outputs (one job per content, even when dropped twice at once).
-    deferred: Vec<(PathBuf, String)>,
+    deferred: Vec<(PathBuf, Option<ContentHash>)>,
     /// Stray inbox entries that could not be moved to failed/, logged once each.
     stuck: std::collections::BTreeSet<PathBuf>,
     /// Folders in the inbox, logged once each.
@@ -300,6 +336,15 @@ struct State {
     /// Stray entries at the last scan not yet quiet (`--once` waits for them too).
     young_strays: usize,
     summary: Summary,
+}
+
+/// The readiness rules of `config`.
+fn rules(config: &Config) -> Rules {
+    Rules {
+        quiet: Duration::from_millis(config.watch.quiet_ms),
+        settle: SETTLE,
+        queue: config.jobs.queue,
+    }
 }
 
 impl State {
@@ -327,66 +372,51 @@ impl State {
                 tracing::info!(folder = %f.display(), "a folder in the inbox is not a job: it is left for the files inputs name in it (a wing's airfoils); drop files, not folders, to run them");
             }
         }
-        let files = inbox.files;
-        self.candidates.retain(|p, _| files.binary_search(p).is_ok());
-        for f in files {
-            if self.candidates.len() >= self.config.jobs.queue {
+        self.candidates.retain(&inbox.files);
+        for f in &inbox.files {
+            if self.candidates.is_full() {
                 break;
             }
-            self.touch(&f, false);
+            self.touch(f, false);
         }
         Ok(())
     }
 
     /// Note that `path` was seen (or had an event); `closed`: its writer closed it or renamed it in.
     fn touch(&mut self, path: &Path, closed: bool) {
-        let Some(sig) = signature(path) else {
-            self.candidates.remove(path);
-            return;
-        };
-        let now = Instant::now();
-        let queue_full = self.candidates.len() >= self.config.jobs.queue;
-        match self.candidates.get_mut(path) {
-            Some(c) => {
-                if c.sig != sig {
-                    c.sig = sig;
-                    c.since = now;
-                }
-                c.closed |= closed;
-            }
-            None if !queue_full => {
-                // a file already unchanged for quiet_ms by its time stamp is ready at once
-                let quiet = Duration::from_millis(self.config.watch.quiet_ms);
-                let age = sig
-                    .1
-                    .and_then(|m| SystemTime::now().duration_since(m).ok())
-                    .unwrap_or_default();
-                let since = now.checked_sub(age.min(quiet)).unwrap_or(now);
-                self.candidates
-                    .insert(path.to_path_buf(), Candidate { sig, since, closed });
-            }
-            None => {}
-        }
+        let sig = signature(path);
+        let age = sig
+            .and_then(|s| s.1)
+            .and_then(|m| self.clock.wall().duration_since(m).ok())
+            .unwrap_or_default();
+        self.candidates.touch(path, sig, age, closed, self.clock.now());
     }
 
-    /// Candidates complete now, oldest first.
+    /// Candidates complete now, longest unchanged first.
     fn ready(&mut self) -> Vec<PathBuf> {
-        let quiet = Duration::from_millis(self.config.watch.quiet_ms);
-        let paths: Vec<PathBuf> = self.candidates.keys().cloned().collect();
-        for p in &paths {
-            self.touch(p, false);
+        for p in self.candidates.paths() {
+            self.touch(&p, false);
         }
-        let mut r: Vec<(Instant, PathBuf)> = self
-            .candidates
-            .iter()
-            .filter(|(_, c)| {
-                let still = c.since.elapsed();
-                still >= quiet || (c.closed && still >= SETTLE.min(quiet))
-            })
-            .map(|(p, c)| (c.since, p.clone()))
-            .collect();
-        r.sort();
-        r.into_iter().map(|(_, p)| p).collect()
+        self.candidates.ready(self.clock.now())
+    }
+
+    /// A file event on the inbox.
+    fn on_event(&mut self, ev: notify::Event) {
+        use notify::event::{AccessKind, AccessMode, EventKind, ModifyKind, RenameMode};
+        let closed = matches!(
+            ev.kind,
+            EventKind::Access(AccessKind::Close(AccessMode::Write))
+                | EventKind::Modify(ModifyKind::Name(RenameMode::To | RenameMode::Both))
+        );
+        for p in ev.paths {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            if p.parent() == Some(self.layout.inbox.as_path()) && !hotfolder::ignored(&name) {
+                self.touch(&p, closed);
+            }
+        }
     }
 
     fn record(&mut self, o: &Outcome) {
@@ -426,12 +456,83 @@ impl State {
                     c.watch.mode = self.config.watch.mode;
                 }
                 self.workers = c.workers();
+                self.candidates.set_rules(rules(&c));
                 self.config = c;
                 tracing::info!(config = %path.display(), "configuration re-read");
             }
             Err(e) => tracing::error!(error = %e, "configuration not re-read; keeping the one in force"),
         }
         notify_systemd(&[sd_notify::NotifyState::Ready]);
+    }
+}
+
+/// The jobs in flight: inputs being hashed (off the event loop, in blocking threads) and
+/// inputs being run by workers. Together they stay within `workers`.
+struct Pool {
+    launch: Launch,
+    hashing: JoinSet<(PathBuf, Option<ContentHash>)>,
+    running: JoinSet<Finished>,
+}
+
+impl Pool {
+    fn busy(&self) -> usize {
+        self.hashing.len() + self.running.len()
+    }
+
+    /// Hash the claimed input `claimed` in a blocking thread; it is started when the hash
+    /// is in ([`Pool::start`]).
+    fn hash(&mut self, claimed: PathBuf, limit: usize) {
+        self.hashing.spawn_blocking(move || {
+            let hash = hash_input(&claimed, InputPolicy::dropped(limit)).ok();
+            (claimed, hash)
+        });
+    }
+
+    /// Start `claimed` unless its content is being processed (then it waits in `deferred`).
+    fn start(&mut self, state: &mut State, claimed: PathBuf, hash: Option<ContentHash>) {
+        if let Some(h) = hash {
+            if state.config.watch.skip_duplicates && state.inflight.contains(&h) {
+                state.deferred.push((claimed, hash));
+                return;
+            }
+            state.inflight.insert(h);
+        }
+        let job = self.launch.job(claimed, hash, state.config.clone(), self.running.len());
+        self.running.spawn(job);
+    }
+
+    /// A job ended.
+    fn finished(&mut self, state: &mut State, f: Finished) -> Result<(), Critical> {
+        let o = f.result?;
+        tracing::debug!(file = %f.claimed.display(), outcome = ?o, "job finished");
+        if let Some(h) = f.hash {
+            state.inflight.remove(&h);
+        }
+        state.record(&o);
+        Ok(())
+    }
+
+    /// Claim and start what is ready, as far as there are free workers: first the claimed
+    /// inputs that waited for the same content, then the inbox's complete files.
+    fn fill(&mut self, state: &mut State) -> Result<(), Critical> {
+        for (claimed, hash) in std::mem::take(&mut state.deferred) {
+            let waits = hash.is_some_and(|h| state.inflight.contains(&h));
+            if self.busy() >= state.workers || waits {
+                state.deferred.push((claimed, hash));
+            } else {
+                self.start(state, claimed, hash);
+            }
+        }
+        for path in state.ready() {
+            if self.busy() >= state.workers {
+                break;
+            }
+            state.candidates.remove(&path);
+            if let Some(claimed) = hotfolder::claim(&state.layout, &path)? {
+                self.hash(claimed, state.config.jobs.max_file_bytes);
+            }
+        }
+        Ok(())
     }
 }
 
@@ -443,12 +544,30 @@ pub fn run(config: Config, config_path: Option<PathBuf>, once: bool) -> Result<S
         .enable_all()
         .build()
         .map_err(|e| critical(Path::new("tokio"), e))?;
-    rt.block_on(serve(config, config_path, once))
+    rt.block_on(async {
+        let layout = recover(&config)?;
+        let mode = effective_mode(config.watch.mode, &layout.inbox);
+        // the watch is installed before the first scan, so nothing slips in between
+        let (watcher, events) = watch_inbox(mode, &layout.inbox);
+        let (control, controls) = tokio::sync::mpsc::unbounded_channel();
+        forward_signals(control)?;
+        let inputs = Inputs {
+            events,
+            native: mode == WatchMode::Native && watcher.is_some(),
+            control: controls,
+        };
+        tracing::info!(dir = %config.watch.dir.display(), mode = ?mode, native = watcher.is_some(), workers = config.workers(), "watching");
+        let summary = serve(config, config_path, once, inputs, std::sync::Arc::new(SystemClock)).await;
+        drop(watcher);
+        summary
+    })
 }
 
-async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Result<Summary, Critical> {
-    let root = config.watch.dir.clone();
-    let layout = Layout::create(&root)?;
+/// Make the hot folder's layout, and put right what an earlier run left: unfinished output
+/// folders go, inputs in processing/ go back to the inbox (or to failed/ after
+/// `max_crashes` deaths of the service).
+fn recover(config: &Config) -> Result<Layout, Critical> {
+    let layout = Layout::create(&config.watch.dir)?;
     hotfolder::check_writable(&layout)?;
     let stale = Duration::from_secs(config.watch.stale_claim_s);
     let cleaned = hotfolder::clean_temporaries(&layout, stale);
@@ -472,30 +591,72 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
             "moved to failed/ inputs that were being processed each time the service died"
         );
     }
-    let exe = std::env::current_exe().map_err(|e| critical(Path::new("flatloft"), e))?;
-    let mode = effective_mode(config.watch.mode, &layout.inbox);
-    // install the watch before the first scan, so nothing slips in between
-    let (tx, mut events) = tokio::sync::mpsc::unbounded_channel::<notify::Result<notify::Event>>();
-    let _watcher = match mode {
-        WatchMode::Poll => None,
-        _ => {
-            use notify::Watcher;
-            let made = notify::RecommendedWatcher::new(
-                move |e| {
-                    let _ = tx.send(e);
-                },
-                notify::Config::default(),
-            )
-            .and_then(|mut w| w.watch(&layout.inbox, notify::RecursiveMode::NonRecursive).map(|_| w));
-            match made {
-                Ok(w) => Some(w),
-                Err(e) => {
-                    tracing::warn!(error = %e, "native file events unavailable; polling");
-                    None
-                }
+    Ok(layout)
+}
+
+/// Native file events on `inbox`, unless it is polled (or they are unavailable: then it is
+/// polled, and said so).
+fn watch_inbox(
+    mode: WatchMode,
+    inbox: &Path,
+) -> (
+    Option<notify::RecommendedWatcher>,
+    tokio::sync::mpsc::UnboundedReceiver<notify::Result<notify::Event>>,
+) {
+    use notify::Watcher;
+    let (tx, events) = tokio::sync::mpsc::unbounded_channel();
+    if mode == WatchMode::Poll {
+        return (None, events);
+    }
+    let made = notify::RecommendedWatcher::new(
+        move |e| {
+            let _ = tx.send(e);
+        },
+        notify::Config::default(),
+    )
+    .and_then(|mut w| w.watch(inbox, notify::RecursiveMode::NonRecursive).map(|_| w));
+    match made {
+        Ok(w) => (Some(w), events),
+        Err(e) => {
+            tracing::warn!(error = %e, "native file events unavailable; polling");
+            (None, events)
+        }
+    }
+}
+
+/// SIGTERM and SIGINT become [`Control::Stop`], SIGHUP [`Control::Reload`].
+fn forward_signals(control: tokio::sync::mpsc::UnboundedSender<Control>) -> Result<(), Critical> {
+    let mut term = signal(SignalKind::terminate()).map_err(|e| critical(Path::new("SIGTERM"), e))?;
+    let mut int = signal(SignalKind::interrupt()).map_err(|e| critical(Path::new("SIGINT"), e))?;
+    let mut hup = signal(SignalKind::hangup()).map_err(|e| critical(Path::new("SIGHUP"), e))?;
+    tokio::spawn(async move {
+        loop {
+            let c = tokio::select! {
+                _ = term.recv() => Control::Stop("SIGTERM"),
+                _ = int.recv() => Control::Stop("SIGINT"),
+                _ = hup.recv() => Control::Reload,
+            };
+            if control.send(c).is_err() {
+                break;
             }
         }
-    };
+    });
+    Ok(())
+}
+
+/// Serve the hot folder at `config.watch.dir` (made and recovered by [`recover`]) until told
+/// to stop by `inputs.control` (or, with `once`, until the inbox is empty), with `clock`
+/// timing the readiness rules.
+pub(super) async fn serve(
+    config: Config,
+    config_path: Option<PathBuf>,
+    once: bool,
+    mut inputs: Inputs,
+    clock: std::sync::Arc<dyn Clock>,
+) -> Result<Summary, Critical> {
+    let root = config.watch.dir.clone();
+    let layout = Layout::open(&root);
+    let exe = std::env::current_exe().map_err(|e| critical(Path::new("flatloft"), e))?;
     // the workers together stay under the service's own memory limit (the unit's MemoryMax)
     let memory_max = guard::cgroup_memory_max();
     let max_memory = guard::worker_limit(config.jobs.max_memory_mb, config.workers(), memory_max, SERVICE_RESERVE);
@@ -506,14 +667,18 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         );
     }
     let poll_every = Duration::from_millis(config.watch.poll_ms);
+    // rescans: every poll_ms when polling (or as auto mode's safety net), every 10 × poll_ms
+    // with native events only, every tick for --once
+    let rescan_every = if inputs.native { poll_every * 10 } else { poll_every };
     let tick_ms = config.watch.poll_ms.min(config.watch.quiet_ms / 4).clamp(10, 100);
     let mut state = State {
         workers: config.workers(),
         layout: layout.clone(),
-        root: root.clone(),
+        root,
+        candidates: Candidates::new(rules(&config)),
         config,
         config_path,
-        candidates: BTreeMap::new(),
+        clock,
         inflight: Default::default(),
         deferred: Vec::new(),
         stuck: Default::default(),
@@ -522,165 +687,121 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
         summary: Summary::default(),
     };
     state.scan()?;
-    tracing::info!(
-        dir = %root.display(),
-        mode = ?mode,
-        native = _watcher.is_some(),
-        workers = state.workers,
-        "watching"
-    );
     notify_systemd(&[
         sd_notify::NotifyState::Ready,
         sd_notify::NotifyState::Status(&state.status(0)),
     ]);
-    let mut term = signal(SignalKind::terminate()).map_err(|e| critical(Path::new("SIGTERM"), e))?;
-    let mut int = signal(SignalKind::interrupt()).map_err(|e| critical(Path::new("SIGINT"), e))?;
-    let mut hup = signal(SignalKind::hangup()).map_err(|e| critical(Path::new("SIGHUP"), e))?;
     let watchdog = sd_notify::watchdog_enabled().map(|d| d / 2);
     let mut watchdog_tick = tokio::time::interval(watchdog.unwrap_or(Duration::from_secs(3600)));
     let (stop_tx, stop_rx) = watch::channel(false);
-    let launch = Launch {
-        exe,
-        layout: layout.clone(),
-        root: root.clone(),
-        hard_stop: stop_rx,
-        cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        memory_max,
+    let mut pool = Pool {
+        launch: Launch {
+            exe,
+            layout: layout.clone(),
+            root: state.root.clone(),
+            hard_stop: stop_rx,
+            cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            memory_max,
+        },
+        hashing: JoinSet::new(),
+        running: JoinSet::new(),
     };
-    let mut running: JoinSet<Finished> = JoinSet::new();
     let mut tick = tokio::time::interval(Duration::from_millis(tick_ms));
-    let mut last_scan = Instant::now();
+    let mut last_scan = state.clock.now();
     let mut last_status = String::new();
-    let mut failure: Option<Critical> = None;
-    loop {
-        tokio::select! {
-            _ = term.recv() => { tracing::info!("SIGTERM: stopping"); break; }
-            _ = int.recv() => { tracing::info!("SIGINT: stopping"); break; }
-            _ = hup.recv() => state.reload(),
-            Some(ev) = events.recv() => match ev {
+    let failure: Option<Critical> = loop {
+        let step: Result<bool, Critical> = tokio::select! {
+            Some(c) = inputs.control.recv() => match c {
+                Control::Stop(why) => { tracing::info!("{why}: stopping"); Ok(true) }
+                Control::Reload => { state.reload(); Ok(false) }
+            },
+            Some(ev) = inputs.events.recv() => match ev {
                 Ok(ev) if ev.need_rescan() => {
                     tracing::warn!("file events overflowed; rescanning the inbox");
-                    if let Err(e) = state.scan() { failure = Some(e); break; }
+                    state.scan().map(|()| false)
                 }
-                Ok(ev) => {
-                    use notify::event::{AccessKind, AccessMode, EventKind, ModifyKind, RenameMode};
-                    let closed = matches!(
-                        ev.kind,
-                        EventKind::Access(AccessKind::Close(AccessMode::Write))
-                            | EventKind::Modify(ModifyKind::Name(RenameMode::To | RenameMode::Both))
-                    );
-                    for p in ev.paths {
-                        let name = p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-                        if p.parent() == Some(layout.inbox.as_path()) && !hotfolder::ignored(&name) {
-                            state.touch(&p, closed);
-                        }
-                    }
-                }
-                Err(e) => tracing::warn!(error = %e, "file event error; rescanning"),
+                Ok(ev) => { state.on_event(ev); Ok(false) }
+                Err(e) => { tracing::warn!(error = %e, "file event error; rescanning"); Ok(false) }
             },
-            Some(joined) = running.join_next(), if !running.is_empty() => {
-                match joined {
-                    Ok(f) => match f.result {
-                        Ok(o) => {
-                            tracing::debug!(file = %f.claimed.display(), outcome = ?o, "job finished");
-                            state.inflight.remove(&f.hash);
-                            state.record(&o);
-                            // a worker is free: look for the next job now, not at the next tick
-                            tick.reset_immediately();
-                        }
-                        Err(e) => { failure = Some(e); break; }
-                    },
-                    Err(e) => tracing::error!(error = %e, "a worker task failed"),
+            Some(hashed) = pool.hashing.join_next(), if !pool.hashing.is_empty() => {
+                match hashed {
+                    Ok((claimed, hash)) => pool.start(&mut state, claimed, hash),
+                    Err(e) => tracing::error!(error = %e, "hashing an input failed"),
                 }
+                Ok(false)
             }
-            _ = watchdog_tick.tick(), if watchdog.is_some() => notify_systemd(&[sd_notify::NotifyState::Watchdog]),
+            Some(joined) = pool.running.join_next(), if !pool.running.is_empty() => match joined {
+                // a worker is free: look for the next job now, not at the next tick
+                Ok(f) => pool.finished(&mut state, f).map(|()| { tick.reset_immediately(); false }),
+                Err(e) => { tracing::error!(error = %e, "a worker task failed"); Ok(false) }
+            },
+            _ = watchdog_tick.tick(), if watchdog.is_some() => {
+                notify_systemd(&[sd_notify::NotifyState::Watchdog]);
+                Ok(false)
+            }
             _ = tick.tick() => {
-                if !layout.inbox.is_dir() {
-                    failure = Some(critical(&layout.inbox, "the inbox vanished"));
-                    break;
+                let rescan = once || state.clock.now().saturating_duration_since(last_scan) >= rescan_every;
+                if rescan {
+                    last_scan = state.clock.now();
                 }
-                // rescan: every poll_ms when polling (or as auto mode's safety net), every
-                // 10 × poll_ms with native events, every tick for --once
-                let every = if mode == WatchMode::Native && _watcher.is_some() { poll_every * 10 } else { poll_every };
-                if once || last_scan.elapsed() >= every {
-                    if let Err(e) = state.scan() { failure = Some(e); break; }
-                    // what a worker killed meanwhile (timeout, memory) or a predecessor's
-                    // dying worker left in out/
-                    hotfolder::clean_temporaries(&layout, Duration::from_secs(state.config.watch.stale_claim_s));
-                    last_scan = Instant::now();
-                }
-                // claimed inputs that waited for the same content go first
-                let mut waiting = std::mem::take(&mut state.deferred);
-                waiting.retain(|(claimed, hash)| {
-                    if running.len() >= state.workers || state.inflight.contains(hash) {
-                        return true;
-                    }
-                    state.inflight.insert(hash.clone());
-                    running.spawn(launch.job(claimed.clone(), hash.clone(), state.config.clone(), running.len()));
-                    false
-                });
-                state.deferred = waiting;
-                for path in state.ready() {
-                    if running.len() >= state.workers {
-                        break;
-                    }
-                    state.candidates.remove(&path);
-                    match hotfolder::claim(&layout, &path) {
-                        Ok(Some(claimed)) => {
-                            // streamed and bounded, off the event loop's thread
-                            let policy = InputPolicy::dropped(state.config.jobs.max_file_bytes);
-                            let hash = tokio::task::block_in_place(|| hash_input(&claimed, policy))
-                                .map(|h| job_id(&h))
-                                .unwrap_or_default();
-                            if state.config.watch.skip_duplicates && !hash.is_empty() && state.inflight.contains(&hash) {
-                                state.deferred.push((claimed, hash));
-                                continue;
-                            }
-                            state.inflight.insert(hash.clone());
-                            running.spawn(launch.job(claimed, hash, state.config.clone(), running.len()));
-                        }
-                        Ok(None) => {}
-                        Err(e) => { failure = Some(e); break; }
-                    }
-                }
-                if failure.is_some() {
-                    break;
-                }
-                if once
-                    && running.is_empty()
-                    && state.candidates.is_empty()
-                    && state.deferred.is_empty()
-                    && state.young_strays == 0
-                {
-                    break;
-                }
+                on_tick(&mut state, &mut pool, rescan, once)
             }
+        };
+        match step {
+            Ok(false) => {}
+            Ok(true) => break None,
+            Err(e) => break Some(e),
         }
-        let status = state.status(running.len());
+        let status = state.status(pool.busy());
         if status != last_status {
             notify_systemd(&[sd_notify::NotifyState::Status(&status)]);
             last_status = status;
         }
+    };
+    drain(&mut state, pool, stop_tx, failure).await
+}
+
+/// One tick: rescan when due, start what is ready; true when `once` has nothing left to do.
+fn on_tick(state: &mut State, pool: &mut Pool, rescan: bool, once: bool) -> Result<bool, Critical> {
+    if !state.layout.inbox.is_dir() {
+        return Err(critical(&state.layout.inbox, "the inbox vanished"));
     }
-    // stop: no new jobs; the running ones get stop_timeout_s, then are stopped and put back
+    if rescan {
+        state.scan()?;
+        // what a worker killed meanwhile (timeout, memory) or a predecessor's dying worker
+        // left in out/
+        hotfolder::clean_temporaries(&state.layout, Duration::from_secs(state.config.watch.stale_claim_s));
+    }
+    pool.fill(state)?;
+    Ok(once && pool.busy() == 0 && state.candidates.is_empty() && state.deferred.is_empty() && state.young_strays == 0)
+}
+
+/// Stop: no new jobs; inputs waiting go back to the inbox, running jobs get
+/// `stop_timeout_s`, then are stopped and put back.
+async fn drain(
+    state: &mut State,
+    mut pool: Pool,
+    stop_tx: watch::Sender<bool>,
+    mut failure: Option<Critical>,
+) -> Result<Summary, Critical> {
     notify_systemd(&[sd_notify::NotifyState::Stopping]);
+    let limit = state.config.jobs.max_file_bytes;
+    // a hash takes moments: the inputs being hashed wait for it and go back with the others
+    while let Some(hashed) = pool.hashing.join_next().await {
+        if let Ok((claimed, hash)) = hashed {
+            state.deferred.push((claimed, hash));
+        }
+    }
     for (claimed, _) in std::mem::take(&mut state.deferred) {
-        match hotfolder::settle_stopped(
-            &layout,
-            &claimed,
-            true,
-            "stopped",
-            "the service stopped",
-            state.config.jobs.max_file_bytes,
-        ) {
+        match hotfolder::settle_stopped(&state.layout, &claimed, true, "stopped", "the service stopped", limit) {
             Ok(o) => state.record(&o),
             Err(e) => failure = failure.or(Some(e)),
         }
     }
     let grace = Duration::from_secs_f64(state.config.jobs.stop_timeout_s);
-    if !running.is_empty() {
+    if !pool.running.is_empty() {
         tracing::info!(
-            running = running.len(),
+            running = pool.running.len(),
             grace_s = grace.as_secs(),
             "waiting for running jobs"
         );
@@ -688,9 +809,9 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
     let deadline = tokio::time::sleep(grace);
     tokio::pin!(deadline);
     let mut signalled = false;
-    while !running.is_empty() {
+    while !pool.running.is_empty() {
         tokio::select! {
-            Some(joined) = running.join_next() => {
+            Some(joined) = pool.running.join_next() => {
                 if let Ok(f) = joined {
                     match f.result {
                         Ok(o) => state.record(&o),
@@ -699,14 +820,14 @@ async fn serve(config: Config, config_path: Option<PathBuf>, once: bool) -> Resu
                 }
             }
             _ = &mut deadline, if !signalled => {
-                tracing::warn!(running = running.len(), "stop timeout: putting unfinished jobs back");
+                tracing::warn!(running = pool.running.len(), "stop timeout: putting unfinished jobs back");
                 let _ = stop_tx.send(true);
                 signalled = true;
             }
         }
     }
-    let _ = std::fs::remove_dir(hotfolder::claim_dir(&layout));
-    hotfolder::clean_temporaries(&layout, Duration::from_secs(state.config.watch.stale_claim_s));
+    let _ = std::fs::remove_dir(hotfolder::claim_dir(&state.layout));
+    hotfolder::clean_temporaries(&state.layout, Duration::from_secs(state.config.watch.stale_claim_s));
     match failure {
         Some(e) => Err(e),
         None => Ok(state.summary),
@@ -721,6 +842,57 @@ mod tests {
     fn the_root_file_system_has_a_type() {
         assert!(fs_type(Path::new("/")).is_some());
         assert_eq!(effective_mode(WatchMode::Native, Path::new("/")), WatchMode::Native);
+    }
+
+    /// A hot folder under `d` with the readiness rules at their quickest, and its layout.
+    fn folder(d: &Path) -> (Config, Layout) {
+        let mut config = Config::default();
+        config.watch.dir = d.join("hot");
+        config.watch.quiet_ms = 0;
+        config.watch.poll_ms = 10;
+        let layout = recover(&config).expect("a hot folder");
+        (config, layout)
+    }
+
+    fn inputs() -> (tokio::sync::mpsc::UnboundedSender<Control>, Inputs) {
+        let (_, events) = tokio::sync::mpsc::unbounded_channel();
+        let (tx, control) = tokio::sync::mpsc::unbounded_channel();
+        let inputs = Inputs {
+            events,
+            native: false,
+            control,
+        };
+        (tx, inputs)
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn serve_once_on_an_empty_inbox_returns_at_once() {
+        let d = tempfile::tempdir().unwrap();
+        let (config, _) = folder(d.path());
+        let (_tx, inputs) = inputs();
+        let s = serve(config, None, true, inputs, std::sync::Arc::new(SystemClock)).await;
+        assert_eq!(s.unwrap(), Summary::default());
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn serve_refuses_a_link_and_stops_when_told() {
+        let d = tempfile::tempdir().unwrap();
+        let (config, layout) = folder(d.path());
+        std::os::unix::fs::symlink("/etc/hostname", layout.inbox.join("link.csv")).unwrap();
+        let (tx, inputs) = inputs();
+        let task = tokio::spawn(serve(config, None, false, inputs, std::sync::Arc::new(SystemClock)));
+        let report = layout.failed.join("link.csv.error.json");
+        for _ in 0..500 {
+            if report.exists() {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        tx.send(Control::Stop("test")).unwrap();
+        let s = task.await.unwrap().unwrap();
+        assert_eq!((s.done, s.failed, s.requeued), (0, 1, 0));
+        let r: crate::report::ErrorReport = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        assert_eq!(r.stage, "input");
     }
 
     #[test]

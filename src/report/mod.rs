@@ -3,6 +3,7 @@
 //! the algorithms.
 
 mod common;
+mod error;
 mod flatten;
 mod html;
 mod inspect;
@@ -14,6 +15,7 @@ pub use inspect::FileSummary;
 pub use skin::{JobInput, OutputFile, Report, build as build_report};
 
 pub use common::{Tool, round};
+pub use error::ErrorReport;
 
 use crate::export::{ExportError, Outputs};
 

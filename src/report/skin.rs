@@ -220,7 +220,7 @@ pub fn build(
         job: parsed.set.name.clone(),
         input: Input {
             file: input.file.to_string(),
-            hash: blake3::hash(input.bytes).to_hex().to_string(),
+            hash: crate::contour::ContentHash::of(input.bytes).hex(),
             bytes: input.bytes.len(),
             format: parsed.format.to_string(),
             units: parsed.set.unit.to_string(),

@@ -748,6 +748,10 @@ fn report_schema_is_current_and_every_report_validates() {
             "schema/flatten-report.schema.json",
             schemars::schema_for!(flatloft::report::FlattenReport),
         ),
+        (
+            "schema/error.schema.json",
+            schemars::schema_for!(flatloft::report::ErrorReport),
+        ),
     ] {
         let text = serde_json::to_string_pretty(&schema).unwrap() + "\n";
         let path = root().join(file);

@@ -23,7 +23,12 @@ fn once(root: &Path) -> std::process::Output {
 
 fn error_report(failed: &Path, name: &str) -> serde_json::Value {
     let p = failed.join(format!("{name}.error.json"));
-    serde_json::from_slice(&std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))).unwrap()
+    let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    // every error report is the service's type, with nothing more and nothing less
+    let typed: flatloft::report::ErrorReport =
+        serde_json::from_slice(&bytes).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    assert!(!typed.file.is_empty(), "{}", p.display());
+    serde_json::from_slice(&bytes).unwrap()
 }
 
 /// Every entry of `dir`, with its name's length in bytes.
