@@ -176,9 +176,8 @@ pub struct Flat {
 }
 
 /// Local/global steps before the Newton finish: enough to settle the start's large local
-/// misfit (the duct's annular start falls from 225 to 0.59 in 10 steps, its optimum 0.41),
-/// where the local/global step is cheap and robust. 10, 20 and 50 give the same pieces to 9
-/// digits on the duct, the cone and the torso; 10 is the fastest (duct flatten 150 → 105 ms).
+/// misfit, which the local/global step removes cheaply and robustly; more steps give the
+/// same pieces and only cost time.
 const LOCAL_GLOBAL_STEPS: usize = 10;
 
 /// Newton steps at most (from a settled layout it needs 5–30).
@@ -189,11 +188,8 @@ const NEWTON_FROM_START_STEPS: usize = 300;
 
 /// Pieces with more vertices run local/global steps only: Newton's factorisation grows
 /// faster with the size than the local/global step, which with Anderson's acceleration does
-/// well on a compact piece. Measured (`cargo bench --bench flatten`, and `flatloft run` on
-/// the duct and the torso): the 7,953-vertex sphere band takes 137 ms by local/global steps
-/// alone (101) and about 185 ms with Newton (50 + 8 steps); the duct's 1,504-vertex annular piece
-/// takes about 750 local/global steps (76 ms) against 50 + 5 Newton steps (6 ms), and the
-/// torso's 3,600–4,100-vertex pieces 200–2,900 steps against 50 + 6–28.
+/// well on a compact piece; below this size the Newton finish saves the many steps a long
+/// piece's bending modes need (`cargo bench --bench flatten` prints both).
 const NEWTON_MAX_VERTICES: usize = 6000;
 
 /// Minimise the ARAP energy from `start` within `max_iterations` steps in all: local/global

@@ -9,8 +9,8 @@ use super::{Skin, Step, Tri, patch};
 
 /// The lift's Gauss–Newton stops once a step moves the patch parameters by less than this
 /// (the parameters run over [0, 1]: a thousand-millimetre patch moves by 1e-4 mm, and the
-/// step after it would be smaller by the residual times the curvature). Measured against
-/// 1e-10: the Series 60's check strains change by at most 1e-9, with 22 % fewer steps.
+/// step after it would be smaller by the residual times the curvature): far below what the
+/// check's strains can see, and a tighter stop only adds steps.
 const LIFT_STEP: f64 = 1e-7;
 /// Gauss–Newton steps of the lift on one patch.
 const LIFT_STEPS: usize = 8;

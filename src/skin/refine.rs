@@ -15,7 +15,7 @@
 //! than the tolerance (the inside of a fan's sliver) is not followed: a sheet is not bent to
 //! it. Halving the edge that bows, rather than the longest (Rivara's bisection), keeps a
 //! developable strip's faces long along its rulings, where the surface is straight; Rivara's
-//! rule halves those rulings first and spent the whole budget on them in a measured case.
+//! rule would halve those rulings first and spend the budget where the surface needs none.
 //! The worst faces go first, so a budget that runs out is spent where it matters; each strip
 //! has its own budget.
 //!
@@ -28,9 +28,8 @@
 //! corners nearly on one curved bridge, tilted 50° on the torso's hip). Such a face has its longest
 //! edge halved, which shrinks its extent fastest and makes it rounder, by Rivara's
 //! longest-edge propagation: the face across is first halved along its own longest edge, so no
-//! face is cut across its short side into slivers. (Halving the face across at whatever edge
-//! came from the other side cut the torso's hip into 0.1° slivers: a piece that could not be
-//! cut, and on the DTC's keel a 4° sliver the solver stretched 12 %.)
+//! face is cut across its short side into slivers, which a flattening stretches or which
+//! make a piece that cannot be cut.
 //!
 //! A new vertex is evaluated on the G1 surface at the midpoint parameter: on a patch edge by
 //! that edge's own curve (the same point from either side), inside a patch by the patch.
@@ -330,8 +329,8 @@ impl Work<'_, '_> {
     /// its own longest is halved along its longest first, and so on until two faces share
     /// their longest edge (or it lies on the boundary), which is halved. Repeated until `f`'s
     /// edge is halved. Halving a face's short edge from the other side would cut it into two
-    /// slivers (measured: 0.1° angles on the torso's hip, a piece that could not be cut);
-    /// longest-edge bisection keeps every angle above half the smallest angle of the mesh.
+    /// slivers; longest-edge bisection keeps every angle above half the smallest angle of
+    /// the mesh.
     fn bisect_longest(&mut self, f: u32) {
         let Some((a0, b0)) = self.longest_free(f) else {
             return;

@@ -341,8 +341,7 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
     };
     let (before, after) = (measure(&g.mesh), measure(&mesh));
     // the smallest face angle: longest-edge bisection keeps it above half the grid's (Rivara's
-    // bound); measured 0.62 -> 0.61 degrees. Halving a face's short edge from the other side
-    // cuts slivers (0.62 -> 0.39)
+    // bound), where halving a face's short edge from the other side would cut slivers
     let smallest = |m: &super::Mesh| {
         m.strips[0]
             .iter()

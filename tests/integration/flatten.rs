@@ -341,8 +341,7 @@ fn flatten_cli_writes_flat_obj_and_report() {
 fn cdt_check_reproduces_the_solver_on_a_linear_lift() {
     // lifting each CDT node linearly inside the solver's triangle is the solver's own map: the
     // check then agrees with the solver's strain except on CDT edges that cross a crease between
-    // two solver triangles, whose 3D chord is shorter than the unfolded length (measured here:
-    // 6e-4 on the cylinder, 1e-4 above the solver on the band)
+    // two solver triangles, whose 3D chord is shorter than the unfolded length
     let cyl = grid(
         |u, v| [(u * 2.0 * PI / 3.0).cos(), (u * 2.0 * PI / 3.0).sin(), 0.5 * v],
         31,
@@ -408,10 +407,9 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
     // the pipeline's check: the CDT nodes lifted onto the G1 surface, its edges measured along
     // it (an edge whose normals turn by more than 10° in halves, lifted again). It differs
     // from the solver's figures by the tessellation's own chord effect (the solver measures
-    // against its flat triangles, the check against the surface). Measured: cylinder 8.1e-4,
-    // cone 4.2e-4, duct 1.2e-3, Wigley 1.7e-3 (pieces of 30 to 70 triangles), and the wing
-    // 1.4e-2 — its nose turns the normal by 130° across one check triangle; measured as a
-    // single arc it differed by 0.21
+    // against its flat triangles, the check against the surface): small on pieces of a few
+    // dozen triangles, larger on the wing, whose nose turns the normal by more than a
+    // right angle across one check triangle (which is why long edges are measured in halves)
     for (file, tol) in [
         ("oblique_cylinder.csv", 1.5e-3),
         ("cone_ellipses.json", 1.5e-3),
@@ -434,7 +432,6 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
             );
             // the check's triangles on the solver's own mesh sample the solver's map in other
             // directions than its edges: on these clean pieces they find what its edges find
-            // (measured: at most 9.2e-4 apart, on the duct)
             assert!(
                 (c.on_mesh_max_abs - p.strain.max_abs).abs() <= tol,
                 "{file} {}: on the mesh {:.3e}",
@@ -450,10 +447,9 @@ fn the_cdt_check_on_the_design_surface_agrees_with_the_solver() {
             assert!(c.agrees && c.tolerance >= tol, "{file} {}", p.id);
         }
     }
-    // the skiff's stem curls across the grid's triangles (on the grid the check measured 4.6e-2
-    // against the solver's 6.6e-3), so the pipeline refines that strip's mesh where the
-    // surface bows from its chords (6 vertices); the solver sees the stem's strain (2.0e-2)
-    // and the check confirms it (measured difference 2.3e-3), with no warning left
+    // the skiff's stem curls across the grid's triangles, where the check and the solver part,
+    // so the pipeline refines that strip's mesh where the surface bows from its chords; the
+    // solver then sees the stem's strain and the check confirms it, with no warning left
     let skiff = crate::common::process_example("skiff_offsets.csv");
     assert_eq!(skiff.report.skin.inverted_patches, 0);
     assert!(skiff.report.skin.mesh.refined_vertices > 0);
@@ -650,9 +646,8 @@ fn raw_mesh_cuts_are_faired_and_flatten_as_the_body_they_cut() {
 /// on a cone over a section with a corner (developable, its crease a straight line through the
 /// apex), every corner is joined to the next section's corner by a bridge of the chosen
 /// assembly, the surface is G1 everywhere else, and every piece unrolls without strain, as
-/// the independent check confirms. With one tangent plane per sample (before the crease
-/// bridges), the patches on one side of each corner twisted through it: 2.9 % strain on the
-/// open cone, and 1.0 % on the closed one with the check at 5.0 % (not agreeing), measured.
+/// the independent check confirms. With one tangent plane per sample, the patches on one
+/// side of each corner would twist through it.
 #[test]
 fn creased_cones_keep_their_crease_and_unroll_without_strain() {
     use flatloft::contour::synth;

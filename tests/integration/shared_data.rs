@@ -131,8 +131,7 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             .collect();
         assert!(beside.is_empty(), "{file}: {beside:?}");
         // the Series 60's first assembly has patches that turn inside out at its stern and stem
-        // fans (7, measured); pruning one end of each such patch's contour edge leaves fewer
-        // (2 after the first round, 0 after the second)
+        // fans; pruning one end of each such patch's contour edge leaves fewer
         if file == "series60_cb060_stations.csv" {
             let s = &out.report.skin;
             eprintln!(
@@ -153,8 +152,8 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
             .count();
         if file == "dtc_container_ship_stations.csv" {
             assert_eq!(faired.len(), out.report.curves.len(), "{file}");
-            // every check agrees (19 of 20 before the hidden strain's refinement halved by
-            // longest-edge propagation: its keel piece refined with a 4° sliver)
+            // every check agrees: the keel piece's refinement by the strain its faces hide
+            // halves by longest-edge propagation, and cuts no sliver
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
             assert_eq!(agree, out.report.pieces.len(), "{file}");
         } else if file.starts_with("makehuman_torso_sections") {
@@ -168,10 +167,10 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
                 assert!(f.max_deviation <= tol && f.roughness >= 0.8, "{file}: {f:?}");
             }
             // faired (and with shears refused, and the corners of the crotch levels continued
-            // across the strips as creases), no patch turns inside out (22 on the raw cuts),
-            // and the check agrees on every piece (none on the raw cuts; 15 of 18 before the
-            // refinement by the strain their faces' bow and tilt hide, 17 before the check
-            // measured its edges through their midpoints where the solver's faces are finer)
+            // across the strips as creases), no patch turns inside out, and the check agrees
+            // on every piece: the strips are refined by the strain their faces' bow and tilt
+            // hide, and the check measures its edges through their midpoints where the
+            // solver's faces are finer
             assert_eq!(out.report.skin.inverted_patches, 0, "{file}");
             eprintln!("{file}: {agree} of {} checks agree", out.report.pieces.len());
             assert_eq!(agree, out.report.pieces.len(), "{file}");
