@@ -423,7 +423,7 @@ fn run(args: &RunArgs, bar: Option<&indicatif::ProgressBar>) -> ExitCode {
     cfg.read = args.input.options();
     cfg.export.created = flatloft::daemon::creation_stamp();
     let mut sampling = SamplingOptions::default();
-    sampling.max_turn = args.max_turn_deg.to_radians();
+    sampling.max_turn = flatloft::geom::Angle::degrees(args.max_turn_deg);
     sampling.chord_tolerance.rel = args.chord_tol;
     sampling.max_spacing.rel = args.max_spacing;
     sampling.max_ratio = args.max_ratio;

@@ -182,78 +182,30 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                     )?;
                 } else {
                     let at = entity_at(e, "POLYLINE", index);
-                    let (ax, ay, az) = ocs_axes(Vec3::new(p.normal.x, p.normal.y, p.normal.z)).ok_or_else(|| {
-                        Located::new(at.clone(), ErrorKind::Syntax("zero extrusion direction".into()))
-                    })?;
-                    let elev = p.location.z;
                     let v: Vec<(f64, f64, f64)> = p.vertices().map(|v| (v.location.x, v.location.y, v.bulge)).collect();
-                    let pts = bulged(&v, closed, tol, room)
-                        .map_err(|n| spent.overdrawn(n, at.clone()))?
-                        .into_iter()
-                        .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
-                        .collect();
+                    let pts = planar(&at, &p.normal, p.location.z, &v, closed, tol, (room, &spent))?;
                     push("POLYLINE", pts, closed, None)?;
                 }
             }
             EntityType::LwPolyline(p) => {
                 let at = entity_at(e, "LWPOLYLINE", index);
-                let n = &p.extrusion_direction;
-                let (ax, ay, az) = ocs_axes(Vec3::new(n.x, n.y, n.z))
-                    .ok_or_else(|| Located::new(at.clone(), ErrorKind::Syntax("zero extrusion direction".into())))?;
-                let elev = e.common.elevation;
                 let closed = p.is_closed();
                 let v: Vec<(f64, f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
-                let pts = bulged(&v, closed, tol, room)
-                    .map_err(|n| spent.overdrawn(n, at.clone()))?
-                    .into_iter()
-                    .map(|(x, y)| Point3(ax * x + ay * y + az * elev))
-                    .collect();
+                let pts = planar(
+                    &at,
+                    &p.extrusion_direction,
+                    e.common.elevation,
+                    &v,
+                    closed,
+                    tol,
+                    (room, &spent),
+                )?;
                 push("LWPOLYLINE", pts, closed, None)?;
             }
-            EntityType::Spline(s) => {
+            EntityType::Spline(sp) => {
                 let at = entity_at(e, "SPLINE", index);
-                if !s.control_points.is_empty() {
-                    let degree = usize::try_from(s.degree_of_curve).unwrap_or(0);
-                    let weights = if s.weight_values.is_empty() {
-                        vec![]
-                    } else {
-                        s.weight_values.clone()
-                    };
-                    let sp = BSpline::new(
-                        degree,
-                        s.knot_values.clone(),
-                        s.control_points.iter().map(p3).collect(),
-                        weights,
-                    )
-                    .map_err(|err| Located::new(at.clone(), ErrorKind::Syntax(format!("invalid spline: {err}"))))?;
-                    let (mut params, mut pts): (Vec<f64>, Vec<Point3>) = sp
-                        .sample(tol, MAX_DEPTH, room)
-                        .map_err(|n| spent.overdrawn(n, at.clone()))?
-                        .into_iter()
-                        .unzip();
-                    let closed = pts.len() > 3
-                        && pts
-                            .first()
-                            .zip(pts.last())
-                            .is_some_and(|(a, b)| a.distance(*b) <= tol * 1e-3);
-                    if closed {
-                        pts.pop();
-                        params.pop();
-                    }
-                    push("SPLINE", pts, closed, Some(SplineCurve { spline: sp, params }))?;
-                } else if !s.fit_points.is_empty() {
-                    let mut pts: Vec<Point3> = s.fit_points.iter().map(p3).collect();
-                    let closed = s.is_closed() || (pts.len() > 3 && pts.first() == pts.last());
-                    if closed && pts.len() > 3 && pts.first() == pts.last() {
-                        pts.pop();
-                    }
-                    push("SPLINE", pts, closed, None)?;
-                } else {
-                    return Err(Located::new(
-                        at,
-                        ErrorKind::Syntax("a SPLINE with neither control points nor fit points".into()),
-                    ));
-                }
+                let (pts, closed, spline) = spline_points(sp, &at, tol, (room, &spent))?;
+                push("SPLINE", pts, closed, spline)?;
             }
             EntityType::Line(l) => {
                 lines
@@ -324,6 +276,82 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         warnings,
         order: Some(order),
     })
+}
+
+/// The points of a SPLINE: sampled within `tol` from its control points (the B-spline kept
+/// with the samples' parameters), or its fit points; closed when its ends meet. `budget`:
+/// the points left, and the budget they are taken from.
+fn spline_points(
+    s: &dxf::entities::Spline,
+    at: &Location,
+    tol: f64,
+    budget: (usize, &text::PointBudget),
+) -> ReadResult<(Vec<Point3>, bool, Option<SplineCurve>)> {
+    let (room, spent) = budget;
+    let p3 = |p: &dxf::Point| Point3::new(p.x, p.y, p.z);
+    if !s.control_points.is_empty() {
+        let degree = usize::try_from(s.degree_of_curve).unwrap_or(0);
+        let weights = if s.weight_values.is_empty() {
+            vec![]
+        } else {
+            s.weight_values.clone()
+        };
+        let sp = BSpline::new(
+            degree,
+            s.knot_values.clone(),
+            s.control_points.iter().map(p3).collect(),
+            weights,
+        )
+        .map_err(|err| Located::new(at.clone(), ErrorKind::Syntax(format!("invalid spline: {err}"))))?;
+        let (mut params, mut pts): (Vec<f64>, Vec<Point3>) = sp
+            .sample(tol, MAX_DEPTH, room)
+            .map_err(|n| spent.overdrawn(n, at.clone()))?
+            .into_iter()
+            .unzip();
+        let closed = pts.len() > 3
+            && pts
+                .first()
+                .zip(pts.last())
+                .is_some_and(|(a, b)| a.distance(*b) <= tol * 1e-3);
+        if closed {
+            pts.pop();
+            params.pop();
+        }
+        Ok((pts, closed, Some(SplineCurve { spline: sp, params })))
+    } else if !s.fit_points.is_empty() {
+        let mut pts: Vec<Point3> = s.fit_points.iter().map(p3).collect();
+        let closed = s.is_closed() || (pts.len() > 3 && pts.first() == pts.last());
+        if closed && pts.len() > 3 && pts.first() == pts.last() {
+            pts.pop();
+        }
+        Ok((pts, closed, None))
+    } else {
+        Err(Located::new(
+            at.clone(),
+            ErrorKind::Syntax("a SPLINE with neither control points nor fit points".into()),
+        ))
+    }
+}
+
+/// The 3D points of a planar polyline's vertices `(x, y, bulge)` in its object coordinate
+/// system (extrusion `normal`, at `elevation`), arcs sampled within `tol`.
+fn planar(
+    at: &Location,
+    normal: &dxf::Vector,
+    elevation: f64,
+    v: &[(f64, f64, f64)],
+    closed: bool,
+    tol: f64,
+    budget: (usize, &text::PointBudget),
+) -> ReadResult<Vec<Point3>> {
+    let (room, spent) = budget;
+    let (ax, ay, az) = ocs_axes(Vec3::new(normal.x, normal.y, normal.z))
+        .ok_or_else(|| Located::new(at.clone(), ErrorKind::Syntax("zero extrusion direction".into())))?;
+    Ok(bulged(v, closed, tol, room)
+        .map_err(|n| spent.overdrawn(n, at.clone()))?
+        .into_iter()
+        .map(|(x, y)| Point3(ax * x + ay * y + az * elevation))
+        .collect())
 }
 
 /// The trailing number of a name (`STATION_07` → 7).

@@ -119,6 +119,29 @@ fn cells(line: &str, n: usize) -> ReadResult<Vec<String>> {
 pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
     let src = text::utf8(bytes)?;
     let mut warnings = Vec::new();
+    let settings = settings(src, opts, &mut warnings)?;
+    let table = rows(src, &mut warnings)?;
+    table_curves(table, settings, opts, warnings)
+}
+
+/// How the table's values are read: from directives, the options, or phrases in comments.
+struct Settings {
+    unit: Option<LengthUnit>,
+    scale: f64,
+    down: bool,
+}
+
+/// The table's rows: the station positions and the lines' heights and widths.
+struct Table {
+    stations: Option<(usize, Vec<Value>)>,
+    lines: Vec<Line>,
+    any_inches: bool,
+    any_decimal: bool,
+}
+
+/// The directives (`# flatloft: units=… scale=… heights=…`), else the options, else phrases
+/// in ordinary comments ("measured down", "1/8 scale"), each phrase with a warning.
+fn settings(src: &str, opts: &ReadOptions, warnings: &mut Vec<Warning>) -> ReadResult<Settings> {
     let mut unit: Option<LengthUnit> = None;
     let mut scale = opts.offsets.scale;
     let mut down = opts.offsets.heights_down;
@@ -189,9 +212,15 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             });
         }
     }
-    let scale = scale.unwrap_or(1.0);
-    let down = down.unwrap_or(false);
+    Ok(Settings {
+        unit,
+        scale: scale.unwrap_or(1.0),
+        down: down.unwrap_or(false),
+    })
+}
 
+/// The rows of the table, grouped by line.
+fn rows(src: &str, warnings: &mut Vec<Warning>) -> ReadResult<Table> {
     let mut stations: Option<(usize, Vec<Value>)> = None;
     let mut header_seen = false;
     let mut block: Option<Block> = None;
@@ -294,6 +323,28 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
         }
         *slot = Some((n, vals));
     }
+    Ok(Table {
+        stations,
+        lines,
+        any_inches,
+        any_decimal,
+    })
+}
+
+/// One curve per line, in the order of the heights block.
+fn table_curves(
+    table: Table,
+    settings: Settings,
+    opts: &ReadOptions,
+    mut warnings: Vec<Warning>,
+) -> ReadResult<RawSet> {
+    let Table {
+        stations,
+        mut lines,
+        any_inches,
+        any_decimal,
+    } = table;
+    let Settings { mut unit, scale, down } = settings;
     let Some((st_line, st)) = stations else {
         return Err(Located::new(
             Location::File,

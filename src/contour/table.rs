@@ -127,15 +127,14 @@ fn header(cells: &[String], kind: Kind, line: usize) -> ReadResult<Columns> {
     })
 }
 
-/// Read a point table.
-pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
-    let src = text::utf8(bytes)?;
-    let mut warnings = Vec::new();
-    let mut directive_unit = None;
+/// The unit a `# flatloft: units=…` directive gives; other directives are ignored with a
+/// warning.
+fn directive_unit(src: &str, warnings: &mut Vec<Warning>) -> ReadResult<Option<LengthUnit>> {
+    let mut unit = None;
     for (line, k, v) in text::directives(src) {
         match k.as_str() {
             "units" | "unit" => {
-                directive_unit = Some(
+                unit = Some(
                     v.parse::<LengthUnit>()
                         .map_err(|_| Located::new(Location::Line(line), ErrorKind::UnknownUnit(v.clone())))?,
                 )
@@ -146,21 +145,42 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<R
             }),
         }
     }
-    let delimiter = if src
-        .lines()
-        .find(|l| !l.trim_start().starts_with('#'))
-        .is_some_and(|l| l.contains('\t') && !l.contains(','))
-    {
+    Ok(unit)
+}
+
+/// The cell delimiter, told from the first line that is not a comment: a tab or a
+/// semicolon where it has no comma, else a comma.
+fn delimiter(src: &str) -> u8 {
+    let first = src.lines().find(|l| !l.trim_start().starts_with('#'));
+    let only = |d: char| first.is_some_and(|l| l.contains(d) && !l.contains(','));
+    if only('\t') {
         b'\t'
-    } else if src
-        .lines()
-        .find(|l| !l.trim_start().starts_with('#'))
-        .is_some_and(|l| l.contains(';') && !l.contains(','))
-    {
+    } else if only(';') {
         b';'
     } else {
         b','
-    };
+    }
+}
+
+/// A `closed` cell's value (in column `col`, from 0, of line `line`).
+fn closed_value(cell: &str, line: usize, col: usize) -> ReadResult<bool> {
+    text::boolean(cell).ok_or_else(|| {
+        Located::new(
+            Location::LineCol(line, col + 1),
+            ErrorKind::Syntax(format!(
+                "'closed' is '{}'; accepted: true/false, yes/no, 1/0",
+                text::truncate(cell, 20)
+            )),
+        )
+    })
+}
+
+/// Read a point table.
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
+    let src = text::utf8(bytes)?;
+    let mut warnings = Vec::new();
+    let directive_unit = directive_unit(src, &mut warnings)?;
+    let delimiter = delimiter(src);
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
@@ -253,15 +273,7 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<R
             }
         };
         if let Some(ci) = c.closed {
-            let v = text::boolean(cell(ci)).ok_or_else(|| {
-                Located::new(
-                    Location::LineCol(line, ci + 1),
-                    ErrorKind::Syntax(format!(
-                        "'closed' is '{}'; accepted: true/false, yes/no, 1/0",
-                        text::truncate(cell(ci), 20)
-                    )),
-                )
-            })?;
+            let v = closed_value(cell(ci), line, ci)?;
             match closed_cell[idx] {
                 Some((prev, first_line)) if prev != v => {
                     return Err(Located::syntax(

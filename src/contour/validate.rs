@@ -147,109 +147,7 @@ pub(super) fn validate(
     let mut curves = Vec::with_capacity(raw.curves.len());
     let mut trees = Vec::with_capacity(raw.curves.len());
     for (i, rc) in raw.curves.iter().enumerate() {
-        let closed = closure[i];
-        let name = if rc.name.is_empty() {
-            format!("C{i}")
-        } else {
-            rc.name.clone()
-        };
-        let rc_named = RawCurve {
-            name: name.clone(),
-            ..rc.clone()
-        };
-        let mut pts: Vec<Point3> = Vec::with_capacity(rc.points.len());
-        let mut kept_idx: Vec<usize> = Vec::with_capacity(rc.points.len());
-        let mut dropped = 0usize;
-        for (k, p) in rc.points.iter().enumerate() {
-            let q = p.scaled(scale);
-            if pts.last().is_some_and(|l| l.distance(q) <= tol) {
-                dropped += 1;
-                continue;
-            }
-            pts.push(q);
-            kept_idx.push(k);
-        }
-        if dropped > 0 {
-            warnings.push(Warning {
-                at: curve_at(i, &rc_named, None),
-                message: format!("dropped {dropped} repeated consecutive point(s)"),
-            });
-        }
-        if closed && pts.len() > 1 && pts[0].distance(*pts.last().expect("len > 1")) <= tol {
-            pts.pop();
-            kept_idx.pop();
-            warnings.push(Warning {
-                at: curve_at(i, &rc_named, None),
-                message: "closed curve repeated its first point at the end; dropped the repeat".into(),
-            });
-        }
-        if rc.spline.is_none() {
-            let merged = merge_near_duplicates(&mut pts, &mut kept_idx, closed, vopts.near_duplicate_fraction);
-            if !merged.is_empty() {
-                let list: Vec<String> = merged.iter().map(|(a, b, d)| format!("{a}/{b} ({d:.3} mm)")).collect();
-                warnings.push(Warning {
-                    at: curve_at(i, &rc_named, Some(merged[0].0)),
-                    message: format!(
-                        "merged {} run(s) of points, each closer than {} % of the curve's median spacing to the next, into one point each: points {}",
-                        merged.len(),
-                        vopts.near_duplicate_fraction * 100.0,
-                        list.join(", ")
-                    ),
-                });
-            }
-        }
-        let need = if closed { 3 } else { 2 };
-        if pts.len() == 1 && rc.points.len() > 1 {
-            return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::ZeroLength));
-        }
-        if pts.len() < need {
-            return Err(Located::new(
-                curve_at(i, &rc_named, None),
-                ErrorKind::TooFewPoints { distinct: pts.len() },
-            ));
-        }
-        // the exact definition follows the points that were kept
-        let spline = rc.spline.as_ref().and_then(|sc| {
-            let params: Option<Vec<f64>> = kept_idx.iter().map(|&k| sc.params.get(k).copied()).collect();
-            let mut spline = sc.spline.clone();
-            spline.map_points(|p| p.scaled(scale));
-            Some(SplineCurve {
-                spline,
-                params: params?,
-            })
-        });
-        let curve = Curve {
-            name,
-            closed,
-            points: pts,
-            spline,
-            origin: curve_at(i, &rc_named, None),
-        };
-        let tree = segment_tree(&curve);
-        match self_intersection(&curve, &tree, tol) {
-            Crossing::None => {}
-            Crossing::At(a, b) => {
-                let n = curve.points.len();
-                return Err(Located::new(
-                    curve_at(i, &rc_named, Some(kept_idx[a])),
-                    ErrorKind::SelfIntersection {
-                        a,
-                        a_end: (a + 1) % n,
-                        b,
-                        b_end: (b + 1) % n,
-                    },
-                ));
-            }
-            Crossing::Tangled { pairs } => {
-                return Err(Located::new(
-                    curve_at(i, &rc_named, None),
-                    ErrorKind::Tangled {
-                        pairs,
-                        segments: curve.segment_count(),
-                    },
-                ));
-            }
-        }
+        let (curve, tree) = clean_curve(i, rc, closure[i], scale, tol, vopts, &mut warnings)?;
         curves.push(curve);
         trees.push(tree);
     }
@@ -262,6 +160,123 @@ pub(super) fn validate(
     let set = ContourSet { name, unit, curves };
     debug_assert_eq!(set.check_invariants(), Ok(()));
     Ok((set, warnings))
+}
+
+/// Curve `i` in millimetres (`scale` per unit of the file), its repeated and near-duplicate
+/// points dropped within `tol` (each drop a warning), checked for too few points and for
+/// crossing itself; with its segments' tree for the coincidence test.
+fn clean_curve(
+    i: usize,
+    rc: &RawCurve,
+    closed: bool,
+    scale: f64,
+    tol: f64,
+    vopts: &ValidateOptions,
+    warnings: &mut Vec<Warning>,
+) -> Result<(Curve, SegmentTree), Located> {
+    let name = if rc.name.is_empty() {
+        format!("C{i}")
+    } else {
+        rc.name.clone()
+    };
+    let rc_named = RawCurve {
+        name: name.clone(),
+        ..rc.clone()
+    };
+    let mut pts: Vec<Point3> = Vec::with_capacity(rc.points.len());
+    let mut kept_idx: Vec<usize> = Vec::with_capacity(rc.points.len());
+    let mut dropped = 0usize;
+    for (k, p) in rc.points.iter().enumerate() {
+        let q = p.scaled(scale);
+        if pts.last().is_some_and(|l| l.distance(q) <= tol) {
+            dropped += 1;
+            continue;
+        }
+        pts.push(q);
+        kept_idx.push(k);
+    }
+    if dropped > 0 {
+        warnings.push(Warning {
+            at: curve_at(i, &rc_named, None),
+            message: format!("dropped {dropped} repeated consecutive point(s)"),
+        });
+    }
+    if closed && pts.len() > 1 && pts[0].distance(*pts.last().expect("len > 1")) <= tol {
+        pts.pop();
+        kept_idx.pop();
+        warnings.push(Warning {
+            at: curve_at(i, &rc_named, None),
+            message: "closed curve repeated its first point at the end; dropped the repeat".into(),
+        });
+    }
+    if rc.spline.is_none() {
+        let merged = merge_near_duplicates(&mut pts, &mut kept_idx, closed, vopts.near_duplicate_fraction);
+        if !merged.is_empty() {
+            let list: Vec<String> = merged.iter().map(|(a, b, d)| format!("{a}/{b} ({d:.3} mm)")).collect();
+            warnings.push(Warning {
+                at: curve_at(i, &rc_named, Some(merged[0].0)),
+                message: format!(
+                    "merged {} run(s) of points, each closer than {} % of the curve's median spacing to the next, into one point each: points {}",
+                    merged.len(),
+                    vopts.near_duplicate_fraction * 100.0,
+                    list.join(", ")
+                ),
+            });
+        }
+    }
+    let need = if closed { 3 } else { 2 };
+    if pts.len() == 1 && rc.points.len() > 1 {
+        return Err(Located::new(curve_at(i, &rc_named, None), ErrorKind::ZeroLength));
+    }
+    if pts.len() < need {
+        return Err(Located::new(
+            curve_at(i, &rc_named, None),
+            ErrorKind::TooFewPoints { distinct: pts.len() },
+        ));
+    }
+    // the exact definition follows the points that were kept
+    let spline = rc.spline.as_ref().and_then(|sc| {
+        let params: Option<Vec<f64>> = kept_idx.iter().map(|&k| sc.params.get(k).copied()).collect();
+        let mut spline = sc.spline.clone();
+        spline.map_points(|p| p.scaled(scale));
+        Some(SplineCurve {
+            spline,
+            params: params?,
+        })
+    });
+    let curve = Curve {
+        name,
+        closed,
+        points: pts,
+        spline,
+        origin: curve_at(i, &rc_named, None),
+    };
+    let tree = segment_tree(&curve);
+    match self_intersection(&curve, &tree, tol) {
+        Crossing::None => {}
+        Crossing::At(a, b) => {
+            let n = curve.points.len();
+            return Err(Located::new(
+                curve_at(i, &rc_named, Some(kept_idx[a])),
+                ErrorKind::SelfIntersection {
+                    a,
+                    a_end: (a + 1) % n,
+                    b,
+                    b_end: (b + 1) % n,
+                },
+            ));
+        }
+        Crossing::Tangled { pairs } => {
+            return Err(Located::new(
+                curve_at(i, &rc_named, None),
+                ErrorKind::Tangled {
+                    pairs,
+                    segments: curve.segment_count(),
+                },
+            ));
+        }
+    }
+    Ok((curve, tree))
 }
 
 /// Merge runs of consecutive points of `pts` each closer than `fraction` of the median

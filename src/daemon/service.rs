@@ -188,35 +188,10 @@ impl Launch {
     }
 }
 
-/// Run one claimed job in a worker process (with `threads` threads), stopping it on timeout,
-/// memory or a hard stop.
-async fn work(launch: Launch, claimed: PathBuf, hash: Option<ContentHash>, config: Config, threads: usize) -> Finished {
-    let Launch {
-        exe,
-        layout,
-        root,
-        mut hard_stop,
-        memory_max,
-        ..
-    } = launch;
-    // both checked against their ranges with the configuration
-    let timeout = Duration::try_from_secs_f64(config.jobs.timeout_s).unwrap_or(Duration::MAX);
-    let max_mem = guard::worker_limit(config.jobs.max_memory_mb, config.workers(), memory_max, SERVICE_RESERVE);
-    let limit = config.jobs.max_file_bytes;
-    let request = Request {
-        root,
-        claimed: claimed.clone(),
-        config,
-    };
-    let done = |result| Finished {
-        claimed: claimed.clone(),
-        hash,
-        result,
-    };
-    let mut line = serde_json::to_vec(&request).unwrap_or_default();
-    line.push(b'\n');
-    let mut cmd = tokio::process::Command::new(&exe);
-    let log = (request.config.log.level.clone(), request.config.log.format);
+/// The command that starts a worker with `threads` threads and the service's logging.
+fn worker_command(exe: &Path, threads: usize, log: &super::config::Log) -> tokio::process::Command {
+    let mut cmd = tokio::process::Command::new(exe);
+    let log = (log.level.clone(), log.format);
     cmd.arg("__job")
         .env(super::worker::SERVICE_PID, std::process::id().to_string())
         // the service's own setting wins
@@ -244,6 +219,37 @@ async fn work(launch: Launch, claimed: PathBuf, hash: Option<ContentHash>, confi
         .kill_on_drop(true)
         // its own process group: a Ctrl-C in the terminal reaches the service, which decides
         .process_group(0);
+    cmd
+}
+
+/// Run one claimed job in a worker process (with `threads` threads), stopping it on timeout,
+/// memory or a hard stop.
+async fn work(launch: Launch, claimed: PathBuf, hash: Option<ContentHash>, config: Config, threads: usize) -> Finished {
+    let Launch {
+        exe,
+        layout,
+        root,
+        mut hard_stop,
+        memory_max,
+        ..
+    } = launch;
+    // both checked against their ranges with the configuration
+    let timeout = Duration::try_from_secs_f64(config.jobs.timeout_s).unwrap_or(Duration::MAX);
+    let max_mem = guard::worker_limit(config.jobs.max_memory_mb, config.workers(), memory_max, SERVICE_RESERVE);
+    let limit = config.jobs.max_file_bytes;
+    let request = Request {
+        root,
+        claimed: claimed.clone(),
+        config,
+    };
+    let done = |result| Finished {
+        claimed: claimed.clone(),
+        hash,
+        result,
+    };
+    let mut line = serde_json::to_vec(&request).unwrap_or_default();
+    line.push(b'\n');
+    let mut cmd = worker_command(&exe, threads, &request.config.log);
     let mut child = match cmd.spawn() {
         Ok(c) => c,
         Err(e) => {

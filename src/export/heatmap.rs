@@ -151,6 +151,115 @@ pub(super) enum HeatmapError {
     Png(#[from] png::EncodingError),
 }
 
+/// A polyline stroked in black, `width` pixels wide.
+fn line(pm: &mut Pixmap, pts: &[(f32, f32)], closed: bool, width: f32) {
+    let mut pb = PathBuilder::new();
+    for (j, &(x, y)) in pts.iter().enumerate() {
+        if j == 0 { pb.move_to(x, y) } else { pb.line_to(x, y) }
+    }
+    if closed {
+        pb.close();
+    }
+    if let Some(path) = pb.finish() {
+        let mut ink = Paint::default();
+        ink.set_color_rgba8(0, 0, 0, 255);
+        let st = Stroke {
+            width,
+            ..Stroke::default()
+        };
+        pm.stroke_path(&path, &ink, &st, Transform::identity(), None);
+    }
+}
+
+/// Text in pixel space (y down): the font's y-up strokes, flipped.
+fn text(pm: &mut Pixmap, s: &str, at: (f64, f64), h: f64, anchor: Anchor) {
+    for st in font::strokes(s, [at.0, -at.1], h, anchor) {
+        let pts: Vec<(f32, f32)> = st.iter().map(|p| (p[0] as f32, -p[1] as f32)).collect();
+        line(pm, &pts, false, (h / 9.0).max(1.0) as f32);
+    }
+}
+
+/// The legend below the map (whose bottom is at `top`), each part within `room` pixels: the
+/// title, the colour bar from −`end` to `end` with as many labelled ticks (5 or 3) as fit
+/// apart (the ends marked `<`/`>` when `saturated`), and a length scale bar at `k` pixels
+/// per millimetre.
+fn legend(pm: &mut Pixmap, top: f64, room: f64, k: f64, end: f64, saturated: bool) {
+    let mut fill = Paint {
+        anti_alias: false,
+        ..Paint::default()
+    };
+    let mut y = top + 20.0;
+    let title = ["SIGNED STRAIN", "BLUE COMPRESSION, RED STRETCH"];
+    let joined = title.join(": ");
+    if font::width(&joined, LEGEND_TEXT_PX) <= room {
+        text(pm, &joined, (MARGIN_PX, y), LEGEND_TEXT_PX, Anchor::Start);
+    } else {
+        for t in title {
+            text(pm, t, (MARGIN_PX, y), LEGEND_TEXT_PX, Anchor::Start);
+            y += 1.8 * LEGEND_TEXT_PX;
+        }
+        y -= 1.8 * LEGEND_TEXT_PX;
+    }
+    let (bar_x, bar_w) = (MARGIN_PX + 30.0, (room - 60.0).min(600.0));
+    let bar_y = y + 12.0;
+    let steps = 200;
+    for i in 0..steps {
+        let t = -1.0 + 2.0 * (i as f64 + 0.5) / steps as f64;
+        let [r, g, b] = ramp(t);
+        fill.set_color_rgba8(r, g, b, 255);
+        let x0 = bar_x + bar_w * i as f64 / steps as f64;
+        if let Some(rect) = Rect::from_xywh(x0 as f32, bar_y as f32, (bar_w / steps as f64 + 1.0) as f32, 18.0) {
+            pm.fill_rect(rect, &fill, Transform::identity(), None);
+        }
+    }
+    let label = |v: f64| {
+        let p = percent(v);
+        if saturated && v.abs() >= end {
+            format!("{}{p}", if v < 0.0 { "<" } else { ">" })
+        } else {
+            p
+        }
+    };
+    let widest = [-end, end]
+        .map(|v| font::width(&label(v), LEGEND_TEXT_PX))
+        .into_iter()
+        .fold(0.0, f64::max);
+    let ticks = if bar_w / 4.0 >= widest + LEGEND_TEXT_PX { 5 } else { 3 };
+    for i in 0..ticks {
+        let f = i as f64 / (ticks - 1) as f64;
+        let x = bar_x + bar_w * f;
+        line(
+            pm,
+            &[(x as f32, (bar_y + 18.0) as f32), (x as f32, (bar_y + 24.0) as f32)],
+            false,
+            1.0,
+        );
+        text(
+            pm,
+            &label(end * (2.0 * f - 1.0)),
+            (x, bar_y + 40.0),
+            LEGEND_TEXT_PX,
+            Anchor::Middle,
+        );
+    }
+    let (length, what) = scale_bar(room / k);
+    let (sx, sy, sw) = (bar_x, bar_y + 66.0, length * k);
+    for seg in [
+        [(sx, sy), (sx + sw, sy)],
+        [(sx, sy - 5.0), (sx, sy + 5.0)],
+        [(sx + sw, sy - 5.0), (sx + sw, sy + 5.0)],
+    ] {
+        line(pm, &seg.map(|(x, y)| (x as f32, y as f32)), false, 1.5);
+    }
+    text(
+        pm,
+        &what,
+        (sx + sw + 10.0, sy + LEGEND_TEXT_PX / 2.0),
+        LEGEND_TEXT_PX,
+        Anchor::Start,
+    );
+}
+
 /// Render the heat map of `pieces` laid out as `sheet` (which must come from the same pieces).
 /// Returns the PNG bytes and the ramp's end value (the strain drawn full red or blue).
 pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f64), HeatmapError> {
@@ -203,31 +312,6 @@ pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f
             pm.fill_path(&path, &fill, FillRule::Winding, Transform::identity(), None);
         }
     }
-    let mut ink = Paint::default();
-    ink.set_color_rgba8(0, 0, 0, 255);
-    let line = |pm: &mut Pixmap, pts: &[(f32, f32)], closed: bool, width: f32| {
-        let mut pb = PathBuilder::new();
-        for (j, &(x, y)) in pts.iter().enumerate() {
-            if j == 0 { pb.move_to(x, y) } else { pb.line_to(x, y) }
-        }
-        if closed {
-            pb.close();
-        }
-        if let Some(path) = pb.finish() {
-            let st = Stroke {
-                width,
-                ..Stroke::default()
-            };
-            pm.stroke_path(&path, &ink, &st, Transform::identity(), None);
-        }
-    };
-    // text in pixel space (y down): draw the font's y-up strokes flipped
-    let text = |pm: &mut Pixmap, s: &str, at: (f64, f64), h: f64, anchor: Anchor| {
-        for st in font::strokes(s, [at.0, -at.1], h, anchor) {
-            let pts: Vec<(f32, f32)> = st.iter().map(|p| (p[0] as f32, -p[1] as f32)).collect();
-            line(pm, &pts, false, (h / 9.0).max(1.0) as f32);
-        }
-    };
     for d in &sheet.pieces {
         let pts: Vec<(f32, f32)> = d.outline.iter().map(|&p| px(p)).collect();
         line(&mut pm, &pts, true, 1.5);
@@ -236,79 +320,7 @@ pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f
         let h = d.texts.first().map_or(0.0, |t| t.height * k).clamp(8.0, 24.0);
         text(&mut pm, &d.id().to_string(), (x as f64, y as f64), h, Anchor::Middle);
     }
-    // legend, each part within the image's width: the title, the colour bar with as many
-    // labelled ticks (5 or 3) as fit apart, and the length scale bar
-    let room = w_px - 2.0 * MARGIN_PX;
-    let mut y = MARGIN_PX + map_h + 20.0;
-    let title = ["SIGNED STRAIN", "BLUE COMPRESSION, RED STRETCH"];
-    let joined = title.join(": ");
-    if font::width(&joined, LEGEND_TEXT_PX) <= room {
-        text(&mut pm, &joined, (MARGIN_PX, y), LEGEND_TEXT_PX, Anchor::Start);
-    } else {
-        for t in title {
-            text(&mut pm, t, (MARGIN_PX, y), LEGEND_TEXT_PX, Anchor::Start);
-            y += 1.8 * LEGEND_TEXT_PX;
-        }
-        y -= 1.8 * LEGEND_TEXT_PX;
-    }
-    let (bar_x, bar_w) = (MARGIN_PX + 30.0, (room - 60.0).min(600.0));
-    let bar_y = y + 12.0;
-    let steps = 200;
-    for i in 0..steps {
-        let t = -1.0 + 2.0 * (i as f64 + 0.5) / steps as f64;
-        let [r, g, b] = ramp(t);
-        fill.set_color_rgba8(r, g, b, 255);
-        let x0 = bar_x + bar_w * i as f64 / steps as f64;
-        if let Some(rect) = Rect::from_xywh(x0 as f32, bar_y as f32, (bar_w / steps as f64 + 1.0) as f32, 18.0) {
-            pm.fill_rect(rect, &fill, Transform::identity(), None);
-        }
-    }
-    let label = |v: f64| {
-        let p = percent(v);
-        if saturated && v.abs() >= end {
-            format!("{}{p}", if v < 0.0 { "<" } else { ">" })
-        } else {
-            p
-        }
-    };
-    let widest = [-end, end]
-        .map(|v| font::width(&label(v), LEGEND_TEXT_PX))
-        .into_iter()
-        .fold(0.0, f64::max);
-    let ticks = if bar_w / 4.0 >= widest + LEGEND_TEXT_PX { 5 } else { 3 };
-    for i in 0..ticks {
-        let f = i as f64 / (ticks - 1) as f64;
-        let x = bar_x + bar_w * f;
-        line(
-            &mut pm,
-            &[(x as f32, (bar_y + 18.0) as f32), (x as f32, (bar_y + 24.0) as f32)],
-            false,
-            1.0,
-        );
-        text(
-            &mut pm,
-            &label(end * (2.0 * f - 1.0)),
-            (x, bar_y + 40.0),
-            LEGEND_TEXT_PX,
-            Anchor::Middle,
-        );
-    }
-    let (length, what) = scale_bar(room / k);
-    let (sx, sy, sw) = (bar_x, bar_y + 66.0, length * k);
-    for seg in [
-        [(sx, sy), (sx + sw, sy)],
-        [(sx, sy - 5.0), (sx, sy + 5.0)],
-        [(sx + sw, sy - 5.0), (sx + sw, sy + 5.0)],
-    ] {
-        line(&mut pm, &seg.map(|(x, y)| (x as f32, y as f32)), false, 1.5);
-    }
-    text(
-        &mut pm,
-        &what,
-        (sx + sw + 10.0, sy + LEGEND_TEXT_PX / 2.0),
-        LEGEND_TEXT_PX,
-        Anchor::Start,
-    );
+    legend(&mut pm, MARGIN_PX + map_h, w_px - 2.0 * MARGIN_PX, k, end, saturated);
     let png = encode_rgb(&pm)?;
     Ok((png, end))
 }

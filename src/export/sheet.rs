@@ -760,119 +760,11 @@ fn build_ordered(
     order: layout::Order,
 ) -> Result<Sheet, SheetError> {
     let count = pieces.len();
-    if profile.mark_spacing_mm > 0.0 {
-        // counted before one is made: the marks' cost is known from the seams' length
-        let length_mm = shared_seams_length(pieces);
-        let marks = length_mm / profile.mark_spacing_mm;
-        if marks.is_nan() || marks > MAX_MARKS as f64 {
-            return Err(SheetError::Marks {
-                count: marks.min(u64::MAX as f64) as u64,
-                spacing_mm: profile.mark_spacing_mm,
-                length_mm,
-                limit: MAX_MARKS,
-            });
-        }
-    }
+    check_marks(pieces, profile)?;
     let sides = sides(pieces, facts, profile.pairs);
     let mut drawn = Vec::with_capacity(count);
     for (i, p) in pieces.iter().enumerate() {
-        let outline = outline_of(p);
-        let cut = offset_outward(&outline, profile.seam_allowance_mm);
-        let crossings = if profile.seam_allowance_mm > 0.0 {
-            self_crossings(&cut)
-        } else {
-            0
-        };
-        if crossings > 0 {
-            return Err(SheetError::Allowance {
-                id: p.id(),
-                allowance_mm: profile.seam_allowance_mm,
-                crossings,
-            });
-        }
-        let k = p.strip as u32;
-        let shared = [(i > 0).then_some(k), (i + 1 < count).then_some(k + 1)];
-        // a notch starts on the cut line and reaches no deeper than the sew line
-        let depth = if profile.seam_allowance_mm > 0.0 {
-            profile.mark_length_mm.min(profile.seam_allowance_mm)
-        } else {
-            profile.mark_length_mm
-        };
-        let marks = if profile.mark_spacing_mm > 0.0 {
-            shared
-                .into_iter()
-                .flatten()
-                .flat_map(|c| p.match_marks(c, profile.mark_spacing_mm, profile.mark_length_mm))
-                .map(|m| {
-                    let (at, inward) = on_cut(m, &cut);
-                    [at, [at[0] + depth * inward[0], at[1] + depth * inward[1]]]
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let mut sections = Vec::new();
-        for (kind, axis, key, spacing) in [
-            (
-                SectionKind::Station,
-                0,
-                "station_spacing_mm",
-                profile.station_spacing_mm,
-            ),
-            (
-                SectionKind::Waterline,
-                2,
-                "waterline_spacing_mm",
-                profile.waterline_spacing_mm,
-            ),
-        ] {
-            let found = p.sections(axis, spacing).map_err(|source| SheetError::Sections {
-                id: p.id(),
-                key,
-                source,
-            })?;
-            // marking lines stop short of the edge (and a plane through a seam marks none),
-            // so that the marker never crosses the cut and each line lies inside its part
-            for s in found {
-                sections.extend(
-                    clear_of_edge(&s.points, &outline, profile.mark_gap_mm)
-                        .into_iter()
-                        .map(|points| SectionLine {
-                            kind,
-                            level: s.level,
-                            points,
-                        }),
-                );
-            }
-        }
-        let side = sides[i];
-        drawn.push(PieceDrawing {
-            part: Part {
-                id: p.id(),
-                quantity: profile.quantity.saturating_mul(side.multiplicity()),
-                side,
-                facts: facts.get(i).cloned(),
-            },
-            strip: p.strip,
-            outline,
-            cut,
-            marks,
-            grain: [[0.0; 2]; 2],
-            rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
-            sections,
-            texts: Vec::new(),
-            text_box: [[0.0; 2]; 4],
-            leader: None,
-            section_labels: Vec::new(),
-            placement: Placed {
-                index: i,
-                angle: 0.0,
-                offset: [0.0; 2],
-                bbox: [[0.0; 2]; 2],
-                grain_angle: 0.0,
-                fits: true,
-            },
-        });
+        drawn.push(draw(p, i, count, sides[i], facts.get(i), profile)?);
     }
     // lay out by the cut lines, then move everything onto the sheet
     let cuts: Vec<Polyline> = drawn.iter().map(|d| d.cut.clone()).collect();
@@ -889,53 +781,7 @@ fn build_ordered(
         .fold(profile.sheet_width_mm, f64::max);
     let mut warnings = Vec::new();
     for (d, at) in drawn.iter_mut().zip(&placed) {
-        place(d, at);
-        // the roomiest point to a hundredth of the part's size (it only centres the grain line
-        // and seeds the text's search)
-        let (lo, hi) = bbox(&d.outline);
-        let size = (hi[0] - lo[0]).min(hi[1] - lo[1]);
-        let (grain, pole) =
-            grain_line(&d.outline, at.grain_angle, 0.01 * size).unwrap_or(([d.outline[0]; 2], d.outline[0]));
-        d.grain = grain;
-        let block = Block::of(profile.format, &d.part, &d.sections, profile);
-        // clear of every line drawn on the part where that leaves room enough, else clear of
-        // the grain line and notches only (text over a marked line stays legible, if less so),
-        // else of the notches alone
-        let required: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
-        let lines: Vec<[[f64; 2]; 2]> = required
-            .iter()
-            .copied()
-            .chain(d.rulings.iter().copied())
-            .chain(
-                d.sections
-                    .iter()
-                    .flat_map(|l| l.points.windows(2).map(|w| [w[0], w[1]])),
-            )
-            .collect();
-        let mut placed = place_texts(d, &block, &lines, at.grain_angle, pole, profile);
-        if placed.3.is_some() && lines.len() > required.len() {
-            placed = place_texts(d, &block, &required, at.grain_angle, pole, profile);
-        }
-        if placed.3.is_some() {
-            // a slender part: the text may run over its grain line, as pattern makers write it
-            placed = place_texts(d, &block, &d.marks, at.grain_angle, pole, profile);
-        }
-        let (texts, text_box, leader, beside) = placed;
-        if let Some(fits_mm) = beside {
-            warnings.push(SheetWarning::TextBeside {
-                id: d.part.id,
-                min_mm: profile.min_text_height(),
-                fits_mm,
-                file: profile.file.clone(),
-            });
-        }
-        let around: Vec<[[f64; 2]; 2]> = (0..4).map(|k| [text_box[k], text_box[(k + 1) % 4]]).collect();
-        d.section_labels = d
-            .sections
-            .iter()
-            .filter_map(|l| section_label(l, &d.outline, &around, profile))
-            .collect();
-        (d.texts, d.text_box, d.leader) = (texts, text_box, leader);
+        dress(d, at, profile, &mut warnings);
     }
     Ok(Sheet {
         width,
@@ -943,6 +789,185 @@ fn build_ordered(
         pieces: drawn,
         warnings,
     })
+}
+
+/// Refuses a profile whose match marks would pass [`MAX_MARKS`] on these pieces: counted
+/// before one is made, from the seams' length.
+fn check_marks(pieces: &[StripPiece], profile: &Profile) -> Result<(), SheetError> {
+    if profile.mark_spacing_mm > 0.0 {
+        let length_mm = shared_seams_length(pieces);
+        let marks = length_mm / profile.mark_spacing_mm;
+        if marks.is_nan() || marks > MAX_MARKS as f64 {
+            return Err(SheetError::Marks {
+                count: marks.min(u64::MAX as f64) as u64,
+                spacing_mm: profile.mark_spacing_mm,
+                length_mm,
+                limit: MAX_MARKS,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Piece `p` (the `i`-th of `count`) drawn for `profile`, not yet placed: its outline, cut
+/// line, notches, station and waterline lines and rulings.
+fn draw(
+    p: &StripPiece,
+    i: usize,
+    count: usize,
+    side: Side,
+    facts: Option<&PartFacts>,
+    profile: &Profile,
+) -> Result<PieceDrawing, SheetError> {
+    let outline = outline_of(p);
+    let cut = offset_outward(&outline, profile.seam_allowance_mm);
+    let crossings = if profile.seam_allowance_mm > 0.0 {
+        self_crossings(&cut)
+    } else {
+        0
+    };
+    if crossings > 0 {
+        return Err(SheetError::Allowance {
+            id: p.id(),
+            allowance_mm: profile.seam_allowance_mm,
+            crossings,
+        });
+    }
+    let k = p.strip as u32;
+    let shared = [(i > 0).then_some(k), (i + 1 < count).then_some(k + 1)];
+    // a notch starts on the cut line and reaches no deeper than the sew line
+    let depth = if profile.seam_allowance_mm > 0.0 {
+        profile.mark_length_mm.min(profile.seam_allowance_mm)
+    } else {
+        profile.mark_length_mm
+    };
+    let marks = if profile.mark_spacing_mm > 0.0 {
+        shared
+            .into_iter()
+            .flatten()
+            .flat_map(|c| p.match_marks(c, profile.mark_spacing_mm, profile.mark_length_mm))
+            .map(|m| {
+                let (at, inward) = on_cut(m, &cut);
+                [at, [at[0] + depth * inward[0], at[1] + depth * inward[1]]]
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut sections = Vec::new();
+    for (kind, axis, key, spacing) in [
+        (
+            SectionKind::Station,
+            0,
+            "station_spacing_mm",
+            profile.station_spacing_mm,
+        ),
+        (
+            SectionKind::Waterline,
+            2,
+            "waterline_spacing_mm",
+            profile.waterline_spacing_mm,
+        ),
+    ] {
+        let found = p.sections(axis, spacing).map_err(|source| SheetError::Sections {
+            id: p.id(),
+            key,
+            source,
+        })?;
+        // marking lines stop short of the edge (and a plane through a seam marks none),
+        // so that the marker never crosses the cut and each line lies inside its part
+        for s in found {
+            sections.extend(
+                clear_of_edge(&s.points, &outline, profile.mark_gap_mm)
+                    .into_iter()
+                    .map(|points| SectionLine {
+                        kind,
+                        level: s.level,
+                        points,
+                    }),
+            );
+        }
+    }
+    Ok(PieceDrawing {
+        part: Part {
+            id: p.id(),
+            quantity: profile.quantity.saturating_mul(side.multiplicity()),
+            side,
+            facts: facts.cloned(),
+        },
+        strip: p.strip,
+        outline,
+        cut,
+        marks,
+        grain: [[0.0; 2]; 2],
+        rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
+        sections,
+        texts: Vec::new(),
+        text_box: [[0.0; 2]; 4],
+        leader: None,
+        section_labels: Vec::new(),
+        placement: Placed {
+            index: i,
+            angle: 0.0,
+            offset: [0.0; 2],
+            bbox: [[0.0; 2]; 2],
+            grain_angle: 0.0,
+            fits: true,
+        },
+    })
+}
+
+/// The placed piece `d` (at `at`) dressed: its grain line, its text as large as fits clear
+/// of the lines drawn on it, and its section labels; a text set beside the part is a
+/// warning.
+fn dress(d: &mut PieceDrawing, at: &Placed, profile: &Profile, warnings: &mut Vec<SheetWarning>) {
+    place(d, at);
+    // the roomiest point to a hundredth of the part's size (it only centres the grain line
+    // and seeds the text's search)
+    let (lo, hi) = bbox(&d.outline);
+    let size = (hi[0] - lo[0]).min(hi[1] - lo[1]);
+    let (grain, pole) =
+        grain_line(&d.outline, at.grain_angle, 0.01 * size).unwrap_or(([d.outline[0]; 2], d.outline[0]));
+    d.grain = grain;
+    let block = Block::of(profile.format, &d.part, &d.sections, profile);
+    // clear of every line drawn on the part where that leaves room enough, else clear of
+    // the grain line and notches only (text over a marked line stays legible, if less so),
+    // else of the notches alone
+    let required: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
+    let lines: Vec<[[f64; 2]; 2]> = required
+        .iter()
+        .copied()
+        .chain(d.rulings.iter().copied())
+        .chain(
+            d.sections
+                .iter()
+                .flat_map(|l| l.points.windows(2).map(|w| [w[0], w[1]])),
+        )
+        .collect();
+    let mut placed = place_texts(d, &block, &lines, at.grain_angle, pole, profile);
+    if placed.3.is_some() && lines.len() > required.len() {
+        placed = place_texts(d, &block, &required, at.grain_angle, pole, profile);
+    }
+    if placed.3.is_some() {
+        // a slender part: the text may run over its grain line, as pattern makers write it
+        placed = place_texts(d, &block, &d.marks, at.grain_angle, pole, profile);
+    }
+    let (texts, text_box, leader, beside) = placed;
+    if let Some(fits_mm) = beside {
+        warnings.push(SheetWarning::TextBeside {
+            id: d.part.id,
+            min_mm: profile.min_text_height(),
+            fits_mm,
+            file: profile.file.clone(),
+        });
+    }
+    let around: Vec<[[f64; 2]; 2]> = (0..4).map(|k| [text_box[k], text_box[(k + 1) % 4]]).collect();
+    d.section_labels = d
+        .sections
+        .iter()
+        .filter_map(|l| section_label(l, &d.outline, &around, profile))
+        .collect();
+    (d.texts, d.text_box, d.leader) = (texts, text_box, leader);
 }
 
 impl PieceDrawing {

@@ -5,6 +5,7 @@
 //! `Point3 + Vec3 = Point3`; there is no `Point3 + Point3`.
 
 mod aabb;
+mod angle;
 mod bspline;
 mod choice;
 mod jet;
@@ -14,6 +15,7 @@ mod tolerance;
 mod units;
 
 pub use aabb::Aabb3;
+pub use angle::Angle;
 pub use bspline::{BSpline, BSplineError, SplineCurve};
 pub(crate) use bspline::{basis_functions, find_span};
 pub use choice::{UnknownName, accepted, choice_name, parse_choice};

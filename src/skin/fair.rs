@@ -32,7 +32,7 @@ use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 
 use crate::contour::Curve;
-use crate::geom::{BSpline, Point3, SplineCurve, Tolerance, Vec3, basis_functions, find_span};
+use crate::geom::{Angle, BSpline, Point3, SplineCurve, Tolerance, Vec3, basis_functions, find_span};
 
 /// When contours are faired.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
@@ -58,8 +58,8 @@ pub struct FairOptions {
     pub roughness: f64,
     /// Auto: curves with fewer points are kept (a table's few stations carry no facet noise).
     pub min_points: usize,
-    /// Auto: curves turning by less than this in all (radians) are kept.
-    pub min_turn: f64,
+    /// Auto: curves turning by less than this in all are kept.
+    pub min_turn: Angle,
 }
 
 impl FairOptions {
@@ -69,7 +69,7 @@ impl FairOptions {
         tolerance: Tolerance { abs_mm: 0.0, rel: 2e-3 },
         roughness: 0.8,
         min_points: 24,
-        min_turn: std::f64::consts::FRAC_PI_6,
+        min_turn: Angle::radians(std::f64::consts::FRAC_PI_6),
     };
 }
 
@@ -173,7 +173,7 @@ pub(super) fn fair(
     let corners = corners(&c.points, c.closed, corner_angle, tol);
     let (rough, turn) = roughness(&c.points, c.closed, &corners);
     if opts.mode == FairMode::Auto
-        && (n < opts.min_points || turn < opts.min_turn || rough.is_nan() || rough < opts.roughness)
+        && (n < opts.min_points || turn < opts.min_turn.rad() || rough.is_nan() || rough < opts.roughness)
     {
         return Ok(None);
     }

@@ -32,7 +32,7 @@ use std::collections::BTreeSet;
 use rayon::prelude::*;
 
 use crate::contour::ContourSet;
-use crate::geom::{Vec3, angle};
+use crate::geom::{Angle, Vec3, angle};
 
 pub use assembly::{Lattice, Step, StripPath, Tri};
 pub use mesh::Mesh;
@@ -48,8 +48,8 @@ pub struct SkinOptions {
     pub fair: fair::FairOptions,
     /// Adaptive sampling limits.
     pub sampling: SamplingOptions,
-    /// Input nodes turning more than this (radians) are corners of the contour.
-    pub corner_angle: f64,
+    /// Input nodes turning more than this are corners of the contour.
+    pub corner_angle: Angle,
     /// Which assembly to build.
     pub correspondence: Correspondence,
     /// Most block-coordinate-descent sweeps of the joint optimisation.
@@ -65,8 +65,8 @@ pub struct SkinOptions {
     /// tolerance), as a multiple of each strip's vertices in the grid.
     pub mesh_max_growth: f64,
     /// Largest angle between a candidate triangle's plane and the geometric tangent plane at
-    /// its corners before it counts as a fold (radians).
-    pub max_fold_angle: f64,
+    /// its corners before it counts as a fold.
+    pub max_fold_angle: Angle,
     /// Longest bridge, as a multiple of the distance from its nearer end to the other curve,
     /// before it counts as a shear of the correspondence and is refused like a fold
     /// (`optimize::Admissible`).
@@ -80,9 +80,9 @@ pub struct SkinOptions {
     /// assembly's time and memory grow with them, so a job over this is refused once its
     /// curves are sampled, before any strip is assembled.
     pub max_strip_nodes: usize,
-    /// An interior curve whose neighbouring strips meet at more than this angle (radians,
-    /// median along the curve) is a crease (a hard chine): joined G0, each side its own plane.
-    pub crease_angle: f64,
+    /// An interior curve whose neighbouring strips meet at more than this angle (the median
+    /// along the curve) is a crease (a hard chine): joined G0, each side its own plane.
+    pub crease_angle: Angle,
 }
 
 impl SkinOptions {
@@ -91,16 +91,16 @@ impl SkinOptions {
     pub const DEFAULT: SkinOptions = SkinOptions {
         fair: fair::FairOptions::DEFAULT,
         sampling: SamplingOptions::DEFAULT,
-        corner_angle: std::f64::consts::FRAC_PI_4,
+        corner_angle: Angle::radians(std::f64::consts::FRAC_PI_4),
         correspondence: Correspondence::Joint,
         max_sweeps: 20,
         gauss_image_steps: 8,
         mesh_tolerance: crate::geom::Tolerance { abs_mm: 0.0, rel: 5e-4 },
         max_mesh_steps: 12,
         mesh_max_growth: 1.0,
-        max_fold_angle: std::f64::consts::FRAC_PI_3,
+        max_fold_angle: Angle::radians(std::f64::consts::FRAC_PI_3),
         max_skew: 2.0,
-        crease_angle: std::f64::consts::FRAC_PI_6,
+        crease_angle: Angle::radians(std::f64::consts::FRAC_PI_6),
         band: Some(6),
         band_min_nodes: 2500,
         max_strip_nodes: 1_000_000,
@@ -234,13 +234,13 @@ pub fn skin(set: &ContourSet, opts: &SkinOptions) -> Result<Skin, SkinError> {
         .curves
         .iter()
         .map(|c| {
-            let (faired, outcome) = match fair::fair(c, &opts.fair, size, opts.corner_angle) {
+            let (faired, outcome) = match fair::fair(c, &opts.fair, size, opts.corner_angle.rad()) {
                 Ok(Some((f, info))) => (Some(f), fair::Outcome::Faired(info)),
                 Ok(None) => (None, fair::Outcome::Kept),
                 Err(why) => (None, fair::Outcome::Unfitted(why)),
             };
             (
-                curve::SmoothCurve::new(faired.as_ref().unwrap_or(c), opts.corner_angle),
+                curve::SmoothCurve::new(faired.as_ref().unwrap_or(c), opts.corner_angle.rad()),
                 outcome,
             )
         })
@@ -327,7 +327,7 @@ fn assemble(
     // the directions to the neighbouring curves, found once (a pruning round keeps those of
     // the curves whose samples it did not change)
     let closest = frames::closest_dirs_reusing(&lat, warm.as_ref().map(|w| (&w.before.lat, &w.before.closest)));
-    let creases = frames::detect_creases(&lat, &closest, opts.crease_angle);
+    let creases = frames::detect_creases(&lat, &closest, opts.crease_angle.rad());
     lat.set_creases(creases);
     let n1 = frames::geometric_from(&lat, &closest);
     let strips = lat.len() - 1;
@@ -347,7 +347,7 @@ fn assemble(
     let ok: Vec<optimize::Admissible> = (0..strips)
         .map(|k| match warm.as_ref().filter(|_| unchanged[k]) {
             Some(w) => w.before.ok[k].clone(),
-            None => optimize::Admissible::limited(&lat, k, &n1, opts.max_fold_angle, opts.max_skew),
+            None => optimize::Admissible::limited(&lat, k, &n1, opts.max_fold_angle.rad(), opts.max_skew),
         })
         .collect();
     let nodes = (0..strips).map(|k| lat.count(k) * lat.count(k + 1)).max().unwrap_or(0);
@@ -402,6 +402,33 @@ fn assemble(
         Correspondence::Independent => (ind, 0, 0),
         Correspondence::Joint => (r.best, r.sweeps, r.accepted),
     };
+    let (images, inversions) = gauss_images(&lat, &chosen, before, opts.gauss_image_steps);
+    Assembled {
+        lat,
+        chosen,
+        arc_energy,
+        ind_energy,
+        ind_paths,
+        ok,
+        closest,
+        joint_energy,
+        iterations,
+        accepted,
+        images,
+        inversions,
+    }
+}
+
+/// The Gauss image of every patch of the `chosen` assembly (with `steps` per edge), and the
+/// patches that turn inside out; a strip whose samples, path and tangent planes came out as
+/// in `before` (the round before a pruning) keeps its images.
+fn gauss_images(
+    lat: &Lattice,
+    chosen: &optimize::Scored,
+    before: Option<&Assembled>,
+    steps: usize,
+) -> (Vec<Vec<curvature::GaussImage>>, Vec<Inversion>) {
+    let strips = lat.len() - 1;
     // a strip whose samples, path and tangent planes came out as before has the same patches
     let same = |k: usize| {
         before.filter(|b| {
@@ -424,7 +451,7 @@ fn assemble(
             chosen.paths[k]
                 .triangles()
                 .into_iter()
-                .map(|t| curvature::gauss_image(&chosen.patch(&lat, k, t), opts.gauss_image_steps))
+                .map(|t| curvature::gauss_image(&chosen.patch(lat, k, t), steps))
                 .collect()
         })
         .collect();
@@ -442,20 +469,7 @@ fn assemble(
             })
         })
         .collect();
-    Assembled {
-        lat,
-        chosen,
-        arc_energy,
-        ind_energy,
-        ind_paths,
-        ok,
-        closest,
-        joint_energy,
-        iterations,
-        accepted,
-        images,
-        inversions,
-    }
+    (images, inversions)
 }
 
 impl Assembled {

@@ -14,7 +14,7 @@
 //! Closed curves start their walk at a canonical point (the input point with the smallest
 //! coordinates), so that rotating a curve's start index does not change its samples.
 
-use crate::geom::{Point3, Tolerance, Vec3};
+use crate::geom::{Angle, Point3, Tolerance, Vec3};
 
 use super::curve::SmoothCurve;
 
@@ -22,8 +22,8 @@ use super::curve::SmoothCurve;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct SamplingOptions {
-    /// Largest turning angle between consecutive samples, radians.
-    pub max_turn: f64,
+    /// Largest turning angle between consecutive samples.
+    pub max_turn: Angle,
     /// Largest chordal deviation of the curve from a segment between samples.
     pub chord_tolerance: Tolerance,
     /// Largest spacing between samples (arc length).
@@ -54,7 +54,7 @@ impl SamplingOptions {
     /// quarter of the chordal tolerance), fans ¼ of the strip width per radian of turning, 4
     /// intervals, ratio 3.
     pub const DEFAULT: SamplingOptions = SamplingOptions {
-        max_turn: 10.0 * std::f64::consts::PI / 180.0,
+        max_turn: Angle::radians(10.0 * std::f64::consts::PI / 180.0),
         chord_tolerance: Tolerance { abs_mm: 0.0, rel: 1e-3 },
         max_spacing: Tolerance { abs_mm: 0.0, rel: 0.05 },
         min_spacing: Tolerance {
@@ -69,7 +69,7 @@ impl SamplingOptions {
 
     /// Halve (or scale by `f`) every length and angle limit: a finer sampling.
     pub fn refined(mut self, f: f64) -> Self {
-        self.max_turn *= f;
+        self.max_turn = self.max_turn * f;
         self.chord_tolerance.abs_mm *= f;
         self.chord_tolerance.rel *= f * f;
         self.max_spacing.abs_mm *= f;
@@ -170,42 +170,10 @@ pub(super) fn sample_curve(c: &SmoothCurve, opts: &SamplingOptions, size: f64) -
 fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64, width: f64) -> (Vec<Sample>, Profile) {
     let mut d = dense(c, opts.steps_per_segment.max(2));
     if c.is_closed() {
-        // canonical start: the smallest input point, lexicographically
-        let pts = c.points();
-        let start = (0..pts.len())
-            .min_by(|&a, &b| {
-                let (p, q) = (pts[a].to_array(), pts[b].to_array());
-                p[0].total_cmp(&q[0])
-                    .then(p[1].total_cmp(&q[1]))
-                    .then(p[2].total_cmp(&q[2]))
-            })
-            .unwrap_or(0);
-        let k0 = start * opts.steps_per_segment.max(2);
-        let last = d.pop().expect("closed dense has a closing point");
-        let _ = last;
-        d.rotate_left(k0);
-        // recompute arc length from the new start and append the closing copy
-        let mut s = 0.0;
-        for k in 0..d.len() {
-            if k > 0 {
-                s += d[k].p.distance(d[k - 1].p);
-            }
-            d[k].s = s;
-        }
-        let first = &d[0];
-        let closing = Dense {
-            u: first.u,
-            p: first.p,
-            t: first.t,
-            s: s + first.p.distance(d[d.len() - 1].p),
-            feature: true,
-        };
-        d[0].feature = true;
-        d.push(closing);
+        start_canonically(&mut d, c, opts.steps_per_segment.max(2));
     }
     let chord_tol = opts.chord_tolerance.at_size(size).max(1e-12);
     let max_sp = opts.max_spacing.at_size(size).max(1e-12);
-    let total = d.last().map(|x| x.s).unwrap_or(0.0);
     // turning between consecutive dense points, and its running sum, so that each test is O(1)
     let mut cum_turn = vec![0.0; d.len()];
     for m in 1..d.len() {
@@ -222,7 +190,7 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64, width: f64) -
         let ok = |j: usize| -> bool {
             let len = d[j].s - d[last].s;
             let turn = cum_turn[j] - cum_turn[last];
-            len <= max_sp && turn <= opts.max_turn && len * turn / 4.0 <= chord_tol
+            len <= max_sp && turn <= opts.max_turn.rad() && len * turn / 4.0 <= chord_tol
         };
         let far = |j: usize| {
             let fan = opts.fan_spacing * width * (cum_turn[j] - cum_turn[last]);
@@ -270,7 +238,6 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64, width: f64) -
         }
         chosen.insert(w + 1, (a + b) / 2);
     }
-    let _ = total;
     if c.is_closed() {
         chosen.pop(); // the closing copy of the start
     }
@@ -289,6 +256,42 @@ fn sample_walk(c: &SmoothCurve, opts: &SamplingOptions, size: f64, width: f64) -
         turn: cum_turn,
     };
     (samples, profile)
+}
+
+/// A closed curve's dense points (`steps` per segment, with the closing copy) rotated to
+/// start at its smallest input point, lexicographically, so that the samples do not depend
+/// on where the file starts the curve; the arc length counted from there.
+fn start_canonically(d: &mut Vec<Dense>, c: &SmoothCurve, steps: usize) {
+    let pts = c.points();
+    let start = (0..pts.len())
+        .min_by(|&a, &b| {
+            let (p, q) = (pts[a].to_array(), pts[b].to_array());
+            p[0].total_cmp(&q[0])
+                .then(p[1].total_cmp(&q[1]))
+                .then(p[2].total_cmp(&q[2]))
+        })
+        .unwrap_or(0);
+    let k0 = start * steps;
+    d.pop().expect("closed dense has a closing point");
+    d.rotate_left(k0);
+    // recompute arc length from the new start and append the closing copy
+    let mut s = 0.0;
+    for k in 0..d.len() {
+        if k > 0 {
+            s += d[k].p.distance(d[k - 1].p);
+        }
+        d[k].s = s;
+    }
+    let first = &d[0];
+    let closing = Dense {
+        u: first.u,
+        p: first.p,
+        t: first.t,
+        s: s + first.p.distance(d[d.len() - 1].p),
+        feature: true,
+    };
+    d[0].feature = true;
+    d.push(closing);
 }
 
 fn is_node_corner(c: &SmoothCurve, u: f64) -> bool {

@@ -13,7 +13,7 @@ fn skin_at(set: &ContourSet, refine: f64) -> Skin {
 
 fn at_input_points() -> SkinOptions {
     let mut opts = SkinOptions::default();
-    opts.sampling.max_turn = 10.0;
+    opts.sampling.max_turn = crate::geom::Angle::radians(10.0);
     opts.sampling.chord_tolerance.rel = 1.0;
     opts.sampling.max_spacing.rel = 10.0;
     opts.sampling.min_intervals = 1;
