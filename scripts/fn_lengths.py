@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Lists the longest Rust functions under src/ (lines from `fn` to its closing brace).
 
-    python3 scripts/fn_lengths.py [--top N] [--over LINES] [DIR]
+    python3 scripts/fn_lengths.py [--top N] [--over LINES] [--except NAME ...] [DIR]
 
 A function's length counts every line of its body, nested closures and items included; a
 nested `fn` is listed too. Strings, chars and comments are skipped when matching braces.
-Exits 1 when --over is given and a function is longer, so CI can hold the line.
+Exits 1 when --over is given and a function is longer, so CI can hold the line; --except
+names functions that are data tables (a font's glyphs), not logic.
 """
 import argparse
 import pathlib
@@ -96,6 +97,7 @@ def main():
     ap.add_argument("dir", nargs="?", default="src")
     ap.add_argument("--top", type=int, default=10)
     ap.add_argument("--over", type=int)
+    ap.add_argument("--except", dest="exempt", action="append", default=[])
     args = ap.parse_args()
     every = []
     for path in sorted(pathlib.Path(args.dir).rglob("*.rs")):
@@ -104,8 +106,8 @@ def main():
     for length, path, line, name in every[: args.top]:
         print(f"{length:5} {path}:{line} {name}")
     if args.over is not None:
-        over = [f for f in every if f[0] > args.over]
-        print(f"{len(over)} of {len(every)} functions are over {args.over} lines")
+        over = [f for f in every if f[0] > args.over and f[3] not in args.exempt]
+        print(f"{len(over)} of {len(every)} functions are over {args.over} lines (not counting {', '.join(args.exempt) or 'none'})")
         return 1 if over else 0
     return 0
 

@@ -104,25 +104,8 @@ struct Found {
 
 /// Read a DXF drawing.
 pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
-    let mut cursor = std::io::Cursor::new(bytes);
-    let drawing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dxf::Drawing::load(&mut cursor)))
-        .map_err(|_| {
-            Located::new(
-                Location::File,
-                ErrorKind::Syntax(
-                    "the DXF parser failed on this file; it is not a readable ASCII or binary DXF".into(),
-                ),
-            )
-        })?
-        .map_err(|e| Located::new(Location::File, ErrorKind::Syntax(format!("not a readable DXF: {e}"))))?;
-    let unit = match drawing.header.default_drawing_units {
-        dxf::enums::Units::Millimeters => Some(LengthUnit::Mm),
-        dxf::enums::Units::Centimeters => Some(LengthUnit::Cm),
-        dxf::enums::Units::Meters => Some(LengthUnit::M),
-        dxf::enums::Units::Inches => Some(LengthUnit::In),
-        dxf::enums::Units::Feet => Some(LengthUnit::Ft),
-        _ => None,
-    };
+    let drawing = load(bytes)?;
+    let unit = unit_of(&drawing);
     let wanted = |layer: &str| opts.layers.is_empty() || opts.layers.iter().any(|l| l.eq_ignore_ascii_case(layer));
     let tol = opts.curve_tolerance;
     let mut found: Vec<Found> = Vec::new();
@@ -172,35 +155,21 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
                     *skipped.entry("POLYLINE mesh".into()).or_default() += 1;
                     continue;
                 }
-                let closed = p.is_closed();
-                if p.is_3d_polyline() {
-                    push(
-                        "POLYLINE",
-                        p.vertices().map(|v| p3(&v.location)).collect(),
-                        closed,
-                        None,
-                    )?;
+                let pts = if p.is_3d_polyline() {
+                    p.vertices().map(|v| p3(&v.location)).collect()
                 } else {
+                    let v: Vec<_> = p.vertices().map(|v| (v.location.x, v.location.y, v.bulge)).collect();
                     let at = entity_at(e, "POLYLINE", index);
-                    let v: Vec<(f64, f64, f64)> = p.vertices().map(|v| (v.location.x, v.location.y, v.bulge)).collect();
-                    let pts = planar(&at, &p.normal, p.location.z, &v, closed, tol, (room, &spent))?;
-                    push("POLYLINE", pts, closed, None)?;
-                }
+                    planar(&at, &p.normal, p.location.z, &v, p.is_closed(), tol, (room, &spent))?
+                };
+                push("POLYLINE", pts, p.is_closed(), None)?;
             }
             EntityType::LwPolyline(p) => {
+                let v: Vec<_> = p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
                 let at = entity_at(e, "LWPOLYLINE", index);
-                let closed = p.is_closed();
-                let v: Vec<(f64, f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y, v.bulge)).collect();
-                let pts = planar(
-                    &at,
-                    &p.extrusion_direction,
-                    e.common.elevation,
-                    &v,
-                    closed,
-                    tol,
-                    (room, &spent),
-                )?;
-                push("LWPOLYLINE", pts, closed, None)?;
+                let (normal, elevation) = (&p.extrusion_direction, e.common.elevation);
+                let pts = planar(&at, normal, elevation, &v, p.is_closed(), tol, (room, &spent))?;
+                push("LWPOLYLINE", pts, p.is_closed(), None)?;
             }
             EntityType::Spline(sp) => {
                 let at = entity_at(e, "SPLINE", index);
@@ -220,6 +189,64 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             }
         }
     }
+    found.extend(line_chains(lines, &mut budget)?);
+    let skipped_list = skipped
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if !skipped.is_empty() {
+        warnings.push(Warning {
+            at: Location::File,
+            message: format!("ignored entities that are not curves flatloft reads: {skipped_list}"),
+        });
+    }
+    if found.is_empty() {
+        return Err(nothing_found(opts, &layers_seen, &skipped_list));
+    }
+    let order = order_curves(&mut found);
+    Ok(RawSet {
+        name: None,
+        unit,
+        curves: found.into_iter().map(|f| f.curve).collect(),
+        warnings,
+        order: Some(order),
+    })
+}
+
+/// The drawing in `bytes`, the dxf crate fenced against panics.
+fn load(bytes: &[u8]) -> ReadResult<dxf::Drawing> {
+    let mut cursor = std::io::Cursor::new(bytes);
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dxf::Drawing::load(&mut cursor)))
+        .map_err(|_| {
+            Located::new(
+                Location::File,
+                ErrorKind::Syntax(
+                    "the DXF parser failed on this file; it is not a readable ASCII or binary DXF".into(),
+                ),
+            )
+        })?
+        .map_err(|e| Located::new(Location::File, ErrorKind::Syntax(format!("not a readable DXF: {e}"))))
+}
+
+/// The drawing's unit (`$INSUNITS`), when it is a length flatloft knows.
+fn unit_of(drawing: &dxf::Drawing) -> Option<LengthUnit> {
+    match drawing.header.default_drawing_units {
+        dxf::enums::Units::Millimeters => Some(LengthUnit::Mm),
+        dxf::enums::Units::Centimeters => Some(LengthUnit::Cm),
+        dxf::enums::Units::Meters => Some(LengthUnit::M),
+        dxf::enums::Units::Inches => Some(LengthUnit::In),
+        dxf::enums::Units::Feet => Some(LengthUnit::Ft),
+        _ => None,
+    }
+}
+
+/// One curve per chain of LINE entities that meet end to end, per layer.
+fn line_chains(
+    lines: BTreeMap<String, Vec<(usize, u64, Point3, Point3)>>,
+    budget: &mut text::PointBudget,
+) -> ReadResult<Vec<Found>> {
+    let mut found = Vec::new();
     for (layer, segs) in lines {
         for chain in chain_lines(&segs)? {
             let first = segs[chain.first_seg];
@@ -238,44 +265,28 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions) -> ReadResult<RawSet> {
             });
         }
     }
-    let skipped_list = skipped
-        .iter()
-        .map(|(k, n)| format!("{n} {k}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    if !skipped.is_empty() {
-        warnings.push(Warning {
-            at: Location::File,
-            message: format!("ignored entities that are not curves flatloft reads: {skipped_list}"),
-        });
-    }
-    if found.is_empty() {
-        let msg = if !opts.layers.is_empty() {
-            format!(
-                "no curves on layer(s) {}; the drawing has layers: {}",
-                opts.layers.join(", "),
-                layers_seen.join(", ")
-            )
-        } else {
-            format!(
-                "no POLYLINE, LWPOLYLINE, SPLINE or LINE entities in the drawing's entities section (found: {}; curves inside blocks are not read, explode them)",
-                if skipped_list.is_empty() {
-                    "nothing"
-                } else {
-                    &skipped_list
-                }
-            )
-        };
-        return Err(Located::new(Location::File, ErrorKind::NothingSelected(msg)));
-    }
-    let order = order_curves(&mut found);
-    Ok(RawSet {
-        name: None,
-        unit,
-        curves: found.into_iter().map(|f| f.curve).collect(),
-        warnings,
-        order: Some(order),
-    })
+    Ok(found)
+}
+
+/// The error of a drawing with no curve to read: on the layers asked for, or at all.
+fn nothing_found(opts: &ReadOptions, layers_seen: &[String], skipped_list: &str) -> Located {
+    let msg = if !opts.layers.is_empty() {
+        format!(
+            "no curves on layer(s) {}; the drawing has layers: {}",
+            opts.layers.join(", "),
+            layers_seen.join(", ")
+        )
+    } else {
+        format!(
+            "no POLYLINE, LWPOLYLINE, SPLINE or LINE entities in the drawing's entities section (found: {}; curves inside blocks are not read, explode them)",
+            if skipped_list.is_empty() {
+                "nothing"
+            } else {
+                skipped_list
+            }
+        )
+    };
+    Located::new(Location::File, ErrorKind::NothingSelected(msg))
 }
 
 /// The points of a SPLINE: sampled within `tol` from its control points (the B-spline kept

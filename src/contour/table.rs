@@ -175,45 +175,25 @@ fn closed_value(cell: &str, line: usize, col: usize) -> ReadResult<bool> {
     })
 }
 
-/// Read a point table.
-pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
-    let src = text::utf8(bytes)?;
-    let mut warnings = Vec::new();
-    let directive_unit = directive_unit(src, &mut warnings)?;
-    let delimiter = delimiter(src);
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .comment(Some(b'#'))
-        .delimiter(delimiter)
-        .trim(csv::Trim::All)
-        .from_reader(src.as_bytes());
-    let mut cols: Option<Columns> = None;
-    let mut curves: Vec<RawCurve> = Vec::new();
-    let mut seen: HashMap<String, usize> = HashMap::new();
-    // the section (station) of each curve, for a station given as several contours
-    let mut sections: Vec<String> = Vec::new();
-    let mut closed_cell: Vec<Option<(bool, usize)>> = Vec::new();
-    let mut last_point: Option<f64> = None;
-    let mut budget = text::PointBudget::new(opts.limits.max_points);
-    let mut record = csv::StringRecord::new();
-    loop {
-        let more = rdr.read_record(&mut record).map_err(|e| {
-            let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
-            Located::new(Location::Line(line), ErrorKind::Syntax(format!("CSV: {e}")))
-        })?;
-        if !more {
-            break;
-        }
-        let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
-        let cells: Vec<String> = record.iter().map(|s| s.to_string()).collect();
-        let Some(c) = &cols else {
-            cols = Some(header(&cells, kind, line)?);
-            continue;
-        };
+/// The curves of a point table as its rows are read.
+struct Rows {
+    kind: Kind,
+    curves: Vec<RawCurve>,
+    /// Each curve's key (its name, or section/contour) → its index.
+    seen: HashMap<String, usize>,
+    /// The section (station) of each curve, for a station given as several contours.
+    sections: Vec<String>,
+    /// Each curve's `closed` cell and the line it was first given on.
+    closed_cell: Vec<Option<(bool, usize)>>,
+    /// The last `point` cell of the current curve.
+    last_point: Option<f64>,
+    budget: text::PointBudget,
+}
+
+impl Rows {
+    /// The row of `cells` on `line`, read by the columns `c`.
+    fn add(&mut self, c: &Columns, cells: &[String], line: usize) -> ReadResult<()> {
+        let kind = self.kind;
         let cell = |i: usize| cells.get(i).map(String::as_str).unwrap_or("");
         let need = [c.key, c.xyz[0], c.xyz[1], c.xyz[2]]
             .into_iter()
@@ -243,14 +223,14 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<R
             let col = c.xyz[axis];
             *v = text::number(cell(col), Location::LineCol(line, col + 1))?;
         }
-        let idx = match seen.get(&key) {
-            Some(&i) if i + 1 == curves.len() => i,
+        let idx = match self.seen.get(&key) {
+            Some(&i) if i + 1 == self.curves.len() => i,
             Some(&i) => {
                 return Err(Located::syntax(
                     line,
                     format!(
                         "rows of {} '{key}' are not contiguous (it started at {}); group the rows by curve, in skinning order",
-                        c.key_name, curves[i].origin
+                        c.key_name, self.curves[i].origin
                     ),
                 ));
             }
@@ -264,17 +244,17 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<R
                     Kind::Points => Some(false),
                     Kind::Stations => None,
                 };
-                seen.insert(key.clone(), curves.len());
-                sections.push(section);
-                curves.push(rc);
-                closed_cell.push(None);
-                last_point = None;
-                curves.len() - 1
+                self.seen.insert(key.clone(), self.curves.len());
+                self.sections.push(section);
+                self.curves.push(rc);
+                self.closed_cell.push(None);
+                self.last_point = None;
+                self.curves.len() - 1
             }
         };
         if let Some(ci) = c.closed {
             let v = closed_value(cell(ci), line, ci)?;
-            match closed_cell[idx] {
+            match self.closed_cell[idx] {
                 Some((prev, first_line)) if prev != v => {
                     return Err(Located::syntax(
                         line,
@@ -285,25 +265,73 @@ pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<R
                 }
                 Some(_) => {}
                 None => {
-                    closed_cell[idx] = Some((v, line));
-                    curves[idx].closed = Some(v);
+                    self.closed_cell[idx] = Some((v, line));
+                    self.curves[idx].closed = Some(v);
                 }
             }
         }
         if let Some(pi) = c.point {
             let p = text::number(cell(pi), Location::LineCol(line, pi + 1))?;
-            if last_point.is_some_and(|q| p <= q) {
+            if self.last_point.is_some_and(|q| p <= q) {
                 return Err(Located::syntax(
                     line,
                     format!("'point' {p} does not increase within '{key}'; list the points in order along the curve"),
                 ));
             }
-            last_point = Some(p);
+            self.last_point = Some(p);
         }
-        budget.take(1, || Location::Line(line))?;
-        curves[idx].points.push(Point3::new(xyz[0], xyz[1], xyz[2]));
-        curves[idx].lines.push(line);
+        self.budget.take(1, || Location::Line(line))?;
+        self.curves[idx].points.push(Point3::new(xyz[0], xyz[1], xyz[2]));
+        self.curves[idx].lines.push(line);
+        Ok(())
     }
+}
+
+/// Read a point table.
+pub(super) fn read(bytes: &[u8], opts: &ReadOptions, kind: Kind) -> ReadResult<RawSet> {
+    let src = text::utf8(bytes)?;
+    let mut warnings = Vec::new();
+    let directive_unit = directive_unit(src, &mut warnings)?;
+    let delimiter = delimiter(src);
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .delimiter(delimiter)
+        .trim(csv::Trim::All)
+        .from_reader(src.as_bytes());
+    let mut cols: Option<Columns> = None;
+    let mut rows = Rows {
+        kind,
+        curves: Vec::new(),
+        seen: HashMap::new(),
+        sections: Vec::new(),
+        closed_cell: Vec::new(),
+        last_point: None,
+        budget: text::PointBudget::new(opts.limits.max_points),
+    };
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = rdr.read_record(&mut record).map_err(|e| {
+            let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
+            Located::new(Location::Line(line), ErrorKind::Syntax(format!("CSV: {e}")))
+        })?;
+        if !more {
+            break;
+        }
+        let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        let cells: Vec<String> = record.iter().map(|s| s.to_string()).collect();
+        match &cols {
+            None => cols = Some(header(&cells, kind, line)?),
+            Some(c) => rows.add(c, &cells, line)?,
+        }
+    }
+    let Rows {
+        mut curves, sections, ..
+    } = rows;
     let Some(c) = cols else {
         return Err(Located::new(Location::File, ErrorKind::Empty));
     };
