@@ -70,7 +70,7 @@ pub(super) fn write_surface(
         match pieces.get(k) {
             Some(p) => {
                 for f in &p.mesh.faces {
-                    let v = f.map(|l| p.global[l as usize] + 1);
+                    let v = f.map(|l| p.global[l as usize].0 + 1);
                     let t = f.map(|l| vt_base[k] + l as usize + 1);
                     writeln!(
                         w,
@@ -81,7 +81,7 @@ pub(super) fn write_surface(
             }
             None => {
                 for f in faces {
-                    let (a, b, c) = (f[0] + 1, f[1] + 1, f[2] + 1);
+                    let (a, b, c) = (f[0].0 + 1, f[1].0 + 1, f[2].0 + 1);
                     writeln!(w, "f {a}//{a} {b}//{b} {c}//{c}")?;
                 }
             }

@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use crate::geom::Point3;
-use crate::skin::Mesh;
+use crate::skin::{Mesh, VertexId};
 
 use rayon::prelude::*;
 
@@ -33,7 +33,7 @@ pub struct StripPiece {
     /// The piece's mesh (after the cut, if any).
     pub mesh: TriMesh,
     /// Global skin-mesh vertex of each piece vertex.
-    pub global: Vec<u32>,
+    pub global: Vec<VertexId>,
     /// The contour curve each piece vertex lies on.
     pub on_curve: Vec<Option<u32>>,
     /// The flattening.
@@ -165,7 +165,7 @@ pub fn seam_mismatch(pieces: &[StripPiece], i: usize) -> f64 {
 
 /// An annular strip cut open: its mesh, global vertex ids, curve labels, triangle weights and
 /// the bridge it was cut along.
-type Cut = (TriMesh, Vec<u32>, Vec<Option<u32>>, Vec<f64>, CutMade);
+type Cut = (TriMesh, Vec<VertexId>, Vec<Option<u32>>, Vec<f64>, CutMade);
 
 /// The bridge an annular strip was cut open along.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -221,12 +221,12 @@ pub fn flatten_strip(mesh: &Mesh, k: usize, opts: &FlattenOptions) -> Result<Str
 fn piece(
     mesh: &Mesh,
     k: usize,
-    faces: &[[u32; 3]],
+    faces: &[[VertexId; 3]],
     seams: &[u32],
     opts: &FlattenOptions,
 ) -> Result<StripPiece, FlattenError> {
     // local indexing, in order of first use (deterministic)
-    let mut local: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut local: BTreeMap<VertexId, u32> = BTreeMap::new();
     let mut global = Vec::new();
     let mut lf = Vec::with_capacity(faces.len());
     for f in faces {
@@ -238,10 +238,10 @@ fn piece(
         }));
     }
     let tm0 = TriMesh {
-        positions: global.iter().map(|&g| mesh.positions[g as usize]).collect(),
+        positions: global.iter().map(|&g| mesh.positions[g.index()]).collect(),
         faces: lf,
     };
-    let on_curve0: Vec<Option<u32>> = global.iter().map(|&g| mesh.on_curve[g as usize]).collect();
+    let on_curve0: Vec<Option<u32>> = global.iter().map(|&g| mesh.on_curve[g.index()]).collect();
     let weights_of = |tm: &TriMesh, on_curve: &[Option<u32>]| -> Vec<f64> {
         // triangles with an edge on a seam weigh more
         tm.faces
@@ -276,7 +276,7 @@ fn piece(
     };
     // a vertex on the cut has two copies: take, for each ruling, the pair of copies that lie
     // on the same side (the pair whose flat length is nearest the 3D length)
-    let mut copies: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+    let mut copies: BTreeMap<VertexId, Vec<usize>> = BTreeMap::new();
     for (l, g) in global.iter().enumerate() {
         copies.entry(*g).or_default().push(l);
     }
@@ -335,10 +335,10 @@ struct Annulus<'a> {
     /// Each face's patch and barycentric parameters (`Mesh::face_params[k]`).
     params: &'a [(u32, [[f64; 2]; 3])],
     tm: &'a TriMesh,
-    global: &'a [u32],
+    global: &'a [VertexId],
     on_curve: &'a [Option<u32>],
     /// Skin-mesh vertex → piece vertex.
-    local: &'a BTreeMap<u32, u32>,
+    local: &'a BTreeMap<VertexId, u32>,
     weights_of: &'a WeightsOf<'a>,
 }
 
@@ -373,7 +373,7 @@ impl Annulus<'_> {
             .map(|(b, ch)| {
                 let d = ch
                     .iter()
-                    .map(|&v| self.mesh.positions[v as usize].distance(p))
+                    .map(|&v| self.mesh.positions[v.index()].distance(p))
                     .fold(f64::INFINITY, f64::min);
                 (d, b)
             })
@@ -494,7 +494,7 @@ impl BridgeSites {
     fn of(mesh: &Mesh, k: usize) -> BridgeSites {
         let c = k as u32;
         let samples: Vec<Point3> = (0u32..)
-            .map_while(|i| mesh.corners.get(&(c, i)).map(|&v| mesh.positions[v as usize]))
+            .map_while(|i| mesh.corners.get(&(c, i)).map(|&v| mesh.positions[v.index()]))
             .collect();
         let mut frac = vec![0.0; samples.len()];
         let mut total = 0.0;
@@ -512,7 +512,7 @@ impl BridgeSites {
                 .iter()
                 .map(|ch| {
                     ch.windows(2)
-                        .map(|w| mesh.positions[w[0] as usize].distance(mesh.positions[w[1] as usize]))
+                        .map(|w| mesh.positions[w[0].index()].distance(mesh.positions[w[1].index()]))
                         .sum()
                 })
                 .collect(),
@@ -533,7 +533,7 @@ impl BridgeSites {
 }
 
 /// Duplicate the path's vertices for the faces on its left, so the annulus opens into a disk.
-fn cut_along(m: &mut TriMesh, global: &mut Vec<u32>, on_curve: &mut Vec<Option<u32>>, path: &[u32]) {
+fn cut_along(m: &mut TriMesh, global: &mut Vec<VertexId>, on_curve: &mut Vec<Option<u32>>, path: &[u32]) {
     let on_path: BTreeSet<[u32; 2]> = path.windows(2).map(|w| [w[0].min(w[1]), w[0].max(w[1])]).collect();
     let faces = m.faces.clone();
     // left face of each directed path edge a → b: the face with a → b in its CCW order

@@ -152,7 +152,7 @@ impl Skin {
     /// caller).
     pub fn lift(&self, mesh: &super::Mesh, k: usize, triangles: &[Tri], face: usize, bary: [f64; 3]) -> (Point3, Vec3) {
         let (ti, uv) = mesh.face_params[k][face];
-        let corners = mesh.strips[k][face].map(|i| mesh.positions[i as usize]);
+        let corners = mesh.strips[k][face].map(|i| mesh.positions[i.index()]);
         let target = Point3::affine(&corners, &bary);
         let (mut u, mut v) = (
             bary[0] * uv[0][0] + bary[1] * uv[1][0] + bary[2] * uv[2][0],

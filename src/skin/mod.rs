@@ -35,7 +35,7 @@ use crate::contour::ContourSet;
 use crate::geom::{Angle, Vec3, angle};
 
 pub use assembly::{Lattice, Step, StripPath, Tri};
-pub use mesh::Mesh;
+pub use mesh::{Mesh, VertexId};
 pub use optimize::Correspondence;
 use patch::edge_uv;
 pub use sampling::SamplingOptions;
@@ -734,7 +734,7 @@ impl Skin {
         let mut area = vec![0.0; tris.len()];
         let mut deviation: f64 = 0.0;
         for (f, (ti, uv)) in faces.iter().zip(params) {
-            let [a, b, c] = f.map(|i| mesh.positions[i as usize]);
+            let [a, b, c] = f.map(|i| mesh.positions[i.index()]);
             area[*ti as usize] += 0.5 * (b - a).cross(c - a).length();
             let patch = self.chosen.patch(&self.lattice, k, tris[*ti as usize]);
             let (u, v) = (
@@ -746,11 +746,11 @@ impl Skin {
         }
         let total: f64 = area.iter().sum();
         let signed: f64 = self.patch_curvature[k].iter().map(|x| x.0).sum();
-        let used: std::collections::BTreeSet<u32> = faces.iter().flatten().copied().collect();
+        let used: std::collections::BTreeSet<VertexId> = faces.iter().flatten().copied().collect();
         let on = |c: usize| -> Vec<crate::geom::Point3> {
             used.iter()
-                .filter(|&&v| mesh.on_curve[v as usize] == Some(c as u32))
-                .map(|&v| mesh.positions[v as usize])
+                .filter(|&&v| mesh.on_curve[v.index()] == Some(c as u32))
+                .map(|&v| mesh.positions[v.index()])
                 .collect()
         };
         let (lower, upper) = (on(k), on(k + 1));

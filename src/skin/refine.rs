@@ -38,7 +38,7 @@ use std::collections::HashMap;
 
 use crate::geom::{Point3, Vec3, distance_to_segment};
 
-use super::mesh::Mesh;
+use super::mesh::{Mesh, VertexId};
 use super::patch::Patch;
 
 /// Limits of the adaptive refinement.
@@ -123,7 +123,7 @@ pub(super) fn refine(
     let strips = mesh.strips.len();
     let mut budget = vec![0usize; strips];
     for (k, faces) in mesh.strips.iter().enumerate() {
-        let vertices: std::collections::BTreeSet<u32> = faces.iter().flatten().copied().collect();
+        let vertices: std::collections::BTreeSet<VertexId> = faces.iter().flatten().copied().collect();
         budget[k] = (vertices.len() as f64 * opts.max_growth.max(0.0)) as usize;
     }
     let mut added = vec![0usize; strips];
@@ -459,16 +459,16 @@ impl Work<'_, '_> {
             p.clear();
         }
         for f in &faces {
-            mesh.strips[f.strip as usize].push(f.v);
+            mesh.strips[f.strip as usize].push(f.v.map(VertexId));
             mesh.face_params[f.strip as usize].push((f.tri, f.uv));
         }
         for chains in mesh.bridge_chains.iter_mut() {
             for chain in chains.iter_mut() {
-                let mut out = vec![chain[0]];
+                let mut out = vec![chain[0].0];
                 for w in chain.windows(2) {
-                    expand(&split, w[0], w[1], &mut out);
+                    expand(&split, w[0].0, w[1].0, &mut out);
                 }
-                *chain = out;
+                *chain = out.into_iter().map(VertexId).collect();
             }
         }
         mesh.refined_vertices = mesh.positions.len() - base;

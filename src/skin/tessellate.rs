@@ -12,7 +12,7 @@ use std::collections::HashMap;
 use crate::geom::{Point3, Vec3, distance_to_segment};
 
 use super::assembly::{Lattice, Step, Tri};
-use super::mesh::Mesh;
+use super::mesh::{Mesh, VertexId};
 use super::optimize::Scored;
 use super::patch::Patch;
 use super::refine::{Face, Frozen, Refinement, refine};
@@ -128,7 +128,7 @@ fn build_grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> M
                         });
                         let id = (mesh.positions.len() - 1) as u32;
                         if let Key::Corner(c, i) = key {
-                            mesh.corners.insert((c, i), id);
+                            mesh.corners.insert((c, i), VertexId(id));
                         }
                         id
                     });
@@ -158,7 +158,7 @@ fn build_grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> M
                 }
             }
         }
-        mesh.strips.push(faces);
+        mesh.strips.push(faces.into_iter().map(|f| f.map(VertexId)).collect());
         let mut bridges: Vec<(u32, u32)> = path
             .bridges()
             .into_iter()
@@ -170,7 +170,7 @@ fn build_grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> M
         let chains = bridges
             .iter()
             .map(|&(i, j)| {
-                let inner = (1..r).map(|s| index[&Key::Bridge(k as u32, i, j, s as u32)]);
+                let inner = (1..r).map(|s| VertexId(index[&Key::Bridge(k as u32, i, j, s as u32)]));
                 std::iter::once(mesh.corners[&(k as u32, i)])
                     .chain(inner)
                     .chain(std::iter::once(mesh.corners[&(k as u32 + 1, j)]))

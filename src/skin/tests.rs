@@ -226,11 +226,11 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
         for (f, (ti, uv)) in mesh.strips[k].iter().zip(&mesh.face_params[k]) {
             let patch = s.chosen.patch(&s.lattice, k, tris[*ti as usize]);
             for c in 0..3 {
-                let p = mesh.positions[f[c] as usize];
+                let p = mesh.positions[f[c].index()];
                 worst_gap = worst_gap.max(p.distance(patch.point(uv[c][0], uv[c][1])));
                 let d = (c + 1) % 3;
                 let mid = patch.point(0.5 * (uv[c][0] + uv[d][0]), 0.5 * (uv[c][1] + uv[d][1]));
-                let sag = crate::geom::distance_to_segment(mid, p, mesh.positions[f[d] as usize]);
+                let sag = crate::geom::distance_to_segment(mid, p, mesh.positions[f[d].index()]);
                 worst_sag = worst_sag.max(sag);
             }
         }
@@ -249,7 +249,7 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
             .map(|(f, (ti, uv))| {
                 let patch = s.chosen.patch(&s.lattice, 0, tris[*ti as usize]);
                 let mid = patch.point(0.5 * (uv[0][0] + uv[1][0]), 0.5 * (uv[0][1] + uv[1][1]));
-                crate::geom::distance_to_segment(mid, grid.positions[f[0] as usize], grid.positions[f[1] as usize])
+                crate::geom::distance_to_segment(mid, grid.positions[f[0].index()], grid.positions[f[1].index()])
             })
             .fold(0.0, f64::max)
     };
@@ -258,7 +258,7 @@ fn refinement_follows_the_bend_and_keeps_the_mesh_whole() {
         "the test needs a grid that is too coarse: {grid_sag}"
     );
     // bridge chains: consecutive vertices are mesh edges, from the lower corner to the upper
-    let edges: std::collections::BTreeSet<(u32, u32)> = mesh.strips[0]
+    let edges: std::collections::BTreeSet<(super::VertexId, super::VertexId)> = mesh.strips[0]
         .iter()
         .flat_map(|f| (0..3).map(move |e| (f[e].min(f[(e + 1) % 3]), f[e].max(f[(e + 1) % 3]))))
         .collect();
@@ -323,13 +323,13 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
             let patch = s.chosen.patch(&s.lattice, 0, tris[*ti as usize]);
             let (mut bow, mut kappa): (f64, f64) = (0.0, 0.0);
             // and its tilt against the surface: area 1/cos(tilt) − 1 more than the surface's
-            let q = f.map(|i| m.positions[i as usize]);
+            let q = f.map(|i| m.positions[i.index()]);
             let mean = (0..3).fold(crate::geom::Vec3::ZERO, |acc, c| acc + patch.normal(uv[c][0], uv[c][1]));
             let cos = (q[1] - q[0]).cross(q[2] - q[0]).normalize().dot(mean.normalize());
             worst = worst.max(1.0 / cos - 1.0);
             for c in 0..3 {
                 let d = (c + 1) % 3;
-                let (p, q) = (m.positions[f[c] as usize], m.positions[f[d] as usize]);
+                let (p, q) = (m.positions[f[c].index()], m.positions[f[d].index()]);
                 let mid = patch.point(0.5 * (uv[c][0] + uv[d][0]), 0.5 * (uv[c][1] + uv[d][1]));
                 bow = bow.max(crate::geom::distance_to_segment(mid, p, q));
                 let (na, nb) = (patch.normal(uv[c][0], uv[c][1]), patch.normal(uv[d][0], uv[d][1]));
@@ -346,7 +346,7 @@ fn refinement_by_hidden_strain_bounds_bow_times_curvature() {
         m.strips[0]
             .iter()
             .flat_map(|f| {
-                let p = f.map(|i| m.positions[i as usize]);
+                let p = f.map(|i| m.positions[i.index()]);
                 (0..3).map(move |c| {
                     (p[(c + 1) % 3] - p[c])
                         .angle_between(p[(c + 2) % 3] - p[c])

@@ -390,8 +390,8 @@ fn rulings_of_a_developable_piece_keep_their_length() {
     // piece's own strain (the skinned cylinder is developable only to its skinning energy)
     let tol = (2.0 * p.flat.distortion.max_abs).max(1e-5);
     for (r, &(i, j)) in p.rulings.iter().zip(&mesh.bridges[0]) {
-        let a = mesh.positions[mesh.corners[&(0, i)] as usize];
-        let b = mesh.positions[mesh.corners[&(1, j)] as usize];
+        let a = mesh.positions[mesh.corners[&(0, i)].index()];
+        let b = mesh.positions[mesh.corners[&(1, j)].index()];
         let l2 = ((r[0][0] - r[1][0]).powi(2) + (r[0][1] - r[1][1]).powi(2)).sqrt();
         let e = (l2 / a.distance(b) - 1.0).abs();
         assert!(
@@ -494,7 +494,8 @@ fn the_lift_agrees_across_patch_edges_and_is_no_worse_than_the_parameters() {
     for k in 0..mesh.strips.len() {
         let tris = s.chosen.paths[k].triangles();
         // faces on either side of each mesh edge
-        let mut by_edge: HashMap<(u32, u32), Vec<(usize, usize)>> = HashMap::new();
+        let mut by_edge: HashMap<(flatloft::skin::VertexId, flatloft::skin::VertexId), Vec<(usize, usize)>> =
+            HashMap::new();
         for (f, face) in mesh.strips[k].iter().enumerate() {
             for e in 0..3 {
                 let (a, b) = (face[e], face[(e + 1) % 3]);
@@ -528,7 +529,7 @@ fn the_lift_agrees_across_patch_edges_and_is_no_worse_than_the_parameters() {
         for (f, face) in mesh.strips[k].iter().enumerate() {
             let (ti, uv) = mesh.face_params[k][f];
             let b = [0.2, 0.5, 0.3];
-            let target = flatloft::geom::Point3::affine(&face.map(|i| mesh.positions[i as usize]), &b);
+            let target = flatloft::geom::Point3::affine(&face.map(|i| mesh.positions[i.index()]), &b);
             let (u, v) = (
                 b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0],
                 b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1],
