@@ -9,7 +9,7 @@
 //! also kills the worker when the service dies (`PR_SET_PDEATHSIG`), so no orphan goes on
 //! writing into out/ while the next service starts.
 
-use std::io::{BufRead, Read};
+use std::io::{BufRead, Read, Write};
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
@@ -103,7 +103,12 @@ pub fn main() -> u8 {
         Err(e) => Reply::Critical(e),
     };
     let critical = matches!(reply, Reply::Critical(_));
-    println!("{}", serde_json::to_string(&reply).unwrap_or_default());
+    // the service reads the reply; a closed pipe means it is gone (its next start recovers
+    // the job from the folders), which is no panic
+    let line = serde_json::to_string(&reply).unwrap_or_default();
+    if writeln!(std::io::stdout().lock(), "{line}").is_err() {
+        return ORPHANED;
+    }
     if critical { 2 } else { 0 }
 }
 
