@@ -185,6 +185,7 @@ pub fn process(
     }
     report.warnings.extend(outputs.warnings.iter().cloned());
     report.outputs = outputs.files.iter().map(report::OutputFile::of).collect();
+    report.sheets = outputs.sheets.iter().map(report::SheetReport::of).collect();
     let [html, json] =
         report::render(&report, &outputs, &cfg.export.report_template).map_err(|e| JobError::Export {
             file: file(),

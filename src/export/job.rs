@@ -48,6 +48,48 @@ pub struct Outputs {
     pub pattern: (String, String),
     /// The strain at the map's colour scale's end.
     pub strain_end: f64,
+    /// How much of its sheet each cutting file's layout uses, in profile order.
+    pub sheets: Vec<SheetUse>,
+}
+
+/// How much of its sheet or roll one cutting file's layout uses (millimetres).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SheetUse {
+    /// The profile.
+    pub profile: String,
+    /// Its file.
+    pub file: String,
+    /// The sheet's or roll's width the profile gives.
+    pub sheet_width_mm: f64,
+    /// The layout's width: the profile's, or more where a piece fits no way across.
+    pub width_mm: f64,
+    /// The length of sheet or roll the layout uses.
+    pub length_mm: f64,
+    /// Parts laid out.
+    pub parts: usize,
+    /// The area inside the parts' cut lines (their seam allowance included).
+    pub parts_area_mm2: f64,
+}
+
+impl SheetUse {
+    /// The parts' area over the area used (`width_mm × length_mm`): the fraction of the
+    /// material that becomes parts.
+    pub fn utilisation(&self) -> f64 {
+        let used = self.width_mm * self.length_mm;
+        if used > 0.0 { self.parts_area_mm2 / used } else { 0.0 }
+    }
+
+    fn of(sheet: &sheet::Sheet, profile: &Profile) -> SheetUse {
+        SheetUse {
+            profile: profile.name.clone(),
+            file: profile.file.clone(),
+            sheet_width_mm: profile.sheet_width_mm,
+            width_mm: sheet.width,
+            length_mm: sheet.height,
+            parts: sheet.pieces.len(),
+            parts_area_mm2: sheet.pieces.iter().map(|d| sheet::signed_area(&d.cut).abs()).sum(),
+        }
+    }
 }
 
 /// Writing an output failed.
@@ -124,8 +166,10 @@ pub fn write_outputs(parts: JobParts<'_>, opts: &ExportOptions) -> Result<Output
     }];
     let mut pattern = preview_pattern;
     let mut warnings = Vec::new();
-    for (profile, (bytes, wide)) in opts.profiles.iter().zip(cutting) {
+    let mut sheets = Vec::new();
+    for (profile, (bytes, wide, usage)) in opts.profiles.iter().zip(cutting) {
         warnings.extend(wide);
+        sheets.push(usage);
         if profile.format == Format::Svg && pattern.is_none() {
             pattern = Some((String::from_utf8_lossy(&bytes).into_owned(), profile.name.clone()));
         }
@@ -147,6 +191,7 @@ pub fn write_outputs(parts: JobParts<'_>, opts: &ExportOptions) -> Result<Output
         warnings,
         pattern: pattern.unwrap_or_default(),
         strain_end,
+        sheets,
     })
 }
 
@@ -157,7 +202,7 @@ fn cutting_file(
     profile: &Profile,
     job: &str,
     opts: &ExportOptions,
-) -> Result<(Vec<u8>, Vec<String>), ExportError> {
+) -> Result<(Vec<u8>, Vec<String>, SheetUse), ExportError> {
     let sheet = sheet::build(pieces, facts, profile).map_err(|e| ExportError::new(&profile.file, e))?;
     let mut buf = Vec::new();
     let written = match profile.format {
@@ -178,7 +223,7 @@ fn cutting_file(
         .into_iter()
         .chain(sheet.warnings.iter().map(ToString::to_string))
         .collect();
-    Ok((buf, warnings))
+    Ok((buf, warnings, SheetUse::of(&sheet, profile)))
 }
 
 /// A warning for a profile whose sheet is narrower than some pieces every way: they are laid

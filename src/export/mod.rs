@@ -20,7 +20,7 @@ pub use obj::write_flat;
 pub use profile::{BUILT_IN, check_distinct};
 pub use sheet::{PieceDrawing, Sheet, TEXT_ADVANCE, build as build_sheet, build_picture, perimeter, signed_area};
 
-pub use job::{ExportError, JobParts, OutputFile, Outputs, write_outputs};
+pub use job::{ExportError, JobParts, OutputFile, Outputs, SheetUse, write_outputs};
 pub use part::{Forming, Part, PartFacts, Side};
 pub use profile::{Format, Profile, ProfileError};
 

@@ -31,6 +31,8 @@ pub struct Report {
     pub pieces: Vec<super::flatten::Piece>,
     /// The files written for the job, in writing order (report.json, written last, is not listed).
     pub outputs: Vec<OutputFile>,
+    /// How much of its sheet or roll each cutting file's layout uses, in profile order.
+    pub sheets: Vec<SheetReport>,
     /// Stage durations in milliseconds (supplied by the caller's clock).
     pub timings_ms: BTreeMap<String, f64>,
     /// Warnings from reading.
@@ -68,6 +70,45 @@ pub struct OutputFile {
     pub format: String,
     /// Size.
     pub bytes: usize,
+}
+
+/// How much of its sheet or roll one cutting file's layout uses (millimetres, whatever the
+/// model's unit: sheets are the machine's).
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct SheetReport {
+    /// The profile.
+    pub profile: String,
+    /// Its cutting file.
+    pub file: String,
+    /// The sheet's or roll's width the profile gives.
+    pub sheet_width_mm: f64,
+    /// The layout's width: the profile's, or more where a piece fits no way across.
+    pub width_mm: f64,
+    /// The length of sheet or roll the layout uses.
+    pub length_mm: f64,
+    /// Parts laid out.
+    pub parts: usize,
+    /// The area inside the parts' cut lines (their seam allowance included), mm².
+    pub parts_area_mm2: f64,
+    /// `parts_area_mm2 / (width_mm × length_mm)`: the fraction of the material used that
+    /// becomes parts.
+    pub utilisation: f64,
+}
+
+impl SheetReport {
+    /// The report's view of `s`.
+    pub fn of(s: &crate::export::SheetUse) -> SheetReport {
+        SheetReport {
+            profile: s.profile.clone(),
+            file: s.file.clone(),
+            sheet_width_mm: round(s.sheet_width_mm, 6),
+            width_mm: round(s.width_mm, 6),
+            length_mm: round(s.length_mm, 6),
+            parts: s.parts,
+            parts_area_mm2: round(s.parts_area_mm2, 6),
+            utilisation: round(s.utilisation(), 9),
+        }
+    }
 }
 
 impl OutputFile {
@@ -273,6 +314,7 @@ pub fn build(
         flatten: FlattenSettings::of(input.flatten),
         pieces: pieces_report(pieces, figures, &skin.inversions, to_unit),
         outputs: Vec::new(),
+        sheets: Vec::new(),
         timings_ms: timings_ms.into_iter().map(|(k, v)| (k, round(v, 3))).collect(),
         warnings: parsed
             .warnings

@@ -922,3 +922,75 @@ fn cutting_files_render_with_ezdxf_drawing_and_the_hpgl_pens() {
         }
     }
 }
+
+/// Each cutting file's layout reports how much of its material becomes parts, and the
+/// plotter file bears it out: the cut lines read back from the HP-GL lie within the reported
+/// width and length, and their areas add up to the reported parts' area.
+#[test]
+fn every_layout_reports_its_utilisation_and_the_plotter_file_bears_it_out() {
+    for ex in EXAMPLES {
+        let (_dir, out) = written(ex);
+        let r = &out.report;
+        let to_mm = to_mm(&out);
+        assert_eq!(
+            r.sheets.len(),
+            flatloft::export::BUILT_IN.len(),
+            "{ex}: one per profile"
+        );
+        let pieces_mm2: f64 = r.pieces.iter().map(|p| p.area_2d).sum::<f64>() * to_mm * to_mm;
+        for s in &r.sheets {
+            assert_eq!(s.parts, r.pieces.len(), "{ex} {}", s.profile);
+            assert!(
+                s.utilisation > 0.0 && s.utilisation <= 1.0,
+                "{ex} {}: {}",
+                s.profile,
+                s.utilisation
+            );
+            let used = s.width_mm * s.length_mm;
+            assert!(
+                (s.utilisation - s.parts_area_mm2 / used).abs() < 1e-6,
+                "{ex} {}",
+                s.profile
+            );
+            assert!(s.width_mm >= s.sheet_width_mm, "{ex} {}", s.profile);
+            // the cut lines hold the pieces, and their seam allowance where the profile has one
+            assert!(s.parts_area_mm2 >= pieces_mm2 * (1.0 - 1e-9), "{ex} {}", s.profile);
+        }
+        let s = r.sheets.iter().find(|s| s.profile == "plotter-hpgl").expect("plotter");
+        let plt = String::from_utf8(out.files.iter().find(|(n, _)| n == &s.file).unwrap().1.clone()).unwrap();
+        let cuts: Vec<Vec<[f64; 2]>> = read_hpgl(&plt, 40.0)
+            .into_iter()
+            .filter(|(pen, _)| *pen == 1)
+            .map(|(_, l)| l)
+            .collect();
+        assert_eq!(cuts.len(), s.parts, "{ex}");
+        let (mut area, mut perimeter) = (0.0, 0.0);
+        for c in &cuts {
+            let ring = &c[..c.len() - 1];
+            area += flatloft::export::signed_area(ring).abs();
+            perimeter += flatloft::export::perimeter(ring);
+            // within the layout, to the plotter's 0.025 mm step
+            for p in ring {
+                assert!(
+                    (-0.025..=s.width_mm + 0.025).contains(&p[0]) && (-0.025..=s.length_mm + 0.025).contains(&p[1]),
+                    "{ex}: {p:?} outside {} × {}",
+                    s.width_mm,
+                    s.length_mm
+                );
+            }
+        }
+        assert!(
+            (area - s.parts_area_mm2).abs() <= 0.025 * perimeter,
+            "{ex}: {area} mm² in the file, {} reported",
+            s.parts_area_mm2
+        );
+        eprintln!(
+            "{ex}: {}",
+            r.sheets
+                .iter()
+                .map(|s| format!("{} {:.1} %", s.profile, 100.0 * s.utilisation))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+}
