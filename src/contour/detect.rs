@@ -25,7 +25,7 @@ pub enum Format {
     Obj,
 }
 
-crate::display_as_choice!(Format);
+crate::geom::display_as_choice!(Format);
 
 impl FromStr for Format {
     type Err = UnknownName;

@@ -19,7 +19,7 @@ pub enum Format {
     Hpgl,
 }
 
-crate::display_as_choice!(Format);
+crate::geom::display_as_choice!(Format);
 
 /// Colours of the SVG operations (shop-specific: red cut / blue mark is common, some shops cut blue).
 #[derive(Clone, Debug, PartialEq, Deserialize)]

@@ -38,7 +38,7 @@ pub enum Objective {
     Minimax,
 }
 
-crate::display_as_choice!(Objective);
+crate::geom::display_as_choice!(Objective);
 
 /// Where an annular strip (between closed contours) is cut open: always along one of its
 /// bridges, so the seam is a ruling — a straight line on a developable piece. Written

@@ -42,8 +42,6 @@ pub fn accepted<T: ValueEnum>() -> String {
 }
 
 /// `Display` as the choice's name, for enums deriving `ValueEnum`.
-#[macro_export]
-#[doc(hidden)]
 macro_rules! display_as_choice {
     ($($t:ty),*) => {$(
         impl std::fmt::Display for $t {
@@ -53,3 +51,5 @@ macro_rules! display_as_choice {
         }
     )*};
 }
+
+pub(crate) use display_as_choice;

@@ -18,6 +18,7 @@ pub use aabb::Aabb3;
 pub use angle::Angle;
 pub use bspline::{BSpline, BSplineError, SplineCurve};
 pub(crate) use bspline::{basis_functions, find_span};
+pub(crate) use choice::display_as_choice;
 pub use choice::{UnknownName, accepted, choice_name, parse_choice};
 pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite, cubic_hermite_derivative};
 pub use nearest::{closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment};

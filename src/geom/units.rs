@@ -47,7 +47,7 @@ impl LengthUnit {
     }
 }
 
-crate::display_as_choice!(LengthUnit);
+crate::geom::display_as_choice!(LengthUnit);
 
 impl FromStr for LengthUnit {
     type Err = UnknownName;

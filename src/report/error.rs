@@ -3,8 +3,8 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// Why an input failed (`schema/error.schema.json`). The keys are in alphabetical order, as
-/// readers of earlier files found them.
+/// Why an input failed (`schema/error.schema.json`). The keys are in alphabetical order, the
+/// order existing readers of these files expect.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ErrorReport {

@@ -755,7 +755,7 @@ pub enum Correspondence {
     Arclength,
 }
 
-crate::display_as_choice!(Correspondence);
+crate::geom::display_as_choice!(Correspondence);
 
 /// An assembly scored with its own tangent planes.
 #[derive(Clone, Debug)]
