@@ -156,8 +156,8 @@ fn offsets(lines: &[(String, Vec<Point3>)]) -> Vec<u8> {
 fn selig_dat(title: &str, n: usize) -> Vec<u8> {
     let a = flatloft::contour::synth::naca4("0012", n, false).expect("valid digits");
     let mut s = format!("{title}\n");
-    for [x, z] in a.points {
-        let _ = writeln!(s, " {x:.7} {z:.7}");
+    for p in a.points {
+        let _ = writeln!(s, " {:.7} {:.7}", p.x(), p.y());
     }
     s.into_bytes()
 }

@@ -17,7 +17,7 @@ import sys
 
 SRC = pathlib.Path("src")
 # the stages in order: each may use only those before it
-STAGES = ["geom", "contour", "skin", "flatten", "verify", "export", "report", "pipeline", "daemon"]
+STAGES = ["geom", "contour", "skin", "flatten", "verify", "nest", "export", "report", "pipeline", "daemon"]
 
 
 def module_of(path):

@@ -73,6 +73,7 @@ def functions(path):
         if not m:
             continue
         depth = 0
+        nest = 0  # parentheses and brackets of the signature: `[f64; 2]` holds a `;`
         opened = False
         for end in range(start, len(code)):
             for ch in code[end]:
@@ -81,7 +82,11 @@ def functions(path):
                     opened = True
                 elif ch == "}":
                     depth -= 1
-                elif ch == ";" and not opened and depth == 0:
+                elif ch in "([":
+                    nest += 1
+                elif ch in ")]":
+                    nest -= 1
+                elif ch == ";" and not opened and depth == 0 and nest == 0:
                     break  # a declaration without a body
             else:
                 if opened and depth == 0:

@@ -13,6 +13,8 @@
 //! - [`skin`]: the patches, their assembly by dynamic programming, the tessellation;
 //! - [`flatten`]: one pattern piece per strip, its distortion and strain floors;
 //! - [`verify`]: the independent check of every piece, and refinement where it disagrees;
+//! - [`nest`]: parts laid out on a strip as short as the search finds (jagua-rs answers the
+//!   collision questions), and the `flatloft nest` command's instances and files;
 //! - [`export`]: the cutting files (DXF, SVG, HP-GL), the surface and the strain map;
 //! - [`report`]: report.json, report.html and the other reports' types;
 //! - [`daemon`]: the shell (files, clock, hot folder, workers); the rest never touches them.
@@ -47,6 +49,7 @@ pub mod daemon;
 pub mod export;
 pub mod flatten;
 pub mod geom;
+pub mod nest;
 pub mod pipeline;
 pub mod report;
 pub mod skin;

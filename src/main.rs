@@ -46,12 +46,96 @@ enum Command {
     Run(RunArgs),
     /// Flatten a disk-topology triangle mesh (OBJ): DIR/<stem>/flat.obj and report.json.
     Flatten(FlattenArgs),
+    /// Nest the parts of a strip packing instance (jagua-rs JSON) on its strip and write
+    /// DIR/<name>/nest.json and nest.svg.
+    Nest(NestArgs),
     /// Watch a hot folder: files dropped in DIR/inbox are processed into DIR/out/<job>-<hash>/
     /// and moved to DIR/done (or DIR/failed with an error report).
     Watch(WatchArgs),
     /// (internal) One job of the hot-folder service, told on stdin.
     #[command(name = "__job", hide = true)]
     Job,
+}
+
+#[derive(Args, Debug)]
+struct NestArgs {
+    /// The instance: JSON with `strip_height` (the strip's width) and `items` (each with an
+    /// id, a demand, a simple polygon and its allowed orientations).
+    input: PathBuf,
+    /// Output folder; the nesting goes to DIR/<name>/.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Collision evaluations the search may spend (the result depends on it, not on time).
+    #[arg(long, default_value_t = flatloft::nest::NestOptions::DEFAULT.budget)]
+    budget: u64,
+    /// Seed of the search's random choices.
+    #[arg(long, default_value_t = flatloft::nest::NestOptions::DEFAULT.seed)]
+    seed: u64,
+}
+
+/// Most bytes of a nesting instance read.
+const MAX_INSTANCE_BYTES: u64 = 1 << 26;
+
+fn nest_cmd(args: &NestArgs) -> ExitCode {
+    use flatloft::nest;
+    let fail = |what: String| {
+        eprintln!("error: {}: {what}", args.input.display());
+        ExitCode::from(2)
+    };
+    let bytes = match std::fs::metadata(&args.input) {
+        Ok(m) if m.len() > MAX_INSTANCE_BYTES => {
+            return fail(format!("{} bytes, over the limit of {MAX_INSTANCE_BYTES}", m.len()));
+        }
+        Ok(_) => match std::fs::read(&args.input) {
+            Ok(b) => b,
+            Err(e) => return fail(e.to_string()),
+        },
+        Err(e) => return fail(e.to_string()),
+    };
+    let inst = match nest::read_instance(&bytes) {
+        Ok(i) => i,
+        Err(e) => return fail(e.to_string()),
+    };
+    let opts = nest::NestOptions {
+        budget: args.budget,
+        seed: args.seed,
+    };
+    let n = match nest::nest(&inst, &opts) {
+        Ok(n) => n,
+        Err(e) => return fail(e.to_string()),
+    };
+    let name: String = inst
+        .name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let dir = args.out.join(if name.is_empty() || name.starts_with('.') {
+        "nest".into()
+    } else {
+        name
+    });
+    let written = std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::write(dir.join("nest.json"), nest::write_json(&n)))
+        .and_then(|()| std::fs::write(dir.join("nest.svg"), nest::write_svg(&inst, &n)));
+    if let Err(e) = written {
+        eprintln!("error: {}: {e}", dir.display());
+        return ExitCode::from(1);
+    }
+    println!(
+        "{}: {} parts, strip {} x {:.4}, density {:.4}",
+        dir.display(),
+        n.placements.len(),
+        n.strip_width,
+        n.length,
+        n.density
+    );
+    ExitCode::SUCCESS
 }
 
 #[derive(Args, Debug)]
@@ -643,7 +727,8 @@ fn init_logging(level: &str, format: LogFormat, bar: Option<indicatif::ProgressB
     use tracing_subscriber::prelude::*;
     let filter = tracing_subscriber::EnvFilter::try_from_env("FLATLOFT_LOG")
         .or_else(|_| tracing_subscriber::EnvFilter::try_from_default_env())
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+        // jagua-rs reports each shape it could not simplify at info level: a note per part
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(format!("{level},jagua_rs=warn")));
     let ansi = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     if std::env::var_os("JOURNAL_STREAM").is_some()
         && let Ok(journald) = tracing_journald::layer()
@@ -768,6 +853,7 @@ fn main() -> ExitCode {
             match other {
                 Command::Inspect(a) => inspect(a),
                 Command::Flatten(a) => flatten_cmd(a),
+                Command::Nest(a) => nest_cmd(a),
                 Command::Watch(_) | Command::Job | Command::Run(_) => unreachable!("handled above"),
             }
         }

@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::{ErrorKind, Includes, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, text};
-use crate::geom::{LengthUnit, Point3, Vec3};
+use crate::geom::{LengthUnit, Point2, Point3, Vec3};
 
 /// A unit-chord airfoil outline in Selig order (upper TE → LE → lower TE), in the x–z plane.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,7 +33,7 @@ pub struct Airfoil {
     /// Name from the file's first line.
     pub name: String,
     /// (x, z) pairs.
-    pub points: Vec<[f64; 2]>,
+    pub points: Vec<Point2>,
 }
 
 /// Parse a Selig or Lednicer `.dat` file.
@@ -74,7 +74,7 @@ pub(super) fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
     let (first_line, first) = rows[0];
     let points = if first[0] > 1.5 && first[1] > 1.5 && first[0].fract() == 0.0 && first[1].fract() == 0.0 {
         let (nu, nl) = (first[0] as usize, first[1] as usize);
-        let body: Vec<[f64; 2]> = rows[1..].iter().map(|r| r.1).collect();
+        let body: Vec<Point2> = rows[1..].iter().map(|r| Point2::from(r.1)).collect();
         if body.len() != nu + nl {
             return Err(Located::syntax(
                 first_line,
@@ -84,13 +84,13 @@ pub(super) fn parse_dat(bytes: &[u8]) -> ReadResult<Airfoil> {
                 ),
             ));
         }
-        let mut pts: Vec<[f64; 2]> = body[..nu].iter().rev().copied().collect();
+        let mut pts: Vec<Point2> = body[..nu].iter().rev().copied().collect();
         let lower = &body[nu..];
         let skip = usize::from(lower.first() == pts.last());
         pts.extend_from_slice(&lower[skip..]);
         pts
     } else {
-        rows.iter().map(|r| r.1).collect()
+        rows.iter().map(|r| Point2::from(r.1)).collect()
     };
     if points.len() < 3 {
         return Err(Located::new(
@@ -141,7 +141,7 @@ pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, NacaErr
         return Err(NacaError::Shape(digits.into()));
     }
     let a4 = if closed_te { -0.1036 } else { -0.1015 };
-    let surf = |x: f64| -> ([f64; 2], [f64; 2]) {
+    let surf = |x: f64| -> (Point2, Point2) {
         let yt = 5.0 * t * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3) + a4 * x.powi(4));
         let (yc, dyc) = if m == 0.0 {
             (0.0, 0.0)
@@ -155,14 +155,14 @@ pub fn naca4(digits: &str, n: usize, closed_te: bool) -> Result<Airfoil, NacaErr
         };
         let th = dyc.atan();
         (
-            [x - yt * th.sin(), yc + yt * th.cos()],
-            [x + yt * th.sin(), yc - yt * th.cos()],
+            Point2::new(x - yt * th.sin(), yc + yt * th.cos()),
+            Point2::new(x + yt * th.sin(), yc - yt * th.cos()),
         )
     };
     let xs: Vec<f64> = (0..n)
         .map(|i| 0.5 * (1.0 - (std::f64::consts::PI * i as f64 / (n - 1) as f64).cos()))
         .collect();
-    let mut pts: Vec<[f64; 2]> = xs.iter().rev().map(|&x| surf(x).0).collect();
+    let mut pts: Vec<Point2> = xs.iter().rev().map(|&x| surf(x).0).collect();
     pts.extend(xs.iter().skip(1).map(|&x| surf(x).1));
     if closed_te {
         pts.pop(); // the lower TE equals the upper TE
@@ -283,7 +283,7 @@ pub(super) fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Inc
             }
         };
         budget.take(foil.points.len(), || at.clone())?;
-        let mut pts: Vec<[f64; 2]> = foil.points.clone();
+        let mut pts: Vec<Point2> = foil.points.clone();
         let closed = pts.len() > 3 && pts.first() == pts.last();
         if closed {
             pts.pop();
@@ -294,7 +294,8 @@ pub(super) fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Inc
         rc.closed = Some(closed);
         rc.points = pts
             .iter()
-            .map(|&[x, z]| {
+            .map(|&q| {
+                let (x, z) = (q.x(), q.y());
                 // chord-scaled, about the twist pivot
                 let (px, pz) = ((x - s.twist_axis) * s.chord, z * s.chord);
                 let (tx, tz) = (px * tw.cos() + pz * tw.sin(), -px * tw.sin() + pz * tw.cos());
@@ -324,17 +325,18 @@ mod tests {
         let a = naca4("0012", 101, false).unwrap();
         assert_eq!(a.points.len(), 201);
         // open trailing edge half-thickness 0.00126 (data.md §2)
-        assert!((a.points[0][1] - 0.00126).abs() < 1e-5);
-        assert_eq!(a.points[100], [0.0, 0.0]);
+        assert!((a.points[0].y() - 0.00126).abs() < 1e-5);
+        assert_eq!(a.points[100], Point2::ORIGIN);
         let c = naca4("0012", 101, true).unwrap();
         assert_eq!(c.points.len(), 200);
-        assert!(c.points[0][1].abs() < 1e-12);
+        assert!(c.points[0].y().abs() < 1e-12);
     }
 
     #[test]
     fn lednicer_is_converted_to_selig_order() {
         let led = "TEST\n3. 3.\n\n0 0\n0.5 0.05\n1 0\n\n0 0\n0.5 -0.05\n1 0\n";
         let a = parse_dat(led.as_bytes()).unwrap();
-        assert_eq!(a.points, vec![[1., 0.], [0.5, 0.05], [0., 0.], [0.5, -0.05], [1., 0.]]);
+        let expected = [[1., 0.], [0.5, 0.05], [0., 0.], [0.5, -0.05], [1., 0.]].map(Point2::from);
+        assert_eq!(a.points, expected);
     }
 }

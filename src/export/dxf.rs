@@ -20,6 +20,7 @@
 use std::io::{self, Write};
 
 use super::sheet::Sheet;
+use crate::geom::Point2;
 
 /// Group-code/value pairs.
 struct Groups<W: Write> {
@@ -73,9 +74,9 @@ impl<W: Write> Groups<W> {
     fn int(&mut self, code: u16, v: i64) -> io::Result<()> {
         write!(self.w, "{code:>3}\r\n{v:>6}\r\n")
     }
-    fn point(&mut self, base: u16, p: [f64; 2]) -> io::Result<()> {
-        self.real(base, p[0])?;
-        self.real(base + 10, p[1])?;
+    fn point(&mut self, base: u16, p: Point2) -> io::Result<()> {
+        self.real(base, p.x())?;
+        self.real(base + 10, p.y())?;
         self.real(base + 20, 0.0)
     }
     fn section(&mut self, name: &str) -> io::Result<()> {
@@ -86,11 +87,11 @@ impl<W: Write> Groups<W> {
         self.pair(0, "ENDSEC")
     }
     /// POLYLINE + VERTEX… + SEQEND, every part on `layer`.
-    fn polyline(&mut self, layer: &str, pts: &[[f64; 2]], closed: bool) -> io::Result<()> {
+    fn polyline(&mut self, layer: &str, pts: &[Point2], closed: bool) -> io::Result<()> {
         self.pair(0, "POLYLINE")?;
         self.pair(8, layer)?;
         self.int(66, 1)?;
-        self.point(10, [0.0, 0.0])?;
+        self.point(10, Point2::ORIGIN)?;
         self.int(70, if closed { 1 } else { 0 })?;
         for &p in pts {
             self.pair(0, "VERTEX")?;
@@ -100,19 +101,19 @@ impl<W: Write> Groups<W> {
         self.pair(0, "SEQEND")?;
         self.pair(8, layer)
     }
-    fn point_entity(&mut self, layer: &str, p: [f64; 2]) -> io::Result<()> {
+    fn point_entity(&mut self, layer: &str, p: Point2) -> io::Result<()> {
         self.pair(0, "POINT")?;
         self.pair(8, layer)?;
         self.point(10, p)
     }
-    fn line(&mut self, layer: &str, s: [[f64; 2]; 2]) -> io::Result<()> {
+    fn line(&mut self, layer: &str, s: [Point2; 2]) -> io::Result<()> {
         self.pair(0, "LINE")?;
         self.pair(8, layer)?;
         self.point(10, s[0])?;
         self.point(11, s[1])
     }
     /// TEXT at `at`, `height` high, turned `angle` radians (group 50, in degrees, when not 0).
-    fn text(&mut self, layer: &str, at: [f64; 2], height: f64, angle: f64, value: &str) -> io::Result<()> {
+    fn text(&mut self, layer: &str, at: Point2, height: f64, angle: f64, value: &str) -> io::Result<()> {
         self.pair(0, "TEXT")?;
         self.pair(8, layer)?;
         self.point(10, at)?;
@@ -148,13 +149,13 @@ pub(super) struct Style {
 pub(super) const TURN_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
 /// How far the closed polygon turns at each of its points, radians.
-fn turning(p: &[[f64; 2]]) -> Vec<f64> {
+fn turning(p: &[Point2]) -> Vec<f64> {
     let n = p.len();
     (0..n)
         .map(|i| {
             let (a, b, c) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
-            let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
-            (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]).abs()
+            let (u, v) = (b - a, c - b);
+            u.perp_dot(v).atan2(u.dot(v)).abs()
         })
         .collect()
 }
@@ -187,7 +188,7 @@ pub(super) fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Res
         g.pair(8, "1")?;
         g.pair(2, &name)?;
         g.int(70, 0)?;
-        g.point(10, [0.0, 0.0])?;
+        g.point(10, Point2::ORIGIN)?;
         g.pair(3, &name)?;
         let sewn = p.cut != p.outline;
         g.polyline("1", &p.cut, true)?;
@@ -232,13 +233,19 @@ pub(super) fn write_astm(w: impl Write, sheet: &Sheet, style: &Style) -> io::Res
         "ASTM/D13 Proposal 1 Version: D6673-10".to_string(),
     ]);
     for (i, t) in lines.iter().enumerate() {
-        g.text("1", [10.0, top + 8.0 * (lines.len() - i) as f64], 5.0, 0.0, t)?;
+        g.text(
+            "1",
+            Point2::new(10.0, top + 8.0 * (lines.len() - i) as f64),
+            5.0,
+            0.0,
+            t,
+        )?;
     }
     for p in &sheet.pieces {
         g.pair(0, "INSERT")?;
         g.pair(8, "1")?;
         g.pair(2, &block_name(&p.id().to_string()))?;
-        g.point(10, [0.0, 0.0])?;
+        g.point(10, Point2::ORIGIN)?;
     }
     g.end_section()?;
     g.eof()
@@ -249,7 +256,7 @@ const PLATE_LAYERS: [(&str, i64); 4] = [("CUT", 1), ("MARK", 3), ("BEND", 5), ("
 /// Shipyard plate DXF (R12, flat entities, mm).
 pub(super) fn write_plate(w: impl Write, sheet: &Sheet) -> io::Result<()> {
     let mut g = Groups::new(w);
-    let (lo, hi) = ([0.0, 0.0], [sheet.width, sheet.height]);
+    let (lo, hi) = (Point2::ORIGIN, Point2::new(sheet.width, sheet.height));
     g.section("HEADER")?;
     g.pair(9, "$ACADVER")?;
     g.pair(1, "AC1009")?;
@@ -257,8 +264,8 @@ pub(super) fn write_plate(w: impl Write, sheet: &Sheet) -> io::Result<()> {
     g.point(10, lo)?;
     for (var, p) in [("$EXTMIN", lo), ("$EXTMAX", hi), ("$LIMMIN", lo), ("$LIMMAX", hi)] {
         g.pair(9, var)?;
-        g.real(10, p[0])?;
-        g.real(20, p[1])?;
+        g.real(10, p.x())?;
+        g.real(20, p.y())?;
         if var.starts_with("$EXT") {
             g.real(30, 0.0)?;
         }

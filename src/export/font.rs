@@ -6,6 +6,8 @@
 //! Glyphs are drawn on a 4 × 6 grid (cap height 6, baseline 0, descenders to −1); lower case
 //! is drawn as upper case. A character without a glyph is drawn as `?`.
 
+use crate::geom::Point2;
+
 /// Polylines of one glyph on the 4 × 6 grid.
 type Glyph = &'static [&'static [(f32, f32)]];
 
@@ -265,11 +267,11 @@ pub(super) fn width(text: &str, height: f64) -> f64 {
 }
 
 /// The strokes of `text` with its baseline through `at` (y up), cap height `height`.
-pub(super) fn strokes(text: &str, at: [f64; 2], height: f64, anchor: Anchor) -> Vec<Vec<[f64; 2]>> {
+pub(super) fn strokes(text: &str, at: Point2, height: f64, anchor: Anchor) -> Vec<Vec<Point2>> {
     let k = height / 6.0;
     let x0 = match anchor {
-        Anchor::Start => at[0],
-        Anchor::Middle => at[0] - width(text, height) / 2.0,
+        Anchor::Start => at.x(),
+        Anchor::Middle => at.x() - width(text, height) / 2.0,
     };
     let mut out = Vec::new();
     for (i, c) in text.chars().enumerate() {
@@ -277,7 +279,7 @@ pub(super) fn strokes(text: &str, at: [f64; 2], height: f64, anchor: Anchor) -> 
         for line in glyph(c) {
             out.push(
                 line.iter()
-                    .map(|&(x, y)| [ox + k * x as f64, at[1] + k * y as f64])
+                    .map(|&(x, y)| Point2::new(ox + k * x as f64, at.y() + k * y as f64))
                     .collect(),
             );
         }
@@ -292,10 +294,10 @@ mod tests {
     #[test]
     fn every_printable_character_stays_in_its_cell() {
         for c in (' '..='~').chain("°µ".chars()) {
-            let s = strokes(&c.to_string(), [10.0, 20.0], 6.0, Anchor::Start);
+            let s = strokes(&c.to_string(), Point2::new(10.0, 20.0), 6.0, Anchor::Start);
             for p in s.iter().flatten() {
-                assert!((10.0..=14.0).contains(&p[0]), "{c}: {p:?}");
-                assert!((19.0..=26.0).contains(&p[1]), "{c}: {p:?}");
+                assert!((10.0..=14.0).contains(&p.x()), "{c}: {p:?}");
+                assert!((19.0..=26.0).contains(&p.y()), "{c}: {p:?}");
             }
             if c != ' ' {
                 assert!(s.iter().all(|l| l.len() >= 2), "{c}: every stroke is a line");
@@ -305,11 +307,11 @@ mod tests {
 
     #[test]
     fn middle_anchor_centres_the_text() {
-        let s = strokes("P-12", [0.0, 0.0], 10.0, Anchor::Middle);
+        let s = strokes("P-12", Point2::ORIGIN, 10.0, Anchor::Middle);
         let (lo, hi) = s
             .iter()
             .flatten()
-            .fold((f64::MAX, f64::MIN), |(l, h), p| (l.min(p[0]), h.max(p[0])));
+            .fold((f64::MAX, f64::MIN), |(l, h), p| (l.min(p.x()), h.max(p.x())));
         assert!((lo + hi).abs() < 1e-9, "{lo} {hi}");
         assert!((hi - lo - width("P-12", 10.0)).abs() < 1e-9);
     }

@@ -12,6 +12,7 @@ use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Trans
 use super::font::{self, Anchor};
 use super::sheet::Sheet;
 use crate::flatten::StripPiece;
+use crate::geom::Point2;
 
 /// Largest image sides, pixels (a 1200-pixel-wide map shows every triangle of a piece on a
 /// screen or an A4 print; each doubling of the side costs 4× the drawing and PNG time).
@@ -173,8 +174,8 @@ fn line(pm: &mut Pixmap, pts: &[(f32, f32)], closed: bool, width: f32) {
 
 /// Text in pixel space (y down): the font's y-up strokes, flipped.
 fn text(pm: &mut Pixmap, s: &str, at: (f64, f64), h: f64, anchor: Anchor) {
-    for st in font::strokes(s, [at.0, -at.1], h, anchor) {
-        let pts: Vec<(f32, f32)> = st.iter().map(|p| (p[0] as f32, -p[1] as f32)).collect();
+    for st in font::strokes(s, Point2::new(at.0, -at.1), h, anchor) {
+        let pts: Vec<(f32, f32)> = st.iter().map(|p| (p.x() as f32, -p.y() as f32)).collect();
         line(pm, &pts, false, (h / 9.0).max(1.0) as f32);
     }
 }
@@ -288,7 +289,7 @@ pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f
         height: h_px,
     })?;
     pm.fill(Color::WHITE);
-    let px = |p: [f64; 2]| ((MARGIN_PX + k * p[0]) as f32, (MARGIN_PX + map_h - k * p[1]) as f32);
+    let px = |p: Point2| ((MARGIN_PX + k * p.x()) as f32, (MARGIN_PX + map_h - k * p.y()) as f32);
     let mut fill = Paint {
         anti_alias: false,
         ..Paint::default()
@@ -316,7 +317,7 @@ pub(super) fn render(pieces: &[StripPiece], sheet: &Sheet) -> Result<(Vec<u8>, f
         let pts: Vec<(f32, f32)> = d.outline.iter().map(|&p| px(p)).collect();
         line(&mut pm, &pts, true, 1.5);
         let b = &d.text_box;
-        let (x, y) = px([(b[0][0] + b[2][0]) / 2.0, (b[0][1] + b[2][1]) / 2.0]);
+        let (x, y) = px(Point2((b[0].0 + b[2].0) / 2.0));
         let h = d.texts.first().map_or(0.0, |t| t.height * k).clamp(8.0, 24.0);
         text(&mut pm, &d.id().to_string(), (x as f64, y as f64), h, Anchor::Middle);
     }

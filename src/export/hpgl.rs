@@ -8,12 +8,13 @@ use std::io::{self, Write};
 
 use super::profile::Pens;
 use super::sheet::Sheet;
+use crate::geom::Point2;
 
-fn units(p: [f64; 2], per_mm: f64) -> (i64, i64) {
-    ((p[0] * per_mm).round() as i64, (p[1] * per_mm).round() as i64)
+fn units(p: Point2, per_mm: f64) -> (i64, i64) {
+    ((p.x() * per_mm).round() as i64, (p.y() * per_mm).round() as i64)
 }
 
-fn stroke(w: &mut impl Write, pts: &[[f64; 2]], closed: bool, per_mm: f64) -> io::Result<()> {
+fn stroke(w: &mut impl Write, pts: &[Point2], closed: bool, per_mm: f64) -> io::Result<()> {
     let Some(&first) = pts.first() else {
         return Ok(());
     };

@@ -69,6 +69,8 @@ pub struct SheetUse {
     pub parts: usize,
     /// The area inside the parts' cut lines (their seam allowance included).
     pub parts_area_mm2: f64,
+    /// The pieces split into parts to fit the sheet.
+    pub splits: Vec<super::SplitPiece>,
 }
 
 impl SheetUse {
@@ -87,7 +89,8 @@ impl SheetUse {
             width_mm: sheet.width,
             length_mm: sheet.height,
             parts: sheet.pieces.len(),
-            parts_area_mm2: sheet.pieces.iter().map(|d| sheet::signed_area(&d.cut).abs()).sum(),
+            parts_area_mm2: sheet.pieces.iter().map(|d| super::signed_area(&d.cut).abs()).sum(),
+            splits: sheet.splits.clone(),
         }
     }
 }
@@ -235,7 +238,7 @@ fn too_wide(sheet: &sheet::Sheet, profile: &Profile) -> Option<String> {
         .filter(|d| !d.placement.fits)
         .map(|d| {
             let b = d.placement.bbox;
-            format!("{} {:.1} mm", d.id(), b[1][0] - b[0][0])
+            format!("{} {:.1} mm", d.id(), b[1].x() - b[0].x())
         })
         .collect();
     if wide.is_empty() {

@@ -2,6 +2,7 @@
 //! fixed decimals so that outputs are byte-stable. Cutting files are drawn from one
 //! [`sheet::Sheet`] per [`profile::Profile`], so every format carries the same geometry.
 
+mod drawing;
 mod dxf;
 mod font;
 mod heatmap;
@@ -11,18 +12,23 @@ mod label;
 mod layout;
 mod obj;
 mod part;
+mod polygon;
 mod profile;
 mod sheet;
+mod split;
 mod svg;
 
+pub use drawing::{PieceDrawing, TEXT_ADVANCE};
 pub use heatmap::SCALE_QUANTILE;
 pub use obj::write_flat;
+pub use polygon::{perimeter, signed_area};
 pub use profile::{BUILT_IN, check_distinct};
-pub use sheet::{PieceDrawing, Sheet, TEXT_ADVANCE, build as build_sheet, build_picture, perimeter, signed_area};
+pub use sheet::{Sheet, build as build_sheet, build_picture};
 
 pub use job::{ExportError, JobParts, OutputFile, Outputs, SheetUse, write_outputs};
-pub use part::{Forming, Part, PartFacts, Side};
-pub use profile::{Format, Profile, ProfileError};
+pub use part::{Forming, Part, PartFacts, PartId, Side};
+pub use profile::{Format, Method, NestRules, Profile, ProfileError, Turns};
+pub use split::SplitPiece;
 
 /// Options of the outputs.
 #[derive(Clone, Debug, PartialEq)]

@@ -61,7 +61,7 @@ pub(super) fn write_surface(
     for p in pieces {
         vt_base.push(count);
         for t in &p.flat.uv {
-            writeln!(w, "vt {} {}", num(t[0] * s), num(t[1] * s))?;
+            writeln!(w, "vt {} {}", num(t.x() * s), num(t.y() * s))?;
         }
         count += p.flat.uv.len();
     }
@@ -95,14 +95,14 @@ pub fn write_flat(
     w: &mut impl Write,
     positions: &[crate::geom::Point3],
     faces: &[[u32; 3]],
-    uv: &[[f64; 2]],
+    uv: &[crate::geom::Point2],
     unit: LengthUnit,
 ) -> io::Result<()> {
     let s = 1.0 / unit.mm_per_unit();
     writeln!(w, "# flatloft flattening, units {unit}; vt are the flat coordinates")?;
     write_vertices(w, positions, s)?;
     for t in uv {
-        writeln!(w, "vt {} {}", num(t[0] * s), num(t[1] * s))?;
+        writeln!(w, "vt {} {}", num(t.x() * s), num(t.y() * s))?;
     }
     for f in faces {
         let (a, b, c) = (f[0] + 1, f[1] + 1, f[2] + 1);

@@ -81,11 +81,46 @@ impl Side {
     }
 }
 
+/// A part's identity: its piece, and which part of it when the piece was split to fit its
+/// sheet (written `P7` for a whole piece, `P7-a`, `P7-b` … for the parts of a split one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct PartId {
+    /// The piece.
+    pub piece: PieceId,
+    /// Which part of the split piece (0 for `a`), or `None` for the whole piece.
+    pub split: Option<u16>,
+}
+
+impl PartId {
+    /// The whole piece.
+    pub fn whole(piece: PieceId) -> PartId {
+        PartId { piece, split: None }
+    }
+
+    /// The `k`-th part of this piece (0 for `a`).
+    pub fn part(self, k: usize) -> PartId {
+        PartId {
+            piece: self.piece,
+            split: Some(u16::try_from(k).unwrap_or(u16::MAX)),
+        }
+    }
+}
+
+impl std::fmt::Display for PartId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.split {
+            None => write!(f, "{}", self.piece),
+            Some(k) if k < 26 => write!(f, "{}-{}", self.piece, char::from(b'a' + k as u8)),
+            Some(k) => write!(f, "{}-{}", self.piece, k + 1),
+        }
+    }
+}
+
 /// One piece's identity and data, as every file writes it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Part {
     /// The id marked on the part and named in every file.
-    pub id: PieceId,
+    pub id: PartId,
     /// Parts to cut (the profile's quantity, twice over for a pair).
     pub quantity: u32,
     /// Which side.

@@ -140,7 +140,88 @@ pub struct Profile {
     /// HP-GL pens.
     #[serde(default)]
     pub pens: Pens,
+    /// How the parts are laid out on the sheet.
+    #[serde(default)]
+    pub nest: NestRules,
 }
+
+/// How a profile lays its parts out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Nested on the roll or bed: as short a length as the search finds within the budget.
+    Nest,
+    /// Shelves of the sheet's width, tallest first: quick, and wasteful.
+    Shelf,
+}
+
+crate::geom::display_as_choice!(Method);
+
+/// The turns a nested part may take, measured from its grain: a part's grain (the principal
+/// axis of its outline, along which the grain line is drawn) runs along the roll at 0°.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Turns {
+    /// Grain along the roll only.
+    Fixed,
+    /// Grain along the roll, either way (0° and 180°): fabric with a nap-free weave.
+    Half,
+    /// Quarter turns (0°, 90°, 180°, 270°).
+    Quarter,
+    /// Any angle.
+    Any,
+}
+
+crate::geom::display_as_choice!(Turns);
+
+/// The profile's nesting rules (`[nest]`).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NestRules {
+    /// Nested or shelved.
+    pub method: Method,
+    /// The turns a part may take (with `method = "nest"`; a shelf layout turns by
+    /// `rotate_to_fit`).
+    pub rotations: Turns,
+    /// With fixed, half or quarter turns, each turn may also be off by up to this much, degrees
+    /// (a marker's tilt): tried at −t, −t/2, 0, t/2, t.
+    pub tolerance_deg: f64,
+    /// Collision evaluations the search may spend: a fixed amount of work, so that the same
+    /// job gives the same file on any machine under any load.
+    pub budget: u64,
+    /// Seed of the search's random choices.
+    pub seed: u64,
+}
+
+impl Default for NestRules {
+    fn default() -> Self {
+        NestRules {
+            method: Method::Nest,
+            rotations: Turns::Any,
+            tolerance_deg: 0.0,
+            budget: 50_000,
+            seed: 1,
+        }
+    }
+}
+
+impl NestRules {
+    /// The turns allowed, degrees from the grain along the roll; `None` for any angle.
+    pub fn angles(&self) -> Option<Vec<f64>> {
+        let base: &[f64] = match self.rotations {
+            Turns::Fixed => &[0.0],
+            Turns::Half => &[0.0, 180.0],
+            Turns::Quarter => &[0.0, 90.0, 180.0, 270.0],
+            Turns::Any => return None,
+        };
+        let t = self.tolerance_deg;
+        let tilts: &[f64] = if t > 0.0 { &[-1.0, -0.5, 0.0, 0.5, 1.0] } else { &[0.0] };
+        Some(base.iter().flat_map(|b| tilts.iter().map(move |k| b + k * t)).collect())
+    }
+}
+
+/// Most collision evaluations a profile may give its nesting: about a minute of work.
+pub(super) const MAX_NEST_BUDGET: u64 = 50_000_000;
 
 mod defaults {
     pub(super) fn sheet_width() -> f64 {
@@ -248,6 +329,18 @@ impl Profile {
             return Err(err(format!(
                 "key `file` must be a plain file name (letters, digits, `-`, `_`, `.`) other than the job's own files, found {:?}",
                 p.file
+            )));
+        }
+        if !(p.nest.tolerance_deg.is_finite() && (0.0..=45.0).contains(&p.nest.tolerance_deg)) {
+            return Err(err(format!(
+                "key `nest.tolerance_deg` must be from 0 to 45 degrees, found {}",
+                p.nest.tolerance_deg
+            )));
+        }
+        if p.nest.budget == 0 || p.nest.budget > MAX_NEST_BUDGET {
+            return Err(err(format!(
+                "key `nest.budget` must be from 1 to {MAX_NEST_BUDGET} collision evaluations, found {}",
+                p.nest.budget
             )));
         }
         if p.quantity == 0 {

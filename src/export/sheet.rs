@@ -3,133 +3,16 @@
 //! and label, all in sheet millimetres (x right, y up from the sheet's bottom edge). Writers
 //! only translate this into their format, so every format shows the same geometry.
 
+use super::drawing::{PieceDrawing, Polyline, SectionKind, SectionLine, TEXT_ADVANCE, TextLine, descent, rotate};
 use super::label;
 use super::layout::{self, Placed};
-use super::part::{Part, PartFacts, Side};
-use super::profile::{Format, Profile};
+use super::part::{Part, PartFacts, PartId, Side};
+use super::polygon::{distance_to_polygon, offset_outward, self_crossings, signed_area};
+use super::profile::{Format, Method, Profile};
+use super::split::{self, SplitPiece};
 use crate::flatten::PieceId;
 use crate::flatten::StripPiece;
-
-/// A polyline in sheet millimetres.
-pub(super) type Polyline = Vec<[f64; 2]>;
-
-/// One piece on the sheet.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PieceDrawing {
-    /// The part's id, quantity and side.
-    pub part: Part,
-    /// Strip K (between curves K and K + 1).
-    pub strip: usize,
-    /// The piece's 2D mesh boundary, closed implicitly, counter-clockwise: the sew line when
-    /// there is a seam allowance, the cut line otherwise.
-    pub outline: Polyline,
-    /// The cut line: `outline` offset outward by the seam allowance (equal to it when 0).
-    pub cut: Polyline,
-    /// Match marks (notches) along the seams shared with neighbouring pieces: each starts on
-    /// the cut line and runs into the piece, no deeper than the seam allowance when there is
-    /// one.
-    pub marks: Vec<[[f64; 2]; 2]>,
-    /// The grain / long-axis direction line, inside the piece.
-    pub grain: [[f64; 2]; 2],
-    /// Rulings (bending or roll lines), thinned to the profile's spacing.
-    pub rulings: Vec<[[f64; 2]; 2]>,
-    /// Station and waterline lines (where the surface crosses the profile's planes), stations
-    /// first, each by ascending level.
-    pub sections: Vec<SectionLine>,
-    /// The part's text, as its format writes it: the marked id and the data lines, inside
-    /// the outline and clear of the grain line and marks (see [`Sheet::warnings`] for a part
-    /// too small for it).
-    pub texts: Vec<TextLine>,
-    /// The rectangle the texts were fitted in (with its margin), counter-clockwise.
-    pub text_box: [[f64; 2]; 4],
-    /// From the texts to the part, when they stand beside it.
-    pub leader: Option<[[f64; 2]; 2]>,
-    /// The level of each station and waterline, written beside its line (where it fits).
-    pub section_labels: Vec<TextLine>,
-    /// How the piece's own plane maps onto the sheet.
-    pub placement: Placed,
-}
-
-/// A line of text on the sheet.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TextLine {
-    /// What it says.
-    pub text: String,
-    /// The left end of its baseline.
-    pub at: [f64; 2],
-    /// Cap height, mm.
-    pub height: f64,
-    /// The direction it runs, radians from the sheet's x (reading left to right or upwards).
-    pub angle: f64,
-    /// Drawn as strokes of the built-in single-stroke font (machines mark and engrave
-    /// geometry), rather than written as a text entity for the reader's own font.
-    pub stroked: bool,
-}
-
-/// The width of a text entity's character in the reader's font, in cap heights: a bound over
-/// the fonts readers substitute for R12's STANDARD style (txt, simplex, Arial), whose widest
-/// capitals advance less than one cap height, so a box sized with it holds the text in any.
-pub const TEXT_ADVANCE: f64 = 1.0;
-
-/// How far below the baseline a line's glyphs may reach, in cap heights: the stroked font's
-/// descenders reach 1/6, a reader's font's about 0.3.
-fn descent(stroked: bool) -> f64 {
-    if stroked { 0.2 } else { 0.3 }
-}
-
-impl TextLine {
-    /// The line's width on the sheet, mm.
-    pub fn width(&self) -> f64 {
-        if self.stroked {
-            super::font::width(&self.text, self.height)
-        } else {
-            TEXT_ADVANCE * self.text.chars().count() as f64 * self.height
-        }
-    }
-
-    /// The rectangle its glyphs lie in, from the descenders to the cap height,
-    /// counter-clockwise.
-    pub fn corners(&self) -> [[f64; 2]; 4] {
-        let (w, lo, hi) = (self.width(), -descent(self.stroked) * self.height, self.height);
-        [[0.0, lo], [w, lo], [w, hi], [0.0, hi]].map(|v| {
-            let r = rotate(v, self.angle);
-            [self.at[0] + r[0], self.at[1] + r[1]]
-        })
-    }
-
-    /// The stroked font's polylines of the line (for a stroked line).
-    pub fn strokes(&self) -> Vec<Polyline> {
-        let mut strokes = super::font::strokes(&self.text, self.at, self.height, super::font::Anchor::Start);
-        if self.angle != 0.0 {
-            let o = self.at;
-            for p in strokes.iter_mut().flatten() {
-                let r = rotate([p[0] - o[0], p[1] - o[1]], self.angle);
-                *p = [o[0] + r[0], o[1] + r[1]];
-            }
-        }
-        strokes
-    }
-}
-
-/// Which planes a section line comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SectionKind {
-    /// x = const: a station, the frame line of a plate.
-    Station,
-    /// z = const: a waterline.
-    Waterline,
-}
-
-/// A station or waterline marked on a piece.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SectionLine {
-    /// Station or waterline.
-    pub kind: SectionKind,
-    /// The plane's coordinate, model mm.
-    pub level: f64,
-    /// The line on the piece (on the sheet once placed).
-    pub points: Polyline,
-}
+use crate::geom::{Point2, Vec2};
 
 /// The pieces laid out on a sheet.
 #[derive(Clone, Debug, PartialEq)]
@@ -142,6 +25,8 @@ pub struct Sheet {
     pub pieces: Vec<PieceDrawing>,
     /// What the drawing could not do as asked.
     pub warnings: Vec<SheetWarning>,
+    /// The pieces split into parts to fit the sheet.
+    pub splits: Vec<SplitPiece>,
 }
 
 /// Something a cutting file draws other than the profile asks, said in the report.
@@ -153,13 +38,21 @@ pub enum SheetWarning {
     )]
     TextBeside {
         /// The part.
-        id: PieceId,
+        id: PartId,
         /// The profile's smallest text height.
         min_mm: f64,
         /// The largest height that fits inside.
         fits_mm: f64,
         /// The cutting file.
         file: String,
+    },
+    /// The nesting search could not be used: the parts are shelved.
+    #[error("{file}: the parts could not be nested ({why}); they are laid out in shelves")]
+    Shelved {
+        /// The cutting file.
+        file: String,
+        /// Why.
+        why: crate::nest::NestError,
     },
 }
 
@@ -204,111 +97,16 @@ pub enum SheetError {
     },
 }
 
-/// Signed area of a closed polygon (positive counter-clockwise).
-pub fn signed_area(p: &[[f64; 2]]) -> f64 {
-    let n = p.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (p[i], p[(i + 1) % n]);
-            a[0] * b[1] - a[1] * b[0]
-        })
-        .sum::<f64>()
-        / 2.0
-}
-
-/// Perimeter of a closed polygon.
-pub fn perimeter(p: &[[f64; 2]]) -> f64 {
-    let n = p.len();
-    (0..n).map(|i| dist(p[i], p[(i + 1) % n])).sum()
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
-/// Offset a counter-clockwise polygon outward by `d` ≥ 0: the boundary of its Minkowski sum
-/// with a disk of radius `d`, with mitre joins, bevelled at corners sharper than 60° (where a
-/// mitre would reach farther than 2d). i_overlay's outline (exact on its i64 grid) resolves
-/// the overlaps that concave stretches of short edges produce, so the result is simple; a
-/// notch narrower than 2d closes over. The outer contour is returned, counter-clockwise.
-pub(super) fn offset_outward(p: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
-    use i_overlay::mesh::float::outline::offset::OutlineOffset;
-    use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
-    if d <= 0.0 || p.len() < 3 {
-        return p.to_vec();
-    }
-    let style = OutlineStyle::new(d).line_join(LineJoin::Miter(std::f64::consts::FRAC_PI_3));
-    let shapes = p.to_vec().outline_as::<i64>(&style);
-    let mut outer = shapes
-        .into_iter()
-        .filter_map(|s| s.into_iter().next())
-        .max_by(|a, b| signed_area(a).abs().total_cmp(&signed_area(b).abs()))
-        .unwrap_or_else(|| p.to_vec());
-    if signed_area(&outer) < 0.0 {
-        outer.reverse();
-    }
-    // the outline bevels near-straight turns (two points a fraction of a millimetre apart
-    // where a mitre has one): drop the points that lie on their neighbours' chord
-    simplify_closed(&outer, OFFSET_TOLERANCE_MM)
-}
-
-/// Largest distance a point of an offset cut line may be dropped from (mm): well below a
-/// cutting table's resolution.
-pub(super) const OFFSET_TOLERANCE_MM: f64 = 0.005;
-
-/// Drop, in one pass, each vertex of a closed polygon that lies within `tol` of the chord
-/// from the last kept vertex to the next one; corners and curvature stay.
-fn simplify_closed(p: &[[f64; 2]], tol: f64) -> Vec<[f64; 2]> {
-    let n = p.len();
-    if n < 4 {
-        return p.to_vec();
-    }
-    let mut kept = vec![p[0]];
-    for i in 1..n {
-        let (a, b) = (*kept.last().expect("non-empty"), p[(i + 1) % n]);
-        if distance_to_segment(p[i], a, b) >= tol {
-            kept.push(p[i]);
-        }
-    }
-    if kept.len() < 3 { p.to_vec() } else { kept }
-}
-
-/// Distance from `x` to segment `a`–`b`.
-fn distance_to_segment(x: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1]];
-    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let t = if l2 > 0.0 {
-        (((x[0] - a[0]) * ab[0] + (x[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    dist(x, [a[0] + t * ab[0], a[1] + t * ab[1]])
-}
-
-/// Count properly crossing pairs of edges of a closed polygon.
-pub(super) fn self_crossings(p: &[[f64; 2]]) -> usize {
-    let idx: Vec<u32> = (0..p.len() as u32).collect();
-    crate::flatten::crossings(&idx, p)
-}
-
-/// Distance from `x` to the closed polygon `p`.
-fn distance_to_polygon(x: [f64; 2], p: &[[f64; 2]]) -> f64 {
-    let n = p.len();
-    (0..n)
-        .map(|i| distance_to_segment(x, p[i], p[(i + 1) % n]))
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Keep rulings whose midpoints lie at least `spacing` from the last one kept (in their order
 /// along the strip); 0 keeps none.
-fn thin_rulings(rulings: &[[[f64; 2]; 2]], spacing: f64) -> Vec<[[f64; 2]; 2]> {
+fn thin_rulings(rulings: &[[Point2; 2]], spacing: f64) -> Vec<[Point2; 2]> {
     if spacing <= 0.0 {
         return Vec::new();
     }
-    let mid = |r: &[[f64; 2]; 2]| [(r[0][0] + r[1][0]) / 2.0, (r[0][1] + r[1][1]) / 2.0];
-    let mut out: Vec<[[f64; 2]; 2]> = Vec::new();
+    let mid = |r: &[Point2; 2]| Point2((r[0].0 + r[1].0) / 2.0);
+    let mut out: Vec<[Point2; 2]> = Vec::new();
     for r in rulings {
-        if out.last().is_none_or(|l| dist(mid(l), mid(r)) >= spacing) {
+        if out.last().is_none_or(|l| mid(l).distance(mid(r)) >= spacing) {
             out.push(*r);
         }
     }
@@ -426,10 +224,10 @@ struct Block {
 
 /// A line of a text block at cap height 1: its text, the left end of its baseline in the
 /// block's frame, its height and whether it is stroked.
-type Row = (String, [f64; 2], f64, bool);
+type Row = (String, Vec2, f64, bool);
 
 /// A block's lines and its half extents with the margin.
-type Shape = (Vec<Row>, [f64; 2]);
+type Shape = (Vec<Row>, Vec2);
 
 /// How far a text block keeps from the outline, the grain line and the marks, in cap heights.
 const TEXT_PAD: f64 = 0.25;
@@ -484,7 +282,7 @@ impl Block {
         let (mut top, mut width) = (0.0f64, 0.0f64);
         if let Some(t) = &self.title {
             let base = top - 1.0;
-            rows.push((t.clone(), [0.0, base], 1.0, true));
+            rows.push((t.clone(), Vec2::new(0.0, base), 1.0, true));
             width = super::font::width(t, 1.0);
             top = base - descent(true) - if self.lines.is_empty() { 0.0 } else { 0.4 * r };
         }
@@ -496,7 +294,7 @@ impl Block {
             let mut w = 0.0f64;
             for l in column {
                 let base = cursor - r;
-                rows.push((l.clone(), [x, base], r, false));
+                rows.push((l.clone(), Vec2::new(x, base), r, false));
                 w = w.max(TEXT_ADVANCE * l.chars().count() as f64 * r);
                 cursor = base - 2.0 * descent(false) * r;
             }
@@ -507,9 +305,9 @@ impl Block {
         let height = -bottom;
         let rows = rows
             .into_iter()
-            .map(|(t, at, h, stroked)| (t, [at[0] - width / 2.0, at[1] + height / 2.0], h, stroked))
+            .map(|(t, at, h, stroked)| (t, Vec2::new(at.x - width / 2.0, at.y + height / 2.0), h, stroked))
             .collect();
-        (rows, [width / 2.0 + TEXT_PAD, height / 2.0 + TEXT_PAD])
+        (rows, Vec2::new(width / 2.0 + TEXT_PAD, height / 2.0 + TEXT_PAD))
     }
 }
 
@@ -527,23 +325,15 @@ fn readable(a: f64) -> f64 {
     a
 }
 
-fn rotate(v: [f64; 2], a: f64) -> [f64; 2] {
-    let (c, s) = (a.cos(), a.sin());
-    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
-}
-
 /// The grain line: the middle of the chord along the grain through the centre of the largest
 /// square (turned with the grain) inside the outline; and that centre, the part's roomiest
 /// point.
-fn grain_line(outline: &[[f64; 2]], angle: f64, tolerance: f64) -> Option<([[f64; 2]; 2], [f64; 2])> {
-    let pole = label::largest_box(outline, &[], [1.0, 1.0], angle, tolerance, f64::INFINITY, &[])?;
+fn grain_line(outline: &[Point2], angle: f64, tolerance: f64) -> Option<([Point2; 2], Point2)> {
+    let pole = label::largest_box(outline, &[], Vec2::ONE, angle, tolerance, f64::INFINITY, &[])?;
     let [a, b] = label::chord(outline, pole.centre, angle)?;
-    let (m, d) = ([(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0], [b[0] - a[0], b[1] - a[1]]);
+    let (m, d) = (Point2((a.0 + b.0) / 2.0), b - a);
     let k = GRAIN_SHARE / 2.0;
-    Some((
-        [[m[0] - k * d[0], m[1] - k * d[1]], [m[0] + k * d[0], m[1] + k * d[1]]],
-        pole.centre,
-    ))
+    Some(([m - k * d, m + k * d], pole.centre))
 }
 
 /// Place a part's text block: as large as fits inside the outline (its title up to the
@@ -554,11 +344,11 @@ fn grain_line(outline: &[[f64; 2]], angle: f64, tolerance: f64) -> Option<([[f64
 fn place_texts(
     d: &PieceDrawing,
     block: &Block,
-    obstacles: &[[[f64; 2]; 2]],
+    obstacles: &[[Point2; 2]],
     grain_angle: f64,
-    pole: [f64; 2],
+    pole: Point2,
     profile: &Profile,
-) -> (Vec<TextLine>, [[f64; 2]; 4], Option<[[f64; 2]; 2]>, Option<f64>) {
+) -> (Vec<TextLine>, [Point2; 4], Option<[Point2; 2]>, Option<f64>) {
     let (max_h, min_h) = (profile.text_height_mm, profile.min_text_height());
     let tolerance = 0.01 * min_h;
     let mut angles = vec![0.0];
@@ -602,56 +392,53 @@ fn place_texts(
             // beside the part: right of its cut line's box, at the smallest height
             let (lo, hi) = bbox(&d.cut);
             let h = min_h / smallest;
-            let centre = [hi[0] + half[0] * h, (lo[1] + hi[1]) / 2.0];
-            (0.0, centre, h, Some([[hi[0], centre[1]], pole]), Some(fits))
+            let centre = Point2::new(hi.x() + half.x * h, (lo.y() + hi.y()) / 2.0);
+            (
+                0.0,
+                centre,
+                h,
+                Some([Point2::new(hi.x(), centre.y()), pole]),
+                Some(fits),
+            )
         }
     };
     let texts = rows
         .into_iter()
-        .map(|(text, at, k, stroked)| {
-            let v = rotate([at[0] * h, at[1] * h], angle);
-            TextLine {
-                text,
-                at: [centre[0] + v[0], centre[1] + v[1]],
-                height: k * h,
-                angle,
-                stroked,
-            }
+        .map(|(text, at, k, stroked)| TextLine {
+            text,
+            at: centre + rotate(at * h, angle),
+            height: k * h,
+            angle,
+            stroked,
         })
         .collect();
-    let corners = label::corners(centre, [half[0] * h, half[1] * h], angle);
+    let corners = label::corners(centre, half * h, angle);
     (texts, corners, leader, beside)
 }
 
-fn bbox(p: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+fn bbox(p: &[Point2]) -> (Point2, Point2) {
+    let far = Point2::new(f64::INFINITY, f64::INFINITY);
     p.iter()
-        .fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), q| {
-            ([lo[0].min(q[0]), lo[1].min(q[1])], [hi[0].max(q[0]), hi[1].max(q[1])])
-        })
+        .fold((far, Point2(-far.0)), |(lo, hi), &q| (lo.min(q), hi.max(q)))
 }
 
 /// The level of a station or waterline beside its line, at the line's middle, as large as
 /// fits inside the outline (up to half the profile's text height) and clear of the line and
 /// of `avoid` (the text block's edges); none where even the smallest height does not fit.
-fn section_label(
-    l: &SectionLine,
-    outline: &[[f64; 2]],
-    avoid: &[[[f64; 2]; 2]],
-    profile: &Profile,
-) -> Option<TextLine> {
+fn section_label(l: &SectionLine, outline: &[Point2], avoid: &[[Point2; 2]], profile: &Profile) -> Option<TextLine> {
     let pts = &l.points;
     if pts.len() < 2 {
         return None;
     }
-    let total: f64 = pts.windows(2).map(|w| dist(w[0], w[1])).sum();
+    let total: f64 = pts.windows(2).map(|w| w[0].distance(w[1])).sum();
     let mut left = total / 2.0;
     let (mut mid, mut dir) = (pts[0], 0.0);
     for w in pts.windows(2) {
-        let l = dist(w[0], w[1]);
+        let l = w[0].distance(w[1]);
         if l >= left && l > 0.0 {
-            let t = left / l;
-            mid = [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])];
-            dir = (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]);
+            let d = w[1] - w[0];
+            mid = w[0] + left / l * d;
+            dir = d.y.atan2(d.x);
             break;
         }
         left -= l;
@@ -662,24 +449,22 @@ fn section_label(
     };
     let angle = readable(dir);
     let width = super::font::width(&text, 1.0);
-    let half = [width / 2.0 + TEXT_PAD, 0.6 + TEXT_PAD];
+    let half = Vec2::new(width / 2.0 + TEXT_PAD, 0.6 + TEXT_PAD);
     let h0 = 0.5 * profile.text_height_mm;
-    let line: Vec<[[f64; 2]; 2]> = pts
+    let line: Vec<[Point2; 2]> = pts
         .windows(2)
         .map(|w| [w[0], w[1]])
         .chain(avoid.iter().copied())
         .collect();
     // above the line in the text's frame, then below
     [1.0, -1.0].into_iter().find_map(|side| {
-        let off = rotate([0.0, side * (half[1] + 0.05) * h0], angle);
-        let centre = [mid[0] + off[0], mid[1] + off[1]];
+        let centre = mid + rotate(Vec2::new(0.0, side * (half.y + 0.05) * h0), angle);
         let h = label::box_scale_at(outline, &line, half, angle, centre).min(h0);
         (h >= profile.min_text_height()).then(|| {
             // the glyph box (−0.2 to 1 cap heights) centred on the box's centre
-            let v = rotate([-width / 2.0 * h, -0.4 * h], angle);
             TextLine {
                 text: text.clone(),
-                at: [centre[0] + v[0], centre[1] + v[1]],
+                at: centre + rotate(Vec2::new(-width / 2.0 * h, -0.4 * h), angle),
                 height: h,
                 angle,
                 stroked: true,
@@ -690,20 +475,20 @@ fn section_label(
 
 /// The stretches of `line` at least `gap` from the closed polygon `outline` (at its ends, where
 /// it meets the edge, and wherever it runs along or near it), each with two points or more.
-fn clear_of_edge(line: &[[f64; 2]], outline: &[[f64; 2]], gap: f64) -> Vec<Polyline> {
-    let d = |p: [f64; 2]| distance_to_polygon(p, outline);
+fn clear_of_edge(line: &[Point2], outline: &[Point2], gap: f64) -> Vec<Polyline> {
+    let d = |p: Point2| distance_to_polygon(p, outline);
     // the point between `a` (clear) and `b` (not) where the distance is `gap`, by bisection
-    let crossing = |a: [f64; 2], b: [f64; 2]| {
+    let crossing = |a: Point2, b: Point2| {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..40 {
             let t = 0.5 * (lo + hi);
-            if d([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]) >= gap {
+            if d(a + t * (b - a)) >= gap {
                 lo = t;
             } else {
                 hi = t;
             }
         }
-        [a[0] + lo * (b[0] - a[0]), a[1] + lo * (b[1] - a[1])]
+        a + lo * (b - a)
     };
     let mut line = line.to_vec();
     line.dedup();
@@ -742,14 +527,14 @@ fn clear_of_edge(line: &[[f64; 2]], outline: &[[f64; 2]], gap: f64) -> Vec<Polyl
 /// Where a match mark meets the cut line: the mark's start on the outline moved back along its
 /// direction, outward, to the first crossing of the cut line (the outline itself when there is
 /// no seam allowance).
-fn on_cut(mark: [[f64; 2]; 2], cut: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+fn on_cut(mark: [Point2; 2], cut: &[Point2]) -> (Point2, Vec2) {
     let [p, q] = mark;
-    let len = dist(p, q).max(f64::MIN_POSITIVE);
-    let inward = [(q[0] - p[0]) / len, (q[1] - p[1]) / len];
-    let back = [-inward[0], -inward[1]];
+    let len = p.distance(q).max(f64::MIN_POSITIVE);
+    let inward = (q - p) / len;
+    let back = -inward;
     let (t_hit, _) = label::ray_distances(cut, p, back);
     let t = if t_hit.is_finite() { t_hit } else { 0.0 };
-    ([p[0] + t * back[0], p[1] + t * back[1]], inward)
+    (p + t * back, inward)
 }
 
 /// [`build`], with the layout's order of pieces chosen.
@@ -766,20 +551,43 @@ fn build_ordered(
     for (i, p) in pieces.iter().enumerate() {
         drawn.push(draw(p, i, count, sides[i], facts.get(i), profile)?);
     }
+    let nest = order == layout::Order::Tallest && profile.nest.method == Method::Nest;
+    let mut grains: Vec<f64> = drawn.iter().map(|d| layout::grain(&d.cut)).collect();
+    let mut splits = Vec::new();
+    if order == layout::Order::Tallest {
+        (drawn, grains, splits) = split_to_fit(drawn, grains, profile, nest);
+    }
     // lay out by the cut lines, then move everything onto the sheet
     let cuts: Vec<Polyline> = drawn.iter().map(|d| d.cut.clone()).collect();
-    let (placed, height) = layout::layout(
-        &cuts,
-        profile.sheet_width_mm,
-        profile.spacing_mm,
-        profile.rotate_to_fit,
-        order,
-    );
+    let mut warnings = Vec::new();
+    let (placed, height) = if nest {
+        let (placed, height, failed) = layout::nested(
+            &cuts,
+            &grains,
+            profile.sheet_width_mm,
+            profile.spacing_mm,
+            &profile.nest,
+        );
+        if let Some(why) = failed {
+            warnings.push(SheetWarning::Shelved {
+                file: profile.file.clone(),
+                why,
+            });
+        }
+        (placed, height)
+    } else {
+        layout::layout(
+            &cuts,
+            profile.sheet_width_mm,
+            profile.spacing_mm,
+            profile.rotate_to_fit,
+            order,
+        )
+    };
     let width = placed
         .iter()
-        .map(|p| p.bbox[1][0] + profile.spacing_mm)
+        .map(|p| p.bbox[1].x() + profile.spacing_mm)
         .fold(profile.sheet_width_mm, f64::max);
-    let mut warnings = Vec::new();
     for (d, at) in drawn.iter_mut().zip(&placed) {
         dress(d, at, profile, &mut warnings);
     }
@@ -788,7 +596,46 @@ fn build_ordered(
         height,
         pieces: drawn,
         warnings,
+        splits,
     })
+}
+
+/// Every piece that no allowed turn fits across the sheet split into parts that fit (see
+/// `split`), with the grain of each part (its piece's) and the splits made.
+fn split_to_fit(
+    drawn: Vec<PieceDrawing>,
+    grains: Vec<f64>,
+    profile: &Profile,
+    nest: bool,
+) -> (Vec<PieceDrawing>, Vec<f64>, Vec<SplitPiece>) {
+    let room = layout::room(profile.sheet_width_mm, profile.spacing_mm, nest);
+    let depth = if profile.seam_allowance_mm > 0.0 {
+        profile.mark_length_mm.min(profile.seam_allowance_mm)
+    } else {
+        profile.mark_length_mm
+    };
+    let (mut parts, mut part_grains, mut splits) = (Vec::new(), Vec::new(), Vec::new());
+    for (d, g) in drawn.into_iter().zip(grains) {
+        let cut = split::Cut {
+            across: layout::across(&d.cut, g, nest.then_some(&profile.nest), profile.rotate_to_fit),
+            room,
+            allowance: profile.seam_allowance_mm,
+            mark_spacing: profile.mark_spacing_mm,
+            mark_depth: depth,
+        };
+        match split::split(&d, &cut) {
+            Some((split_parts, made)) => {
+                part_grains.extend(std::iter::repeat_n(g, split_parts.len()));
+                parts.extend(split_parts);
+                splits.push(made);
+            }
+            None => {
+                parts.push(d);
+                part_grains.push(g);
+            }
+        }
+    }
+    (parts, part_grains, splits)
 }
 
 /// Refuses a profile whose match marks would pass [`MAX_MARKS`] on these pieces: counted
@@ -848,7 +695,7 @@ fn draw(
             .flat_map(|c| p.match_marks(c, profile.mark_spacing_mm, profile.mark_length_mm))
             .map(|m| {
                 let (at, inward) = on_cut(m, &cut);
-                [at, [at[0] + depth * inward[0], at[1] + depth * inward[1]]]
+                [at, at + depth * inward]
             })
             .collect()
     } else {
@@ -890,7 +737,7 @@ fn draw(
     }
     Ok(PieceDrawing {
         part: Part {
-            id: p.id(),
+            id: PartId::whole(p.id()),
             quantity: profile.quantity.saturating_mul(side.multiplicity()),
             side,
             facts: facts.cloned(),
@@ -899,18 +746,18 @@ fn draw(
         outline,
         cut,
         marks,
-        grain: [[0.0; 2]; 2],
+        grain: [Point2::ORIGIN; 2],
         rulings: thin_rulings(&p.rulings, profile.ruling_spacing_mm),
         sections,
         texts: Vec::new(),
-        text_box: [[0.0; 2]; 4],
+        text_box: [Point2::ORIGIN; 4],
         leader: None,
         section_labels: Vec::new(),
         placement: Placed {
             index: i,
             angle: 0.0,
-            offset: [0.0; 2],
-            bbox: [[0.0; 2]; 2],
+            offset: Vec2::ZERO,
+            bbox: [Point2::ORIGIN; 2],
             grain_angle: 0.0,
             fits: true,
         },
@@ -925,7 +772,7 @@ fn dress(d: &mut PieceDrawing, at: &Placed, profile: &Profile, warnings: &mut Ve
     // the roomiest point to a hundredth of the part's size (it only centres the grain line
     // and seeds the text's search)
     let (lo, hi) = bbox(&d.outline);
-    let size = (hi[0] - lo[0]).min(hi[1] - lo[1]);
+    let size = (hi.x() - lo.x()).min(hi.y() - lo.y());
     let (grain, pole) =
         grain_line(&d.outline, at.grain_angle, 0.01 * size).unwrap_or(([d.outline[0]; 2], d.outline[0]));
     d.grain = grain;
@@ -933,8 +780,8 @@ fn dress(d: &mut PieceDrawing, at: &Placed, profile: &Profile, warnings: &mut Ve
     // clear of every line drawn on the part where that leaves room enough, else clear of
     // the grain line and notches only (text over a marked line stays legible, if less so),
     // else of the notches alone
-    let required: Vec<[[f64; 2]; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
-    let lines: Vec<[[f64; 2]; 2]> = required
+    let required: Vec<[Point2; 2]> = std::iter::once(d.grain).chain(d.marks.iter().copied()).collect();
+    let lines: Vec<[Point2; 2]> = required
         .iter()
         .copied()
         .chain(d.rulings.iter().copied())
@@ -961,7 +808,7 @@ fn dress(d: &mut PieceDrawing, at: &Placed, profile: &Profile, warnings: &mut Ve
             file: profile.file.clone(),
         });
     }
-    let around: Vec<[[f64; 2]; 2]> = (0..4).map(|k| [text_box[k], text_box[(k + 1) % 4]]).collect();
+    let around: Vec<[Point2; 2]> = (0..4).map(|k| [text_box[k], text_box[(k + 1) % 4]]).collect();
     d.section_labels = d
         .sections
         .iter()
@@ -972,7 +819,7 @@ fn dress(d: &mut PieceDrawing, at: &Placed, profile: &Profile, warnings: &mut Ve
 
 impl PieceDrawing {
     /// The part's id.
-    pub fn id(&self) -> PieceId {
+    pub fn id(&self) -> PartId {
         self.part.id
     }
 
@@ -995,7 +842,7 @@ impl PieceDrawing {
 
 fn place(d: &mut PieceDrawing, at: &Placed) {
     d.placement = at.clone();
-    let m = |v: &mut [f64; 2]| *v = at.map(*v);
+    let m = |v: &mut Point2| *v = at.map(*v);
     d.outline.iter_mut().for_each(m);
     d.cut.iter_mut().for_each(m);
     for l in &mut d.sections {
@@ -1008,11 +855,12 @@ fn place(d: &mut PieceDrawing, at: &Placed) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::polygon::perimeter;
     use super::*;
 
     #[test]
     fn offsetting_a_square_adds_the_allowance_all_round() {
-        let sq = [[0.0, 0.0], [100.0, 0.0], [100.0, 50.0], [0.0, 50.0]];
+        let sq = [[0.0, 0.0], [100.0, 0.0], [100.0, 50.0], [0.0, 50.0]].map(Point2::from);
         let o = offset_outward(&sq, 10.0);
         // 90° corners: mitre length d√2 < 2d, so a mitre
         assert_eq!(o.len(), 4);
@@ -1023,10 +871,10 @@ mod tests {
     #[test]
     fn offsetting_a_circle_grows_its_radius() {
         let n = 400;
-        let circle: Vec<[f64; 2]> = (0..n)
+        let circle: Vec<Point2> = (0..n)
             .map(|i| {
                 let t = i as f64 / n as f64 * std::f64::consts::TAU;
-                [50.0 * t.cos(), 50.0 * t.sin()]
+                Point2::new(50.0 * t.cos(), 50.0 * t.sin())
             })
             .collect();
         let o = offset_outward(&circle, 5.0);
@@ -1038,10 +886,10 @@ mod tests {
 
     #[test]
     fn sharp_corners_are_bevelled() {
-        let spike = [[0.0, 0.0], [100.0, 0.0], [0.0, 5.0]];
+        let spike = [[0.0, 0.0], [100.0, 0.0], [0.0, 5.0]].map(Point2::from);
         let o = offset_outward(&spike, 2.0);
-        assert!(o.iter().all(|p| p[0] < 104.0), "the 3° tip is bevelled: {o:?}");
-        assert!(o.iter().any(|p| p[0] > 100.0));
+        assert!(o.iter().all(|p| p.x() < 104.0), "the 3° tip is bevelled: {o:?}");
+        assert!(o.iter().any(|p| p.x() > 100.0));
         assert_eq!(self_crossings(&o), 0);
     }
 
@@ -1049,7 +897,7 @@ mod tests {
     fn a_concave_stretch_of_short_edges_offsets_to_a_simple_outline() {
         // a 200 × 30 band whose lower side dents upward in a 6-wide, 8-deep notch drawn with
         // 0.5-long edges, offset by 10: vertex mitres would cross there; the outline must not
-        let mut p: Vec<[f64; 2]> = Vec::new();
+        let mut p: Vec<Point2> = Vec::new();
         for i in 0..=400 {
             let x = i as f64 * 0.5;
             let dent = if (97.0..=103.0).contains(&x) {
@@ -1057,10 +905,10 @@ mod tests {
             } else {
                 0.0
             };
-            p.push([x, dent]);
+            p.push(Point2::new(x, dent));
         }
-        p.push([200.0, 30.0]);
-        p.push([0.0, 30.0]);
+        p.push(Point2::new(200.0, 30.0));
+        p.push(Point2::new(0.0, 30.0));
         assert!(signed_area(&p) > 0.0);
         let o = offset_outward(&p, 10.0);
         assert_eq!(self_crossings(&o), 0);
@@ -1073,7 +921,9 @@ mod tests {
 
     #[test]
     fn rulings_are_thinned_to_the_spacing() {
-        let r: Vec<[[f64; 2]; 2]> = (0..100).map(|i| [[i as f64, 0.0], [i as f64, 10.0]]).collect();
+        let r: Vec<[Point2; 2]> = (0..100)
+            .map(|i| [Point2::new(i as f64, 0.0), Point2::new(i as f64, 10.0)])
+            .collect();
         let t = thin_rulings(&r, 10.0);
         assert_eq!(t.len(), 10);
         assert!(thin_rulings(&r, 0.0).is_empty());

@@ -9,6 +9,7 @@ use std::io::{self, Write};
 
 use super::profile::Colors;
 use super::sheet::Sheet;
+use crate::geom::Point2;
 
 fn f3(v: f64) -> String {
     let s = format!("{v:.3}");
@@ -21,9 +22,9 @@ pub(super) const HAIRLINE_MM: f64 = 0.01;
 /// Write the sheet. `title` goes into the `<title>` element.
 pub(super) fn write(w: &mut impl Write, sheet: &Sheet, colors: &Colors, title: &str) -> io::Result<()> {
     let height = sheet.height;
-    let pts = |line: &[[f64; 2]]| -> String {
+    let pts = |line: &[Point2]| -> String {
         line.iter()
-            .map(|p| format!("{},{}", f3(p[0]), f3(height - p[1])))
+            .map(|p| format!("{},{}", f3(p.x()), f3(height - p.y())))
             .collect::<Vec<_>>()
             .join(" ")
     };

@@ -11,9 +11,10 @@ use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 
 use super::{FlattenError, TriMesh};
+use crate::geom::{Point2, Vec2};
 
 /// Each triangle in its own plane: x0 = (0,0), x1 = (|e1|, 0), x2 = (e2·x̂, e2·ŷ).
-pub(super) fn local_frames(m: &TriMesh) -> Vec<[[f64; 2]; 3]> {
+pub(super) fn local_frames(m: &TriMesh) -> Vec<[Point2; 3]> {
     m.faces
         .iter()
         .map(|f| {
@@ -23,7 +24,7 @@ pub(super) fn local_frames(m: &TriMesh) -> Vec<[[f64; 2]; 3]> {
             let x = e1 / l1.max(f64::MIN_POSITIVE);
             let n = e1.cross(e2);
             let y = n.normalize_or_zero().cross(x);
-            [[0.0, 0.0], [l1, 0.0], [e2.dot(x), e2.dot(y)]]
+            [Point2::ORIGIN, Point2::new(l1, 0.0), Point2::new(e2.dot(x), e2.dot(y))]
         })
         .collect()
 }
@@ -31,14 +32,12 @@ pub(super) fn local_frames(m: &TriMesh) -> Vec<[[f64; 2]; 3]> {
 /// Cotangent of the angle at corner k of a planar triangle (not clamped: clamping changes
 /// the energy being minimised, and the pinned cotangent Laplacian of a valid mesh stays
 /// positive definite in practice; a failed factorisation is reported).
-fn cot_weights(x: &[[f64; 2]; 3]) -> [f64; 3] {
+fn cot_weights(x: &[Point2; 3]) -> [f64; 3] {
     let mut w = [0.0; 3];
     for (k, wk) in w.iter_mut().enumerate() {
         let (a, b, c) = (x[k], x[(k + 1) % 3], x[(k + 2) % 3]);
-        let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
-        let dot = u[0] * v[0] + u[1] * v[1];
-        let cross = (u[0] * v[1] - u[1] * v[0]).abs();
-        *wk = dot / cross.max(1e-300);
+        let (u, v) = (b - a, c - a);
+        *wk = u.dot(v) / u.perp_dot(v).abs().max(1e-300);
     }
     w
 }
@@ -66,7 +65,7 @@ pub(super) fn reduced(pin: usize, v: usize) -> Option<usize> {
 #[derive(Clone, Debug)]
 pub(crate) struct Solved {
     /// 2D positions per vertex.
-    pub uv: Vec<[f64; 2]>,
+    pub uv: Vec<Point2>,
     /// Local/global iterations made.
     pub iterations: usize,
     /// Final ARAP energy (weighted).
@@ -77,22 +76,18 @@ pub(crate) struct Solved {
     pub energy: f64,
 }
 
-/// Run ARAP from `init` with per-triangle `weights`, until the relative energy change is
-/// below `tol` or `max_iters` iterations. Vertex `pin` keeps its initial position.
-// corner k's loops index several per-triangle arrays with cyclic offsets (k + 1, k + 2)
+/// The weighted cotangent Laplacian of `m` (cotangents `cw`, per-triangle `weights`) with
+/// vertex `pin` held fixed, factored by sparse Cholesky: the global step's system, the same
+/// for every iteration.
+// corner k's loop indexes the per-triangle weights with cyclic offsets
 #[allow(clippy::needless_range_loop)]
-pub(super) fn solve(
+fn factored_laplacian(
     m: &TriMesh,
-    init: &[[f64; 2]],
+    cw: &[[f64; 3]],
     weights: &[f64],
-    max_iters: usize,
-    tol: f64,
-) -> Result<Solved, FlattenError> {
+    pin: usize,
+) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>, FlattenError> {
     let n = m.positions.len();
-    let x = local_frames(m);
-    let cw: Vec<[f64; 3]> = x.iter().map(cot_weights).collect();
-    // half-edge (i, j) of triangle t opposite corner k: weight cw[t][k]
-    let pin = m.faces[0][0] as usize;
     let idx = |v: usize| reduced(pin, v);
     let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(m.faces.len() * 12);
     let mut diag = vec![0.0; n];
@@ -116,9 +111,121 @@ pub(super) fn solve(
     let nn = n - 1;
     let lap = SparseColMat::<usize, f64>::try_new_from_triplets(nn, nn, &trip)
         .map_err(|e| FlattenError::Solver(format!("building the Laplacian: {e:?}")))?;
-    let llt = lap
-        .sp_cholesky(Side::Lower)
-        .map_err(|e| FlattenError::Solver(format!("factoring the Laplacian: {e:?}")))?;
+    lap.sp_cholesky(Side::Lower)
+        .map_err(|e| FlattenError::Solver(format!("factoring the Laplacian: {e:?}")))
+}
+
+/// What the local step needs per triangle, computed once per solve.
+struct LocalStep {
+    /// Cotangent weights per corner.
+    cw: Vec<[f64; 3]>,
+    /// The rest edge vector x_p − x_q opposite each corner.
+    ex: Vec<[Vec2; 3]>,
+    /// Cotangent weights times the triangle's weight.
+    ww: Vec<[f64; 3]>,
+    /// Each face's corners as right-hand-side slots: the reduced index, or the last slot
+    /// (never read) for the pinned vertex, so the hot loop has no branch.
+    slots: Vec<[usize; 3]>,
+    /// The pinned vertex's constant part of the right-hand side: its Laplacian terms moved
+    /// across (the pinned position never changes during a solve).
+    pinned: Vec<Vec2>,
+}
+
+impl LocalStep {
+    // corner k's loop indexes several per-triangle arrays with cyclic offsets
+    #[allow(clippy::needless_range_loop)]
+    fn new(m: &TriMesh, x: &[[Point2; 3]], cw: Vec<[f64; 3]>, weights: &[f64], init: &[Point2], pin: usize) -> Self {
+        let nn = m.positions.len() - 1;
+        let ex: Vec<[Vec2; 3]> = x
+            .iter()
+            .map(|xt| std::array::from_fn(|k| xt[(k + 1) % 3] - xt[(k + 2) % 3]))
+            .collect();
+        let ww: Vec<[f64; 3]> = cw
+            .iter()
+            .zip(weights)
+            .map(|(c, w)| [c[0] * w, c[1] * w, c[2] * w])
+            .collect();
+        let slots: Vec<[usize; 3]> = m
+            .faces
+            .iter()
+            .map(|f| f.map(|v| reduced(pin, v as usize).unwrap_or(nn)))
+            .collect();
+        let at = init[pin].to_vec();
+        let mut pinned = vec![Vec2::ZERO; nn + 1];
+        for (t, f) in m.faces.iter().enumerate() {
+            for k in 0..3 {
+                let (i, j) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
+                let (si, sj) = (slots[t][(k + 1) % 3], slots[t][(k + 2) % 3]);
+                let w = ww[t][k];
+                if j == pin {
+                    pinned[si] += w * at;
+                }
+                if i == pin {
+                    pinned[sj] += w * at;
+                }
+            }
+        }
+        LocalStep {
+            cw,
+            ex,
+            ww,
+            slots,
+            pinned,
+        }
+    }
+
+    /// One pass over the faces of `uv`: the best rotation of each Jacobian (the local step),
+    /// the face's energy with it and its part of the global step's right-hand side, summed
+    /// into `acc`. Returns the energy.
+    // corner k's loops index several per-triangle arrays with cyclic offsets
+    #[allow(clippy::needless_range_loop)]
+    fn run(&self, m: &TriMesh, uv: &[Point2], acc: &mut [Vec2]) -> f64 {
+        let mut energy = 0.0;
+        acc.copy_from_slice(&self.pinned);
+        for (t, f) in m.faces.iter().enumerate() {
+            let u = f.map(|v| uv[v as usize]);
+            let du: [Vec2; 3] = std::array::from_fn(|k| u[(k + 1) % 3] - u[(k + 2) % 3]);
+            let (w, dx) = (self.cw[t], self.ex[t]);
+            let (mut a, mut b, mut c, mut d) = (0.0, 0.0, 0.0, 0.0);
+            for k in 0..3 {
+                a += w[k] * du[k].x * dx[k].x;
+                b += w[k] * du[k].x * dx[k].y;
+                c += w[k] * du[k].y * dx[k].x;
+                d += w[k] * du[k].y * dx[k].y;
+            }
+            let (cs, sn) = closest_rotation(a, b, c, d);
+            let (wt, sl) = (self.ww[t], self.slots[t]);
+            for k in 0..3 {
+                let r = Vec2::new(cs * dx[k].x - sn * dx[k].y, sn * dx[k].x + cs * dx[k].y);
+                energy += wt[k] * ((du[k].x - r.x).powi(2) + (du[k].y - r.y).powi(2));
+                let wr = Vec2::new(wt[k] * r.x, wt[k] * r.y);
+                acc[sl[(k + 1) % 3]] += wr;
+                acc[sl[(k + 2) % 3]] -= wr;
+            }
+        }
+        energy
+    }
+}
+
+/// Run ARAP from `init` with per-triangle `weights`, until the relative energy change is
+/// below `tol` or `max_iters` iterations. Vertex `pin` keeps its initial position.
+// corner k's loops index several per-triangle arrays with cyclic offsets (k + 1, k + 2)
+#[allow(clippy::needless_range_loop)]
+pub(super) fn solve(
+    m: &TriMesh,
+    init: &[Point2],
+    weights: &[f64],
+    max_iters: usize,
+    tol: f64,
+) -> Result<Solved, FlattenError> {
+    let n = m.positions.len();
+    let x = local_frames(m);
+    let cw: Vec<[f64; 3]> = x.iter().map(cot_weights).collect();
+    // half-edge (i, j) of triangle t opposite corner k: weight cw[t][k]
+    let pin = m.faces[0][0] as usize;
+    let idx = |v: usize| reduced(pin, v);
+    let nn = n - 1;
+    let llt = factored_laplacian(m, &cw, weights, pin)?;
     let mut uv = init.to_vec();
     // ‖J − R‖² summed with cotangent weights is 2·Σ A‖J − R‖²: stop when it is negligible
     let area: f64 = (0..m.faces.len()).map(|f| m.face_area(f)).sum();
@@ -132,89 +239,19 @@ pub(super) fn solve(
     // the plain step and the history is cleared.
     let mut hist = History::default();
     let mut last: Option<(Vec<f64>, Vec<f64>)> = None; // previous (g, f)
-    let mut plain: Option<Vec<[f64; 2]>> = None;
-    // per half-edge (t, k): the rest edge vector x_p − x_q, its cotangent weight and the
-    // weighted one
-    let ex: Vec<[[f64; 2]; 3]> = x
-        .iter()
-        .map(|xt| {
-            std::array::from_fn(|k| {
-                let (p, q) = ((k + 1) % 3, (k + 2) % 3);
-                [xt[p][0] - xt[q][0], xt[p][1] - xt[q][1]]
-            })
-        })
-        .collect();
-    let ww: Vec<[f64; 3]> = cw
-        .iter()
-        .zip(weights)
-        .map(|(c, w)| [c[0] * w, c[1] * w, c[2] * w])
-        .collect();
-    // each face's corners as right-hand-side slots: the reduced index, or `nn` (a slot that
-    // is never read) for the pinned vertex, so the hot loop has no branch
-    let slots: Vec<[usize; 3]> = m
-        .faces
-        .iter()
-        .map(|f| f.map(|v| idx(v as usize).unwrap_or(nn)))
-        .collect();
-    // the pinned vertex's constant part of the right-hand side: its Laplacian terms moved
-    // across (the pinned position never changes during a solve)
-    let pinned = init[pin];
-    let mut pin_rhs = vec![[0.0f64; 2]; nn + 1];
-    for (t, f) in m.faces.iter().enumerate() {
-        for k in 0..3 {
-            let (i, j) = (f[(k + 1) % 3] as usize, f[(k + 2) % 3] as usize);
-            let (si, sj) = (slots[t][(k + 1) % 3], slots[t][(k + 2) % 3]);
-            let w = ww[t][k];
-            if j == pin {
-                pin_rhs[si][0] += w * pinned[0];
-                pin_rhs[si][1] += w * pinned[1];
-            }
-            if i == pin {
-                pin_rhs[sj][0] += w * pinned[0];
-                pin_rhs[sj][1] += w * pinned[1];
-            }
-        }
-    }
+    let mut plain: Option<Vec<Point2>> = None;
+    let local = LocalStep::new(m, &x, cw, weights, init, pin);
     let mut rhs = Mat::<f64>::zeros(nn, 2);
-    let mut acc = vec![[0.0f64; 2]; nn + 1];
+    let mut acc = vec![Vec2::ZERO; nn + 1];
     let mut window = f64::INFINITY;
     for it in 0..max_iters {
         iterations = it + 1;
         // one pass per face: the best rotation of its Jacobian (the local step), then its
         // energy with that rotation and its part of the global step's right-hand side
-        energy = 0.0;
-        acc.copy_from_slice(&pin_rhs);
-        for (t, f) in m.faces.iter().enumerate() {
-            let u = f.map(|v| uv[v as usize]);
-            let du: [[f64; 2]; 3] = std::array::from_fn(|k| {
-                let (p, q) = (u[(k + 1) % 3], u[(k + 2) % 3]);
-                [p[0] - q[0], p[1] - q[1]]
-            });
-            let (w, dx) = (cw[t], ex[t]);
-            let (mut a, mut b, mut c, mut d) = (0.0, 0.0, 0.0, 0.0);
-            for k in 0..3 {
-                a += w[k] * du[k][0] * dx[k][0];
-                b += w[k] * du[k][0] * dx[k][1];
-                c += w[k] * du[k][1] * dx[k][0];
-                d += w[k] * du[k][1] * dx[k][1];
-            }
-            let (cs, sn) = closest_rotation(a, b, c, d);
-            let (wt, sl) = (ww[t], slots[t]);
-            for k in 0..3 {
-                let r = [cs * dx[k][0] - sn * dx[k][1], sn * dx[k][0] + cs * dx[k][1]];
-                energy += wt[k] * ((du[k][0] - r[0]).powi(2) + (du[k][1] - r[1]).powi(2));
-                let (wr0, wr1) = (wt[k] * r[0], wt[k] * r[1]);
-                let e = &mut acc[sl[(k + 1) % 3]];
-                e[0] += wr0;
-                e[1] += wr1;
-                let e = &mut acc[sl[(k + 2) % 3]];
-                e[0] -= wr0;
-                e[1] -= wr1;
-            }
-        }
+        energy = local.run(m, &uv, &mut acc);
         for (a, e) in acc.iter().take(nn).enumerate() {
-            rhs[(a, 0)] = e[0];
-            rhs[(a, 1)] = e[1];
+            rhs[(a, 0)] = e.x;
+            rhs[(a, 1)] = e.y;
         }
         if energy > accepted * (1.0 + 1e-12)
             && let Some(p) = plain.take()
@@ -241,10 +278,10 @@ pub(super) fn solve(
         let g: Vec<f64> = (0..n)
             .flat_map(|v| match idx(v) {
                 Some(a) => [rhs[(a, 0)], rhs[(a, 1)]],
-                None => uv[v],
+                None => uv[v].to_array(),
             })
             .collect();
-        let xv: Vec<f64> = uv.iter().flat_map(|p| [p[0], p[1]]).collect();
+        let xv: Vec<f64> = uv.iter().flat_map(|p| p.to_array()).collect();
         let f: Vec<f64> = g.iter().zip(&xv).map(|(a, b)| a - b).collect();
         if let Some((lg, lf)) = last.take() {
             let dg: Vec<f64> = g.iter().zip(&lg).map(|(a, b)| a - b).collect();
@@ -252,8 +289,8 @@ pub(super) fn solve(
             hist.push(dg, df, ANDERSON_DEPTH);
         }
         let next = hist.step(&g, &f);
-        plain = Some(g.chunks(2).map(|c| [c[0], c[1]]).collect());
-        uv = next.chunks(2).map(|c| [c[0], c[1]]).collect();
+        plain = Some(g.chunks(2).map(|c| Point2::new(c[0], c[1])).collect());
+        uv = next.chunks(2).map(|c| Point2::new(c[0], c[1])).collect();
         last = Some((g, f));
     }
     Ok(Solved { uv, iterations, energy })
@@ -361,7 +398,7 @@ impl History {
 
 /// Tutte's embedding (uniform weights, boundary on a circle by arc length), a flip-free start
 /// for meshes that come without one.
-pub(super) fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, FlattenError> {
+pub(super) fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<Point2>, FlattenError> {
     let n = m.positions.len();
     let mut on_b = vec![usize::MAX; n];
     let mut cum = vec![0.0];
@@ -371,10 +408,10 @@ pub(super) fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, Flat
     }
     let total = *cum.last().expect("non-empty");
     let radius = total / std::f64::consts::TAU;
-    let mut uv = vec![[0.0; 2]; n];
+    let mut uv = vec![Point2::ORIGIN; n];
     for (w, &v) in boundary.iter().enumerate() {
         let th = std::f64::consts::TAU * cum[w] / total;
-        uv[v as usize] = [radius * th.cos(), radius * th.sin()];
+        uv[v as usize] = Point2::new(radius * th.cos(), radius * th.sin());
         on_b[v as usize] = w;
     }
     let interior: Vec<usize> = (0..n).filter(|&v| on_b[v] == usize::MAX).collect();
@@ -402,8 +439,8 @@ pub(super) fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, Flat
             if pos[u] != usize::MAX {
                 trip.push(Triplet::new(k, pos[u], -1.0));
             } else {
-                rhs[(k, 0)] += uv[u][0];
-                rhs[(k, 1)] += uv[u][1];
+                rhs[(k, 0)] += uv[u].x();
+                rhs[(k, 1)] += uv[u].y();
             }
         }
     }
@@ -414,7 +451,7 @@ pub(super) fn tutte(m: &TriMesh, boundary: &[u32]) -> Result<Vec<[f64; 2]>, Flat
         .map_err(|e| FlattenError::Solver(format!("Tutte system: {e:?}")))?;
     let sol = lu.solve(&rhs);
     for (k, &v) in interior.iter().enumerate() {
-        uv[v] = [sol[(k, 0)], sol[(k, 1)]];
+        uv[v] = Point2::new(sol[(k, 0)], sol[(k, 1)]);
     }
     Ok(uv)
 }

@@ -6,9 +6,9 @@
 //! reported strain is not an artefact of the mesh.
 //! The only module that uses spade.
 
-use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
+use spade::{AngleLimit, ConstrainedDelaunayTriangulation, RefinementParameters, Triangulation};
 
-use crate::geom::{Point3, Vec3};
+use crate::geom::{Point2, Point3, Vec3};
 
 use super::{Distortion, FlattenError, TriMesh, metrics};
 
@@ -102,7 +102,7 @@ struct Remeshed {
     /// The new mesh: its vertices are the lifted surface points.
     mesh: TriMesh,
     /// Each vertex's 2D position (in the flat piece it was made from).
-    uv: Vec<[f64; 2]>,
+    uv: Vec<Point2>,
     /// The unit surface normal at each vertex.
     normals: Vec<Vec3>,
     /// Where each vertex lies in the piece it was made from: a face and barycentric
@@ -114,19 +114,19 @@ struct Remeshed {
 /// with a refined CDT inside its outline (the outline's edges kept whole) and lift every node
 /// onto the surface with `lift` (see [`check`]).
 fn remesh(
-    uv: &[[f64; 2]],
+    uv: &[Point2],
     faces: &[[u32; 3]],
     boundary: &[u32],
     locator: &Locator<'_>,
     lift: &impl Fn(usize, [f64; 3]) -> (Point3, Vec3),
     opts: &CdtOptions,
 ) -> Result<Remeshed, FlattenError> {
-    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+    let mut cdt: ConstrainedDelaunayTriangulation<spade::Point2<f64>> = ConstrainedDelaunayTriangulation::new();
     let mut handles = Vec::with_capacity(boundary.len());
     for &v in boundary {
         let p = uv[v as usize];
         let h = cdt
-            .insert(Point2::new(p[0], p[1]))
+            .insert(spade::Point2::new(p.x(), p.y()))
             .map_err(|e| FlattenError::Solver(format!("CDT insert: {e:?}")))?;
         handles.push(h);
     }
@@ -171,7 +171,7 @@ fn remesh(
             let i = *v as usize;
             if used[i] == u32::MAX {
                 used[i] = out.uv.len() as u32;
-                let q = [vertices[i].x, vertices[i].y];
+                let q = Point2::new(vertices[i].x, vertices[i].y);
                 let (face, bary) = locator.locate(q);
                 let (x, n) = lift(face, bary);
                 out.mesh.positions.push(x);
@@ -200,7 +200,7 @@ fn remesh(
 /// `θ = asin(n_a·d) − asin(n_b·d)`, d = chord / c (error O((cκ)⁴)).
 pub fn check(
     positions: &[Point3],
-    uv: &[[f64; 2]],
+    uv: &[Point2],
     faces: &[[u32; 3]],
     boundary: &[u32],
     lift: impl Fn(usize, [f64; 3]) -> (Point3, Vec3),
@@ -215,7 +215,7 @@ pub fn check(
     // edge longer than the solver's faces at its ends where the arcs through its lifted
     // midpoint differ from its own (a wrinkle between ends whose normals are alike)
     let cos_turn = opts.max_turn_deg.to_radians().cos();
-    let lift2 = |q: [f64; 2]| {
+    let lift2 = |q: Point2| {
         let (f, bary) = locator.locate(q);
         lift(f, bary)
     };
@@ -256,20 +256,20 @@ pub fn check(
         .iter()
         .map(|f| {
             let [a, b, c] = f.map(|i| uv[i as usize]);
-            let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
-            let det = e1[0] * e2[1] - e1[1] * e2[0];
+            let (e1, e2) = (b - a, c - a);
+            let det = e1.perp_dot(e2);
             if det.abs() < 1e-300 {
                 return None;
             }
             let [p0, p1, p2] = f.map(|i| positions[i as usize]);
             let (q1, q2) = (p1 - p0, p2 - p0);
-            let cols = [(q1 * e2[1] - q2 * e1[1]) / det, (q2 * e1[0] - q1 * e2[0]) / det];
+            let cols = [(q1 * e2.y - q2 * e1.y) / det, (q2 * e1.x - q1 * e2.x) / det];
             cols.iter().all(|v| v.is_finite()).then_some(cols)
         })
         .collect();
     let on_mesh_length = |i: usize, j: usize| {
-        let d = [p2[j][0] - p2[i][0], p2[j][1] - p2[i][1]];
-        let along = |v: usize| jacobian[r.located[v].0 as usize].map(|[a, b]| (a * d[0] + b * d[1]).length());
+        let d = p2[j] - p2[i];
+        let along = |v: usize| jacobian[r.located[v].0 as usize].map(|[a, b]| (a * d.x + b * d.y).length());
         match (along(i), along(j)) {
             (Some(x), Some(y)) => 0.5 * (x + y),
             (Some(x), None) | (None, Some(x)) => x,
@@ -304,9 +304,9 @@ struct Splits {
 /// lifted 2D midpoint agree with it), else the sum over the two halves at that midpoint, at
 /// most `depth` times deep.
 fn along_surface(
-    a: ([f64; 2], Point3, Vec3),
-    b: ([f64; 2], Point3, Vec3),
-    lift: &impl Fn([f64; 2]) -> (Point3, Vec3),
+    a: (Point2, Point3, Vec3),
+    b: (Point2, Point3, Vec3),
+    lift: &impl Fn(Point2) -> (Point3, Vec3),
     s: Splits,
 ) -> f64 {
     let whole = arc_length(a.1, a.2, b.1, b.2);
@@ -317,7 +317,7 @@ fn along_surface(
     if smooth && s.fine.is_none() {
         return whole;
     }
-    let m2 = [0.5 * (a.0[0] + b.0[0]), 0.5 * (a.0[1] + b.0[1])];
+    let m2 = Point2(0.5 * (a.0.0 + b.0.0));
     let (m3, nm) = lift(m2);
     if smooth && let Some(tol) = s.fine {
         let halves = arc_length(a.1, a.2, m3, nm) + arc_length(m3, nm, b.1, b.2);
@@ -349,9 +349,9 @@ pub(super) fn arc_length(a: Point3, na: Vec3, b: Point3, nb: Vec3) -> f64 {
 
 /// Point location in a 2D triangle mesh through a uniform grid of face bounding boxes.
 struct Locator<'a> {
-    uv: &'a [[f64; 2]],
+    uv: &'a [Point2],
     faces: &'a [[u32; 3]],
-    lo: [f64; 2],
+    lo: Point2,
     cell: f64,
     nx: usize,
     ny: usize,
@@ -359,38 +359,24 @@ struct Locator<'a> {
 }
 
 impl<'a> Locator<'a> {
-    fn new(uv: &'a [[f64; 2]], faces: &'a [[u32; 3]]) -> Self {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for p in uv {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+    fn new(uv: &'a [Point2], faces: &'a [[u32; 3]]) -> Self {
+        let lo = uv
+            .iter()
+            .fold(Point2::new(f64::INFINITY, f64::INFINITY), |a, &p| a.min(p));
+        let hi = uv
+            .iter()
+            .fold(Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY), |a, &p| a.max(p));
+        let span = hi - lo;
         let n = (faces.len() as f64).sqrt().ceil().max(1.0);
-        let cell = ((hi[0] - lo[0]).max(hi[1] - lo[1]) / n).max(1e-12);
-        let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
-        let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
+        let cell = (span.x.max(span.y) / n).max(1e-12);
+        let nx = (span.x / cell) as usize + 1;
+        let ny = (span.y / cell) as usize + 1;
         let mut cells = vec![Vec::new(); nx * ny];
         for (fi, f) in faces.iter().enumerate() {
             let ps = f.map(|i| uv[i as usize]);
-            let (x0, x1) = (
-                ps.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
-                ps.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
-            );
-            let (y0, y1) = (
-                ps.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min),
-                ps.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
-            );
-            let (i0, i1) = (
-                ((x0 - lo[0]) / cell) as usize,
-                (((x1 - lo[0]) / cell) as usize).min(nx - 1),
-            );
-            let (j0, j1) = (
-                ((y0 - lo[1]) / cell) as usize,
-                (((y1 - lo[1]) / cell) as usize).min(ny - 1),
-            );
+            let (p0, p1) = (ps[0].min(ps[1]).min(ps[2]) - lo, ps[0].max(ps[1]).max(ps[2]) - lo);
+            let (i0, i1) = ((p0.x / cell) as usize, ((p1.x / cell) as usize).min(nx - 1));
+            let (j0, j1) = ((p0.y / cell) as usize, ((p1.y / cell) as usize).min(ny - 1));
             for i in i0..=i1 {
                 for j in j0..=j1 {
                     cells[j * nx + i].push(fi as u32);
@@ -408,19 +394,21 @@ impl<'a> Locator<'a> {
         }
     }
 
-    fn bary(&self, f: usize, q: [f64; 2]) -> [f64; 3] {
+    fn bary(&self, f: usize, q: Point2) -> [f64; 3] {
         let [a, b, c] = self.faces[f].map(|i| self.uv[i as usize]);
-        let det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-        let l1 = ((q[0] - a[0]) * (c[1] - a[1]) - (q[1] - a[1]) * (c[0] - a[0])) / det;
-        let l2 = ((b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0])) / det;
+        let (ab, ac, aq) = (b - a, c - a, q - a);
+        let det = ab.perp_dot(ac);
+        let l1 = aq.perp_dot(ac) / det;
+        let l2 = ab.perp_dot(aq) / det;
         [1.0 - l1 - l2, l1, l2]
     }
 
     /// The face containing `q` (or the nearest one by barycentric margin) and `q`'s
     /// barycentric coordinates in it, clamped into the face.
-    fn locate(&self, q: [f64; 2]) -> (usize, [f64; 3]) {
-        let i = (((q[0] - self.lo[0]) / self.cell).max(0.0) as usize).min(self.nx - 1);
-        let j = (((q[1] - self.lo[1]) / self.cell).max(0.0) as usize).min(self.ny - 1);
+    fn locate(&self, q: Point2) -> (usize, [f64; 3]) {
+        let d = q - self.lo;
+        let i = ((d.x / self.cell).max(0.0) as usize).min(self.nx - 1);
+        let j = ((d.y / self.cell).max(0.0) as usize).min(self.ny - 1);
         let mut best = (f64::NEG_INFINITY, 0usize, [1.0, 0.0, 0.0]);
         let search = |list: &[u32], best: &mut (f64, usize, [f64; 3])| {
             for &f in list {
@@ -463,15 +451,15 @@ mod tests {
     #[test]
     fn a_fine_edge_measures_a_wrinkle_its_end_normals_hide() {
         let (h, w, l) = (0.2, 0.3, 1.5);
-        let lift = |q: [f64; 2]| {
-            let x = q[0];
+        let lift = |q: Point2| {
+            let x = q.x();
             let z = h * (-(x / w).powi(2)).exp();
             let slope = -2.0 * x / (w * w) * z;
-            (Point3::new(x, q[1], z), Vec3::new(-slope, 0.0, 1.0).normalize())
+            (Point3::new(x, q.y(), z), Vec3::new(-slope, 0.0, 1.0).normalize())
         };
         let end = |x: f64| {
-            let (p, n) = lift([x, 0.0]);
-            ([x, 0.0], p, n)
+            let (p, n) = lift(Point2::new(x, 0.0));
+            (Point2::new(x, 0.0), p, n)
         };
         // the profile's length by the trapezoidal rule on a fine partition
         let n = 200_000;
@@ -481,7 +469,7 @@ mod tests {
                     -l + 2.0 * l * i as f64 / n as f64,
                     -l + 2.0 * l * (i + 1) as f64 / n as f64,
                 );
-                lift([x0, 0.0]).0.distance(lift([x1, 0.0]).0)
+                lift(Point2::new(x0, 0.0)).0.distance(lift(Point2::new(x1, 0.0)).0)
             })
             .sum();
         let splits = |fine| Splits {

@@ -11,7 +11,7 @@
 
 use std::collections::HashMap;
 
-use crate::geom::Point3;
+use crate::geom::{Point2, Point3};
 
 /// One traced section: the level (model mm along the axis) and the 2D polyline (the piece's
 /// own plane, mm). A section that closes on itself repeats its first point at the end.
@@ -20,7 +20,7 @@ pub struct Section {
     /// The plane's coordinate along the axis.
     pub level: f64,
     /// The polyline on the flat piece.
-    pub points: Vec<[f64; 2]>,
+    pub points: Vec<Point2>,
 }
 
 /// Why sections are not traced.
@@ -47,7 +47,7 @@ pub(super) const MAX_LEVELS: usize = 2000;
 pub(super) fn sections(
     positions: &[Point3],
     faces: &[[u32; 3]],
-    uv: &[[f64; 2]],
+    uv: &[Point2],
     axis: usize,
     spacing: f64,
 ) -> Result<Vec<Section>, LevelsError> {
@@ -75,10 +75,7 @@ pub(super) fn sections(
         for points in trace(&f, faces, uv, level) {
             // a plane through a peak or a corner vertex only touches it
             let p0 = points[0];
-            if points
-                .iter()
-                .any(|p| (p[0] - p0[0]).hypot(p[1] - p0[1]) > 1e-9 * spacing)
-            {
+            if points.iter().any(|p| p.distance(p0) > 1e-9 * spacing) {
                 out.push(Section { level, points });
             }
         }
@@ -87,7 +84,7 @@ pub(super) fn sections(
 }
 
 /// The polylines of one level.
-fn trace(f: &[f64], faces: &[[u32; 3]], uv: &[[f64; 2]], level: f64) -> Vec<Vec<[f64; 2]>> {
+fn trace(f: &[f64], faces: &[[u32; 3]], uv: &[Point2], level: f64) -> Vec<Vec<Point2>> {
     let above = |v: u32| f[v as usize] >= level;
     let key = |a: u32, b: u32| if a < b { (a, b) } else { (b, a) };
     // each crossed face: its two crossed edges
@@ -118,7 +115,7 @@ fn trace(f: &[f64], faces: &[[u32; 3]], uv: &[[f64; 2]], level: f64) -> Vec<Vec<
         let (fa, fb) = (f[a as usize], f[b as usize]);
         let t = ((level - fa) / (fb - fa)).clamp(0.0, 1.0);
         let (p, q) = (uv[a as usize], uv[b as usize]);
-        [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]
+        p + t * (q - p)
     };
     let mut used = vec![false; crossed.len()];
     let mut lines = Vec::new();
@@ -156,12 +153,12 @@ mod tests {
     use super::*;
     use crate::flatten::mesh::TriMesh;
 
-    fn flat_of(m: &TriMesh) -> Vec<[f64; 2]> {
-        m.positions.iter().map(|p| [p.0.x, p.0.y]).collect()
+    fn flat_of(m: &TriMesh) -> Vec<Point2> {
+        m.positions.iter().map(|p| Point2::new(p.0.x, p.0.y)).collect()
     }
 
-    fn length(p: &[[f64; 2]]) -> f64 {
-        p.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
+    fn length(p: &[Point2]) -> f64 {
+        p.windows(2).map(|w| w[1].distance(w[0])).sum()
     }
 
     #[test]
@@ -175,7 +172,7 @@ mod tests {
         assert_eq!(levels, [50.0, 100.0, 150.0, 200.0, 250.0, 300.0]);
         for x in &s[..5] {
             assert!((length(&x.points) - 200.0).abs() < 1e-9, "{x:?}");
-            assert!(x.points.iter().all(|p| (p[0] - x.level).abs() < 1e-9), "{x:?}");
+            assert!(x.points.iter().all(|p| (p.x() - x.level).abs() < 1e-9), "{x:?}");
         }
         // the plane through the last column touches only the far edge's vertices
         assert!(length(&s[5].points) < 1e-9 || (length(&s[5].points) - 200.0).abs() < 1e-9);
@@ -189,15 +186,15 @@ mod tests {
         let m = TriMesh::grid(31, 7, |u, v| {
             Point3::new(r * (q * u).cos(), r * (q * u).sin(), 600.0 * v)
         });
-        let uv: Vec<[f64; 2]> = (0..31)
-            .flat_map(|i| (0..7).map(move |j| [r * q * i as f64 / 30.0, 600.0 * j as f64 / 6.0]))
+        let uv: Vec<Point2> = (0..31)
+            .flat_map(|i| (0..7).map(move |j| Point2::new(r * q * i as f64 / 30.0, 600.0 * j as f64 / 6.0)))
             .collect();
         assert_eq!(uv.len(), m.positions.len());
         let s = sections(&m.positions, &m.faces, &uv, 2, 250.0).unwrap();
         assert_eq!(s.len(), 2, "z = 250, 500");
         for x in &s {
             assert!((length(&x.points) - r * q).abs() < 1e-6, "{}", length(&x.points));
-            assert!(x.points.iter().all(|p| (p[1] - x.level).abs() < 1e-9));
+            assert!(x.points.iter().all(|p| (p.y() - x.level).abs() < 1e-9));
         }
         // the stations (x = const) of the same band are its rulings, straight and 600 long
         let st = sections(&m.positions, &m.faces, &uv, 0, 400.0).unwrap();

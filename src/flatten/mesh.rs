@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::geom::Point3;
+use crate::geom::{Point2, Point3};
 
 use super::FlattenError;
 
@@ -214,7 +214,7 @@ impl TriMesh {
 }
 
 /// Signed area of the flat triangle `f` of the layout `uv` (positive counter-clockwise).
-pub fn signed_area_2d(uv: &[[f64; 2]], f: &[u32; 3]) -> f64 {
+pub fn signed_area_2d(uv: &[Point2], f: &[u32; 3]) -> f64 {
     let [p, q, r] = f.map(|i| uv[i as usize]);
-    0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+    0.5 * (q - p).perp_dot(r - p)
 }

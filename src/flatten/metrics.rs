@@ -6,6 +6,7 @@
 
 use super::TriMesh;
 use super::mesh::Disk;
+use crate::geom::{Point2, Vec2};
 
 /// Below this ratio of 2D to 3D area a triangle counts as collapsed: a millionth of its area
 /// is far beyond any sheet's compression, and it is where a solver that keeps orientations
@@ -57,8 +58,8 @@ pub struct Distortion {
     pub principal: Vec<[f64; 2]>,
 }
 
-fn angle2(u: [f64; 2], v: [f64; 2]) -> f64 {
-    (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1])
+fn angle2(u: Vec2, v: Vec2) -> f64 {
+    u.perp_dot(v).abs().atan2(u.dot(v))
 }
 
 /// Singular values of the 2×2 matrix [[a, b], [c, d]] (σ1 ≥ σ2 ≥ 0).
@@ -69,18 +70,17 @@ pub(super) fn singular_values(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
 }
 
 /// Distortion of `uv` as a flattening of `m`.
-pub(super) fn distortion(m: &TriMesh, disk: &Disk, uv: &[[f64; 2]]) -> Distortion {
+pub(super) fn distortion(m: &TriMesh, disk: &Disk, uv: &[Point2]) -> Distortion {
     distortion_with(m, disk, uv, None)
 }
 
 /// The largest |l2d/l3d − 1| over the edges of `disk`, 3D lengths from `length3`: the
 /// `max_abs` of [`distortion_with`] without the rest of its figures.
-pub(super) fn max_abs_strain_with(disk: &Disk, uv: &[[f64; 2]], length3: &dyn Fn(usize, usize) -> f64) -> f64 {
+pub(super) fn max_abs_strain_with(disk: &Disk, uv: &[Point2], length3: &dyn Fn(usize, usize) -> f64) -> f64 {
     let (mut stretch, mut compression) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for (e, _) in &disk.edges {
         let (i, j) = (e[0] as usize, e[1] as usize);
-        let l2 = ((uv[i][0] - uv[j][0]).powi(2) + (uv[i][1] - uv[j][1]).powi(2)).sqrt();
-        let s = l2 / length3(i, j) - 1.0;
+        let s = uv[i].distance(uv[j]) / length3(i, j) - 1.0;
         stretch = stretch.max(s);
         compression = compression.max(-s);
     }
@@ -92,7 +92,7 @@ pub(super) fn max_abs_strain_with(disk: &Disk, uv: &[[f64; 2]], length3: &dyn Fn
 pub(super) fn distortion_with(
     m: &TriMesh,
     disk: &Disk,
-    uv: &[[f64; 2]],
+    uv: &[Point2],
     length3: Option<&dyn Fn(usize, usize) -> f64>,
 ) -> Distortion {
     let nf = m.faces.len();
@@ -126,8 +126,7 @@ pub(super) fn distortion_with(
             Some(f) => f(i, j),
             None => m.positions[i].distance(m.positions[j]),
         };
-        let l2 = ((uv[i][0] - uv[j][0]).powi(2) + (uv[i][1] - uv[j][1]).powi(2)).sqrt();
-        let s = l2 / l3 - 1.0;
+        let s = uv[i].distance(uv[j]) / l3 - 1.0;
         d.max_stretch = d.max_stretch.max(s);
         d.max_compression = d.max_compression.max(-s);
         sum_abs += s.abs();
@@ -156,27 +155,17 @@ pub(super) fn distortion_with(
         let u = f.map(|i| uv[i as usize]);
         for k in 0..3 {
             let (p, q, r) = (k, (k + 1) % 3, (k + 2) % 3);
-            let a_3 = angle2(
-                [x[t][q][0] - x[t][p][0], x[t][q][1] - x[t][p][1]],
-                [x[t][r][0] - x[t][p][0], x[t][r][1] - x[t][p][1]],
-            );
-            let a_2 = angle2(
-                [u[q][0] - u[p][0], u[q][1] - u[p][1]],
-                [u[r][0] - u[p][0], u[r][1] - u[p][1]],
-            );
+            let a_3 = angle2(x[t][q] - x[t][p], x[t][r] - x[t][p]);
+            let a_2 = angle2(u[q] - u[p], u[r] - u[p]);
             let da = (a_2 - a_3).abs().to_degrees();
             ang_sum += da;
             ang_max = ang_max.max(da);
         }
         // J = Q P⁻¹ with P = [x1 − x0, x2 − x0], Q = [u1 − u0, u2 − u0]
-        let (p11, p21, p12, p22) = (x[t][1][0], x[t][1][1], x[t][2][0], x[t][2][1]);
+        let (p11, p21, p12, p22) = (x[t][1].x(), x[t][1].y(), x[t][2].x(), x[t][2].y());
         let det = p11 * p22 - p12 * p21;
-        let (q11, q21, q12, q22) = (
-            u[1][0] - u[0][0],
-            u[1][1] - u[0][1],
-            u[2][0] - u[0][0],
-            u[2][1] - u[0][1],
-        );
+        let (q1, q2) = (u[1] - u[0], u[2] - u[0]);
+        let (q11, q21, q12, q22) = (q1.x, q1.y, q2.x, q2.y);
         let (i11, i12, i21, i22) = (p22 / det, -p12 / det, -p21 / det, p11 / det);
         let (ja, jb, jc, jd) = (
             q11 * i11 + q12 * i21,
@@ -197,14 +186,14 @@ pub(super) fn distortion_with(
 }
 
 /// Properly crossing pairs of boundary segments that share no vertex (sweep over x).
-pub fn crossings(boundary: &[u32], uv: &[[f64; 2]]) -> usize {
+pub fn crossings(boundary: &[u32], uv: &[Point2]) -> usize {
     let n = boundary.len();
     let seg = |s: usize| (boundary[s] as usize, boundary[(s + 1) % n] as usize);
     let mut order: Vec<usize> = (0..n).collect();
-    let lo = |s: usize| uv[seg(s).0][0].min(uv[seg(s).1][0]);
-    let hi = |s: usize| uv[seg(s).0][0].max(uv[seg(s).1][0]);
+    let lo = |s: usize| uv[seg(s).0].x().min(uv[seg(s).1].x());
+    let hi = |s: usize| uv[seg(s).0].x().max(uv[seg(s).1].x());
     order.sort_by(|&a, &b| lo(a).total_cmp(&lo(b)));
-    let orient = |o: [f64; 2], d: [f64; 2], x: [f64; 2]| d[0] * (x[1] - o[1]) - d[1] * (x[0] - o[0]);
+    let orient = |o: Point2, d: Vec2, x: Point2| d.perp_dot(x - o);
     let mut active: Vec<usize> = Vec::new();
     let mut count = 0;
     for &s in &order {
@@ -215,8 +204,8 @@ pub fn crossings(boundary: &[u32], uv: &[[f64; 2]]) -> usize {
             if a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1 {
                 continue;
             }
-            let (p, r) = (uv[a0], [uv[a1][0] - uv[a0][0], uv[a1][1] - uv[a0][1]]);
-            let (q, sv) = (uv[b0], [uv[b1][0] - uv[b0][0], uv[b1][1] - uv[b0][1]]);
+            let (p, r) = (uv[a0], uv[a1] - uv[a0]);
+            let (q, sv) = (uv[b0], uv[b1] - uv[b0]);
             let o1 = orient(p, r, q);
             let o2 = orient(p, r, uv[b1]);
             let o3 = orient(q, sv, p);

@@ -14,6 +14,8 @@ mod obj;
 mod strip;
 mod unroll;
 
+use crate::geom::Point2;
+
 pub use cdt::{AGREEMENT, CdtCheck, CdtOptions, check};
 pub use floor::{CENTRES, DiskFloor, disk_bound, disk_floor, mean_curvature, milnor, strip_estimate};
 pub use levels::LevelsError;
@@ -166,7 +168,7 @@ pub enum FlattenError {
 #[derive(Clone, Debug)]
 pub struct Flat {
     /// 2D position per vertex, millimetres.
-    pub uv: Vec<[f64; 2]>,
+    pub uv: Vec<Point2>,
     /// The mesh's topology.
     pub disk: Disk,
     /// Its distortion.
@@ -198,7 +200,7 @@ const NEWTON_MAX_VERTICES: usize = 6000;
 /// has more than [`NEWTON_MAX_VERTICES`], local/global steps go on instead.
 pub(crate) fn minimise(
     m: &TriMesh,
-    start: &[[f64; 2]],
+    start: &[Point2],
     weights: &[f64],
     max_iterations: usize,
     tol: f64,
@@ -215,7 +217,7 @@ pub(crate) fn minimise(
     // steps folded a flip-free start, Newton goes on from the start itself (more steps, but no
     // fold); a layout folded from the start goes on with local/global steps, as does one whose
     // Newton system cannot be factored
-    let polish = |from: &[[f64; 2]], steps: usize| {
+    let polish = |from: &[Point2], steps: usize| {
         newton::consistently_oriented(m, from)
             .then(|| newton::polish(m, from, weights, left.min(steps), tol).ok())
             .flatten()
@@ -235,7 +237,7 @@ pub(crate) fn minimise(
 }
 
 /// Flatten a disk mesh, from `init` when given (else Tutte's embedding).
-pub fn flatten(m: &TriMesh, init: Option<Vec<[f64; 2]>>, opts: &FlattenOptions) -> Result<Flat, FlattenError> {
+pub fn flatten(m: &TriMesh, init: Option<Vec<Point2>>, opts: &FlattenOptions) -> Result<Flat, FlattenError> {
     flatten_weighted(m, init, vec![1.0; m.faces.len()], opts)
 }
 
@@ -243,7 +245,7 @@ pub fn flatten(m: &TriMesh, init: Option<Vec<[f64; 2]>>, opts: &FlattenOptions) 
 /// rigid; seams use this to keep their lengths).
 pub fn flatten_weighted(
     m: &TriMesh,
-    init: Option<Vec<[f64; 2]>>,
+    init: Option<Vec<Point2>>,
     mut weights: Vec<f64>,
     opts: &FlattenOptions,
 ) -> Result<Flat, FlattenError> {

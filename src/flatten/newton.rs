@@ -32,6 +32,7 @@ use faer::{Conj, Par};
 
 use super::arap::{Solved, closest_rotation, local_frames, reduced};
 use super::{FlattenError, TriMesh};
+use crate::geom::{Point2, Vec2};
 
 /// Relative Levenberg damping of the diagonal: the energy is invariant under rotations about
 /// the pinned vertex, so the projected Hessian is only semi-definite.
@@ -63,7 +64,7 @@ fn elements(m: &TriMesh, weights: &[f64]) -> Vec<Element> {
         .zip(weights)
         .map(|(x, &wt)| {
             // Dx = [x1 − x0, x2 − x0] with x0 = 0; its inverse's rows are g_1 and g_2
-            let (a, b, c, d) = (x[1][0], x[2][0], x[1][1], x[2][1]);
+            let (a, b, c, d) = (x[1].x(), x[2].x(), x[1].y(), x[2].y());
             let det = a * d - b * c;
             if det.abs() <= f64::MIN_POSITIVE {
                 return Element {
@@ -83,9 +84,10 @@ fn elements(m: &TriMesh, weights: &[f64]) -> Vec<Element> {
 }
 
 /// `F = Σ_v u_v g_vᵀ` as `[[F00, F01], [F10, F11]]`.
-fn jacobian(e: &Element, u: [[f64; 2]; 3]) -> [[f64; 2]; 2] {
+fn jacobian(e: &Element, u: [Point2; 3]) -> [[f64; 2]; 2] {
     let mut f = [[0.0; 2]; 2];
-    for (uv, g) in u.iter().zip(&e.g) {
+    for (p, g) in u.iter().zip(&e.g) {
+        let uv = p.to_array();
         for (i, row) in f.iter_mut().enumerate() {
             row[0] += uv[i] * g[0];
             row[1] += uv[i] * g[1];
@@ -107,7 +109,7 @@ fn misfit(f: [[f64; 2]; 2]) -> (f64, (f64, f64)) {
     (s, (cs, sn))
 }
 
-fn energy(m: &TriMesh, el: &[Element], uv: &[[f64; 2]]) -> f64 {
+fn energy(m: &TriMesh, el: &[Element], uv: &[Point2]) -> f64 {
     m.faces
         .iter()
         .zip(el)
@@ -117,16 +119,14 @@ fn energy(m: &TriMesh, el: &[Element], uv: &[[f64; 2]]) -> f64 {
 
 /// The largest step `α ≤ 1` along `d` that keeps every triangle's orientation, times 0.9
 /// (1 when no triangle would flip).
-fn flip_free_step(m: &TriMesh, uv: &[[f64; 2]], d: &[[f64; 2]]) -> f64 {
-    let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
-    let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+fn flip_free_step(m: &TriMesh, uv: &[Point2], d: &[Vec2]) -> f64 {
     let mut alpha: f64 = 1.0;
     for f in &m.faces {
         let [p0, p1, p2] = f.map(|v| uv[v as usize]);
         let [q0, q1, q2] = f.map(|v| d[v as usize]);
-        let (e1, e2, d1, d2) = (sub(p1, p0), sub(p2, p0), sub(q1, q0), sub(q2, q0));
+        let (e1, e2, d1, d2) = (p1 - p0, p2 - p0, q1 - q0, q2 - q0);
         // signed area × 2 along the step: c0 + c1 α + c2 α², c0 > 0 (counter-clockwise)
-        let (c0, c1, c2) = (cross(e1, e2), cross(e1, d2) + cross(d1, e2), cross(d1, d2));
+        let (c0, c1, c2) = (e1.perp_dot(e2), e1.perp_dot(d2) + d1.perp_dot(e2), d1.perp_dot(d2));
         let sign = c0.signum();
         let (c0, c1, c2) = (c0 * sign, c1 * sign, c2 * sign);
         let root = if c2.abs() < 1e-30 * (c1.abs() + c0.abs()) {
@@ -266,7 +266,7 @@ impl System {
 }
 
 /// Every triangle has the same, nonzero orientation in the sheet.
-pub(super) fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
+pub(super) fn consistently_oriented(m: &TriMesh, uv: &[Point2]) -> bool {
     let area = |f: &[u32; 3]| super::mesh::signed_area_2d(uv, f);
     let Some(first) = m.faces.first().map(|f| area(f).signum()) else {
         return true;
@@ -278,13 +278,76 @@ pub(super) fn consistently_oriented(m: &TriMesh, uv: &[[f64; 2]]) -> bool {
     })
 }
 
+/// The energy's gradient and projected Hessian at `uv` (faces' elements `el` and unknown
+/// slots `fslots`, [`PINNED`] for the fixed vertex), the Hessian's entries scattered into
+/// `values` in the order `at` gives (the pattern's).
+// the element loops index the gradients and slots by corner and coordinate
+#[allow(clippy::needless_range_loop)]
+fn gradient_and_hessian(
+    m: &TriMesh,
+    el: &[Element],
+    fslots: &[[usize; 3]],
+    uv: &[Point2],
+    at: &[usize],
+    grad: &mut [f64],
+    values: &mut [f64],
+) {
+    grad.iter_mut().for_each(|g| *g = 0.0);
+    values.iter_mut().for_each(|v| *v = 0.0);
+    let mut k = 0;
+    for ((f, e), sl) in m.faces.iter().zip(el).zip(fslots) {
+        let u = f.map(|v| uv[v as usize]);
+        let fj = jacobian(e, u);
+        let (_, (cs, sn)) = misfit(fj);
+        // P = ∂Ψ/∂F = 2 (F − R)
+        let p = [
+            [2.0 * (fj[0][0] - cs), 2.0 * (fj[0][1] + sn)],
+            [2.0 * (fj[1][0] - sn), 2.0 * (fj[1][1] - cs)],
+        ];
+        // σ1 + σ2 = tr(Rᵀ F); the twist mode T = R90 · R / √2
+        let s = cs * (fj[0][0] + fj[1][1]) + sn * (fj[1][0] - fj[0][1]);
+        let lambda = if s > 0.0 { (2.0 - 4.0 / s).max(0.0) } else { 0.0 };
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let t = [[-sn * h, -cs * h], [cs * h, -sn * h]];
+        // a_v = T g_v, scaled so that the twist term is c · a_v a_wᵀ
+        let c = e.w * (lambda - 2.0);
+        let av: [[f64; 2]; 3] =
+            std::array::from_fn(|v| std::array::from_fn(|i| t[i][0] * e.g[v][0] + t[i][1] * e.g[v][1]));
+        for a in 0..3 {
+            let sa = sl[a];
+            if sa == PINNED {
+                continue;
+            }
+            for i in 0..2 {
+                grad[2 * sa + i] += e.w * (p[i][0] * e.g[a][0] + p[i][1] * e.g[a][1]);
+            }
+            for b in 0..3 {
+                let sb = sl[b];
+                if sb == PINNED {
+                    continue;
+                }
+                let gg = 2.0 * e.w * (e.g[a][0] * e.g[b][0] + e.g[a][1] * e.g[b][1]);
+                for i in 0..2 {
+                    for j in 0..2 {
+                        if 2 * sa + i >= 2 * sb + j {
+                            let v = c * av[a][i] * av[b][j] + if i == j { gg } else { 0.0 };
+                            values[at[k]] += v;
+                            k += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Minimise the ARAP energy from `uv` by projected Newton, for at most `max_iters` steps or
 /// until the predicted decrease (the Newton decrement) is below `tol` of the energy, or a full
 /// step gained less than `√tol` of it (the next would gain about `tol`). Vertex `faces[0][0]` stays where
 /// it is. Each iteration is counted in `iterations`.
 pub(super) fn polish(
     m: &TriMesh,
-    uv: &[[f64; 2]],
+    uv: &[Point2],
     weights: &[f64],
     max_iters: usize,
     tol: f64,
@@ -327,54 +390,7 @@ pub(super) fn polish(
             window = e_now;
         }
         iterations += 1;
-        // gradient and projected Hessian, scattered in the pattern's order
-        grad.iter_mut().for_each(|g| *g = 0.0);
-        values.iter_mut().for_each(|v| *v = 0.0);
-        let mut k = 0;
-        for ((f, e), sl) in m.faces.iter().zip(&el).zip(&fslots) {
-            let u = f.map(|v| uv[v as usize]);
-            let fj = jacobian(e, u);
-            let (_, (cs, sn)) = misfit(fj);
-            // P = ∂Ψ/∂F = 2 (F − R)
-            let p = [
-                [2.0 * (fj[0][0] - cs), 2.0 * (fj[0][1] + sn)],
-                [2.0 * (fj[1][0] - sn), 2.0 * (fj[1][1] - cs)],
-            ];
-            // σ1 + σ2 = tr(Rᵀ F); the twist mode T = R90 · R / √2
-            let s = cs * (fj[0][0] + fj[1][1]) + sn * (fj[1][0] - fj[0][1]);
-            let lambda = if s > 0.0 { (2.0 - 4.0 / s).max(0.0) } else { 0.0 };
-            let h = std::f64::consts::FRAC_1_SQRT_2;
-            let t = [[-sn * h, -cs * h], [cs * h, -sn * h]];
-            // a_v = T g_v, scaled so that the twist term is c · a_v a_wᵀ
-            let c = e.w * (lambda - 2.0);
-            let av: [[f64; 2]; 3] =
-                std::array::from_fn(|v| std::array::from_fn(|i| t[i][0] * e.g[v][0] + t[i][1] * e.g[v][1]));
-            for a in 0..3 {
-                let sa = sl[a];
-                if sa == PINNED {
-                    continue;
-                }
-                for i in 0..2 {
-                    grad[2 * sa + i] += e.w * (p[i][0] * e.g[a][0] + p[i][1] * e.g[a][1]);
-                }
-                for b in 0..3 {
-                    let sb = sl[b];
-                    if sb == PINNED {
-                        continue;
-                    }
-                    let gg = 2.0 * e.w * (e.g[a][0] * e.g[b][0] + e.g[a][1] * e.g[b][1]);
-                    for i in 0..2 {
-                        for j in 0..2 {
-                            if 2 * sa + i >= 2 * sb + j {
-                                let v = c * av[a][i] * av[b][j] + if i == j { gg } else { 0.0 };
-                                values[system.at[k]] += v;
-                                k += 1;
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        gradient_and_hessian(m, &el, &fslots, &uv, &system.at, &mut grad, &mut values);
         let scale = system
             .diag
             .iter()
@@ -398,10 +414,10 @@ pub(super) fn polish(
             .map_err(|e| FlattenError::Solver(format!("factoring the Newton system: {e:?}")))?;
         let mut rhs = Mat::<f64>::from_fn(dofs, 1, |r, _| -grad[r]);
         llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut scratch));
-        let step: Vec<[f64; 2]> = (0..n)
+        let step: Vec<Vec2> = (0..n)
             .map(|v| match slot(v) {
-                Some(s) => [rhs[(2 * s, 0)], rhs[(2 * s + 1, 0)]],
-                None => [0.0, 0.0],
+                Some(s) => Vec2::new(rhs[(2 * s, 0)], rhs[(2 * s + 1, 0)]),
+                None => Vec2::ZERO,
             })
             .collect();
         let slope: f64 = (0..dofs).map(|r| grad[r] * rhs[(r, 0)]).sum();
@@ -417,11 +433,7 @@ pub(super) fn polish(
         let before = e_now;
         let mut accepted = false;
         for _ in 0..MAX_HALVINGS {
-            let trial: Vec<[f64; 2]> = uv
-                .iter()
-                .zip(&step)
-                .map(|(p, d)| [p[0] + alpha * d[0], p[1] + alpha * d[1]])
-                .collect();
+            let trial: Vec<Point2> = uv.iter().zip(&step).map(|(&p, &d)| p + alpha * d).collect();
             // the bound keeps every triangle's orientation in exact arithmetic; a triangle
             // squeezed to a sliver can still flip by rounding, so the trial is checked too
             if flip_free && !consistently_oriented(m, &trial) {
@@ -480,12 +492,12 @@ mod tests {
         }
         let m = TriMesh { positions, faces };
         // start: the unrolling squeezed by 20 % along the arc and sheared
-        let start: Vec<[f64; 2]> = (0..=rows)
+        let start: Vec<Point2> = (0..=rows)
             .flat_map(|j| {
                 (0..=cols).map(move |i| {
                     let s = r * std::f64::consts::FRAC_PI_2 * i as f64 / cols as f64;
                     let y = j as f64 * 0.3;
-                    [0.8 * s + 0.1 * y, y]
+                    Point2::new(0.8 * s + 0.1 * y, y)
                 })
             })
             .collect();

@@ -4,7 +4,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use crate::geom::Point3;
+use crate::geom::{Point2, Point3};
 use crate::skin::{Mesh, VertexId};
 
 use rayon::prelude::*;
@@ -42,7 +42,7 @@ pub struct StripPiece {
     pub cut: Option<CutMade>,
     /// The rulings (bridges between the two contours' samples) as straight 2D segments: the
     /// bending or roll lines of a plate, the grain references of a panel.
-    pub rulings: Vec<[[f64; 2]; 2]>,
+    pub rulings: Vec<[Point2; 2]>,
 }
 
 impl StripPiece {
@@ -94,7 +94,7 @@ impl StripPiece {
 
     /// Match marks on the seam along contour `c`: short ticks into the piece, `tick` long, at
     /// every `spacing` of arc length (3D) from the seam's start, as 2D segments.
-    pub fn match_marks(&self, c: u32, spacing: f64, tick: f64) -> Vec<[[f64; 2]; 2]> {
+    pub fn match_marks(&self, c: u32, spacing: f64, tick: f64) -> Vec<[Point2; 2]> {
         let run = self.seam_polyline(c);
         let mut out = Vec::new();
         if run.len() < 2 || spacing <= 0.0 {
@@ -108,14 +108,14 @@ impl StripPiece {
             while next <= s + l3 && l3 > 0.0 {
                 let t = (next - s) / l3;
                 let (p, q) = (self.flat.uv[a], self.flat.uv[b]);
-                let at = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
-                let d = [q[0] - p[0], q[1] - p[1]];
-                let len = (d[0] * d[0] + d[1] * d[1]).sqrt().max(f64::MIN_POSITIVE);
+                let d = q - p;
+                let at = p + t * d;
+                let len = d.length().max(f64::MIN_POSITIVE);
                 // the outline runs counter-clockwise, so the inside is to the left of the
                 // boundary direction; the seam may run either way along it
                 let along_boundary = self.boundary_direction(a, b);
-                let left = [-d[1] / len * along_boundary, d[0] / len * along_boundary];
-                out.push([at, [at[0] + tick * left[0], at[1] + tick * left[1]]]);
+                let left = d.perp() / len * along_boundary;
+                out.push([at, at + tick * left]);
                 next += spacing;
             }
             s += l3;
@@ -141,10 +141,7 @@ impl StripPiece {
     /// 2D length of the seam along contour `c`.
     pub fn seam_length_2d(&self, c: u32) -> f64 {
         self.seam_edges(c)
-            .map(|(a, z)| {
-                let (p, q) = (self.flat.uv[a], self.flat.uv[z]);
-                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-            })
+            .map(|(a, z)| self.flat.uv[a].distance(self.flat.uv[z]))
             .sum()
     }
 }
@@ -286,11 +283,11 @@ fn piece(
         .filter_map(|&(i, j)| {
             let (ca, cb) = (corner(k, i)?, corner(k + 1, j)?);
             let l3 = tm.positions[ca[0]].distance(tm.positions[cb[0]]);
-            let mut best: Option<(f64, [[f64; 2]; 2])> = None;
+            let mut best: Option<(f64, [Point2; 2])> = None;
             for &a in ca {
                 for &b in cb {
                     let (p, q) = (flat.uv[a], flat.uv[b]);
-                    let l2 = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                    let l2 = p.distance(q);
                     if best.is_none_or(|x| (l2 - l3).abs() < x.0) {
                         best = Some(((l2 - l3).abs(), [p, q]));
                     }

@@ -12,6 +12,7 @@
 use std::collections::BTreeMap;
 
 use super::TriMesh;
+use crate::geom::Point2;
 
 /// The unrolled start of a piece whose face `f` lies in patch `params[f].0` at barycentric
 /// parameters `params[f].1` (its three corners' (u, v); the patch corners are (0, 0), (1, 0)
@@ -19,7 +20,7 @@ use super::TriMesh;
 /// share two corner vertices of the piece, so a strip cut open along a bridge unrolls as a
 /// chain from one side of the cut to the other. `None` when a patch's corners cannot be found
 /// or laid out (a degenerate triangle), or some vertex is left unplaced.
-pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Option<Vec<[f64; 2]>> {
+pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Option<Vec<Point2>> {
     if params.len() != m.faces.len() || m.faces.is_empty() {
         return None;
     }
@@ -50,8 +51,8 @@ pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Op
         }
     }
     let pos = |v: u32| m.positions[v as usize];
-    let mut flat: Vec<Option<[[f64; 2]; 3]>> = vec![None; patches];
-    let mut placed: BTreeMap<u32, [f64; 2]> = BTreeMap::new();
+    let mut flat: Vec<Option<[Point2; 3]>> = vec![None; patches];
+    let mut placed: BTreeMap<u32, Point2> = BTreeMap::new();
     let mut queue = std::collections::VecDeque::new();
     for seed in 0..patches {
         if flat[seed].is_some() {
@@ -64,8 +65,8 @@ pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Op
             pos(c[0]).distance(pos(c[2])),
             pos(c[1]).distance(pos(c[2])),
         );
-        let p2 = apex([0.0, 0.0], [l01, 0.0], l02, l12)?;
-        let tri = [[0.0, 0.0], [l01, 0.0], p2];
+        let p1 = Point2::new(l01, 0.0);
+        let tri = [Point2::ORIGIN, p1, apex(Point2::ORIGIN, p1, l02, l12)?];
         for (k, &v) in c.iter().enumerate() {
             placed.entry(v).or_insert(tri[k]);
         }
@@ -89,7 +90,7 @@ pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Op
                     let (pa, pb) = (tri[e], tri[(e + 1) % 3]);
                     let third = oc[kc];
                     let p = apex(pb, pa, pos(b).distance(pos(third)), pos(a).distance(pos(third)))?;
-                    let mut ot = [[0.0; 2]; 3];
+                    let mut ot = [Point2::ORIGIN; 3];
                     ot[ka] = pa;
                     ot[kb] = pb;
                     ot[kc] = p;
@@ -101,7 +102,7 @@ pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Op
         }
     }
     // every vertex at its barycentric place in its patch's unrolled triangle
-    let mut uv: Vec<Option<[f64; 2]>> = vec![None; m.positions.len()];
+    let mut uv: Vec<Option<Point2>> = vec![None; m.positions.len()];
     for (&v, &p) in &placed {
         uv[v as usize] = Some(p);
     }
@@ -111,9 +112,7 @@ pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Op
             let slot = &mut uv[v as usize];
             if slot.is_none() {
                 let w = [1.0 - c[0] - c[1], c[0], c[1]];
-                *slot = Some(std::array::from_fn(|d| {
-                    w[0] * tri[0][d] + w[1] * tri[1][d] + w[2] * tri[2][d]
-                }));
+                *slot = Some(Point2(w[0] * tri[0].0 + w[1] * tri[1].0 + w[2] * tri[2].0));
             }
         }
     }
@@ -123,16 +122,16 @@ pub(super) fn unrolled_start(m: &TriMesh, params: &[(u32, [[f64; 2]; 3])]) -> Op
 /// The point at distances `la` from `a` and `lb` from `b`, to the left of a → b; `None` for a
 /// degenerate edge. Lengths violating the triangle inequality (rounding on needle triangles)
 /// are clamped onto the line.
-fn apex(a: [f64; 2], b: [f64; 2], la: f64, lb: f64) -> Option<[f64; 2]> {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+fn apex(a: Point2, b: Point2, la: f64, lb: f64) -> Option<Point2> {
+    let d = b - a;
+    let l = d.length();
     if !l.is_finite() || l <= 0.0 || !la.is_finite() || !lb.is_finite() {
         return None;
     }
     let x = (la * la - lb * lb + l * l) / (2.0 * l);
     let y = (la * la - x * x).max(0.0).sqrt();
-    let (ex, ey) = ([d[0] / l, d[1] / l], [-d[1] / l, d[0] / l]);
-    Some([a[0] + x * ex[0] + y * ey[0], a[1] + x * ex[1] + y * ey[1]])
+    let (ex, ey) = (d / l, d.perp() / l);
+    Some(a + x * ex + y * ey)
 }
 
 #[cfg(test)]
@@ -158,11 +157,11 @@ mod tests {
         for f in &m.faces {
             for e in 0..3 {
                 let (a, b) = (f[e] as usize, f[(e + 1) % 3] as usize);
-                let l2 = ((uv[a][0] - uv[b][0]).powi(2) + (uv[a][1] - uv[b][1]).powi(2)).sqrt();
+                let l2 = uv[a].distance(uv[b]);
                 assert!((l2 - m.positions[a].distance(m.positions[b])).abs() < 1e-12);
             }
             let [a, b, c] = f.map(|v| uv[v as usize]);
-            let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            let area = (b - a).perp_dot(c - a);
             assert!(area > 0.0, "counter-clockwise");
         }
     }

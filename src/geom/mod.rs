@@ -2,12 +2,14 @@
 //!
 //! Points and vectors are distinct types (after kurbo's `Point`/`Vec2`): a [`Point3`] is a
 //! position, a [`Vec3`] (glam's `DVec3`) is a displacement. `Point3 - Point3 = Vec3`,
-//! `Point3 + Vec3 = Point3`; there is no `Point3 + Point3`.
+//! `Point3 + Vec3 = Point3`; there is no `Point3 + Point3`. The flat side (pattern pieces,
+//! sheets) has the same pair in 2-D: [`Point2`] and [`Vec2`].
 
 mod aabb;
 mod angle;
 mod bspline;
 mod choice;
+mod hull;
 mod jet;
 mod nearest;
 mod point;
@@ -20,9 +22,12 @@ pub use bspline::{BSpline, BSplineError, SplineCurve};
 pub(crate) use bspline::{basis_functions, find_span};
 pub(crate) use choice::display_as_choice;
 pub use choice::{UnknownName, accepted, choice_name, parse_choice};
+pub use hull::convex_hull;
 pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite, cubic_hermite_derivative};
-pub use nearest::{closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment};
-pub use point::{Point3, Vec3};
+pub use nearest::{
+    closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment, distance_to_segment_2d,
+};
+pub use point::{Point2, Point3, Vec2, Vec3};
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;
 

@@ -1,7 +1,7 @@
 //! Nearest points: on a segment, on a polyline, and the cross direction between two
 //! neighbours.
 
-use super::{Point3, Vec3};
+use super::{Point2, Point3, Vec3};
 
 /// The point of the segment `a`–`b` closest to `p` (`a` when the segment is a point).
 pub fn closest_on_segment(p: Point3, a: Point3, b: Point3) -> Point3 {
@@ -16,6 +16,18 @@ pub fn closest_on_segment(p: Point3, a: Point3, b: Point3) -> Point3 {
 /// Distance from `p` to the segment `a`–`b`.
 pub fn distance_to_segment(p: Point3, a: Point3, b: Point3) -> f64 {
     p.distance(closest_on_segment(p, a, b))
+}
+
+/// Distance from `p` to the segment `a`–`b` of the plane.
+pub fn distance_to_segment_2d(p: Point2, a: Point2, b: Point2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * ab)
 }
 
 /// The point closest to `p` of the polyline through the points of `dense` (points with

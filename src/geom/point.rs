@@ -16,31 +16,6 @@ impl Point3 {
         Point3(Vec3::new(x, y, z))
     }
 
-    /// The position vector from the origin.
-    pub fn to_vec(self) -> Vec3 {
-        self.0
-    }
-
-    /// Euclidean distance to `other`.
-    pub fn distance(self, other: Point3) -> f64 {
-        (self - other).length()
-    }
-
-    /// Linear interpolation: `self` at `t = 0`, `other` at `t = 1`.
-    pub fn lerp(self, other: Point3, t: f64) -> Point3 {
-        Point3(self.0.lerp(other.0, t))
-    }
-
-    /// The midpoint of `self` and `other`.
-    pub fn midpoint(self, other: Point3) -> Point3 {
-        self.lerp(other, 0.5)
-    }
-
-    /// True when every coordinate is finite.
-    pub fn is_finite(self) -> bool {
-        self.0.is_finite()
-    }
-
     /// The coordinates as an array.
     pub fn to_array(self) -> [f64; 3] {
         self.0.to_array()
@@ -68,38 +43,123 @@ impl Point3 {
     }
 }
 
-impl Sub for Point3 {
-    type Output = Vec3;
-    fn sub(self, rhs: Point3) -> Vec3 {
-        self.0 - rhs.0
+/// The affine algebra of a point type over its vector type: `P − P = V`, `P ± V = P`, and
+/// the methods that follow from it.
+macro_rules! affine_ops {
+    ($p:ident, $v:ident) => {
+        impl $p {
+            /// The position vector from the origin.
+            pub fn to_vec(self) -> $v {
+                self.0
+            }
+
+            /// Euclidean distance to `other`.
+            pub fn distance(self, other: $p) -> f64 {
+                (self - other).length()
+            }
+
+            /// Linear interpolation: `self` at `t = 0`, `other` at `t = 1`.
+            pub fn lerp(self, other: $p, t: f64) -> $p {
+                $p(self.0.lerp(other.0, t))
+            }
+
+            /// The midpoint of `self` and `other`.
+            pub fn midpoint(self, other: $p) -> $p {
+                self.lerp(other, 0.5)
+            }
+
+            /// True when every coordinate is finite.
+            pub fn is_finite(self) -> bool {
+                self.0.is_finite()
+            }
+        }
+
+        impl Sub for $p {
+            type Output = $v;
+            fn sub(self, rhs: $p) -> $v {
+                self.0 - rhs.0
+            }
+        }
+
+        impl Add<$v> for $p {
+            type Output = $p;
+            fn add(self, rhs: $v) -> $p {
+                $p(self.0 + rhs)
+            }
+        }
+
+        impl AddAssign<$v> for $p {
+            fn add_assign(&mut self, rhs: $v) {
+                self.0 += rhs;
+            }
+        }
+
+        impl Sub<$v> for $p {
+            type Output = $p;
+            fn sub(self, rhs: $v) -> $p {
+                $p(self.0 - rhs)
+            }
+        }
+
+        impl SubAssign<$v> for $p {
+            fn sub_assign(&mut self, rhs: $v) {
+                self.0 -= rhs;
+            }
+        }
+    };
+}
+
+affine_ops!(Point3, Vec3);
+
+/// A displacement or direction on the flat side (millimetres when it is a length).
+pub type Vec2 = glam::DVec2;
+
+/// A position in a plane: on a pattern piece, a sheet or a section's own plane, in millimetres.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Point2(pub Vec2);
+
+impl Point2 {
+    /// The origin.
+    pub const ORIGIN: Point2 = Point2(Vec2::ZERO);
+
+    /// A point from its coordinates.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Point2(Vec2::new(x, y))
+    }
+
+    /// The x coordinate.
+    pub const fn x(self) -> f64 {
+        self.0.x
+    }
+
+    /// The y coordinate.
+    pub const fn y(self) -> f64 {
+        self.0.y
+    }
+
+    /// The coordinates as an array.
+    pub fn to_array(self) -> [f64; 2] {
+        self.0.to_array()
+    }
+
+    /// The coordinate-wise minimum (a corner of a bounding box, not a vector operation).
+    pub fn min(self, other: Point2) -> Point2 {
+        Point2(self.0.min(other.0))
+    }
+
+    /// The coordinate-wise maximum.
+    pub fn max(self, other: Point2) -> Point2 {
+        Point2(self.0.max(other.0))
     }
 }
 
-impl Add<Vec3> for Point3 {
-    type Output = Point3;
-    fn add(self, rhs: Vec3) -> Point3 {
-        Point3(self.0 + rhs)
+impl From<[f64; 2]> for Point2 {
+    fn from([x, y]: [f64; 2]) -> Self {
+        Point2::new(x, y)
     }
 }
 
-impl AddAssign<Vec3> for Point3 {
-    fn add_assign(&mut self, rhs: Vec3) {
-        self.0 += rhs;
-    }
-}
-
-impl Sub<Vec3> for Point3 {
-    type Output = Point3;
-    fn sub(self, rhs: Vec3) -> Point3 {
-        Point3(self.0 - rhs)
-    }
-}
-
-impl SubAssign<Vec3> for Point3 {
-    fn sub_assign(&mut self, rhs: Vec3) {
-        self.0 -= rhs;
-    }
-}
+affine_ops!(Point2, Vec2);
 
 #[cfg(test)]
 mod tests {
@@ -113,5 +173,16 @@ mod tests {
         assert_eq!(a + (b - a), b);
         assert_eq!(a.distance(b), 5.0);
         assert_eq!(a.midpoint(b), Point3::new(2.5, 4.0, 3.0));
+    }
+
+    #[test]
+    fn flat_point_vector_algebra() {
+        let a = Point2::new(1.0, 2.0);
+        let b = Point2::new(4.0, 6.0);
+        assert_eq!(b - a, Vec2::new(3.0, 4.0));
+        assert_eq!(a + (b - a), b);
+        assert_eq!(a.distance(b), 5.0);
+        assert_eq!(a.midpoint(b), Point2::new(2.5, 4.0));
+        assert_eq!(a.min(Point2::new(0.0, 9.0)), Point2::new(0.0, 2.0));
     }
 }

@@ -212,10 +212,7 @@ fn outline_length(flat: &Flat) -> f64 {
     let b = &flat.disk.boundary;
     let n = b.len();
     (0..n)
-        .map(|i| {
-            let (p, q) = (flat.uv[b[i] as usize], flat.uv[b[(i + 1) % n] as usize]);
-            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-        })
+        .map(|i| flat.uv[b[i] as usize].distance(flat.uv[b[(i + 1) % n] as usize]))
         .sum()
 }
 

@@ -12,7 +12,7 @@ mod skin;
 pub use flatten::{FlattenReport, Floor, piece as piece_report};
 pub use html::check as check_template;
 pub use inspect::FileSummary;
-pub use skin::{JobInput, OutputFile, Report, SheetReport, build as build_report};
+pub use skin::{JobInput, OutputFile, Report, SheetReport, SplitReport, build as build_report};
 
 pub use common::{Tool, round};
 pub use error::ErrorReport;

@@ -93,6 +93,25 @@ pub struct SheetReport {
     /// `parts_area_mm2 / (width_mm × length_mm)`: the fraction of the material used that
     /// becomes parts.
     pub utilisation: f64,
+    /// The pieces no allowed turn fits across the sheet, split into parts that fit.
+    pub splits: Vec<SplitReport>,
+}
+
+/// A piece split into parts to fit its sheet.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct SplitReport {
+    /// The piece (`P7`).
+    pub piece: String,
+    /// Its parts (`P7-a`, `P7-b` …), across the piece in order.
+    pub parts: Vec<String>,
+    /// Why: the piece's least extent across the sheet among its allowed turns, cut line
+    /// included, mm …
+    pub across_mm: f64,
+    /// … against the room across the sheet (its width less the spacing at both edges), mm.
+    pub room_mm: f64,
+    /// Where: each split line's two ends in the flat piece's own plane (as the flattening
+    /// gives it, before the layout turns it), mm.
+    pub lines: Vec<[[f64; 2]; 2]>,
 }
 
 impl SheetReport {
@@ -107,6 +126,21 @@ impl SheetReport {
             parts: s.parts,
             parts_area_mm2: round(s.parts_area_mm2, 6),
             utilisation: round(s.utilisation(), 9),
+            splits: s
+                .splits
+                .iter()
+                .map(|p| SplitReport {
+                    piece: p.piece.to_string(),
+                    parts: p.parts.iter().map(ToString::to_string).collect(),
+                    across_mm: round(p.across_mm, 6),
+                    room_mm: round(p.room_mm, 6),
+                    lines: p
+                        .lines
+                        .iter()
+                        .map(|l| l.map(|q| [round(q.x(), 6), round(q.y(), 6)]))
+                        .collect(),
+                })
+                .collect(),
         }
     }
 }

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use flatloft::contour::{self, ContourError, Format, Parsed, ReadOptions, Source};
 use flatloft::daemon::FsIncludes;
+use flatloft::geom::Point2;
 
 /// The repository root.
 pub(crate) fn root() -> PathBuf {
@@ -68,12 +69,12 @@ pub(crate) fn process_example_with(
 }
 
 /// Even-odd containment of `p` in the closed polygon `poly`.
-pub(crate) fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
+pub(crate) fn inside(p: Point2, poly: &[Point2]) -> bool {
     let n = poly.len();
     let mut c = false;
     for i in 0..n {
         let (a, b) = (poly[i], poly[(i + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
+        if (a.y() > p.y()) != (b.y() > p.y()) && p.x() < a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x()) {
             c = !c;
         }
     }
@@ -81,14 +82,14 @@ pub(crate) fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
 }
 
 /// Whether segments `a`–`b` and `c`–`d` meet.
-pub(crate) fn meet(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
-    let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+pub(crate) fn meet(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
+    let o = |p: Point2, q: Point2, r: Point2| (q - p).perp_dot(r - p);
     o(a, b, c) * o(a, b, d) <= 0.0 && o(c, d, a) * o(c, d, b) <= 0.0
 }
 
 /// Exact containment of a polyline in a polygon: every point inside, and no segment meets an
 /// edge.
-pub(crate) fn polyline_inside(line: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
+pub(crate) fn polyline_inside(line: &[Point2], poly: &[Point2]) -> bool {
     let n = poly.len();
     line.iter().all(|&p| inside(p, poly))
         && line
@@ -98,19 +99,28 @@ pub(crate) fn polyline_inside(line: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
 }
 
 /// Distance from `x` to the closed polygon `poly`.
-pub(crate) fn distance_to_polygon(x: [f64; 2], poly: &[[f64; 2]]) -> f64 {
+pub(crate) fn distance_to_polygon(x: Point2, poly: &[Point2]) -> f64 {
     let n = poly.len();
     (0..n)
-        .map(|i| {
-            let (a, b) = (poly[i], poly[(i + 1) % n]);
-            let ab = [b[0] - a[0], b[1] - a[1]];
-            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-            let t = if l2 > 0.0 {
-                (((x[0] - a[0]) * ab[0] + (x[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (x[0] - a[0] - t * ab[0]).hypot(x[1] - a[1] - t * ab[1])
-        })
+        .map(|i| flatloft::geom::distance_to_segment_2d(x, poly[i], poly[(i + 1) % n]))
         .fold(f64::INFINITY, f64::min)
+}
+
+/// The clearance between two closed polygons: the least distance between their outlines when
+/// they are apart, or `None` when they touch or overlap (an edge of one meets an edge of the
+/// other, or one holds a vertex of the other).
+pub(crate) fn clearance(a: &[Point2], b: &[Point2]) -> Option<f64> {
+    let edges =
+        |p: &[Point2]| -> Vec<(Point2, Point2)> { (0..p.len()).map(|i| (p[i], p[(i + 1) % p.len()])).collect() };
+    let (ea, eb) = (edges(a), edges(b));
+    let crossing = ea.iter().any(|&(p, q)| eb.iter().any(|&(r, s)| meet(p, q, r, s)));
+    if crossing || inside(a[0], b) || inside(b[0], a) {
+        return None;
+    }
+    let one_way = |p: &[Point2], q: &[Point2]| {
+        p.iter()
+            .map(|&x| distance_to_polygon(x, q))
+            .fold(f64::INFINITY, f64::min)
+    };
+    Some(one_way(a, b).min(one_way(b, a)))
 }

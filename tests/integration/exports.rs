@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use flatloft::geom::Point2;
 use flatloft::pipeline::JobOutput;
 use serde_json::Value;
 
@@ -112,11 +113,9 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
         }
         let (astm, plate) = (&r[0], &r[1]);
         // ASTM layout: one block per piece, one insert each, the ASTM layers only
-        let ids: Vec<String> = out
-            .report
-            .pieces
+        let ids: Vec<String> = part_ids(&out.report, "garment-astm")
             .iter()
-            .map(|p| p.id.to_uppercase().replace('-', "_"))
+            .map(|p| p.to_uppercase().replace('-', "_"))
             .collect();
         let blocks: Vec<String> = astm["blocks"]
             .as_array()
@@ -250,25 +249,25 @@ fn dxf_files_pass_ezdxf_strict_read_and_audit() {
     }
 }
 
-fn xy(v: &Value) -> [f64; 2] {
-    [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()]
+fn xy(v: &Value) -> Point2 {
+    Point2::new(v[0].as_f64().unwrap(), v[1].as_f64().unwrap())
 }
 
-fn points_of(poly: &Value) -> Vec<[f64; 2]> {
+fn points_of(poly: &Value) -> Vec<Point2> {
     poly["xy"].as_array().unwrap().iter().map(xy).collect()
 }
 
 /// A TEXT's glyph box as ezdxf reads it: from the insert along the rotation, at most one cap
 /// height per character wide (the bound the writer sizes boxes with), from 0.3 cap heights
 /// below the baseline to the cap height; closed.
-fn text_box(t: &Value) -> Vec<[f64; 2]> {
+fn text_box(t: &Value) -> Vec<Point2> {
     let (at, h) = (xy(&t["insert"]), t["height"].as_f64().unwrap());
     let a = t["rotation"].as_f64().unwrap().to_radians();
     let w = flatloft::export::TEXT_ADVANCE * h * t["text"].as_str().unwrap().chars().count() as f64;
     let (c, s) = (a.cos(), a.sin());
-    let mut b: Vec<[f64; 2]> = [[0.0, -0.3 * h], [w, -0.3 * h], [w, h], [0.0, h], [0.0, -0.3 * h]]
+    let mut b: Vec<Point2> = [[0.0, -0.3 * h], [w, -0.3 * h], [w, h], [0.0, h], [0.0, -0.3 * h]]
         .iter()
-        .map(|[x, y]| [at[0] + c * x - s * y, at[1] + s * x + c * y])
+        .map(|[x, y]| Point2::new(at.x() + c * x - s * y, at.y() + s * x + c * y))
         .collect();
     b.dedup();
     b
@@ -290,7 +289,7 @@ fn markings_lie_inside_their_parts(ex: &str, astm: &Value, plate: &Value) {
             .cloned()
             .collect()
     };
-    let cut_of = |block: &str| -> Vec<[f64; 2]> {
+    let cut_of = |block: &str| -> Vec<Point2> {
         points_of(
             of(astm, "polylines", "1")
                 .iter()
@@ -310,7 +309,7 @@ fn markings_lie_inside_their_parts(ex: &str, astm: &Value, plate: &Value) {
         );
         assert!(inside(b, &cut), "{ex}: notch {n} points out of the piece");
         assert!(
-            (b[0] - a[0]).hypot(b[1] - a[1]) <= 10.0 + 1e-6,
+            (b.x() - a.x()).hypot(b.y() - a.y()) <= 10.0 + 1e-6,
             "{ex}: notch {n} deeper than the allowance"
         );
     }
@@ -335,8 +334,8 @@ fn markings_lie_inside_their_parts(ex: &str, astm: &Value, plate: &Value) {
         turns, cut_points,
         "{ex}: a turn or curve point at every point of every cut line"
     );
-    let cuts: Vec<Vec<[f64; 2]>> = of(plate, "polylines", "CUT").iter().map(points_of).collect();
-    let owner = |pts: &[[f64; 2]]| -> usize {
+    let cuts: Vec<Vec<Point2>> = of(plate, "polylines", "CUT").iter().map(points_of).collect();
+    let owner = |pts: &[Point2]| -> usize {
         let owners: Vec<usize> = (0..cuts.len()).filter(|&i| polyline_inside(pts, &cuts[i])).collect();
         assert_eq!(owners.len(), 1, "{ex}: {pts:?} lies inside {} plates", owners.len());
         owners[0]
@@ -351,7 +350,7 @@ fn markings_lie_inside_their_parts(ex: &str, astm: &Value, plate: &Value) {
     for m in of(plate, "segments", "MARK") {
         let (a, b) = (xy(&m["start"]), xy(&m["end"]));
         // a match mark starts on the edge: its inner end and its middle are inside
-        let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+        let mid = a.midpoint(b);
         let i = owner(&[mid, b]);
         assert!(
             distance_to_polygon(a, &cuts[i]) <= 0.01 || inside(a, &cuts[i]),
@@ -360,8 +359,26 @@ fn markings_lie_inside_their_parts(ex: &str, astm: &Value, plate: &Value) {
     }
 }
 
-/// One id per part: the report's piece ids are the garment blocks and their piece names, the
-/// plate ids in PARTDATA, the SVG's groups and the surface's objects.
+/// The ids of the parts `profile`'s file holds, in piece order: each piece's, or its parts'
+/// where it was split to fit the sheet.
+fn part_ids(r: &flatloft::report::Report, profile: &str) -> Vec<String> {
+    let sheet = r
+        .sheets
+        .iter()
+        .find(|s| s.profile == profile)
+        .expect("the profile's sheet");
+    r.pieces
+        .iter()
+        .flat_map(|p| match sheet.splits.iter().find(|s| s.piece == p.id) {
+            Some(split) => split.parts.clone(),
+            None => vec![p.id.clone()],
+        })
+        .collect()
+}
+
+/// One id per part: the report's piece ids (or their parts' where a piece was split) are the
+/// garment blocks and their piece names, the plate ids in PARTDATA, the SVG's groups and the
+/// surface's objects.
 fn one_id_everywhere(ex: &str, dir: &tempfile::TempDir, out: &JobOutput, astm: &Value, plate: &Value) {
     let ids: Vec<String> = out.report.pieces.iter().map(|p| p.id.clone()).collect();
     let mut sorted = ids.clone();
@@ -376,14 +393,27 @@ fn one_id_everywhere(ex: &str, dir: &tempfile::TempDir, out: &JobOutput, astm: &
         v.sort();
         v
     };
-    assert_eq!(texts(astm, "Piece Name: "), sorted, "{ex}: garment piece names");
-    assert_eq!(texts(plate, "PLATE: "), sorted, "{ex}: plate ids");
+    let sorted_parts = |profile: &str| {
+        let mut v = part_ids(&out.report, profile);
+        v.sort();
+        v
+    };
+    assert_eq!(
+        texts(astm, "Piece Name: "),
+        sorted_parts("garment-astm"),
+        "{ex}: garment piece names"
+    );
+    assert_eq!(
+        texts(plate, "PLATE: "),
+        sorted_parts("shipyard-plate"),
+        "{ex}: plate ids"
+    );
     let svg = std::fs::read_to_string(dir.path().join("pattern.svg")).unwrap();
     let groups: Vec<String> = svg
         .lines()
         .filter_map(|l| l.strip_prefix("<g id=\"")?.split('"').next().map(str::to_string))
         .collect();
-    assert_eq!(groups, ids, "{ex}: SVG groups");
+    assert_eq!(groups, part_ids(&out.report, "laser-svg"), "{ex}: SVG groups");
     let obj = std::fs::read_to_string(dir.path().join("surface.obj")).unwrap();
     let objects: Vec<String> = obj
         .lines()
@@ -393,10 +423,10 @@ fn one_id_everywhere(ex: &str, dir: &tempfile::TempDir, out: &JobOutput, astm: &
 }
 
 /// HP-GL read back: the polylines drawn with each pen, in mm.
-fn read_hpgl(text: &str, per_mm: f64) -> Vec<(u32, Vec<[f64; 2]>)> {
-    let mut out: Vec<(u32, Vec<[f64; 2]>)> = Vec::new();
+fn read_hpgl(text: &str, per_mm: f64) -> Vec<(u32, Vec<Point2>)> {
+    let mut out: Vec<(u32, Vec<Point2>)> = Vec::new();
     let mut pen = 0;
-    let mut at = [0.0, 0.0];
+    let mut at = Point2::ORIGIN;
     for cmd in text.split(';').map(str::trim).filter(|c| !c.is_empty()) {
         let (op, args) = cmd.split_at(2);
         let raw: Vec<f64> = args
@@ -410,13 +440,13 @@ fn read_hpgl(text: &str, per_mm: f64) -> Vec<(u32, Vec<[f64; 2]>)> {
             "SP" => pen = raw.first().map(|&p| p as u32).unwrap_or(0),
             "PU" => {
                 if nums.len() >= 2 {
-                    at = [nums[nums.len() - 2], nums[nums.len() - 1]];
+                    at = Point2::new(nums[nums.len() - 2], nums[nums.len() - 1]);
                 }
             }
             "PD" => {
                 let mut line = vec![at];
                 for c in nums.chunks(2) {
-                    at = [c[0], c[1]];
+                    at = Point2::new(c[0], c[1]);
                     line.push(at);
                 }
                 out.push((pen, line));
@@ -433,7 +463,7 @@ fn hpgl_reads_back_to_the_same_outlines() {
         let (_dir, out) = written(ex);
         let plt = String::from_utf8(out.files.iter().find(|(n, _)| n == "pattern.plt").unwrap().1.clone()).unwrap();
         assert!(plt.starts_with("IN;PA;") && plt.trim_end().ends_with("PU;SP0;"), "{ex}");
-        let cuts: Vec<Vec<[f64; 2]>> = read_hpgl(&plt, 40.0)
+        let cuts: Vec<Vec<Point2>> = read_hpgl(&plt, 40.0)
             .into_iter()
             .filter(|(pen, _)| *pen == 1)
             .map(|(_, l)| l)
@@ -459,16 +489,18 @@ fn hpgl_reads_back_to_the_same_outlines() {
 
 /// A user's own profile, passed as a file to `flatloft run --profile`: a 1000 mm roll turns the
 /// skiff's 3.8 m panels down the roll so that every cut lies on it; a 300 mm roll, narrower
-/// than the side panel every way, still gets its file, with a warning naming the piece.
+/// than either panel every way, gets each split into parts that lie on it; a 60 mm tape with a
+/// 25 mm seam allowance, too narrow for any part of a panel, still gets its file, with a
+/// warning naming the pieces.
 #[test]
-fn user_profile_files_lay_long_pieces_down_the_roll_and_warn_when_none_fits() {
+fn user_profile_files_lay_long_pieces_down_the_roll_split_the_wide_and_warn_when_none_fits() {
     let d = tempfile::tempdir().unwrap();
-    for (name, width, fits) in [("roll", 1000.0, true), ("strip", 300.0, false)] {
+    for (name, width, allowance) in [("roll", 1000.0, 0.0), ("strip", 300.0, 0.0), ("tape", 60.0, 25.0)] {
         let prof = d.path().join(format!("{name}.toml"));
         std::fs::write(
             &prof,
             format!(
-                "name = \"{name}\"\nformat = \"hpgl\"\nfile = \"{name}.plt\"\nsheet_width_mm = {width}\nspacing_mm = 10.0\n"
+                "name = \"{name}\"\nformat = \"hpgl\"\nfile = \"{name}.plt\"\nsheet_width_mm = {width}\nspacing_mm = 10.0\nseam_allowance_mm = {allowance}\nmark_length_mm = 5.0\n"
             ),
         )
         .unwrap();
@@ -485,13 +517,12 @@ fn user_profile_files_lay_long_pieces_down_the_roll_and_warn_when_none_fits() {
         assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
         let job = out_dir.join("skiff_offsets");
         let plt = std::fs::read_to_string(job.join(format!("{name}.plt"))).unwrap();
-        let cuts: Vec<Vec<[f64; 2]>> = read_hpgl(&plt, 40.0)
+        let cuts: Vec<Vec<Point2>> = read_hpgl(&plt, 40.0)
             .into_iter()
             .filter(|(pen, _)| *pen == 1)
             .map(|(_, l)| l)
             .collect();
-        assert_eq!(cuts.len(), 2, "{name}");
-        let right = cuts.iter().flatten().map(|p| p[0]).fold(f64::MIN, f64::max);
+        let right = cuts.iter().flatten().map(|p| p.x()).fold(f64::MIN, f64::max);
         let report: Value = serde_json::from_slice(&std::fs::read(job.join("report.json")).unwrap()).unwrap();
         let warned: Vec<&str> = report["warnings"]
             .as_array()
@@ -500,20 +531,33 @@ fn user_profile_files_lay_long_pieces_down_the_roll_and_warn_when_none_fits() {
             .filter_map(Value::as_str)
             .filter(|w| w.contains("wider than the sheet"))
             .collect();
-        if fits {
-            assert!(right <= width - 10.0 + 0.025, "{name}: a cut reaches x = {right} mm");
-            assert!(warned.is_empty(), "{warned:?}");
-        } else {
-            assert!(right > width, "{name}: {right}");
-            assert_eq!(warned.len(), 1, "one warning for the profile: {:?}", report["warnings"]);
-            let w = warned[0];
-            assert!(
-                w.starts_with(&format!("{name}: 2 piece(s)"))
-                    && w.contains("P0 ")
-                    && w.contains("P1 ")
-                    && w.contains(&format!("{name}.plt")),
-                "{w}"
-            );
+        let splits = report["sheets"][0]["splits"].as_array().unwrap();
+        match name {
+            "roll" | "strip" => {
+                assert!(right <= width - 10.0 + 0.025, "{name}: a cut reaches x = {right} mm");
+                assert!(warned.is_empty(), "{warned:?}");
+                let split: Vec<&str> = splits.iter().filter_map(|s| s["piece"].as_str()).collect();
+                let parts: usize = splits.iter().map(|s| s["parts"].as_array().unwrap().len()).sum();
+                if name == "roll" {
+                    assert!(split.is_empty() && cuts.len() == 2, "{name}: {split:?}");
+                } else {
+                    assert_eq!(split, ["P0", "P1"], "{name}");
+                    assert_eq!(cuts.len(), parts, "{name}: one cut line per part");
+                }
+            }
+            _ => {
+                assert_eq!(cuts.len(), 2, "{name}");
+                assert!(right > width, "{name}: {right}");
+                assert_eq!(warned.len(), 1, "one warning for the profile: {:?}", report["warnings"]);
+                let w = warned[0];
+                assert!(
+                    w.starts_with(&format!("{name}: 2 piece(s)"))
+                        && w.contains("P0 ")
+                        && w.contains("P1 ")
+                        && w.contains(&format!("{name}.plt")),
+                    "{w}"
+                );
+            }
         }
     }
 }
@@ -537,7 +581,7 @@ fn svg_parses_with_the_svg_crate_and_is_sized_in_mm() {
                 }
             }
         }
-        assert_eq!(polygons, out.report.pieces.len(), "{ex}");
+        assert_eq!(polygons, part_ids(&out.report, "laser-svg").len(), "{ex}");
         let (w, h, vb) = size;
         assert_eq!(
             vb,
@@ -556,7 +600,8 @@ fn ink(png: &[u8]) -> (usize, bool, bool) {
         if (r, g, b) != (255, 255, 255) {
             n += 1;
         }
-        red |= r > 150 && g < 120 && b < 120;
+        // a hairline is drawn antialiased, a light red where it is thinner than a pixel
+        red |= r > 150 && g < 120 && b < 120 || r == 255 && g < 160 && b < 160 && g.abs_diff(b) < 8;
         blue |= b > 150 && r < 120;
     }
     (n, red, blue)
@@ -939,7 +984,7 @@ fn every_layout_reports_its_utilisation_and_the_plotter_file_bears_it_out() {
         );
         let pieces_mm2: f64 = r.pieces.iter().map(|p| p.area_2d).sum::<f64>() * to_mm * to_mm;
         for s in &r.sheets {
-            assert_eq!(s.parts, r.pieces.len(), "{ex} {}", s.profile);
+            assert_eq!(s.parts, part_ids(r, &s.profile).len(), "{ex} {}", s.profile);
             assert!(
                 s.utilisation > 0.0 && s.utilisation <= 1.0,
                 "{ex} {}: {}",
@@ -958,7 +1003,7 @@ fn every_layout_reports_its_utilisation_and_the_plotter_file_bears_it_out() {
         }
         let s = r.sheets.iter().find(|s| s.profile == "plotter-hpgl").expect("plotter");
         let plt = String::from_utf8(out.files.iter().find(|(n, _)| n == &s.file).unwrap().1.clone()).unwrap();
-        let cuts: Vec<Vec<[f64; 2]>> = read_hpgl(&plt, 40.0)
+        let cuts: Vec<Vec<Point2>> = read_hpgl(&plt, 40.0)
             .into_iter()
             .filter(|(pen, _)| *pen == 1)
             .map(|(_, l)| l)
@@ -972,7 +1017,7 @@ fn every_layout_reports_its_utilisation_and_the_plotter_file_bears_it_out() {
             // within the layout, to the plotter's 0.025 mm step
             for p in ring {
                 assert!(
-                    (-0.025..=s.width_mm + 0.025).contains(&p[0]) && (-0.025..=s.length_mm + 0.025).contains(&p[1]),
+                    (-0.025..=s.width_mm + 0.025).contains(&p.x()) && (-0.025..=s.length_mm + 0.025).contains(&p.y()),
                     "{ex}: {p:?} outside {} × {}",
                     s.width_mm,
                     s.length_mm
@@ -984,6 +1029,29 @@ fn every_layout_reports_its_utilisation_and_the_plotter_file_bears_it_out() {
             "{ex}: {area} mm² in the file, {} reported",
             s.parts_area_mm2
         );
+        // the nested parts keep the profile's spacing from each other and from the roll's
+        // edges, to the plotter's step and the engine's single precision
+        let profile = flatloft::export::Profile::built_in("plotter-hpgl").unwrap();
+        let spacing = profile.spacing_mm - 0.05;
+        for (i, a) in cuts.iter().enumerate() {
+            let ring = &a[..a.len() - 1];
+            if s.width_mm == s.sheet_width_mm {
+                let (lo, hi) = ring.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.x()), hi.max(p.x()))
+                });
+                assert!(
+                    lo >= spacing && hi <= s.width_mm - spacing,
+                    "{ex}: part {i} within {lo}..{hi}"
+                );
+            }
+            for (j, b) in cuts.iter().enumerate().skip(i + 1) {
+                let gap = crate::common::clearance(ring, &b[..b.len() - 1]);
+                assert!(
+                    gap.is_some_and(|g| g >= spacing),
+                    "{ex}: parts {i} and {j} are {gap:?} apart"
+                );
+            }
+        }
         eprintln!(
             "{ex}: {}",
             r.sheets

@@ -392,7 +392,7 @@ fn rulings_of_a_developable_piece_keep_their_length() {
     for (r, &(i, j)) in p.rulings.iter().zip(&mesh.bridges[0]) {
         let a = mesh.positions[mesh.corners[&(0, i)].index()];
         let b = mesh.positions[mesh.corners[&(1, j)].index()];
-        let l2 = ((r[0][0] - r[1][0]).powi(2) + (r[0][1] - r[1][1]).powi(2)).sqrt();
+        let l2 = r[0].distance(r[1]);
         let e = (l2 / a.distance(b) - 1.0).abs();
         assert!(
             e <= tol,

@@ -474,11 +474,11 @@ fn kill_9_then_restart_loses_nothing_and_repeats_nothing() {
 fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    // a grace far shorter than the duct's ~0.8 s
+    // a grace far shorter than the heavy duct's seconds
     std::fs::write(&cfg, "[jobs]\nstop_timeout_s = 0.05\nworkers = 2\n").unwrap();
     let root = d.path().join("hot");
     let mut daemon = Daemon::start(&root, &["--config", cfg.to_str().unwrap()]);
-    std::fs::write(root.join("inbox/duct.obj"), example("duct.obj")).unwrap();
+    std::fs::write(root.join("inbox/duct.csv"), heavy_duct()).unwrap();
     std::fs::write(root.join("inbox/skiff.csv"), example("skiff_offsets.csv")).unwrap();
     assert!(wait_for(Duration::from_secs(20), || root
         .join("done/skiff.csv")
@@ -495,7 +495,7 @@ fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
     assert!(st.success(), "{st}");
     assert!(t.elapsed() < Duration::from_secs(8), "{:?}", t.elapsed());
     // the unfinished job went back to the inbox, nothing is half-written
-    assert_eq!(names(&root.join("inbox")), ["duct.obj"]);
+    assert_eq!(names(&root.join("inbox")), ["duct.csv"]);
     assert_eq!(names(&root.join("done")), ["skiff.csv"]);
     assert_outputs_complete(&root);
     assert_eq!(names(&root.join("out")).len(), 1);
@@ -505,8 +505,9 @@ fn sigterm_with_work_in_flight_exits_0_and_puts_work_back() {
 fn a_job_over_its_time_or_memory_limit_fails_and_the_daemon_goes_on() {
     let d = tempfile::tempdir().unwrap();
     let cfg = d.path().join("flatloft.toml");
-    // the heavy job takes seconds, the skiff a tenth of one
-    std::fs::write(&cfg, "[jobs]\ntimeout_s = 0.8\n").unwrap();
+    // the heavy job takes far longer than the timeout, the skiff (nested on four profiles)
+    // a quarter second
+    std::fs::write(&cfg, "[jobs]\ntimeout_s = 3\n").unwrap();
     let root = d.path().join("t");
     std::fs::create_dir_all(root.join("inbox")).unwrap();
     std::fs::write(root.join("inbox/duct.csv"), heavy_duct()).unwrap();

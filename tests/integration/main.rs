@@ -13,6 +13,7 @@ mod hardening;
 mod hotfolder;
 mod inspect_cli;
 mod malformed;
+mod nest;
 mod readers;
 mod schema;
 mod shared_data;

@@ -242,3 +242,43 @@ fn shared_hulls_and_torso_flatten_into_matching_pieces() {
         }
     }
 }
+
+/// The Series 60's pieces are 1.29–1.38 m at their narrowest: on the laser profile's 1200 mm
+/// bed every one is split into parts that fit, none runs past the bed, and nothing warns.
+#[test]
+fn series60_pieces_are_split_to_fit_the_laser_bed() {
+    use flatloft::contour::Source;
+    use flatloft::daemon::FsIncludes;
+    use flatloft::export::Profile;
+    use flatloft::pipeline::{self, NoClock, PipelineConfig};
+    let Some(d) = shared_data("series60_pieces_are_split_to_fit_the_laser_bed") else {
+        return;
+    };
+    let path = d.join("series60_cb060_stations.csv");
+    let mut cfg = PipelineConfig::default();
+    cfg.export.profiles = vec![Profile::built_in("laser-svg").unwrap()];
+    let bytes = std::fs::read(&path).unwrap();
+    let out = pipeline::process(
+        &bytes,
+        &Source::new(path.display().to_string()),
+        &mut FsIncludes::beside(&path, 1 << 26),
+        &cfg,
+        &mut NoClock,
+    )
+    .unwrap();
+    let s = &out.report.sheets[0];
+    assert_eq!(s.width_mm, 1200.0, "no part runs past the bed");
+    assert_eq!(s.splits.len(), out.report.pieces.len(), "every piece is split");
+    assert!(s.parts > out.report.pieces.len());
+    for split in &s.splits {
+        assert!(split.across_mm > split.room_mm && split.parts.len() >= 2, "{split:?}");
+        assert!(split.parts.iter().all(|p| p.starts_with(&format!("{}-", split.piece))));
+    }
+    let warned: Vec<&String> = out
+        .report
+        .warnings
+        .iter()
+        .filter(|w| w.contains("pattern.svg"))
+        .collect();
+    assert!(warned.is_empty(), "{warned:?}");
+}

@@ -1,6 +1,8 @@
 //! pattern.svg: sized in mm with a matching viewBox, every piece drawn once with its outline
 //! closed, every point on the sheet, deterministic (rendering: see exports.rs).
 
+use flatloft::geom::Point2;
+
 fn pattern(file: &str) -> String {
     let out = crate::common::process_example(file);
     let (_, svg) = out
@@ -74,13 +76,13 @@ fn station_and_waterline_lines_lie_on_their_planes() {
             let (uv, pos) = (&p.flat.uv, &p.mesh.positions);
             // the 3D point under a 2D point of the piece, by barycentric coordinates in the flat
             // triangle that holds it best
-            let lift = |q: [f64; 2]| {
+            let lift = |q: Point2| {
                 let mut best = (f64::NEG_INFINITY, flatloft::geom::Point3::ORIGIN);
                 for f in &p.mesh.faces {
                     let [a, b, c] = f.map(|v| uv[v as usize]);
-                    let d = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
-                    let l1 = ((b[0] - q[0]) * (c[1] - q[1]) - (c[0] - q[0]) * (b[1] - q[1])) / d;
-                    let l2 = ((c[0] - q[0]) * (a[1] - q[1]) - (a[0] - q[0]) * (c[1] - q[1])) / d;
+                    let d = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+                    let l1 = ((b.x() - q.x()) * (c.y() - q.y()) - (c.x() - q.x()) * (b.y() - q.y())) / d;
+                    let l2 = ((c.x() - q.x()) * (a.y() - q.y()) - (a.x() - q.x()) * (c.y() - q.y())) / d;
                     let l3 = 1.0 - l1 - l2;
                     let worst = l1.min(l2).min(l3);
                     if worst > best.0 {
@@ -104,11 +106,7 @@ fn station_and_waterline_lines_lie_on_their_planes() {
                         );
                     }
                     let l3: f64 = pts.windows(2).map(|w| w[0].distance(w[1])).sum();
-                    let l2: f64 = s
-                        .points
-                        .windows(2)
-                        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-                        .sum();
+                    let l2: f64 = s.points.windows(2).map(|w| w[1].distance(w[0])).sum();
                     // a line across a triangle stretches within its principal strains
                     let strain = p.flat.distortion.principal_max.max(p.flat.distortion.max_abs);
                     assert!(
@@ -132,7 +130,7 @@ fn station_and_waterline_lines_lie_on_their_planes() {
                 .flat_map(|(axis, sp)| p.sections(axis, sp).unwrap())
                 .collect();
             for l in &d.sections {
-                let on: Vec<Vec<[f64; 2]>> = own
+                let on: Vec<Vec<Point2>> = own
                     .iter()
                     .filter(|o| o.level == l.level)
                     .map(|o| o.points.iter().map(|&q| d.placement.map(q)).collect())
@@ -185,7 +183,7 @@ fn every_marking_lies_inside_its_part_on_every_profile() {
                 assert_eq!(a.id().to_string(), format!("P{}", a.strip));
                 for p in &a.cut {
                     assert!(
-                        p[0] >= 0.0 && p[0] <= s.width && p[1] >= 0.0 && p[1] <= s.height,
+                        p.x() >= 0.0 && p.x() <= s.width && p.y() >= 0.0 && p.y() <= s.height,
                         "{}",
                         what(a)
                     );
@@ -206,7 +204,7 @@ fn every_marking_lies_inside_its_part_on_every_profile() {
                         what(a)
                     );
                     assert!(inside(m[1], &a.cut), "{}: notch {m:?} points outward", what(a));
-                    let depth = (m[1][0] - m[0][0]).hypot(m[1][1] - m[0][1]);
+                    let depth = m[1].distance(m[0]);
                     assert!(depth > 0.0, "{}", what(a));
                     if allowance > 0.0 {
                         assert!(depth <= allowance + 1e-9, "{}: notch {depth} mm deep", what(a));
@@ -214,7 +212,7 @@ fn every_marking_lies_inside_its_part_on_every_profile() {
                     }
                 }
                 let g = a.grain;
-                assert!((g[1][0] - g[0][0]).hypot(g[1][1] - g[0][1]) > 0.0, "{}: grain", what(a));
+                assert!(g[1].distance(g[0]) > 0.0, "{}: grain", what(a));
                 assert!(polyline_inside(&g, &a.outline), "{}: grain {g:?}", what(a));
                 assert!(!a.texts.is_empty() && a.leader.is_none(), "{}", what(a));
                 for t in a.texts.iter().chain(&a.section_labels) {
@@ -258,13 +256,98 @@ fn the_picture_lays_the_pieces_out_in_strip_order_from_the_top() {
         for w in s.pieces.windows(2) {
             let (a, b) = (w[0].placement.bbox, w[1].placement.bbox);
             assert!(w[0].strip < w[1].strip, "{ex}");
-            let same_row = (a[1][1] - b[1][1]).abs() < 1e-9 || (a[0][1] - b[0][1]).abs() < 1e-9;
+            let same_row = (a[1].y() - b[1].y()).abs() < 1e-9 || (a[0].y() - b[0].y()).abs() < 1e-9;
             assert!(
-                b[1][1] <= a[0][1] + 1e-9 || (same_row && b[0][0] >= a[1][0]),
+                b[1].y() <= a[0].y() + 1e-9 || (same_row && b[0].x() >= a[1].x()),
                 "{ex}: {} at {b:?} is not after {} at {a:?}",
                 w[1].id(),
                 w[0].id()
             );
+        }
+    }
+}
+
+/// A sheet narrower than the pieces: each piece is split into parts that fit, which put back
+/// together are the piece (area to 1e-9), keep the spacing on the sheet, carry ids that name
+/// their piece, and get butt-seam marks at the same places along each split on both sides.
+#[test]
+fn pieces_wider_than_the_sheet_are_split_into_parts_that_fit() {
+    use flatloft::export::{self, Profile};
+    for (ex, width) in [
+        ("cone_ellipses.json", 500.0),
+        ("wigley_stations.csv", 300.0),
+        ("duct.obj", 200.0),
+    ] {
+        let pieces = pieces_of(ex);
+        for base in ["laser-svg", "garment-astm", "plotter-hpgl"] {
+            let mut profile = Profile::built_in(base).unwrap();
+            profile.sheet_width_mm = width;
+            let whole = export::build_sheet(&pieces, &[], &Profile::built_in(base).unwrap()).unwrap();
+            let s = export::build_sheet(&pieces, &[], &profile).unwrap();
+            let what = format!("{ex} {base} at {width} mm");
+            assert!(!s.splits.is_empty(), "{what}: nothing split");
+            assert!(s.warnings.is_empty(), "{what}: {:?}", s.warnings);
+            let room = width - 2.0 * profile.spacing_mm;
+            for split in &s.splits {
+                assert!(split.across_mm > room, "{what}");
+                let parts: Vec<&export::PieceDrawing> =
+                    s.pieces.iter().filter(|d| split.parts.contains(&d.id())).collect();
+                assert_eq!(parts.len(), split.parts.len(), "{what}");
+                for (k, p) in parts.iter().enumerate() {
+                    let letter = char::from(b'a' + k as u8);
+                    assert_eq!(p.id().to_string(), format!("{}-{letter}", split.piece), "{what}");
+                    assert!(p.placement.fits, "{what}: {} fits", p.id());
+                    let (lo, hi) = p.cut.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                        (lo.min(q.x()), hi.max(q.x()))
+                    });
+                    assert!(
+                        lo >= profile.spacing_mm - 1e-3 && hi <= width - profile.spacing_mm + 1e-3,
+                        "{what}: {} at {lo}..{hi}",
+                        p.id()
+                    );
+                }
+                // the parts are the piece: their areas add up to its area
+                let piece = whole.pieces.iter().find(|d| d.id() == split.piece).unwrap();
+                let area: f64 = parts.iter().map(|p| export::signed_area(&p.outline).abs()).sum();
+                let want = export::signed_area(&piece.outline).abs();
+                assert!((area - want).abs() <= 1e-9 * want, "{what}: {area} against {want}");
+                // each split line's marks, measured along the line on the flat piece's plane,
+                // are the same on both sides of it
+                // back to the piece's own plane: the inverse of a placement
+                let back = |d: &export::PieceDrawing, q: flatloft::geom::Point2| {
+                    let r = (q - d.placement.offset).to_vec();
+                    let (sn, cs) = (-d.placement.angle).sin_cos();
+                    flatloft::geom::Point2::new(cs * r.x - sn * r.y, sn * r.x + cs * r.y)
+                };
+                // the piece's own notches, which its parts keep
+                let own: Vec<flatloft::geom::Point2> = piece.marks.iter().map(|m| back(piece, m[0])).collect();
+                for line in &split.lines {
+                    let (a, b) = (line[0], line[1]);
+                    let dir = (b - a).normalize();
+                    let normal = dir.perp();
+                    let mut sides: [Vec<i64>; 2] = [Vec::new(), Vec::new()];
+                    for p in &parts {
+                        for m in &p.marks {
+                            let (m0, m1) = (back(p, m[0]), back(p, m[1]));
+                            if own.iter().any(|o| o.distance(m0) < 1e-6) {
+                                continue;
+                            }
+                            let off = ((m0 - a).dot(normal), (m1 - a).dot(normal));
+                            // a butt-seam mark runs across the line's normal, from outside it
+                            if (m0 - m1).normalize().dot(normal).abs() > 0.999
+                                && off.0.abs() <= profile.seam_allowance_mm + 1e-6
+                            {
+                                let side = usize::from(off.0 > off.1);
+                                sides[side].push(((m0 - a).dot(dir) * 1000.0).round() as i64);
+                            }
+                        }
+                    }
+                    sides[0].sort();
+                    sides[1].sort();
+                    assert!(!sides[0].is_empty(), "{what}: marks along the split");
+                    assert_eq!(sides[0], sides[1], "{what}: the marks match across the split");
+                }
+            }
         }
     }
 }
