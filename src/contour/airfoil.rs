@@ -24,7 +24,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-use super::{ErrorKind, Includes, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, text};
+use super::{ErrorKind, Includes, Located, Location, Provenance, RawCurve, RawSet, ReadOptions, ReadResult, text};
 use crate::geom::{LengthUnit, Point2, Point3, Vec3};
 
 /// A unit-chord airfoil outline in Selig order (upper TE → LE → lower TE), in the x–z plane.
@@ -292,6 +292,7 @@ pub(super) fn read_wing(bytes: &[u8], opts: &ReadOptions, includes: &mut dyn Inc
         let le = Vec3::from_array(s.le);
         let mut rc = RawCurve::new(label, at.clone());
         rc.closed = Some(closed);
+        rc.provenance = Provenance::Design;
         rc.points = pts
             .iter()
             .map(|&q| {
@@ -330,6 +331,32 @@ mod tests {
         let c = naca4("0012", 101, true).unwrap();
         assert_eq!(c.points.len(), 200);
         assert!(c.points[0].y().abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_wing_s_clustered_points_are_design_and_all_kept() {
+        // cosine spacing puts the points at the nose and the trailing edge far closer than 5 %
+        // of the median spacing: a polyline of unknown provenance would have them merged
+        let j = r#"{"units": "mm", "sections": [
+            {"naca": "2412", "points": 200, "chord": 800, "le": [0, 0, 0]},
+            {"naca": "2412", "points": 200, "chord": 450, "le": [300, 1200, 0]}]}"#;
+        let parsed = crate::contour::read(
+            j.as_bytes(),
+            &crate::contour::Source::new("wing.json"),
+            &crate::contour::ReadOptions::default(),
+            &mut crate::contour::NoIncludes,
+        )
+        .unwrap();
+        let foil = naca4("2412", 200, false).unwrap();
+        for c in &parsed.set.curves {
+            assert_eq!(c.provenance, Provenance::Design);
+            assert_eq!(c.points.len(), foil.points.len(), "{}", c.name);
+        }
+        let spacing: Vec<f64> = foil.points.windows(2).map(|w| w[0].distance(w[1])).collect();
+        let mut sorted = spacing.clone();
+        sorted.sort_by(f64::total_cmp);
+        assert!(spacing.iter().any(|&d| d < 0.05 * sorted[sorted.len() / 2]));
+        assert!(parsed.warnings.is_empty(), "{:?}", parsed.warnings);
     }
 
     #[test]

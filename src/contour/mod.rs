@@ -27,11 +27,12 @@ mod offsets;
 pub mod synth;
 mod table;
 mod text;
+pub mod truths;
 mod validate;
 
 pub use detect::Format;
 pub use error::{ContourError, ErrorKind, Located, Location, ReadResult, Warning};
-pub use model::{ContourSet, Curve, CurveViolation, Violation};
+pub use model::{ContourSet, Curve, CurveViolation, Provenance, Violation};
 pub use validate::ValidateOptions;
 
 use crate::geom::{LengthUnit, Point3, SplineCurve};
@@ -52,6 +53,8 @@ pub struct RawCurve {
     pub spline: Option<SplineCurve>,
     /// Where the curve starts in the file.
     pub origin: Location,
+    /// What its points are, as far as the format says.
+    pub provenance: Provenance,
 }
 
 impl RawCurve {
@@ -64,6 +67,7 @@ impl RawCurve {
             lines: Vec::new(),
             spline: None,
             origin,
+            provenance: Provenance::Unstated,
         }
     }
 }

@@ -24,6 +24,24 @@ pub struct Curve {
     pub spline: Option<SplineCurve>,
     /// Where in the file the curve came from.
     pub origin: Location,
+    /// What its points are, as far as the file says.
+    pub provenance: Provenance,
+}
+
+/// What a curve's points are, as far as its file says.
+///
+/// A designed section (an airfoil's coordinates, a designer's offsets) is interpolated through
+/// every point: its points cluster where the designer put them on purpose (an airfoil's nose
+/// and trailing edge), and its curvature may change fast where the shape does. Points from
+/// a file that does not say may be cuts of a mesh, whose facet noise fairing removes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Provenance {
+    /// From a format that holds designed sections (airfoil `.dat` files and wing files,
+    /// offsets tables): never faired unless asked, and only exact duplicates merged.
+    Design,
+    /// The format does not say: fairing's `auto` rule decides from the points.
+    #[default]
+    Unstated,
 }
 
 impl Curve {

@@ -24,7 +24,7 @@
 //! Without a directive, a comment saying "measured down" or "1/N scale" sets `heights=down`
 //! or `scale=N`, with a warning saying so.
 
-use super::{ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
+use super::{ErrorKind, Located, Location, Provenance, RawCurve, RawSet, ReadOptions, ReadResult, Warning, text};
 use crate::geom::{LengthUnit, Point3};
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -409,6 +409,7 @@ fn table_curves(
         }
         let mut rc = RawCurve::new(l.name.clone(), Location::Line(*h_line));
         rc.closed = Some(false);
+        rc.provenance = Provenance::Design;
         for (s, sv) in st.iter().enumerate() {
             let Some(x) = num(*sv) else {
                 continue;

@@ -4,7 +4,7 @@
 use std::f64::consts::TAU;
 
 pub use super::airfoil::naca4;
-use super::{ContourSet, Curve, Location};
+use super::{ContourSet, Curve, Location, Provenance};
 use crate::geom::{LengthUnit, Point3};
 
 /// A curve of points in millimetres with no exact definition and no place in a file.
@@ -15,6 +15,7 @@ pub fn curve(name: String, closed: bool, points: Vec<Point3>) -> Curve {
         points,
         spline: None,
         origin: Location::File,
+        provenance: Provenance::Unstated,
     }
 }
 

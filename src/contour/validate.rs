@@ -9,7 +9,9 @@
 use rstar::PointDistance;
 use rstar::primitives::{GeomWithData, Line};
 
-use super::{ContourSet, Curve, ErrorKind, Located, Location, RawCurve, RawSet, ReadOptions, Source, Warning};
+use super::{
+    ContourSet, Curve, ErrorKind, Located, Location, Provenance, RawCurve, RawSet, ReadOptions, Source, Warning,
+};
 use crate::geom::{Aabb3, LengthUnit, Point3, SplineCurve, Tolerance, Vec3};
 
 /// Tolerances of validation.
@@ -209,7 +211,7 @@ fn clean_curve(
             message: "closed curve repeated its first point at the end; dropped the repeat".into(),
         });
     }
-    if rc.spline.is_none() {
+    if rc.spline.is_none() && rc.provenance == Provenance::Unstated {
         let merged = merge_near_duplicates(&mut pts, &mut kept_idx, closed, vopts.near_duplicate_fraction);
         if !merged.is_empty() {
             let list: Vec<String> = merged.iter().map(|(a, b, d)| format!("{a}/{b} ({d:.3} mm)")).collect();
@@ -250,6 +252,7 @@ fn clean_curve(
         points: pts,
         spline,
         origin: curve_at(i, &rc_named, None),
+        provenance: rc.provenance,
     };
     let tree = segment_tree(&curve);
     match self_intersection(&curve, &tree, tol) {
@@ -670,6 +673,7 @@ mod tests {
             points,
             spline: None,
             origin: Location::File,
+            provenance: Provenance::Unstated,
         }
     }
 

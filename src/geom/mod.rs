@@ -13,6 +13,7 @@ mod hull;
 mod jet;
 mod nearest;
 mod point;
+mod rng;
 mod tolerance;
 mod units;
 
@@ -28,6 +29,7 @@ pub use nearest::{
     closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment, distance_to_segment_2d,
 };
 pub use point::{Point2, Point3, Vec2, Vec3};
+pub use rng::SplitMix64;
 pub use tolerance::Tolerance;
 pub use units::LengthUnit;
 

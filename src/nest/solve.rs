@@ -43,7 +43,7 @@ use jagua_rs::probs::spp::entities::{SPInstance, SPPlacement, SPProblem};
 use jagua_rs::probs::spp::io::ext_repr::{ExtItem as ExtDemand, ExtSPInstance};
 
 use super::instance::{Instance, Rotations};
-use crate::geom::Point2;
+use crate::geom::{Point2, SplitMix64};
 
 /// What the search may spend and where its random choices start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,30 +139,6 @@ pub enum NestError {
     },
 }
 
-/// SplitMix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number generators",
-/// OOPSLA 2014): a seeded stream whose numbers are the same on every platform.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// Uniform in 0..n (n > 0).
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
 /// One allowed orientation of an item: reflected or not, the turn (radians) and the bounding
 /// box of the item's shape so turned, about its reference point.
 #[derive(Clone, Copy, Debug)]
@@ -194,7 +170,7 @@ struct Search {
     /// them when it may be mirrored) are its caliper poses.
     favoured: Vec<usize>,
     buffers: Vec<SPolygon>,
-    rng: Rng,
+    rng: SplitMix64,
     evaluations: u64,
     budget: u64,
 }
@@ -223,7 +199,7 @@ impl Search {
             let favoured = self.favoured[i] * if mirrored { 2 } else { 1 };
             match self.rng.below(3) {
                 0 => {
-                    let rotation = self.rng.unit() * std::f32::consts::TAU;
+                    let rotation = self.rng.unit_f32() * std::f32::consts::TAU;
                     let reflected = mirrored && self.rng.below(2) == 1;
                     pose_of(&self.items[i], &mut self.buffers[i], reflected, rotation)
                 }
@@ -254,10 +230,17 @@ impl Search {
             // a third of the samples uniform, the others against the edges of the strip and of
             // the placed items' boxes (where a part fits exactly: a gap as wide as it)
             let (tx, ty) = match self.rng.below(3) {
-                0 => (x0 + self.rng.unit() * (x1 - x0), y0 + self.rng.unit() * (y1 - y0)),
+                0 => (
+                    x0 + self.rng.unit_f32() * (x1 - x0),
+                    y0 + self.rng.unit_f32() * (y1 - y0),
+                ),
                 k => {
                     let (ex, ey) = self.contact(&p);
-                    let tx = if k == 1 { x0 + self.rng.unit() * (x1 - x0) } else { ex };
+                    let tx = if k == 1 {
+                        x0 + self.rng.unit_f32() * (x1 - x0)
+                    } else {
+                        ex
+                    };
                     (tx.clamp(x0, x1), ey.clamp(y0, y1))
                 }
             };
@@ -469,12 +452,15 @@ impl Search {
             let (x0, x1) = (-p.lo.0, (length - p.hi.0).max(-p.lo.0));
             let (y0, y1) = (-p.lo.1, (width - p.hi.1).max(-p.lo.1));
             let (tx, ty) = if k % 2 == 0 {
-                (x0 + self.rng.unit() * (x1 - x0), y0 + self.rng.unit() * (y1 - y0))
+                (
+                    x0 + self.rng.unit_f32() * (x1 - x0),
+                    y0 + self.rng.unit_f32() * (y1 - y0),
+                )
             } else {
                 let r = 0.5 * (p.hi.0 - p.lo.0).max(p.hi.1 - p.lo.1);
                 (
-                    (cx + r * (2.0 * self.rng.unit() - 1.0)).clamp(x0, x1),
-                    (cy + r * (2.0 * self.rng.unit() - 1.0)).clamp(y0, y1),
+                    (cx + r * (2.0 * self.rng.unit_f32() - 1.0)).clamp(x0, x1),
+                    (cy + r * (2.0 * self.rng.unit_f32() - 1.0)).clamp(y0, y1),
                 )
             };
             let dt = DTransformation::new(p.rotation, (tx, ty)).with_reflection(p.reflected);
@@ -772,7 +758,7 @@ pub fn nest(inst: &Instance, opts: &NestOptions) -> Result<Nesting, NestError> {
         continuous,
         favoured,
         buffers,
-        rng: Rng(opts.seed),
+        rng: SplitMix64::new(opts.seed),
         evaluations: 0,
         budget: opts.budget,
     };

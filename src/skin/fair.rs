@@ -16,7 +16,10 @@
 //! curve and clamped with its end points kept for an open one, and the fewest control points
 //! that bring every input point within the tolerance of the curve.
 //!
-//! [`FairMode::Auto`] fairs a curve only when its points are noisy: when the discrete
+//! [`FairMode::Auto`] never fairs a curve whose format holds designs
+//! ([`Provenance::Design`]: airfoil files, offsets tables): an airfoil's curvature changes
+//! fast at the nose by design, which no score of the points tells from noise. Otherwise it
+//! fairs a curve only when its points are noisy: when the discrete
 //! curvature κᵢ = ±θᵢ/ℓᵢ (θᵢ the turn at point i, ℓᵢ the mean of its two segments, signed
 //! about the curve's mean plane) jumps from point to point — its total variation
 //! Σ|κᵢ₊₁ − κᵢ| is at least [`FairOptions::roughness`] times Σ|κᵢ| — on a curve of at least [`FairOptions::min_points`]
@@ -31,7 +34,7 @@ use faer::Side;
 use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 
-use crate::contour::Curve;
+use crate::contour::{Curve, Provenance};
 use crate::geom::{Angle, BSpline, Point3, SplineCurve, Tolerance, Vec3, basis_functions, find_span};
 
 /// When contours are faired.
@@ -163,7 +166,8 @@ pub(super) fn fair(
     corner_angle: f64,
 ) -> Result<Option<(Curve, Fairing)>, Unfitted> {
     let n = c.points.len();
-    if opts.mode == FairMode::Off || c.spline.is_some() || n < 4 {
+    let designed = c.provenance == Provenance::Design && opts.mode == FairMode::Auto;
+    if opts.mode == FairMode::Off || designed || c.spline.is_some() || n < 4 {
         return Ok(None);
     }
     let tol = opts.tolerance.at_size(size);
@@ -510,6 +514,7 @@ fn curve_at_knots(c: &Curve, spline: BSpline) -> Option<Curve> {
         points,
         spline: Some(SplineCurve { spline, params }),
         origin: c.origin.clone(),
+        provenance: c.provenance,
     })
 }
 
@@ -568,6 +573,18 @@ mod tests {
         };
         let noisy = synth::curve("c".into(), true, circle(90, 100.0, 0.3));
         assert_eq!(fair(&noisy, &off, SIZE, 0.5), Ok(None));
+    }
+
+    #[test]
+    fn a_designed_curve_is_kept_in_auto_however_rough_and_faired_when_asked() {
+        let mut c = synth::curve("c".into(), true, circle(90, 100.0, 0.3));
+        c.provenance = Provenance::Design;
+        assert_eq!(fair(&c, &FairOptions::default(), SIZE, 0.5), Ok(None));
+        let always = FairOptions {
+            mode: FairMode::Always,
+            ..FairOptions::default()
+        };
+        assert!(fair(&c, &always, SIZE, 0.5).unwrap().is_some());
     }
 
     #[test]

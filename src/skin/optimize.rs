@@ -18,7 +18,7 @@ use std::f64::consts::PI;
 
 use rayon::prelude::*;
 
-use crate::geom::Vec3;
+use crate::geom::{Point3, Vec3};
 
 use super::assembly::{Lattice, Step, StripPath, Tri};
 use super::curvature::{bridge_terms, corner_angle};
@@ -675,52 +675,112 @@ pub(super) fn brute_force(costs: &StripCosts) -> f64 {
     go(costs, 0, 0, costs.m, costs.n)
 }
 
-/// Arc length of each sample from the curve's parameter 0 (the input's first point), as a
-/// fraction of the curve's length, and the index of the first sample at or after it.
-fn arc_fractions(lat: &Lattice, k: usize) -> (Vec<f64>, usize) {
-    let c = &lat.curves[k];
-    let dense = c.dense(16);
-    let mut cum = vec![0.0];
-    for w in dense.windows(2) {
-        cum.push(cum.last().expect("non-empty") + w[0].1.distance(w[1].1));
-    }
-    let mut total = *cum.last().expect("non-empty");
-    if c.is_closed() {
-        total += dense.last().expect("non-empty").1.distance(dense[0].1);
-    }
-    let s_of = |u: f64| -> f64 {
-        let x = u * 16.0;
-        let i = (x.floor() as usize).min(cum.len() - 1);
-        let f = x - i as f64;
-        let next = if i + 1 < cum.len() { cum[i + 1] } else { total };
-        (cum[i] + f * (next - cum[i])) / total
-    };
-    let frac: Vec<f64> = lat.samples[k].iter().map(|s| s_of(s.u)).collect();
-    let first = (0..frac.len())
-        .min_by(|&a, &b| frac[a].total_cmp(&frac[b]))
-        .unwrap_or(0);
-    (frac, first)
+/// A curve by arc length: its dense points (16 a segment, from the input's first point) and
+/// the arc-length fraction of each, closing back to the first point on a closed curve.
+struct ByArc {
+    points: Vec<Point3>,
+    fractions: Vec<f64>,
+    closed: bool,
 }
 
-/// The arc-length pairing of a plain loft: both curves walked from their input start point,
-/// always advancing on the curve whose next sample is nearer in arc-length fraction.
+impl ByArc {
+    const STEPS: usize = 16;
+
+    fn new(lat: &Lattice, k: usize) -> ByArc {
+        let c = &lat.curves[k];
+        let mut points: Vec<Point3> = c.dense(Self::STEPS).into_iter().map(|(_, p)| p).collect();
+        if c.is_closed() {
+            points.push(points[0]);
+        }
+        let mut cum = vec![0.0];
+        for w in points.windows(2) {
+            cum.push(cum.last().expect("non-empty") + w[0].distance(w[1]));
+        }
+        let total = cum.last().expect("non-empty").max(f64::MIN_POSITIVE);
+        ByArc {
+            points,
+            fractions: cum.iter().map(|s| s / total).collect(),
+            closed: c.is_closed(),
+        }
+    }
+
+    /// The fraction of curve parameter `u`.
+    fn fraction_of(&self, u: f64) -> f64 {
+        let x = u * Self::STEPS as f64;
+        let i = (x.floor() as usize).min(self.fractions.len() - 1);
+        let next = self.fractions.get(i + 1).copied().unwrap_or(1.0);
+        self.fractions[i] + (x - i as f64) * (next - self.fractions[i])
+    }
+
+    /// The point at arc-length fraction `f` (taken modulo 1 on a closed curve).
+    fn at(&self, f: f64) -> Point3 {
+        let f = if self.closed {
+            f.rem_euclid(1.0)
+        } else {
+            f.clamp(0.0, 1.0)
+        };
+        let i = self
+            .fractions
+            .partition_point(|&x| x <= f)
+            .clamp(1, self.fractions.len() - 1);
+        let (f0, f1) = (self.fractions[i - 1], self.fractions[i]);
+        let t = if f1 > f0 { (f - f0) / (f1 - f0) } else { 0.0 };
+        self.points[i - 1].lerp(self.points[i], t)
+    }
+}
+
+/// The shift of `upper`'s arc-length fraction that brings its points nearest to `lower`'s
+/// (least squares over equal fractions), as a loft aligns the starts of closed sections
+/// before it pairs them: a grid of candidate shifts, then a finer grid about the best.
+fn aligned_shift(lower: &ByArc, upper: &ByArc) -> f64 {
+    const N: usize = 256;
+    let cost = |d: f64| -> f64 {
+        (0..N)
+            .map(|j| {
+                let f = j as f64 / N as f64;
+                lower.at(f).distance(upper.at(f + d)).powi(2)
+            })
+            .sum()
+    };
+    let best = |candidates: &mut dyn Iterator<Item = f64>| -> f64 {
+        candidates
+            .map(|d| (d, cost(d)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(0.0, |(d, _)| d)
+    };
+    let coarse = best(&mut (0..N).map(|j| j as f64 / N as f64));
+    let step = 1.0 / (N * N) as f64;
+    best(&mut (0..=2 * N).map(|j| coarse + (j as f64 - N as f64) * step)).rem_euclid(1.0)
+}
+
+/// The arc-length pairing of a plain loft: both curves walked from corresponding start points,
+/// always advancing on the curve whose next sample is nearer in arc-length fraction. Open
+/// curves start at their first points; a closed upper curve's start is shifted to the
+/// fraction nearest the lower one's (`aligned_shift`), so a file that starts its closed
+/// sections at different places does not give the loft a twist.
 pub(super) fn arclength_path(lat: &Lattice, k: usize) -> StripPath {
     let (m, n) = (lat.count(k), lat.count(k + 1));
-    let (fp, sp) = arc_fractions(lat, k);
-    let (fq, sq) = arc_fractions(lat, k + 1);
+    let (lower, upper) = (ByArc::new(lat, k), ByArc::new(lat, k + 1));
     let closed = lat.closed();
+    let shift = if closed { aligned_shift(&lower, &upper) } else { 0.0 };
+    // each sample's fraction from its curve's aligned origin
+    let fractions = |arc: &ByArc, k: usize, origin: f64| -> Vec<f64> {
+        lat.samples[k]
+            .iter()
+            .map(|s| {
+                let f = arc.fraction_of(s.u);
+                if closed { (f - origin).rem_euclid(1.0) } else { f }
+            })
+            .collect()
+    };
+    let (fp, fq) = (fractions(&lower, k, 0.0), fractions(&upper, k + 1, shift));
+    let first = |f: &[f64]| (0..f.len()).min_by(|&a, &b| f[a].total_cmp(&f[b])).unwrap_or(0);
     let (rows, cols) = if closed { (m, n) } else { (m - 1, n - 1) };
     // fraction of sample `idx` steps after `start`, increasing along the walk
     let frac = |f: &[f64], start: usize, idx: usize, count: usize| -> f64 {
-        let base = f[start % count];
-        let x = f[(start + idx) % count];
-        if closed {
-            (x - base).rem_euclid(1.0) + if idx >= count { 1.0 } else { 0.0 }
-        } else {
-            x
-        }
+        f[(start + idx) % count] + if closed && idx >= count { 1.0 } else { 0.0 }
     };
-    let (s0p, s0q) = if closed { (sp, sq) } else { (0, 0) };
+    let (s0p, s0q) = if closed { (first(&fp), first(&fq)) } else { (0, 0) };
     let (mut r, mut c) = (0, 0);
     let mut steps = Vec::with_capacity(rows + cols);
     while r < rows || c < cols {

@@ -43,6 +43,7 @@ fn dp_equals_brute_force_on_small_strips() {
                     points: curve(m, 0.0, seed),
                     spline: None,
                     origin: Default::default(),
+                    provenance: Default::default(),
                 },
                 crate::contour::Curve {
                     name: "b".into(),
@@ -50,6 +51,7 @@ fn dp_equals_brute_force_on_small_strips() {
                     points: curve(n, 40.0, 0.7 * seed),
                     spline: None,
                     origin: Default::default(),
+                    provenance: Default::default(),
                 },
             ],
         };

@@ -19,3 +19,4 @@ mod schema;
 mod shared_data;
 mod skin;
 mod svg;
+mod truths;

@@ -26,33 +26,28 @@ fn wing(twist_deg: f64) -> ContourSet {
     .set
 }
 
-/// The developable cases of the issue, each with whether its arc-length pairing is twisted.
-fn developable_cases() -> Vec<(&'static str, ContourSet, bool)> {
+/// The developable cases of the issue.
+fn developable_cases() -> Vec<(&'static str, ContourSet)> {
     vec![
         (
             "cone, 2 closed curves, rotated starts, different counts",
             synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 2, &[48, 36], 0.35),
-            true,
         ),
         (
             "cone, 3 closed curves, rotated, uneven counts",
             synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 3, &[48, 36, 30], 0.35),
-            true,
         ),
         (
             "cone, non-uniform input sampling",
             synth::elliptic_cone_warped(300.0, 300.0, 500.0, 0.5, 2, &[40, 40], 0.0, 0.6),
-            false,
         ),
         (
             "elliptic cone, non-uniform sampling, rotated",
             synth::elliptic_cone_warped(400.0, 250.0, 600.0, 0.55, 2, &[44, 36], 0.5, 0.5),
-            true,
         ),
         (
             "cylinder cut by non-parallel planes",
             synth::oblique_cylinder(150.0, 200.0, 0.25, 3, 40),
-            false,
         ),
     ]
 }
@@ -60,7 +55,7 @@ fn developable_cases() -> Vec<(&'static str, ContourSet, bool)> {
 #[test]
 fn developable_truths_are_recovered() {
     let mut notes = Vec::new();
-    for (name, set, twisted) in developable_cases() {
+    for (name, set) in developable_cases() {
         let coarse = skin_at(&set, 1.0);
         let fine = skin_at(&set, 0.5);
         let e = (coarse.energies, fine.energies);
@@ -91,16 +86,30 @@ fn developable_truths_are_recovered() {
             e.0.joint,
             e.1.joint
         );
-        if twisted {
-            assert!(
-                e.1.joint <= 0.1 * e.1.arclength,
-                "{name}: joint {:.3e} vs arc-length {:.3e}",
-                e.1.joint,
-                e.1.arclength
-            );
-        }
     }
     eprintln!("{}", notes.join("\n"));
+}
+
+/// A loft aligns closed sections before it pairs them, and so does the arc-length baseline:
+/// rotating where the file starts each level of a cone leaves its energy as it was with the
+/// starts lined up (within what the samples' own placement changes).
+#[test]
+fn the_arc_length_baseline_aligns_rotated_starts() {
+    for rotate in [0.35, 1.3, 2.9] {
+        let lined = synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 3, &[48, 36, 30], 0.0);
+        let turned = synth::elliptic_cone(400.0, 250.0, 600.0, 0.55, 3, &[48, 36, 30], rotate);
+        let (a, b) = (skin_at(&lined, 1.0).energies, skin_at(&turned, 1.0).energies);
+        eprintln!(
+            "rotate {rotate}: arc-length {:.3e} lined up, {:.3e} turned; joint {:.3e}",
+            a.arclength, b.arclength, b.joint
+        );
+        assert!(
+            (b.arclength / a.arclength - 1.0).abs() < 0.25,
+            "rotate {rotate}: {:.3e} vs {:.3e}",
+            b.arclength,
+            a.arclength
+        );
+    }
 }
 
 /// Issue 3: the untwisted tapered wing's energy falls at least 3x per halving. Its sections are
