@@ -371,8 +371,59 @@ pub fn build(
                 to_unit,
                 parsed.set.unit,
             ))
+            .chain(floor_warnings(pieces, figures, skin))
             .collect(),
     }
+}
+
+/// How far above both its proven floor and the long-strip estimate a piece's principal strain
+/// must be before it is called out. The floor bounds the disks inside the piece and the
+/// estimate is linear plane-stress theory; a flattening of a surface that curves as its
+/// sections demand stays within a few times the larger. An order of magnitude above both, the
+/// strain comes from something else: the surface, the mesh or the solver.
+const FLOOR_FACTOR: f64 = 10.0;
+
+/// The least principal strain worth a warning: a millimetre in a metre, which a pattern's
+/// fit shows.
+const NOTICEABLE_STRAIN: f64 = 1e-3;
+
+/// A warning per piece whose principal strain is far above what its curvature implies
+/// ([`FLOOR_FACTOR`]), naming its strain, its floor and the likely cause.
+fn floor_warnings<'a>(
+    pieces: &'a [StripPiece],
+    figures: &'a [PieceFigures],
+    skin: &'a Skin,
+) -> impl Iterator<Item = String> + 'a {
+    pieces.iter().zip(figures).filter_map(move |(p, f)| {
+        let strain = p.flat.distortion.principal_max;
+        let expected = f.floor.strain.max(f.strip_estimate);
+        if strain < NOTICEABLE_STRAIN || strain <= FLOOR_FACTOR * expected {
+            return None;
+        }
+        let k = p.strip;
+        let (signed, abs) = skin
+            .patch_curvature
+            .get(k)
+            .map_or((0.0, 0.0), |ps| ps.iter().fold((0.0, 0.0), |(s, a), &(ks, ka)| (s + ks, a + ka)));
+        let cause = if skin.inversions.iter().any(|i| i.strip == k) {
+            "its patches turn inside out (see above)".to_string()
+        } else if f.check.as_ref().is_some_and(|c| !c.agrees(p.flat.distortion.max_abs)) {
+            "the piece's mesh does not follow the design surface (the check disagrees, see above)".to_string()
+        } else if abs > 3.0 * signed.abs() {
+            format!(
+                "the surface between the sections wrinkles: its ∫∫|K| dA is {abs:.4}, {:.0} times its net ∫∫K dA of {signed:.4}, so curvature of both signs cancels inside its patches",
+                abs / signed.abs().max(f64::MIN_POSITIVE)
+            )
+        } else {
+            "a bend too concentrated for the floor's disks and the strip estimate to see (a stem, a chine's end), the piece's cut across it, or the solver's iteration limit".to_string()
+        };
+        Some(format!(
+            "{}: its principal strain {strain:.4} is over {FLOOR_FACTOR} times what its curvature implies (proven floor {:.2e}, long-strip estimate {:.2e}); likely cause: {cause}",
+            p.id(),
+            f.floor.strain,
+            f.strip_estimate,
+        ))
+    })
 }
 
 /// A warning per piece whose independent check does not confirm the solver's figures, and

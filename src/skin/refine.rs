@@ -160,7 +160,7 @@ pub(super) fn refine(
             let k = w.faces[f as usize].strip as usize;
             if added[k] < budget[k] && w.needs(f, opts, min_len).is_some() {
                 let before = w.mesh.positions.len();
-                w.refine(f, opts);
+                w.refine(f, opts, budget[k] - added[k]);
                 added[k] += w.mesh.positions.len() - before;
             }
         }
@@ -299,7 +299,9 @@ impl Work<'_, '_> {
     /// Halve the edge of `f` that [`Work::worst_edge`] picks, and with it the face across: by
     /// the bow, that edge and the face across it; by the hidden strain, `f`'s longest edge by
     /// Rivara's longest-edge propagation ([`Work::bisect_longest`]).
-    fn refine(&mut self, f: u32, opts: &Refinement) {
+    /// Refine face `f` by its worst edge, adding at most `room` vertices (a longest-edge
+    /// path may halve many faces before it reaches `f`'s edge).
+    fn refine(&mut self, f: u32, opts: &Refinement, room: usize) {
         let (e, _, why) = self.worst_edge(f, opts);
         let (a, b) = self.edge(f, e);
         match why {
@@ -307,7 +309,7 @@ impl Work<'_, '_> {
                 let g = self.across(f, a, b);
                 self.bisect(f, a, b, g);
             }
-            Why::Strain => self.bisect_longest(f),
+            Why::Strain => self.bisect_longest(f, room),
         }
     }
 
@@ -330,15 +332,18 @@ impl Work<'_, '_> {
     /// their longest edge (or it lies on the boundary), which is halved. Repeated until `f`'s
     /// edge is halved. Halving a face's short edge from the other side would cut it into two
     /// slivers; longest-edge bisection keeps every angle above half the smallest angle of
-    /// the mesh.
-    fn bisect_longest(&mut self, f: u32) {
+    /// the mesh. Each halving leaves the mesh conforming, so the path may stop after any of
+    /// them: it does once it has added `room` vertices, which bounds a strip's growth where
+    /// slivers make a path long.
+    fn bisect_longest(&mut self, f: u32, room: usize) {
         let Some((a0, b0)) = self.longest_free(f) else {
             return;
         };
+        let start = self.mesh.positions.len();
         // a path's edges strictly lengthen, so it ends within the mesh's edge count; the cap
         // only guards against a defect
         for _ in 0..self.edges.len() + 1 {
-            if self.split.contains_key(&key(a0, b0)) {
+            if self.split.contains_key(&key(a0, b0)) || self.mesh.positions.len() >= start + room {
                 return;
             }
             let mut t = f;

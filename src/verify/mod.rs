@@ -171,6 +171,7 @@ impl Round<'_> {
                 .grid
                 .refined(&skinned.lattice, &skinned.chosen, &frozen, &plain, &opts);
             let list: Vec<usize> = strips.iter().copied().collect();
+            tracing::debug!(strips = ?list, added = mesh.refined_vertices, "flattening the refined strips");
             let flat: Vec<_> = list
                 .par_iter()
                 .map(|&k| flatten::flatten_strip(&mesh, k, self.flatten))

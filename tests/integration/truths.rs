@@ -294,3 +294,52 @@ fn truths_acceptance_table() {
         );
     }
 }
+
+/// A refinement by hidden strain halves faces along longest-edge paths, which run long
+/// through the slivers of a cone's narrow end (this case added 5.7 times its strip's
+/// vertices, and its flattening took 13 GB, before each path stopped at the strip's budget).
+#[test]
+fn refinement_stays_within_its_budget_where_longest_edge_paths_run_long() {
+    let t = truth(Family::Cone, 1030, &[]);
+    let parsed = contour::read(
+        t.json.as_bytes(),
+        &Source::new("cone.json"),
+        &ReadOptions::default(),
+        &mut contour::NoIncludes,
+    )
+    .expect("reads");
+    let opts = SkinOptions::default();
+    let s = skin::skin(&parsed.set, &opts).expect("skins");
+    let tol = opts.mesh_tolerance.at_size(s.size);
+    let steps = skin::choose_steps(&s.lattice, &s.chosen, tol, opts.max_mesh_steps);
+    let grid = skin::grid(&s.lattice, &s.chosen, steps);
+    let growth = 1.0;
+    let refinement = skin::Refinement {
+        tolerance: tol,
+        // the verify stage's strain limit for a strip whose check disagrees
+        strain: 0.5 * flatten::AGREEMENT,
+        min_edge: 0.1 * tol,
+        max_growth: growth,
+    };
+    let mesh = grid.refined(
+        &s.lattice,
+        &s.chosen,
+        &skin::Frozen::new(),
+        &Default::default(),
+        &refinement,
+    );
+    // each strip's budget is its growth times its own vertices (those on a shared curve count
+    // in both strips)
+    let budget: f64 = grid
+        .mesh
+        .strips
+        .iter()
+        .map(|faces| growth * faces.iter().flatten().collect::<std::collections::BTreeSet<_>>().len() as f64)
+        .sum();
+    assert!(mesh.refined_vertices > 0, "the case refines");
+    assert!(
+        mesh.refined_vertices as f64 <= budget,
+        "added {} vertices against a budget of {budget}",
+        mesh.refined_vertices
+    );
+}
