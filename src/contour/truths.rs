@@ -128,9 +128,9 @@ pub fn truth(family: Family, seed: u64, airfoils: &[Vec<Point2>]) -> Truth {
     }
 }
 
-/// Parameters of `n` samples in [0, 1): uniform, cosine-clustered (open) or warped, each
-/// strictly increasing, ends included on an open curve.
-fn parameters(rng: &mut SplitMix64, closed: bool, n: usize) -> (Vec<f64>, &'static str) {
+/// Parameters of `n` samples, increasing: uniform, cosine-clustered (open) or warped, in
+/// [0, 1) on a closed curve and from 0 to 1 on an open one.
+fn parameters(rng: &mut SplitMix64, closed: bool, n: usize) -> Vec<f64> {
     let rule = rng.below(3);
     let a = rng.range(0.3, 0.85);
     let m = 1 + rng.below(2);
@@ -142,22 +142,17 @@ fn parameters(rng: &mut SplitMix64, closed: bool, n: usize) -> (Vec<f64>, &'stat
             k as f64 / (n - 1) as f64
         }
     };
-    let (f, name): (Box<dyn Fn(f64) -> f64>, _) = match (rule, closed) {
-        (0, _) => (Box::new(|u| u), "uniform"),
-        (1, false) => (Box::new(|u: f64| 0.5 * (1.0 - (PI * u).cos())), "cosine"),
-        // both warps have a derivative 1 + a cos(..) > 0 and keep the ends
-        (_, true) => (
-            Box::new(move |u: f64| {
-                u + a * ((TAU * m as f64 * (u + phase)).sin() - (TAU * m as f64 * phase).sin()) / (TAU * m as f64)
-            }),
-            "warped",
-        ),
-        (_, false) => (
-            Box::new(move |u: f64| u + a * (PI * m as f64 * u).sin() / (PI * m as f64)),
-            "warped",
-        ),
+    let f: Box<dyn Fn(f64) -> f64> = match (rule, closed) {
+        (0, _) => Box::new(|u| u),
+        (1, false) => Box::new(|u: f64| 0.5 * (1.0 - (PI * u).cos())),
+        // both warps have a derivative 1 + a cos(..) > 0 and keep the ends, so they stay
+        // increasing within [0, 1]
+        (_, true) => Box::new(move |u: f64| {
+            u + a * ((TAU * m as f64 * (u + phase)).sin() - (TAU * m as f64 * phase).sin()) / (TAU * m as f64)
+        }),
+        (_, false) => Box::new(move |u: f64| u + a * (PI * m as f64 * u).sin() / (PI * m as f64)),
     };
-    ((0..n).map(|k| f(u(k)).rem_euclid(1.0 + f64::EPSILON)).collect(), name)
+    (0..n).map(|k| f(u(k))).collect()
 }
 
 /// The points of one section: `base` × 0.3–3 of them, from a random start and either way
@@ -165,7 +160,7 @@ fn parameters(rng: &mut SplitMix64, closed: bool, n: usize) -> (Vec<f64>, &'stat
 /// of an end point.
 fn sample(rng: &mut SplitMix64, f: &Section, closed: bool, base: usize) -> Vec<Point3> {
     let n = ((base as f64 * 3f64.powf(rng.range(-1.0, 1.0))).round() as usize).max(8);
-    let (params, _) = parameters(rng, closed, n);
+    let params = parameters(rng, closed, n);
     let mut pts: Vec<Point3> = params.iter().map(|&u| f(u)).collect();
     if closed {
         pts.rotate_left(rng.below(n));
@@ -179,8 +174,9 @@ fn sample(rng: &mut SplitMix64, f: &Section, closed: bool, base: usize) -> Vec<P
     }
     if !closed && rng.below(3) == 0 {
         // a trailing edge's clustered point: 1e-4 of the way to its neighbour
-        let (a, b) = (pts[n - 1], pts[n - 2]);
-        pts.insert(n - 1, a.lerp(b, 1e-4));
+        let end = pts.len() - 1;
+        let (a, b) = (pts[end], pts[end - 1]);
+        pts.insert(end, a.lerp(b, 1e-4));
     }
     pts
 }

@@ -211,7 +211,7 @@ fn run_binary(t: &Truth, dir: &std::path::Path) -> Result<Measured, String> {
 }
 
 #[test]
-#[ignore = "1,200 cases through the binary, about half an hour: the acceptance table of the skinning"]
+#[ignore = "1,200 cases through the binary, a quarter of an hour: the acceptance table of the skinning"]
 fn truths_acceptance_table() {
     let airfoils = shared_airfoils();
     let per_family: u64 = std::env::var("FLATLOFT_TRUTHS")
