@@ -104,22 +104,8 @@ fn nest_cmd(args: &NestArgs) -> ExitCode {
         Ok(n) => n,
         Err(e) => return fail(e.to_string()),
     };
-    let name: String = inst
-        .name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    let dir = args.out.join(if name.is_empty() || name.starts_with('.') {
-        "nest".into()
-    } else {
-        name
-    });
+    // one folder per instance, named as a job's folder is
+    let dir = args.out.join(pipeline::safe_name(&inst.name));
     let written = std::fs::create_dir_all(&dir)
         .and_then(|()| std::fs::write(dir.join("nest.json"), nest::write_json(&n)))
         .and_then(|()| std::fs::write(dir.join("nest.svg"), nest::write_svg(&inst, &n)));

@@ -296,8 +296,8 @@ fn truths_acceptance_table() {
 }
 
 /// A refinement by hidden strain halves faces along longest-edge paths, which run long
-/// through the slivers of a cone's narrow end (this case added 5.7 times its strip's
-/// vertices, and its flattening took 13 GB, before each path stopped at the strip's budget).
+/// through the slivers of a cone's narrow end: each path stops at its strip's budget, so the
+/// mesh the verify stage flattens again stays within `mesh_max_growth` of the grid.
 #[test]
 fn refinement_stays_within_its_budget_where_longest_edge_paths_run_long() {
     let t = truth(Family::Cone, 1030, &[]);
