@@ -14,7 +14,7 @@ use flatloft::flatten::{self, CutChoice, FlattenOptions, Objective};
 use flatloft::geom::LengthUnit;
 use flatloft::pipeline::{self, Clock, PipelineConfig};
 use flatloft::report::FileSummary;
-use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions};
+use flatloft::skin::{Correspondence, SamplingOptions, SkinOptions, SurfaceKind};
 use flatloft::skin::{FairMode, FairOptions};
 
 /// Turns ordered 3D contour curves into flat cutting patterns.
@@ -386,6 +386,10 @@ struct RunArgs {
     /// Assembly of the patches: joint (default), independent, arclength.
     #[arg(long, value_enum, default_value_t = Correspondence::Joint)]
     correspondence: Correspondence,
+    /// The surface along the correspondence: patches (default; the scoring patches
+    /// themselves) or loft (the Hermite loft along the continuous correspondence).
+    #[arg(long, value_enum, default_value_t = SurfaceKind::Patches)]
+    surface: SurfaceKind,
     /// Sampling: largest turning angle between samples, degrees.
     #[arg(long, default_value_t = 10.0)]
     max_turn_deg: f64,
@@ -506,6 +510,7 @@ fn run(args: &RunArgs, bar: Option<&indicatif::ProgressBar>) -> ExitCode {
     };
     cfg.skin = SkinOptions::default()
         .with_correspondence(args.correspondence)
+        .with_surface(args.surface)
         .with_sampling(sampling)
         .with_fair(fair);
     cfg.skin.max_strip_nodes = args.max_strip_nodes;

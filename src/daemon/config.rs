@@ -10,7 +10,7 @@ use crate::contour::{Limits, ReadOptions};
 use crate::export::{self, Profile};
 use crate::flatten::{CutChoice, Objective};
 use crate::pipeline::PipelineConfig;
-use crate::skin::{Correspondence, SkinOptions};
+use crate::skin::{Correspondence, SkinOptions, SurfaceKind};
 use crate::skin::{FairMode, FairOptions};
 
 /// How the inbox is watched.
@@ -128,6 +128,8 @@ impl Default for Output {
 pub struct Skin {
     /// joint, independent or arclength.
     pub correspondence: Correspondence,
+    /// patches or loft (the surface along the correspondence).
+    pub surface: SurfaceKind,
     /// Fairing of noisy raw contours: auto, always or off.
     pub fair: FairMode,
     /// Fairing tolerance, as a fraction of the model size.
@@ -138,6 +140,7 @@ impl Default for Skin {
     fn default() -> Self {
         Skin {
             correspondence: Correspondence::Joint,
+            surface: SurfaceKind::Patches,
             fair: FairMode::Auto,
             fair_tolerance: FairOptions::DEFAULT.tolerance.rel,
         }
@@ -330,6 +333,7 @@ impl Config {
         })?;
         cfg.skin = SkinOptions::default()
             .with_correspondence(self.skin.correspondence)
+            .with_surface(self.skin.surface)
             .with_fair(fair);
         cfg.skin.max_strip_nodes = self.jobs.max_strip_nodes;
         cfg.flatten.objective = self.flatten.objective;

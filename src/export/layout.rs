@@ -264,6 +264,27 @@ fn narrowest_allowed(piece: &[Point2], angles: Option<&[f64]>) -> (f64, f64) {
 }
 
 /// The most the nesting search's outlines stray from the pieces', given the spacing.
+/// Most vertices of one outline in the search. The engine's inscribed-circle surrogates cost
+/// about the vertices times the piece's length over its width per circle, so a long, finely
+/// cut piece would cost without bound; past this the outline is simplified further, and the
+/// spacing the search keeps grows with it.
+const MAX_SEARCH_VERTICES: usize = 256;
+
+/// `outline` simplified within `slack`, or within the least doubling of it (from a
+/// millionth of the outline's size when `slack` is 0) that leaves at most
+/// [`MAX_SEARCH_VERTICES`]; and the tolerance used.
+fn within_budget(outline: &[Point2], slack: f64) -> (Vec<Point2>, f64) {
+    let size = outline.iter().map(|p| p.distance(outline[0])).fold(0.0, f64::max);
+    let mut tol = slack;
+    loop {
+        let s = simplified(outline, tol);
+        if s.len() <= MAX_SEARCH_VERTICES || tol >= size {
+            return (s, tol);
+        }
+        tol = if tol > 0.0 { 2.0 * tol } else { 1e-6 * size };
+    }
+}
+
 fn max_slack(spacing: f64) -> f64 {
     spacing / 20.0
 }
@@ -302,6 +323,35 @@ pub(super) fn across(outline: &[Point2], grain: f64, rules: Option<&NestRules>, 
     self::turn(Point2::new(1.0, 0.0), -angle).to_vec()
 }
 
+/// Each piece of `outlines` with its grain (`grains`) along x, centred on its box (the
+/// engine works in f32): its grain angle, its centre, the turned outline; the outline the
+/// search uses, simplified within `slack` or as far as its vertex budget needs; and the
+/// largest tolerance used, which the search's spacing grows by.
+#[allow(clippy::type_complexity)]
+fn search_outlines(
+    outlines: &[Vec<Point2>],
+    grains: &[f64],
+    slack: f64,
+) -> (Vec<(f64, Point2, Vec<Point2>)>, Vec<(Vec<Point2>, f64)>, f64) {
+    let turned: Vec<(f64, Point2, Vec<Point2>)> = outlines
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let long = grains[i];
+            let [lo, hi] = turned_box(o, long);
+            let centre = Point2((lo.0 + hi.0) / 2.0);
+            (
+                long,
+                centre,
+                o.iter().map(|&p| Point2(turn(p, long).0 - centre.0)).collect(),
+            )
+        })
+        .collect();
+    let searched: Vec<(Vec<Point2>, f64)> = turned.iter().map(|t| within_budget(&t.2, slack)).collect();
+    let slack = searched.iter().map(|s| s.1).fold(slack, f64::max);
+    (turned, searched, slack)
+}
+
 /// Lay out pieces given by their outlines on a roll `width` mm wide, `spacing` mm between
 /// pieces and from the roll's edges, nested by `rules`, each with its grain turned onto x by
 /// `grains`. Returns the placements (input order),
@@ -328,15 +378,10 @@ pub(super) fn nested(
         })
         .fold(f64::INFINITY, f64::min);
     let slack = max_slack(spacing).min(1e-3 * smallest);
-    // each piece with its grain along x, centred on its box (the engine works in f32)
+    let (turned, searched, slack) = search_outlines(outlines, grains, slack);
     let mut poses = Vec::with_capacity(outlines.len());
     let (mut fitting, mut wide) = (Vec::new(), Vec::new());
-    for (i, o) in outlines.iter().enumerate() {
-        let long = grains[i];
-        let [lo, hi] = turned_box(o, long);
-        let centre = Point2((lo.0 + hi.0) / 2.0);
-        let turned: Vec<Point2> = o.iter().map(|&p| Point2(turn(p, long).0 - centre.0)).collect();
-        let grain_along = simplified(&turned, slack);
+    for (i, ((long, centre, _), (grain_along, _))) in turned.into_iter().zip(searched).enumerate() {
         let (best, across) = narrowest_allowed(&grain_along, angles.as_deref());
         // the search keeps the simplified outline spacing + 2 slack from the edges of a strip
         // 2 slack wider (a hair less for the engine's single precision)

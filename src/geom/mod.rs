@@ -11,6 +11,7 @@ mod bspline;
 mod choice;
 mod hull;
 mod jet;
+mod monotone;
 mod nearest;
 mod point;
 mod rng;
@@ -25,6 +26,7 @@ pub(crate) use choice::display_as_choice;
 pub use choice::{UnknownName, accepted, choice_name, parse_choice};
 pub use hull::convex_hull;
 pub use jet::{Dual, Jet, Scalar, V3, cubic_hermite, cubic_hermite_derivative};
+pub use monotone::{Monotone, MonotoneError};
 pub use nearest::{
     closest_on_polyline, closest_on_segment, cross_direction, distance_to_segment, distance_to_segment_2d,
 };

@@ -249,6 +249,13 @@ impl Lattice {
         self.patch_with(k, t, self.corner_normals(k, t, nl, nu))
     }
 
+    /// Triangle `t` of strip `k` on the loft surface `on` (its corners' normals the
+    /// surface's).
+    pub fn patch_on<'a>(&'a self, k: usize, t: Tri, on: super::loft::OnStrip<'a>) -> Patch<'a> {
+        let (corners, edges) = self.parts(k, t, [Vec3::Z; 3]);
+        Patch::on_strip(corners, edges, on)
+    }
+
     /// The normals at the corners V0, V1, V2 of triangle `t` of strip `k` from per-sample
     /// normals `nl` (lower curve) and `nu` (upper curve).
     pub fn corner_normals(&self, k: usize, t: Tri, nl: &[Vec3], nu: &[Vec3]) -> [Vec3; 3] {

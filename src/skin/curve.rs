@@ -28,6 +28,21 @@ pub struct SmoothCurve {
     corners: Vec<bool>,
     /// The input points, millimetres.
     points: Vec<Point3>,
+    /// Cumulative knot values at the segments' starts (and the end): segment `i` spans
+    /// `knots[i]..knots[i + 1]` of the parameter in which the curve is C1 at its smooth nodes
+    /// (the centripetal knots of the Catmull–Rom spline, the B-spline's own), where the
+    /// segment parameter `u` is only G1.
+    knots: Vec<f64>,
+}
+
+/// Cumulative sums of `spans`, from 0.
+fn cumulative(spans: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut k = vec![0.0];
+    for s in spans {
+        let last = k[k.len() - 1];
+        k.push(last + s);
+    }
+    k
 }
 
 impl SmoothCurve {
@@ -98,6 +113,7 @@ impl SmoothCurve {
             closed,
             corners,
             points: c.points.clone(),
+            knots: cumulative(delta.iter().copied()),
         }
     }
 
@@ -132,6 +148,7 @@ impl SmoothCurve {
         };
         let mut segs = Vec::with_capacity(nseg);
         let mut ends = Vec::with_capacity(nseg);
+        let mut spans = Vec::with_capacity(nseg);
         for i in 0..nseg {
             let j = (i + 1) % n;
             let (u0, mut u1) = (sc.params[i], sc.params[j]);
@@ -150,6 +167,7 @@ impl SmoothCurve {
                 m1: d1 * h,
             });
             ends.push((d0, d1));
+            spans.push(h);
         }
         let mut corners = vec![false; n];
         for (k, corner) in corners.iter_mut().enumerate() {
@@ -165,12 +183,69 @@ impl SmoothCurve {
             closed: c.closed,
             corners,
             points: c.points.clone(),
+            knots: cumulative(spans.into_iter()),
         })
     }
 
     /// Number of segments; the parameter domain is `[0, segments]`.
     pub fn segments(&self) -> usize {
         self.segs.len()
+    }
+
+    /// The knot value of segment parameter `u` (piecewise linear; closed curves wrap by the
+    /// total knot length per lap).
+    pub fn knot<S: Scalar>(&self, u: S) -> S {
+        let n = self.segs.len() as f64;
+        let total = self.knots[self.segs.len()];
+        let (laps, i) = self.lap_and_segment(u.val(), n);
+        let local = u - (laps * n + i as f64);
+        local * (self.knots[i + 1] - self.knots[i]) + (self.knots[i] + laps * total)
+    }
+
+    /// The segment parameter of knot value `tau` (the inverse of [`SmoothCurve::knot`]).
+    pub fn param<S: Scalar>(&self, tau: S) -> S {
+        let n = self.segs.len();
+        let total = self.knots[n];
+        let tv = tau.val();
+        let laps = if self.closed { (tv / total).floor() } else { 0.0 };
+        let tr = tv - laps * total;
+        let i = self.knots.partition_point(|&k| k <= tr).clamp(1, n) - 1;
+        let span = self.knots[i + 1] - self.knots[i];
+        (tau - (self.knots[i] + laps * total)) / span + (i as f64 + laps * n as f64)
+    }
+
+    /// The point at knot value `tau` ([`SmoothCurve::knot`]); when `tau` is exactly
+    /// `end_at` and on a node, on the segment that ends there (so that a range ending at a
+    /// corner takes the corner's incoming tangent).
+    pub fn eval_knot<S: Scalar>(&self, tau: S, end_at: f64) -> V3<S> {
+        let n = self.segs.len();
+        let total = self.knots[n];
+        let tv = tau.val();
+        let laps = if self.closed { (tv / total).floor() } else { 0.0 };
+        let tr = tv - laps * total;
+        let mut i = self.knots.partition_point(|&k| k <= tr).clamp(1, n) - 1;
+        if tv == end_at && tr == self.knots[i] && (i > 0 || self.closed) {
+            i = (i + n - 1) % n;
+        }
+        let start = if tr < self.knots[i] {
+            self.knots[i] - total
+        } else {
+            self.knots[i]
+        };
+        let span = self.knots[i + 1] - self.knots[i];
+        self.eval_in(i, (tau - (start + laps * total)) / span)
+    }
+
+    /// The total knot length (one lap of a closed curve).
+    pub fn knot_length(&self) -> f64 {
+        self.knots[self.segs.len()]
+    }
+
+    /// Laps (closed curves) and the segment of parameter `u`.
+    fn lap_and_segment(&self, u: f64, n: f64) -> (f64, usize) {
+        let laps = if self.closed { (u / n).floor() } else { 0.0 };
+        let i = (u - laps * n).floor().clamp(0.0, n - 1.0) as usize;
+        (laps, i)
     }
 
     /// Closed curves wrap around.

@@ -12,11 +12,13 @@ mod curve;
 mod fair;
 mod frames;
 mod lift;
+mod loft;
 mod mesh;
 mod optimize;
 mod patch;
 mod refine;
 mod sampling;
+mod surface;
 mod tessellate;
 #[cfg(test)]
 mod tests;
@@ -35,10 +37,12 @@ use crate::contour::ContourSet;
 use crate::geom::{Angle, Vec3, angle};
 
 pub use assembly::{Lattice, Step, StripPath, Tri};
+pub use loft::Surfaces;
 pub use mesh::{Mesh, VertexId};
 pub use optimize::Correspondence;
 use patch::edge_uv;
 pub use sampling::SamplingOptions;
+pub use surface::SurfaceError;
 
 /// Options of the skinning stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,6 +56,8 @@ pub struct SkinOptions {
     pub corner_angle: Angle,
     /// Which assembly to build.
     pub correspondence: Correspondence,
+    /// Which surface to build along it.
+    pub surface: SurfaceKind,
     /// Most block-coordinate-descent sweeps of the joint optimisation.
     pub max_sweeps: usize,
     /// Gauss-image grid steps per patch for ∫∫|K| dA.
@@ -93,6 +99,7 @@ impl SkinOptions {
         sampling: SamplingOptions::DEFAULT,
         corner_angle: Angle::radians(std::f64::consts::FRAC_PI_4),
         correspondence: Correspondence::Joint,
+        surface: SurfaceKind::Patches,
         max_sweeps: 20,
         gauss_image_steps: 8,
         mesh_tolerance: crate::geom::Tolerance { abs_mm: 0.0, rel: 5e-4 },
@@ -109,6 +116,12 @@ impl SkinOptions {
     /// Set the correspondence.
     pub fn with_correspondence(mut self, c: Correspondence) -> Self {
         self.correspondence = c;
+        self
+    }
+
+    /// Set the surface.
+    pub fn with_surface(mut self, s: SurfaceKind) -> Self {
+        self.surface = s;
         self
     }
 
@@ -130,6 +143,22 @@ impl Default for SkinOptions {
         Self::DEFAULT
     }
 }
+
+/// The surface built along the chosen correspondence.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum SurfaceKind {
+    /// The scoring patches themselves: Nielson side-vertex interpolants (default).
+    Patches,
+    /// The Hermite loft along the continuous correspondence (`surface`), G1 by construction
+    /// and ruled where the rulings are developable; its tessellation is not yet fine enough
+    /// for the independent check to confirm it everywhere (docs/method.md).
+    Loft,
+}
+
+crate::geom::display_as_choice!(SurfaceKind);
 
 /// Energies of the three correspondences, each scored with its own tangent planes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -402,6 +431,18 @@ fn assemble(
         Correspondence::Independent => (ind, 0, 0),
         Correspondence::Joint => (r.best, r.sweeps, r.accepted),
     };
+    let mut chosen = chosen;
+    if opts.surface == SurfaceKind::Loft {
+        // positions from a monotone path always increase; a failure would be a bug, and the
+        // scoring patches are still a surface
+        let built = Surfaces::new(&lat, &chosen.paths);
+        debug_assert!(built.is_ok(), "{built:?}");
+        if let Ok(surfaces) = built {
+            let mesh = surfaces.mesh_paths(&chosen.paths);
+            chosen.assembly = Some(std::mem::replace(&mut chosen.paths, mesh));
+            chosen.surfaces = Some(std::sync::Arc::new(surfaces));
+        }
+    }
     let (images, inversions) = gauss_images(&lat, &chosen, before, opts.gauss_image_steps);
     Assembled {
         lat,
@@ -430,14 +471,20 @@ fn gauss_images(
 ) -> (Vec<Vec<curvature::GaussImage>>, Vec<Inversion>) {
     let strips = lat.len() - 1;
     // a strip whose samples, path and tangent planes came out as before has the same patches
+    // a loft strip's surface also depends on its neighbours' correspondences (the cross
+    // directions on its curves)
+    let reach = if chosen.surfaces.is_some() { 1 } else { 0 };
     let same = |k: usize| {
         before.filter(|b| {
             let (l, u) = (&lat.samples, &b.lat.samples);
-            l[k].len() == u[k].len()
-                && l[k + 1].len() == u[k + 1].len()
-                && l[k].iter().zip(&u[k]).all(|(x, y)| x.u == y.u)
-                && l[k + 1].iter().zip(&u[k + 1]).all(|(x, y)| x.u == y.u)
-                && b.chosen.paths[k] == chosen.paths[k]
+            let lo = k.saturating_sub(reach);
+            let hi = (k + 1 + reach).min(lat.len() - 1);
+            let curves_same =
+                (lo..=hi).all(|c| l[c].len() == u[c].len() && l[c].iter().zip(&u[c]).all(|(x, y)| x.u == y.u));
+            let paths_same = (lo..hi).all(|s| b.chosen.paths[s] == chosen.paths[s]);
+            curves_same
+                && paths_same
+                && b.chosen.surfaces.is_some() == chosen.surfaces.is_some()
                 && b.chosen.normals.above[k] == chosen.normals.above[k]
                 && b.chosen.normals.below[k + 1] == chosen.normals.below[k + 1]
         })
@@ -581,7 +628,9 @@ fn warm_start(a: &Assembled, dropped: &Dropped) -> Option<(Vec<StripPath>, Vec<b
     }
     let paths = a
         .chosen
-        .paths
+        .assembly
+        .as_ref()
+        .unwrap_or(&a.chosen.paths)
         .iter()
         .enumerate()
         .map(|(k, p)| {

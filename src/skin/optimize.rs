@@ -834,12 +834,22 @@ pub struct Scored {
     pub tri_energy: Vec<Vec<f64>>,
     /// Inadmissible (folded) triangles used.
     pub folds: usize,
+    /// The loft surface along this assembly's correspondence (`super::surface`), once it is
+    /// the chosen one; without it the surface is the scoring patches'.
+    pub surfaces: Option<std::sync::Arc<super::loft::Surfaces>>,
+    /// With a loft surface, `paths` are its mesh's triangulation
+    /// ([`super::loft::Surfaces::mesh_paths`]) and these the assembly's own.
+    pub assembly: Option<Vec<StripPath>>,
 }
 
 impl Scored {
-    /// The patch of triangle `t` of strip `k` with this assembly's tangent planes.
-    pub fn patch<'a>(&self, lat: &'a Lattice, k: usize, t: Tri) -> super::patch::Patch<'a> {
-        lat.patch(k, t, &self.normals.above[k], &self.normals.below[k + 1])
+    /// The patch of triangle `t` of strip `k`: on the loft surface if this assembly has one,
+    /// else the scoring patch with this assembly's tangent planes.
+    pub fn patch<'a>(&'a self, lat: &'a Lattice, k: usize, t: Tri) -> super::patch::Patch<'a> {
+        match &self.surfaces {
+            Some(s) => lat.patch_on(k, t, s.triangle(lat, k, t)),
+            None => lat.patch(k, t, &self.normals.above[k], &self.normals.below[k + 1]),
+        }
     }
 
     /// Ordering of assemblies: fewer folds first, then lower energy.
@@ -958,6 +968,8 @@ impl Scored {
             normals,
             fans,
             folds,
+            surfaces: None,
+            assembly: None,
         }
     }
 }

@@ -17,6 +17,7 @@
 use crate::geom::{Jet, Point3, Scalar, V3, Vec3, cubic_hermite};
 
 use super::curve::SmoothCurve;
+use super::loft::OnStrip;
 
 /// Tension of the Hermite curves ("fullness" in salvipeter/nielson); 1 is Nielson's choice.
 pub(crate) const FULLNESS: f64 = 1.0;
@@ -215,13 +216,45 @@ pub struct Patch<'a> {
     pub edges: [Edge<'a>; 3],
     /// Each edge's fence end vectors (`Edge::fence_ends`), computed once.
     fences: [(Vec3, Vec3); 3],
+    /// The part of the strip's loft surface this triangle covers (`super::surface`): then
+    /// the surface is that loft, and the side-vertex blend and the bridges' Hermite curves
+    /// only describe the assembly's scoring.
+    on: Option<OnStrip<'a>>,
 }
 
 impl<'a> Patch<'a> {
     /// The patch of three corners and their opposite edges.
     pub fn new(corners: [Corner; 3], edges: [Edge<'a>; 3]) -> Self {
         let fences = edges.map(|e| e.fence_ends());
-        Patch { corners, edges, fences }
+        Patch {
+            corners,
+            edges,
+            fences,
+            on: None,
+        }
+    }
+
+    /// The triangle of the loft surface `on`, with its corners' normals the surface's.
+    pub(super) fn on_strip(mut corners: [Corner; 3], edges: [Edge<'a>; 3], on: OnStrip<'a>) -> Self {
+        for (c, corner) in corners.iter_mut().enumerate() {
+            corner.n = on.corner_normal(c);
+        }
+        let mut p = Patch::new(corners, edges);
+        p.on = Some(on);
+        p
+    }
+
+    /// Point and unit normal at parameter `t` of boundary edge `e` (E0 = V1→V2, E1 = V2→V0,
+    /// E2 = V0→V1): from the edge's own curve and fence, the same from either side.
+    pub fn edge_point(&self, e: usize, t: f64) -> (Point3, Vec3) {
+        let (u, v) = edge_uv(e, t);
+        if let Some(c) = self.corner_at(u, v) {
+            return (c.p, c.n);
+        }
+        match &self.on {
+            Some(o) => (o.point(u, v), o.normal(u, v)),
+            None => (Point3(self.edges[e].derivs(t).0), self.edge_normal(e, t)),
+        }
     }
 
     /// Unit normal at (u, v) from first derivatives (cheaper than [`Patch::frame`]); the
@@ -229,6 +262,9 @@ impl<'a> Patch<'a> {
     pub fn normal(&self, u: f64, v: f64) -> Vec3 {
         if let Some(c) = self.corner_at(u, v) {
             return c.n;
+        }
+        if let Some(o) = &self.on {
+            return o.normal(u, v);
         }
         let s = self.eval(crate::geom::Dual::var_u(u), crate::geom::Dual::var_v(v));
         let (su, sv) = s.grad();
@@ -249,6 +285,9 @@ impl<'a> Patch<'a> {
     /// the edge's fence, which is the patch's normal there (the G1 contract, checked by
     /// `patch_normal_on_an_edge_is_the_fence`), without the interior blend.
     pub fn edge_normal(&self, e: usize, t: f64) -> Vec3 {
+        if self.on.is_some() {
+            return self.edge_point(e, t).1;
+        }
         let d = self.edges[e].derivs(t).1;
         fence_with(self.fences[e].0, self.fences[e].1, t, V3::cst(d)).val()
     }
@@ -256,6 +295,9 @@ impl<'a> Patch<'a> {
     /// The patch point at barycentric coordinates given through parameters (u, v):
     /// b = (1 − u − v, u, v). Singular exactly at the corners (call [`Patch::point`] there).
     pub fn eval<S: Scalar>(&self, u: S, v: S) -> V3<S> {
+        if let Some(o) = &self.on {
+            return o.eval(u, v);
+        }
         let b = [S::cst(1.0) - u - v, u, v];
         let mut num = V3(S::cst(0.0), S::cst(0.0), S::cst(0.0));
         let mut den = S::cst(0.0);

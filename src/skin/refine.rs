@@ -436,7 +436,7 @@ impl Work<'_, '_> {
         let (p, q) = (face.uv[at(a)], face.uv[at(b)]);
         let patch = &self.patches[face.strip as usize][face.tri as usize];
         match on_edge(p, q) {
-            Some((e, t)) => (Point3(patch.edges[e].derivs(t).0), patch.edge_normal(e, t)),
+            Some((e, t)) => patch.edge_point(e, t),
             None => patch.point_normal(0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])),
         }
     }

@@ -187,11 +187,7 @@ fn build_grid(lat: &Lattice, s: &Scored, steps: usize, out: &mut Vec<Face>) -> M
 /// Point and normal of grid node (a, b): corners are exact, edge points come from the edge.
 fn grid_point(p: &Patch, a: usize, b: usize, r: usize) -> (Point3, Vec3) {
     let (u, v) = (a as f64 / r as f64, b as f64 / r as f64);
-    let on_edge = |e: usize, t: f64| -> (Point3, Vec3) {
-        let edge = &p.edges[e];
-        let (pos, d1, _) = edge.derivs(t);
-        (Point3(pos), edge.fence(t, crate::geom::V3::<f64>::cst(d1)).val())
-    };
+    let on_edge = |e: usize, t: f64| -> (Point3, Vec3) { p.edge_point(e, t) };
     match (a, b) {
         (0, 0) => (p.corners[0].p, p.corners[0].n),
         _ if a == r => (p.corners[1].p, p.corners[1].n),

@@ -160,6 +160,12 @@ fn run_binary(t: &Truth, dir: &std::path::Path) -> Result<Measured, String> {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_flatloft"))
         .args(["run", "--max-memory-mb", "4096", "--timeout-s", "120", "--out"])
         .arg(&out)
+        // options to compare, e.g. FLATLOFT_TRUTHS_ARGS="--surface loft"
+        .args(
+            std::env::var("FLATLOFT_TRUTHS_ARGS")
+                .unwrap_or_default()
+                .split_whitespace(),
+        )
         .arg(&input)
         .output()
         .map_err(|e| e.to_string())?;
