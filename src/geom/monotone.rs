@@ -74,11 +74,6 @@ impl Monotone {
         })
     }
 
-    /// The first and last knot's x.
-    pub fn domain(&self) -> (f64, f64) {
-        (self.x[0], self.x[self.x.len() - 1])
-    }
-
     /// Laps to subtract from `x` to bring it into the first period (0 when not periodic).
     fn laps(&self, x: f64) -> f64 {
         match self.period {

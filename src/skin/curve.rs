@@ -202,18 +202,6 @@ impl SmoothCurve {
         local * (self.knots[i + 1] - self.knots[i]) + (self.knots[i] + laps * total)
     }
 
-    /// The segment parameter of knot value `tau` (the inverse of [`SmoothCurve::knot`]).
-    pub fn param<S: Scalar>(&self, tau: S) -> S {
-        let n = self.segs.len();
-        let total = self.knots[n];
-        let tv = tau.val();
-        let laps = if self.closed { (tv / total).floor() } else { 0.0 };
-        let tr = tv - laps * total;
-        let i = self.knots.partition_point(|&k| k <= tr).clamp(1, n) - 1;
-        let span = self.knots[i + 1] - self.knots[i];
-        (tau - (self.knots[i] + laps * total)) / span + (i as f64 + laps * n as f64)
-    }
-
     /// The point at knot value `tau` ([`SmoothCurve::knot`]); when `tau` is exactly
     /// `end_at` and on a node, on the segment that ends there (so that a range ending at a
     /// corner takes the corner's incoming tangent).

@@ -153,8 +153,9 @@ pub enum SurfaceKind {
     /// The scoring patches themselves: Nielson side-vertex interpolants (default).
     Patches,
     /// The Hermite loft along the continuous correspondence (`surface`), G1 by construction
-    /// and ruled where the rulings are developable; its tessellation is not yet fine enough
-    /// for the independent check to confirm it everywhere (docs/method.md).
+    /// and ruled where the rulings are developable; its triangles map onto it far from
+    /// affinely in long fans, and the independent check does not yet confirm it
+    /// (docs/method.md).
     Loft,
 }
 

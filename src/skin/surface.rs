@@ -200,27 +200,25 @@ fn to_rulings(lower: &SmoothCurve, upper: &SmoothCurve, pairs: &mut [Pair], peri
             _ => (pairs[x - 1], pairs[x + 1]),
         };
         let cur = pairs[x];
-        let bracket = |a: f64, c: f64, b: f64| (a + RULING_MARGIN * (c - a), b - RULING_MARGIN * (b - c));
+        // the root, on `free`, of the defect of the ruling from `fixed` at `at`, between the
+        // neighbours' `lo` and `hi` (the defect is symmetric in its two ends)
+        let solve = |fixed: &SmoothCurve, at: f64, free: &SmoothCurve, lo: f64, now: f64, hi: f64| {
+            let (p, tp) = with_tangent(fixed, at);
+            let g = |y: f64| {
+                let (q, tq) = with_tangent(free, y);
+                defect(p, tp, q, tq)
+            };
+            let (a, b) = (lo + RULING_MARGIN * (now - lo), hi - RULING_MARGIN * (hi - now));
+            nearest_root(g, a, b, now)
+        };
         match cur.owner {
             Owner::Lower(_) => {
-                let (p, tp) = with_tangent(lower, cur.tau);
-                let g = |u: f64| {
-                    let (q, tq) = with_tangent(upper, u);
-                    defect(p, tp, q, tq)
-                };
-                let (lo, hi) = bracket(prev.ups, cur.ups, next.ups);
-                if let Some(u) = nearest_root(g, lo, hi, cur.ups) {
+                if let Some(u) = solve(lower, cur.tau, upper, prev.ups, cur.ups, next.ups) {
                     pairs[x].ups = u;
                 }
             }
             Owner::Upper(_) => {
-                let (q, tq) = with_tangent(upper, cur.ups);
-                let g = |t: f64| {
-                    let (p, tp) = with_tangent(lower, t);
-                    defect(p, tp, q, tq)
-                };
-                let (lo, hi) = bracket(prev.tau, cur.tau, next.tau);
-                if let Some(t) = nearest_root(g, lo, hi, cur.tau) {
+                if let Some(t) = solve(upper, cur.ups, lower, prev.tau, cur.tau, next.tau) {
                     pairs[x].tau = t;
                 }
             }
